@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.22)
+project(hbig VERSION 0.1.0 DESCRIPTION "HBIG many-light path tracer" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HBIG_WERROR "Treat warnings as errors" OFF)
+option(HBIG_BUILD_TESTS "Build the test suites" ON)
+option(HBIG_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+
+# Warnings and float semantics for every target of the project. The HBIG
+# slab and Morton formulas must not be contracted into fused multiply-adds.
+add_library(hbig_options INTERFACE)
+# -Wno-restrict: GCC 12 at -O3 warns falsely on std::string concatenation (GCC bug 105651).
+target_compile_options(hbig_options INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict -ffp-contract=off
+  $<$<BOOL:${HBIG_WERROR}>:-Werror>)
+if(HBIG_SANITIZE)
+  target_compile_options(hbig_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(hbig_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(hbig_cpu)
+add_subdirectory(tracer)
+add_subdirectory(tools)
+
+if(HBIG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# CMake package: find_package(hbig) gives hbig::cpu.
+include(CMakePackageConfigHelpers)
+set(HBIG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hbig)
+install(EXPORT hbigTargets NAMESPACE hbig:: DESTINATION ${HBIG_CMAKE_DIR})
+configure_package_config_file(cmake/hbigConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hbigConfig.cmake
+  INSTALL_DESTINATION ${HBIG_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hbigConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hbigConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hbigConfigVersion.cmake
+  DESTINATION ${HBIG_CMAKE_DIR})

@@ -1,0 +1,17 @@
+# Test suites: GoogleTest executables run by CTest, one test per case, with
+# labels (unit, gpu, golden, stress, badinput, cli, install).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# hbig_add_suite(name SOURCES ... LIBS ... LABELS ...)
+function(hbig_add_suite name)
+  cmake_parse_arguments(S "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${S_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${S_LIBS} hbig_options)
+  target_compile_definitions(${name} PRIVATE
+    HBIG_EXE="$<TARGET_FILE:hbig>"
+    HBIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HBIG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${S_LABELS}" DISCOVERY_TIMEOUT 120)
+endfunction()

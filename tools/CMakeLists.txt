@@ -1,0 +1,11 @@
+# The `hbig` command-line program.
+find_package(nlohmann_json REQUIRED)
+add_executable(hbig
+  hbig/main.cpp
+  hbig/atomic_file.cpp
+  hbig/bench_cmd.cpp
+  hbig/query_cmd.cpp
+  hbig/text_input.cpp)
+target_compile_definitions(hbig PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
+target_link_libraries(hbig PRIVATE hbig_tracer CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
+install(TARGETS hbig RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,39 @@
+// hbig - the command-line program: render, scene, query, bench (DESIGN.md §8).
+#include "cli_error.h"
+#include "commands.h"
+
+#include <hbig/grid.h>
+
+#include <iostream>
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"hbig: many-light, many-decal path tracing with Hierarchical Bitmask Implicit Grids"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("hbig ") + HBIG_VERSION);
+    int status = 0;
+    hbig::add_query_command(app, status);
+    hbig::add_bench_command(app, status);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "hbig: " << e.what() << " (see hbig --help)\n";
+        return hbig::kExitInput;
+    } catch (const hbig::InputError& e) {
+        std::cerr << "hbig: " << e.what() << "\n";
+        return hbig::kExitInput;
+    } catch (const hbig::Error& e) {
+        std::cerr << "hbig: " << e.what() << "\n";
+        return hbig::kExitInput;
+    } catch (const std::exception& e) {
+        std::cerr << "hbig: " << e.what() << "\n";
+        return hbig::kExitFailure;
+    }
+    return status;
+}

@@ -1,0 +1,138 @@
+// hbig query: candidates of points among boxes, through any lookup strategy
+// (DESIGN.md §8). Output: one line per point, candidate indices ascending.
+#include "atomic_file.h"
+#include "cli_error.h"
+#include "commands.h"
+#include "text_input.h"
+
+#include "lookup/lookup.h"
+#include "lookup/timer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+
+namespace hbig {
+namespace {
+
+struct QueryOptions {
+    std::string boxes, points, output, strategy = "hbig", build = "gpu", bounds, sort = "auto",
+                                              hierarchy = "auto";
+    std::uint32_t resolution = kDefaultResolution;
+    unsigned threads = 0;
+    bool exact = false, stats = false;
+};
+
+Toggle parse_toggle(const std::string& v)
+{
+    return v == "on" ? Toggle::On : v == "off" ? Toggle::Off : Toggle::Auto;
+}
+
+void print_notice(const std::string& s) { std::cerr << s << "\n"; }
+
+int run_query(const QueryOptions& o)
+{
+    const std::vector<Box> boxes = read_boxes(o.boxes);
+    const std::vector<Vec3> points = read_points(o.points);
+
+    LookupOptions lo;
+    lo.hbig.resolution = o.resolution;
+    lo.hbig.sort = parse_toggle(o.sort);
+    lo.hbig.hierarchy = parse_toggle(o.hierarchy);
+    lo.hbig.threads = o.threads;
+    if (!o.bounds.empty()) {
+        const std::vector<float> v = parse_float_list(o.bounds, 6, "--bounds");
+        lo.hbig.bounds = Box{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+        for (int a = 0; a < 3; ++a)
+            if (v[a] > v[a + 3]) throw InputError("--bounds: lo > hi on axis " + std::string(1, "xyz"[a]));
+    }
+    lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
+    lo.notice = &print_notice;
+
+    const std::unique_ptr<Lookup> lookup = make_lookup(o.strategy, boxes, lo);
+
+    // Query every point once, timed as a whole, into one flat array.
+    std::vector<std::uint32_t> all;
+    std::vector<std::size_t> offsets(points.size() + 1, 0);
+    all.reserve(points.size() * 8);
+    Stopwatch clock;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        lookup->candidates(points[i], all);
+        offsets[i + 1] = all.size();
+    }
+    const double query_ms = clock.ms();
+    const std::size_t total_candidates = all.size();
+
+    std::string text;
+    std::size_t total_exact = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        std::vector<std::uint32_t> c(all.begin() + std::ptrdiff_t(offsets[i]), all.begin() + std::ptrdiff_t(offsets[i + 1]));
+        if (o.exact)
+            std::erase_if(c, [&](std::uint32_t e) { return !boxes[e].contains(points[i]); });
+        std::sort(c.begin(), c.end());
+        total_exact += c.size();
+        for (std::size_t k = 0; k < c.size(); ++k) {
+            if (k) text += ' ';
+            text += std::to_string(c[k]);
+        }
+        text += '\n';
+    }
+    if (o.output.empty())
+        std::cout << text << std::flush;
+    else
+        write_file_atomically(o.output, text);
+
+    if (o.stats) {
+        const LookupStats& s = lookup->stats();
+        nlohmann::json j;
+        j["strategy"] = lookup->name();
+        j["build"] = s.backend;
+        j["entries"] = boxes.size();
+        j["points"] = points.size();
+        j["resolution"] = o.resolution;
+        j["build_ms"] = s.build_ms;
+        j["build_phases_ms"] = {{"sort", s.phases.sort_ms},
+                                {"ranges", s.phases.ranges_ms},
+                                {"bitmask", s.phases.bitmask_ms},
+                                {"hierarchy", s.phases.hierarchy_ms}};
+        j["query_ns_per_point"] = points.empty() ? 0.0 : query_ms * 1e6 / double(points.size());
+        j["candidates_per_point"] = double(total_candidates) / double(points.size());
+        if (o.exact) j["exact_per_point"] = double(total_exact) / double(points.size());
+        j["bytes"] = s.memory_bytes;
+        std::cerr << j.dump(2) << "\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+void add_query_command(CLI::App& app, int& status)
+{
+    auto o = std::make_shared<QueryOptions>();
+    CLI::App* q = app.add_subcommand("query", "Candidates of points among boxes, through a lookup strategy");
+    q->add_option("--boxes", o->boxes, "Boxes file: one `lox loy loz hix hiy hiz` per line")->required();
+    q->add_option("--points", o->points, "Points file: one `x y z` per line")->required();
+    q->add_option("-o,--output", o->output, "Output file (default: standard output)");
+    q->add_option("--strategy", o->strategy, "Lookup strategy: " + lookup_names_help())->capture_default_str();
+    q->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
+        ->check(CLI::IsMember({"cpu", "gpu"}))
+        ->capture_default_str();
+    q->add_option("--resolution", o->resolution, "HBIG slabs per axis")
+        ->check(CLI::Range(1u, kMaxResolution))
+        ->capture_default_str();
+    q->add_option("--bounds", o->bounds, "Grid bounds x0,y0,z0,x1,y1,z1 (default: union of the boxes)");
+    q->add_option("--sort", o->sort, "Morton sort of the entries")
+        ->check(CLI::IsMember({"auto", "on", "off"}))
+        ->capture_default_str();
+    q->add_option("--hierarchy", o->hierarchy, "Sector hierarchy")
+        ->check(CLI::IsMember({"auto", "on", "off"}))
+        ->capture_default_str();
+    q->add_option("--threads", o->threads, "Build threads (0 = all cores)")->capture_default_str();
+    q->add_flag("--exact", o->exact, "Keep only boxes whose closed box contains the point");
+    q->add_flag("--stats", o->stats, "Print build and query figures as JSON on standard error");
+    q->callback([o, &status] { status = run_query(*o); });
+}
+
+}  // namespace hbig
