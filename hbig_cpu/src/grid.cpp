@@ -85,12 +85,20 @@ struct SlabRange {
     bool culled;
 };
 
+/// Per-thread scratch of the sweep: start/stop events of one block of
+/// 16 words (4 sectors) for every slab, and one hierarchy word per slab.
+struct SweepScratch {
+    std::vector<std::uint32_t> start, stop, unit_word;
+};
+
 /// Stable LSD radix sort of 30-bit keys (3 passes of 10 bits) carrying the
 /// original indices; equal keys keep their input order.
-void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& values)
+void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& values,
+                       std::vector<std::uint32_t>& keys2, std::vector<std::uint32_t>& values2)
 {
     const std::size_t n = keys.size();
-    std::vector<std::uint32_t> keys2(n), values2(n);
+    keys2.resize(n);
+    values2.resize(n);
     constexpr unsigned kDigitBits = kMortonBits, kDigits = 1u << kDigitBits;
     for (unsigned pass = 0; pass < 3; ++pass) {
         const unsigned shift = pass * kDigitBits;
@@ -109,8 +117,22 @@ void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32
     }
 }
 
+}  // namespace
+
+/// Buffers a build needs besides the grid itself, kept across rebuilds so a
+/// steady-state rebuild allocates (and page-faults) nothing.
+struct BuildScratch {
+    std::vector<std::uint32_t> keys, values, keys2, values2;
+    std::vector<SlabRange> ranges;
+    tbb::enumerable_thread_specific<SweepScratch> sweep;
+};
+
+void Grid::ScratchFree::operator()(BuildScratch* s) const { delete s; }
+
+namespace {
+
 /// Fills order with the stable Morton order of the entries' centroids.
-void morton_order(std::span<const Box> entries, std::uint32_t* order)
+void morton_order(std::span<const Box> entries, std::uint32_t* order, BuildScratch& scratch)
 {
     const std::size_t n = entries.size();
     const Box cbounds = parallel_union(n, [&](std::size_t i) {
@@ -118,7 +140,10 @@ void morton_order(std::span<const Box> entries, std::uint32_t* order)
         return Box{c, c};
     });
     const Vec3 scale = morton_scale(cbounds);
-    std::vector<std::uint32_t> keys(n), values(n);
+    std::vector<std::uint32_t>& keys = scratch.keys;
+    std::vector<std::uint32_t>& values = scratch.values;
+    keys.resize(n);
+    values.resize(n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -129,19 +154,58 @@ void morton_order(std::span<const Box> entries, std::uint32_t* order)
                               values[i] = std::uint32_t(i);
                           }
                       });
-    radix_sort_by_key(keys, values);
+    radix_sort_by_key(keys, values, scratch.keys2, scratch.values2);
     std::copy(values.begin(), values.end(), order);
 }
-
-/// Per-thread scratch of the sweep: start/stop events of one block of
-/// 16 words (4 sectors) for every slab, and one hierarchy word per slab.
-struct SweepScratch {
-    std::vector<std::uint32_t> start, stop, unit_word;
-};
 
 constexpr unsigned kBlockSectors = 4;
 constexpr unsigned kBlockWords = kBlockSectors * kWordsPerSector;  // one 64-byte cache line
 constexpr unsigned kGroupSectors = kWordBits;  // sectors behind one hierarchy word
+
+/// One sector's four words: OR in the entries that start at this slab,
+/// store, note whether the sector is non-zero, drop the entries that end here.
+struct SectorSweep {
+#if defined(__SSE2__)
+    __m128i cur = _mm_setzero_si128();
+    bool step(const std::uint32_t* start, const std::uint32_t* stop, std::uint32_t* out)
+    {
+        const __m128i v = _mm_or_si128(cur, _mm_load_si128(reinterpret_cast<const __m128i*>(start)));
+        _mm_store_si128(reinterpret_cast<__m128i*>(out), v);
+        cur = _mm_andnot_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(stop)), v);
+        return _mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) != 0xFFFF;
+    }
+#else
+    std::uint32_t cur[kWordsPerSector] = {};
+    bool step(const std::uint32_t* start, const std::uint32_t* stop, std::uint32_t* out)
+    {
+        std::uint32_t any = 0;
+        for (unsigned j = 0; j < kWordsPerSector; ++j) {
+            const std::uint32_t v = cur[j] | start[j];
+            out[j] = v;
+            any |= v;
+            cur[j] = v & ~stop[j];
+        }
+        return any != 0;
+    }
+#endif
+};
+
+/// Sweeps the slabs of one block of `sectors` (1..4) sectors; bits of
+/// non-zero sectors go to unit_word[s] from bit `shift`.
+template <unsigned kSectors>
+void sweep_block(std::uint32_t R, std::size_t row, const std::uint32_t* start, const std::uint32_t* stop,
+                 std::uint32_t* out, std::uint32_t* unit_word, unsigned shift, bool hierarchy)
+{
+    SectorSweep sweep[kSectors];
+    for (std::uint32_t s = 0; s < R; ++s, out += row, start += kBlockWords, stop += kBlockWords) {
+        std::uint32_t bits = 0;
+        for (unsigned i = 0; i < kSectors; ++i)
+            bits |= std::uint32_t(sweep[i].step(start + i * kWordsPerSector, stop + i * kWordsPerSector,
+                                                 out + i * kWordsPerSector))
+                    << i;
+        if (hierarchy) unit_word[s] |= bits << shift;
+    }
+}
 
 /// Writes every bitmask word of sectors [32g, 32g + 32) on one axis, and
 /// hierarchy word g of every slab. A sweep over the slabs adds an entry's
@@ -168,44 +232,29 @@ void sweep_group(const GridLayout& L, unsigned axis, std::uint32_t group,
     for (std::uint32_t block = first; block < last; block += kBlockSectors) {
         const std::size_t k0 = std::size_t(block) * kSectorEntries;
         const std::size_t k1 = std::min<std::size_t>(L.entries, k0 + kBlockSectors * kSectorEntries);
-        for (std::size_t k = k0; k < k1; ++k) {
-            const SlabRange& r = ranges[k];
-            if (r.culled) continue;
-            const std::size_t j = (k - k0) / kWordBits;
-            const std::uint32_t bit = 1u << (k % kWordBits);
-            start[std::size_t(r.lo[axis]) * kBlockWords + j] |= bit;
-            stop[std::size_t(r.hi[axis]) * kBlockWords + j] |= bit;
-        }
-        const unsigned words =
-            unsigned(std::min<std::size_t>(kBlockWords, (L.sectors - block) * kWordsPerSector));
-        std::uint32_t* out = bitmask + L.row_offset(axis, 0) + std::size_t(block) * kWordsPerSector;
-        alignas(64) std::uint32_t cur[kBlockWords] = {};
-        for (std::uint32_t s = 0; s < R; ++s, out += row) {
-            const std::uint32_t* st = start + std::size_t(s) * kBlockWords;
-            const std::uint32_t* sp = stop + std::size_t(s) * kBlockWords;
-            for (unsigned j = 0; j < kBlockWords; ++j) cur[j] |= st[j];
-            if (words == kBlockWords)
-                std::memcpy(out, cur, sizeof(cur));
-            else
-                std::memcpy(out, cur, words * sizeof(std::uint32_t));
-            if (L.hierarchy) {
-                std::uint32_t bits = 0;
-                for (unsigned i = 0; i < kBlockSectors; ++i) {
-                    const std::uint32_t* sec = cur + i * kWordsPerSector;
-                    if ((sec[0] | sec[1] | sec[2] | sec[3]) != 0) bits |= 1u << i;
-                }
-                unit_word[s] |= bits << (block % kGroupSectors);
+        const auto for_each_event = [&](auto&& fn) {
+            for (std::size_t k = k0; k < k1; ++k) {
+                const SlabRange& r = ranges[k];
+                if (r.culled) continue;
+                const std::size_t j = (k - k0) / kWordBits;
+                fn(start[std::size_t(r.lo[axis]) * kBlockWords + j], stop[std::size_t(r.hi[axis]) * kBlockWords + j],
+                   1u << (k % kWordBits));
             }
-            for (unsigned j = 0; j < kBlockWords; ++j) cur[j] &= ~sp[j];
+        };
+        for_each_event([](std::uint32_t& st, std::uint32_t& sp, std::uint32_t bit) {
+            st |= bit;
+            sp |= bit;
+        });
+        std::uint32_t* out = bitmask + L.row_offset(axis, 0) + std::size_t(block) * kWordsPerSector;
+        const unsigned shift = block % kGroupSectors;
+        switch (std::min(kBlockSectors, L.sectors - block)) {
+        case 4: sweep_block<4>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
+        case 3: sweep_block<3>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
+        case 2: sweep_block<2>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
+        default: sweep_block<1>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
         }
         // Only the touched events need clearing for the next block.
-        for (std::size_t k = k0; k < k1; ++k) {
-            const SlabRange& r = ranges[k];
-            if (r.culled) continue;
-            const std::size_t j = (k - k0) / kWordBits;
-            start[std::size_t(r.lo[axis]) * kBlockWords + j] = 0;
-            stop[std::size_t(r.hi[axis]) * kBlockWords + j] = 0;
-        }
+        for_each_event([](std::uint32_t& st, std::uint32_t& sp, std::uint32_t) { st = sp = 0; });
     }
     if (L.hierarchy)
         for (std::uint32_t s = 0; s < R; ++s) hierarchy[L.unit_row_offset(axis, s) + group] = unit_word[s];
@@ -342,14 +391,17 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         }
 
         auto t1 = Clock::now();
+        if (!scratch_) scratch_.reset(new BuildScratch);
+        BuildScratch& scratch = *scratch_;
         if (L.sorted)
-            morton_order(entries, order_.data());
+            morton_order(entries, order_.data(), scratch);
         else
             std::iota(order_.begin(), order_.end(), 0u);
         t.sort_ms = ms_since(t1);
 
         t1 = Clock::now();
-        std::vector<SlabRange> ranges(n);
+        std::vector<SlabRange>& ranges = scratch.ranges;
+        ranges.resize(n);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t k = r.begin(); k != r.end(); ++k) {
@@ -369,10 +421,9 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         // last sector only write their (zero) hierarchy words.
         const std::uint32_t groups = L.hierarchy ? std::uint32_t(L.unit_row_words())
                                                  : (L.sectors + kGroupSectors - 1) / kGroupSectors;
-        tbb::enumerable_thread_specific<SweepScratch> scratch;
         tbb::parallel_for(std::uint32_t(0), kAxes * groups, [&](std::uint32_t task) {
             sweep_group(L, task / groups, task % groups, ranges, bitmask_.data(),
-                        hierarchy_.data(), scratch.local());
+                        hierarchy_.data(), scratch.sweep.local());
         });
         t.bitmask_ms = ms_since(t1);
     });

@@ -179,7 +179,9 @@ private:
     std::size_t size_ = 0, capacity_ = 0;
 };
 
-/// The grid: bounds, layout, `order`, bitmask and hierarchy words.
+struct BuildScratch;
+
+/// The grid: bounds, layout, `order`, bitmask and hierarchy words. Move-only.
 class Grid {
 public:
     /// An empty grid: no entries, no candidates anywhere.
@@ -237,6 +239,10 @@ private:
     std::vector<std::uint32_t> order_;
     WordBuffer bitmask_, hierarchy_;
     BuildTimings timings_;
+    struct ScratchFree {
+        void operator()(BuildScratch* s) const;
+    };
+    std::unique_ptr<BuildScratch, ScratchFree> scratch_;  // kept for rebuilds
 };
 
 template <class Fn>

@@ -9,11 +9,9 @@
 #define HBIG_LAYOUT_H
 
 #ifdef __cplusplus
-#include <cmath>
 #include <cstdint>
 namespace hbig {
 using uint = std::uint32_t;
-using std::floor;
 #define HBIG_CONST inline constexpr
 #define HBIG_FN inline
 #define HBIG_PRECISE
@@ -59,20 +57,25 @@ HBIG_FN float clamp_to_cells(float t, float hi)
 /// The slab of coordinate x on an axis whose bounds start at lo, with
 /// inv = float(R) / (hi - lo) computed once in float32 (DESIGN.md §3):
 /// int(clamp(floor((x - lo) * inv), 0, R - 1)), clamped while still a float.
+/// Computed as the truncation of the clamped value, which equals it for every
+/// float (NaN and infinities included): clamping commutes with floor at the
+/// integer limits, and truncating a non-negative value is its floor. This
+/// needs no floor instruction (x86-64 has none before SSE4.1).
 HBIG_FN uint slab_of(float x, float lo, float inv, uint resolution)
 {
     HBIG_PRECISE float d = x - lo;
     HBIG_PRECISE float t = d * inv;
-    return uint(clamp_to_cells(floor(t), float(resolution - 1u)));
+    return uint(clamp_to_cells(t, float(resolution - 1u)));
 }
 
 /// One Morton coordinate: min(1023, floor((c - lo) * scale)) with
-/// scale = 1024 / (C.hi - C.lo), or 0 on a degenerate axis.
+/// scale = 1024 / (C.hi - C.lo), or 0 on a degenerate axis; truncation of
+/// the clamped value as in slab_of.
 HBIG_FN uint morton_cell(float c, float lo, float scale)
 {
     HBIG_PRECISE float d = c - lo;
     HBIG_PRECISE float t = d * scale;
-    return uint(clamp_to_cells(floor(t), float(kMortonMaxCell)));
+    return uint(clamp_to_cells(t, float(kMortonMaxCell)));
 }
 
 /// Spreads the low 10 bits of v so that bit i lands on bit 3i.
