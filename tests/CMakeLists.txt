@@ -13,5 +13,9 @@ function(hbig_add_suite name)
     HBIG_EXE="$<TARGET_FILE:hbig>"
     HBIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HBIG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${S_LABELS}" DISCOVERY_TIMEOUT 120)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${S_LABELS}" DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES NO_PRETTY_TYPES)
 endfunction()
+
+add_subdirectory(hbig)
+add_subdirectory(cli)
+add_subdirectory(install)

@@ -1,12 +1,23 @@
 // embree: an Embree BVH over the entry boxes (user geometry), queried with
 // rtcPointQuery at radius 0; the callback keeps a box only when the closed
 // box contains the point, so the result is exact.
+//
+// Embree discards primitives whose bounds reach beyond about 1.8e18, so box
+// bounds and query points are both clamped to [-kReach, kReach] on the way
+// in. Clamping is monotone (p in box implies clamp(p) in clamp(box)), so no
+// containing box is lost; the callback tests the original box and point.
 #include "embree/embree.h"
 #include "lookup/lookup.h"
 #include "lookup/timer.h"
 
+#include <algorithm>
+
 namespace hbig {
 namespace {
+
+constexpr float kReach = 1e18f;
+
+float clamp_reach(float x) { return std::clamp(x, -kReach, kReach); }
 
 struct QueryState {
     const Box* boxes;
@@ -39,9 +50,9 @@ public:
     {
         if (boxes_.empty()) return;
         RTCPointQuery q;
-        q.x = p.x;
-        q.y = p.y;
-        q.z = p.z;
+        q.x = clamp_reach(p.x);
+        q.y = clamp_reach(p.y);
+        q.z = clamp_reach(p.z);
         q.time = 0.0f;
         q.radius = 0.0f;
         RTCPointQueryContext context;
@@ -56,12 +67,12 @@ private:
     static void bounds(const RTCBoundsFunctionArguments* args)
     {
         const Box& b = static_cast<const Box*>(args->geometryUserPtr)[args->primID];
-        args->bounds_o->lower_x = b.lo.x;
-        args->bounds_o->lower_y = b.lo.y;
-        args->bounds_o->lower_z = b.lo.z;
-        args->bounds_o->upper_x = b.hi.x;
-        args->bounds_o->upper_y = b.hi.y;
-        args->bounds_o->upper_z = b.hi.z;
+        args->bounds_o->lower_x = clamp_reach(b.lo.x);
+        args->bounds_o->lower_y = clamp_reach(b.lo.y);
+        args->bounds_o->lower_z = clamp_reach(b.lo.z);
+        args->bounds_o->upper_x = clamp_reach(b.hi.x);
+        args->bounds_o->upper_y = clamp_reach(b.hi.y);
+        args->bounds_o->upper_z = clamp_reach(b.hi.z);
     }
     static bool visit(RTCPointQueryFunctionArguments* args)
     {

@@ -1,0 +1,183 @@
+// The HBIG's candidates equal, set for set, the DESIGN.md §3 predicate
+// (written independently in test_support.h) and contain every box that
+// contains the point; every strategy agrees exactly after the exact test.
+#include "test_support.h"
+
+#include "lookup/lookup.h"
+
+#include <gtest/gtest.h>
+
+#include <tuple>
+
+namespace hbig::test {
+namespace {
+
+const Box kScene{{-5.0f, 0.0f, 2.0f}, {25.0f, 13.0f, 16.0f}};
+
+std::size_t point_budget(std::size_t n)
+{
+    // Keep n * points (the predicate's cost) near 2e7.
+    return std::clamp<std::size_t>(20'000'000 / std::max<std::size_t>(n, 1), 150, 3000);
+}
+
+/// Checks every probe point of a built grid against the predicate; reports the first mismatch.
+void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, const std::vector<Vec3>& pts,
+                              const std::string& what)
+{
+    const std::uint32_t R = g.layout().resolution;
+    for (const Vec3& p : pts) {
+        const std::vector<std::uint32_t> got = grid_candidates(g, p);
+        ASSERT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end())
+            << what << ": duplicate candidate at " << str(p);
+        const std::vector<std::uint32_t> want = design_candidates(boxes, g.bounds(), R, p);
+        ASSERT_EQ(want, got) << what << ": first mismatch at " << str(p) << ": " << first_difference(want, got);
+        const std::vector<std::uint32_t> inside = containing(boxes, p);
+        ASSERT_TRUE(std::includes(got.begin(), got.end(), inside.begin(), inside.end()))
+            << what << ": false negative at " << str(p) << ": " << first_difference(inside, got);
+    }
+}
+
+class CandidatesTest : public ::testing::TestWithParam<std::tuple<std::size_t, std::uint32_t>> {};
+
+TEST_P(CandidatesTest, EqualPredicateForEverySortAndHierarchyVariant)
+{
+    const auto [n, R] = GetParam();
+    const std::vector<Box> boxes = mixed_boxes(n, kScene, 1000 + n);
+    const Toggle toggles[] = {Toggle::On, Toggle::Off};
+    for (Toggle sort : toggles)
+        for (Toggle hierarchy : toggles) {
+            BuildOptions o;
+            o.resolution = R;
+            o.sort = sort;
+            o.hierarchy = hierarchy;
+            const Grid g = Grid::build(boxes, o);
+            ASSERT_EQ(g.layout().sorted, sort == Toggle::On);
+            ASSERT_EQ(g.layout().hierarchy, hierarchy == Toggle::On);
+            ASSERT_EQ(g.memory_bytes(), (g.bitmask().size() + g.hierarchy().size() + n) * 4);
+            const std::string what = "n=" + std::to_string(n) + " R=" + std::to_string(R) +
+                                     (sort == Toggle::On ? " sorted" : " unsorted") +
+                                     (hierarchy == Toggle::On ? " hierarchy" : " flat");
+            const std::vector<Vec3> pts = probe_points(boxes, g.bounds(), R, point_budget(n), 7 * n + R);
+            expect_matches_predicate(g, boxes, pts, what);
+        }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, CandidatesTest,
+                         ::testing::Combine(::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
+                                            ::testing::Values(1u, 2u, 511u, 512u, 65536u)),
+                         [](const auto& info) {
+                             return "n" + std::to_string(std::get<0>(info.param)) + "_R" +
+                                    std::to_string(std::get<1>(info.param));
+                         });
+
+TEST(CandidatesAuto, SortAndHierarchySwitchOnAtTheThreshold)
+{
+    for (std::size_t n : {1023u, 1024u}) {
+        const Grid g = Grid::build(mixed_boxes(n, kScene, 5));
+        EXPECT_EQ(g.layout().sorted, n >= kAutoThreshold) << n;
+        EXPECT_EQ(g.layout().hierarchy, n >= kAutoThreshold) << n;
+        EXPECT_EQ(g.layout().units, n >= kAutoThreshold ? 1u : 0u) << n;
+    }
+}
+
+TEST(CandidatesAuto, LightLikeBoxesMatchPredicate)
+{
+    // Many small boxes (the renderer's case) with sorting and the hierarchy on.
+    const std::vector<Box> boxes = cubes(20000, kScene, 0.7f, 3);
+    const Grid g = Grid::build(boxes);
+    ASSERT_TRUE(g.layout().sorted && g.layout().hierarchy);
+    expect_matches_predicate(g, boxes, probe_points(boxes, g.bounds(), 512, 2000, 4), "light-like n=20000");
+}
+
+TEST(CandidatesAuto, DefaultBoundsAreTheUnionOfTheBoxes)
+{
+    const std::vector<Box> boxes = mixed_boxes(500, kScene, 9);
+    Box u = boxes[0];
+    for (const Box& b : boxes)
+        for (int a = 0; a < 3; ++a) {
+            u.lo[a] = std::min(u.lo[a], b.lo[a]);
+            u.hi[a] = std::max(u.hi[a], b.hi[a]);
+        }
+    const Grid g = Grid::build(boxes);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(g.bounds().lo[a], u.lo[a]);
+        EXPECT_EQ(g.bounds().hi[a], u.hi[a]);
+        EXPECT_EQ(g.inv()[a], float(kDefaultResolution) / (u.hi[a] - u.lo[a]));
+    }
+}
+
+TEST(CandidatesAuto, RebuildWithOtherSizesGivesTheSameWordsAsAFreshBuild)
+{
+    // Storage is reused across rebuilds: no stale words may survive.
+    Grid g;
+    const std::pair<std::size_t, std::uint32_t> sizes[] = {{5000, 512}, {300, 17}, {70000, 256}, {0, 4}, {1500, 1000}};
+    for (const auto& [n, R] : sizes) {
+        const std::vector<Box> boxes = mixed_boxes(n, kScene, n);
+        BuildOptions o;
+        o.resolution = R;
+        g.rebuild(boxes, o);
+        const Grid fresh = Grid::build(boxes, o);
+        ASSERT_TRUE(std::equal(g.order().begin(), g.order().end(), fresh.order().begin(), fresh.order().end())) << n;
+        ASSERT_TRUE(std::equal(g.bitmask().begin(), g.bitmask().end(), fresh.bitmask().begin(), fresh.bitmask().end()))
+            << n;
+        ASSERT_TRUE(std::equal(g.hierarchy().begin(), g.hierarchy().end(), fresh.hierarchy().begin(),
+                               fresh.hierarchy().end()))
+            << n;
+    }
+}
+
+TEST(CandidatesAuto, ThreadCountDoesNotChangeTheWords)
+{
+    const std::vector<Box> boxes = mixed_boxes(9000, kScene, 11);
+    BuildOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const Grid a = Grid::build(boxes, one), b = Grid::build(boxes, two);
+    EXPECT_TRUE(std::equal(a.bitmask().begin(), a.bitmask().end(), b.bitmask().begin(), b.bitmask().end()));
+    EXPECT_TRUE(std::equal(a.hierarchy().begin(), a.hierarchy().end(), b.hierarchy().begin(), b.hierarchy().end()));
+    EXPECT_TRUE(std::equal(a.order().begin(), a.order().end(), b.order().begin(), b.order().end()));
+}
+
+/// Every strategy, after keeping only containing boxes, equals brute; the
+/// exact ones (embree, brute) need no filtering.
+class StrategiesTest : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(StrategiesTest, AllAgreeExactlyAfterTheExactTest)
+{
+    const std::size_t n = GetParam();
+    const std::vector<Box> boxes = mixed_boxes(n, kScene, 77 + n);
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    const std::unique_ptr<Lookup> brute = make_lookup("brute", boxes, lo);
+    const Box B = resolve_bounds(boxes, std::nullopt, kDefaultResolution);
+    const std::vector<Vec3> pts = probe_points(boxes, B, kDefaultResolution, point_budget(n), 13 + n);
+    for (const char* name : {"hbig", "grid:16", "grid:32", "embree"}) {
+        const std::unique_ptr<Lookup> lookup = make_lookup(name, boxes, lo);
+        std::vector<std::uint32_t> got, want;
+        for (const Vec3& p : pts) {
+            got.clear();
+            want.clear();
+            lookup->candidates(p, got);
+            brute->candidates(p, want);
+            std::sort(got.begin(), got.end());
+            ASSERT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << name << ": duplicate at " << str(p);
+            ASSERT_TRUE(std::includes(got.begin(), got.end(), want.begin(), want.end()))
+                << name << " n=" << n << ": false negative at " << str(p) << ": " << first_difference(want, got);
+            if (!lookup->exact()) std::erase_if(got, [&](std::uint32_t e) { return !boxes[e].contains(p); });
+            ASSERT_EQ(want, got) << name << " n=" << n << " at " << str(p) << ": " << first_difference(want, got);
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, StrategiesTest, ::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
+                         [](const auto& info) { return "n" + std::to_string(info.param); });
+
+TEST(Strategies, UnknownNamesAndBadParametersAreRefused)
+{
+    const std::vector<Box> boxes = mixed_boxes(10, kScene, 1);
+    for (const char* bad : {"nope", "grid:", "grid:0", "grid:x", "grid:513", "grid:16x", "HBIG"})
+        EXPECT_THROW(make_lookup(bad, boxes), Error) << bad;
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -1,0 +1,19 @@
+# Installs the project into a fresh prefix, then configures, builds and runs
+# examples/consumer against it with find_package(hbig).
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P consumer.cmake
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(prefix "${WORK_DIR}/prefix")
+foreach(step
+    "${CMAKE_COMMAND};--install;${BUILD_DIR};--prefix;${prefix}"
+    "${CMAKE_COMMAND};-S;${SOURCE_DIR}/examples/consumer;-B;${WORK_DIR}/build;-G;Ninja;-DCMAKE_PREFIX_PATH=${prefix}"
+    "${CMAKE_COMMAND};--build;${WORK_DIR}/build"
+    "${WORK_DIR}/build/consumer")
+  execute_process(COMMAND ${step} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "step failed (${rc}): ${step}\n${out}\n${err}")
+  endif()
+endforeach()
+if(NOT EXISTS "${prefix}/bin/hbig" OR NOT EXISTS "${prefix}/include/hbig/grid.h")
+  message(FATAL_ERROR "install is missing the hbig program or the headers")
+endif()
+message(STATUS "consumer output:\n${out}")
