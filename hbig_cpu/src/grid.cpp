@@ -15,6 +15,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <sys/mman.h>
 #include <unistd.h>
 
 namespace hbig {
@@ -93,8 +94,7 @@ struct SweepScratch {
 
 /// Stable LSD radix sort of 30-bit keys (3 passes of 10 bits) carrying the
 /// original indices; equal keys keep their input order.
-void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32_t>& values,
-                       std::vector<std::uint32_t>& keys2, std::vector<std::uint32_t>& values2)
+void radix_sort_by_key(WordBuffer& keys, WordBuffer& values, WordBuffer& keys2, WordBuffer& values2)
 {
     const std::size_t n = keys.size();
     keys2.resize(n);
@@ -103,7 +103,7 @@ void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32
     for (unsigned pass = 0; pass < 3; ++pass) {
         const unsigned shift = pass * kDigitBits;
         std::array<std::uint32_t, kDigits> count{};
-        for (std::uint32_t k : keys) ++count[(k >> shift) & (kDigits - 1)];
+        for (std::size_t i = 0; i < n; ++i) ++count[(keys[i] >> shift) & (kDigits - 1)];
         std::uint32_t sum = 0;
         for (auto& c : count) sum += std::exchange(c, sum);
         for (std::size_t i = 0; i < n; ++i) {
@@ -122,8 +122,8 @@ void radix_sort_by_key(std::vector<std::uint32_t>& keys, std::vector<std::uint32
 /// Buffers a build needs besides the grid itself, kept across rebuilds so a
 /// steady-state rebuild allocates (and page-faults) nothing.
 struct BuildScratch {
-    std::vector<std::uint32_t> keys, values, keys2, values2;
-    std::vector<SlabRange> ranges;
+    WordBuffer keys, values, keys2, values2;
+    PodBuffer<SlabRange> ranges;
     tbb::enumerable_thread_specific<SweepScratch> sweep;
 };
 
@@ -140,8 +140,8 @@ void morton_order(std::span<const Box> entries, std::uint32_t* order, BuildScrat
         return Box{c, c};
     });
     const Vec3 scale = morton_scale(cbounds);
-    std::vector<std::uint32_t>& keys = scratch.keys;
-    std::vector<std::uint32_t>& values = scratch.values;
+    WordBuffer& keys = scratch.keys;
+    WordBuffer& values = scratch.values;
     keys.resize(n);
     values.resize(n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
@@ -155,7 +155,7 @@ void morton_order(std::span<const Box> entries, std::uint32_t* order, BuildScrat
                           }
                       });
     radix_sort_by_key(keys, values, scratch.keys2, scratch.values2);
-    std::copy(values.begin(), values.end(), order);
+    std::copy_n(values.data(), n, order);
 }
 
 constexpr unsigned kBlockSectors = 4;
@@ -262,16 +262,33 @@ void sweep_group(const GridLayout& L, unsigned axis, std::uint32_t group,
 
 }  // namespace
 
-WordBuffer::WordBuffer(std::size_t words) { resize(words); }
+namespace {
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+constexpr std::size_t kMapThreshold = std::size_t(256) << 10;
 
-void WordBuffer::resize(std::size_t words)
+std::size_t mapped_size(std::size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
+}
+
+void* allocate_large(std::size_t bytes)
 {
-    if (words > capacity_) {
-        data_.reset(static_cast<std::uint32_t*>(
-            ::operator new[](words * sizeof(std::uint32_t), std::align_val_t(64))));
-        capacity_ = words;
-    }
-    size_ = words;
+    if (bytes == 0) return nullptr;
+    if (bytes < kMapThreshold) return ::operator new(bytes, std::align_val_t(64));
+    bytes = mapped_size(bytes);
+    void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes, MADV_HUGEPAGE);  // a hint: without THP the pages are just small
+#endif
+    return p;
+}
+
+void free_large(void* p, std::size_t bytes) noexcept
+{
+    if (!p) return;
+    if (bytes < kMapThreshold)
+        ::operator delete(p, std::align_val_t(64));
+    else
+        munmap(p, mapped_size(bytes));
 }
 
 GridLayout make_layout(std::size_t entries, std::uint32_t resolution, bool sorted,
@@ -400,7 +417,7 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         t.sort_ms = ms_since(t1);
 
         t1 = Clock::now();
-        std::vector<SlabRange>& ranges = scratch.ranges;
+        PodBuffer<SlabRange>& ranges = scratch.ranges;
         ranges.resize(n);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048),
                           [&](const tbb::blocked_range<std::size_t>& r) {
@@ -422,7 +439,7 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         const std::uint32_t groups = L.hierarchy ? std::uint32_t(L.unit_row_words())
                                                  : (L.sectors + kGroupSectors - 1) / kGroupSectors;
         tbb::parallel_for(std::uint32_t(0), kAxes * groups, [&](std::uint32_t task) {
-            sweep_group(L, task / groups, task % groups, ranges, bitmask_.data(),
+            sweep_group(L, task / groups, task % groups, {ranges.data(), ranges.size()}, bitmask_.data(),
                         hierarchy_.data(), scratch.sweep.local());
         });
         t.bitmask_ms = ms_since(t1);

@@ -26,6 +26,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -159,25 +160,67 @@ struct BuildTimings {
     double total_ms = 0;      ///< everything, allocation and validation included
 };
 
-/// 64-byte aligned, uninitialised uint32 storage (every builder writes every word).
-class WordBuffer {
+/// Uninitialised storage for `bytes` bytes, 64-byte aligned. Requests of
+/// 256 KiB and up are mapped directly, rounded up to 2 MiB, and asked for
+/// transparent huge pages: a grid's rows are strided by W sectors, and with
+/// 4 KiB pages a build pays a page fault and a TLB miss for nearly every row.
+/// Throws std::bad_alloc.
+void* allocate_large(std::size_t bytes);
+/// Frees what allocate_large returned for the same size.
+void free_large(void* p, std::size_t bytes) noexcept;
+
+/// Uninitialised storage of trivially copyable T from allocate_large; every
+/// builder writes every element. Resizing keeps a large enough allocation.
+template <class T>
+class PodBuffer {
 public:
-    WordBuffer() = default;
-    explicit WordBuffer(std::size_t words);
-    std::uint32_t* data() { return data_.get(); }
-    const std::uint32_t* data() const { return data_.get(); }
+    PodBuffer() = default;
+    explicit PodBuffer(std::size_t count) { resize(count); }
+    ~PodBuffer() { free_large(data_, capacity_ * sizeof(T)); }
+    PodBuffer(PodBuffer&& o) noexcept
+        : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)),
+          capacity_(std::exchange(o.capacity_, 0))
+    {
+    }
+    PodBuffer& operator=(PodBuffer&& o) noexcept
+    {
+        std::swap(data_, o.data_);
+        std::swap(size_, o.size_);
+        std::swap(capacity_, o.capacity_);
+        return *this;
+    }
+    T* data() { return data_; }
+    const T* data() const { return data_; }
+    T* begin() { return data_; }
+    T* end() { return data_ + size_; }
+    T& operator[](std::size_t i) { return data_[i]; }
+    const T& operator[](std::size_t i) const { return data_[i]; }
     std::size_t size() const { return size_; }
     std::size_t capacity() const { return capacity_; }
     /// Resizes; keeps the allocation when it is large enough (contents undefined).
-    void resize(std::size_t words);
+    void resize(std::size_t count)
+    {
+        if (count > capacity_) {
+            T* p = static_cast<T*>(allocate_large(count * sizeof(T)));
+            free_large(data_, capacity_ * sizeof(T));
+            data_ = p;
+            capacity_ = count;
+        }
+        size_ = count;
+    }
+    void swap(PodBuffer& o) noexcept
+    {
+        std::swap(data_, o.data_);
+        std::swap(size_, o.size_);
+        std::swap(capacity_, o.capacity_);
+    }
 
 private:
-    struct Free {
-        void operator()(std::uint32_t* p) const { ::operator delete[](p, std::align_val_t(64)); }
-    };
-    std::unique_ptr<std::uint32_t[], Free> data_;
+    T* data_ = nullptr;
     std::size_t size_ = 0, capacity_ = 0;
 };
+
+using WordBuffer = PodBuffer<std::uint32_t>;
 
 struct BuildScratch;
 
@@ -236,8 +279,7 @@ private:
     GridLayout layout_;
     Box bounds_{{0, 0, 0}, {1, 1, 1}};
     Vec3 inv_{1, 1, 1};
-    std::vector<std::uint32_t> order_;
-    WordBuffer bitmask_, hierarchy_;
+    WordBuffer order_, bitmask_, hierarchy_;
     BuildTimings timings_;
     struct ScratchFree {
         void operator()(BuildScratch* s) const;
@@ -292,6 +334,16 @@ inline void Grid::for_each_candidate(Vec3 p, Fn&& fn) const
     for (unsigned a = 0; a < kAxes; ++a)
         units[a] = hierarchy_.data() + layout_.unit_row_offset(a, slabs[a]);
     const std::size_t unit_words = layout_.unit_row_words();
+    // First pass: prefetch the three slabs' words of every sector the
+    // hierarchy lets through, so their cache misses overlap; second pass: visit.
+    for (std::size_t w = 0; w < unit_words; ++w) {
+        std::uint32_t m = units[0][w] & units[1][w] & units[2][w];
+        while (m != 0) {
+            const std::size_t word = (w * kWordBits + unsigned(std::countr_zero(m))) * kWordsPerSector;
+            for (unsigned a = 0; a < kAxes; ++a) __builtin_prefetch(rows[a] + word);
+            m &= m - 1;
+        }
+    }
     for (std::size_t w = 0; w < unit_words; ++w) {
         // Hierarchy word w covers sectors 32w .. 32w + 31.
         std::uint32_t m = units[0][w] & units[1][w] & units[2][w];
