@@ -5,6 +5,8 @@ add_executable(hbig
   hbig/atomic_file.cpp
   hbig/bench_cmd.cpp
   hbig/query_cmd.cpp
+  hbig/render_cmd.cpp
+  hbig/scene_cmd.cpp
   hbig/text_input.cpp)
 target_compile_definitions(hbig PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig PRIVATE hbig_tracer CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)

@@ -9,3 +9,31 @@ add_library(hbig_tracer STATIC
   lookup/lookup_hbig.cpp)
 target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hbig_tracer PUBLIC hbig::cpu embree TBB::tbb PRIVATE hbig_options)
+
+# The path tracer proper (scene loading, rendering, output): tinygltf (Debian
+# ships it as a shared library), OpenImageIO through pkg-config (DESIGN.md
+# §10: Debian's CMake target is broken), glm, and stb's folder for tinygltf.
+find_package(TinyGLTF REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+target_sources(hbig_tracer PRIVATE
+  output/atomic_output.cpp
+  output/exr_output.cpp
+  render/bsdf.cpp
+  render/camera.cpp
+  render/integrator.cpp
+  render/light_set.cpp
+  render/renderer.cpp
+  render/scene_geometry.cpp
+  scene/gltf_file.cpp
+  scene/gltf_loader.cpp
+  scene/gltf_validate.cpp
+  scene/light.cpp
+  scenegen/atrium.cpp
+  scenegen/cornell.cpp
+  scenegen/mesh_builder.cpp
+  scenegen/scatter.cpp)
+target_include_directories(hbig_tracer PUBLIC /usr/include/stb)
+target_link_libraries(hbig_tracer PUBLIC TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json)

@@ -9,5 +9,7 @@ namespace hbig {
 /// exit status in status (errors are thrown as InputError / RunError).
 void add_query_command(CLI::App& app, int& status);
 void add_bench_command(CLI::App& app, int& status);
+void add_render_command(CLI::App& app, int& status);
+void add_scene_command(CLI::App& app, int& status);
 
 }  // namespace hbig

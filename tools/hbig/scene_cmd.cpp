@@ -1,0 +1,84 @@
+// hbig scene: the built-in scenes (atrium, cornell) and light scattering
+// over a scene's open space (DESIGN.md §8). Output .glb or .gltf by extension.
+#include "cli_error.h"
+#include "commands.h"
+
+#include "output/atomic_output.h"
+#include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scene/light.h"
+#include "scenegen/scenes.h"
+
+#include <iostream>
+#include <memory>
+
+namespace hbig {
+namespace {
+
+struct SceneOptions {
+    std::string input, output;
+    std::uint32_t lights = 4096;
+    std::uint64_t seed = 0;
+    float reach = 24.0f;
+    float cutoff = kDefaultLightCutoff;
+};
+
+void check_extension(const std::string& path)
+{
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (ext != ".glb" && ext != ".gltf") throw InputError(path + ": the output must end in .glb or .gltf");
+}
+
+int write_model(const tinygltf::Model& model, const std::string& output)
+{
+    try {
+        write_gltf_model(model, output);
+    } catch (const OutputError& e) {
+        throw RunError(e.what());
+    }
+    std::cerr << "hbig scene: wrote " << output << "\n";
+    return 0;
+}
+
+}  // namespace
+
+void add_scene_command(CLI::App& app, int& status)
+{
+    auto o = std::make_shared<SceneOptions>();
+    CLI::App* s = app.add_subcommand("scene", "Generate the built-in scenes, or scatter lights over a scene");
+    s->require_subcommand(1);
+
+    CLI::App* atrium = s->add_subcommand("atrium", "A Sponza-like atrium (~30 x 18 x 13 m, > 100,000 triangles, no lights)");
+    atrium->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
+    atrium->callback([o, &status] {
+        check_extension(o->output);
+        status = write_model(make_atrium(), o->output);
+    });
+
+    CLI::App* cornell = s->add_subcommand("cornell", "A Cornell box with one point light");
+    cornell->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
+    cornell->callback([o, &status] {
+        check_extension(o->output);
+        status = write_model(make_cornell(), o->output);
+    });
+
+    CLI::App* scatter = s->add_subcommand("scatter", "Add N coloured point lights at random points of a scene's open space");
+    scatter->add_option("input", o->input, "Input scene (.glb or .gltf)")->required();
+    scatter->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
+    scatter->add_option("--lights", o->lights, "Number of lights")->check(CLI::Range(1u, 1u << 20))->capture_default_str();
+    scatter->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+    scatter->add_option("--reach", o->reach, "Lights reaching a point of the open space, on average")
+        ->check(CLI::Range(0.5f, 1e5f))
+        ->capture_default_str();
+    scatter->add_option("--light-cutoff", o->cutoff, "Cutoff the lights' radius follows (as hbig render's)")
+        ->check(CLI::Range(1e-9f, 1e9f));
+    scatter->callback([o, &status] {
+        check_extension(o->output);
+        tinygltf::Model model = load_gltf_model(o->input);
+        const Scene scene = load_scene(o->input);
+        scatter_lights(model, scene, o->lights, o->seed, o->reach, o->cutoff);
+        status = write_model(model, o->output);
+    });
+}
+
+}  // namespace hbig

@@ -1,0 +1,90 @@
+#include "output/exr_output.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+
+namespace hbig {
+
+void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata)
+{
+    const PixelBounds& b = image.bounds;
+    std::vector<std::string> names{"R", "G", "B", "A"};
+    std::vector<std::pair<const std::vector<float>*, int>> sources;  // (layer, component)
+    for (int c = 0; c < 4; ++c) sources.emplace_back(&image.rgba, c);
+    const auto add = [&](const std::vector<float>& layer, std::initializer_list<const char*> channels) {
+        int c = 0;
+        for (const char* n : channels) {
+            names.emplace_back(n);
+            sources.emplace_back(&layer, c++);
+        }
+    };
+    if (layers.albedo) add(image.albedo, {"Albedo.R", "Albedo.G", "Albedo.B"});
+    if (layers.normal) add(image.normal, {"N.X", "N.Y", "N.Z"});
+    if (layers.depth) add(image.depth, {"Z"});
+    if (layers.lights) {
+        add(image.candidates, {"LightCandidates"});
+        add(image.in_range, {"LightsInRange"});
+    }
+    const std::size_t nch = names.size(), pixels = std::size_t(b.width()) * std::size_t(b.height());
+    std::vector<float> data(pixels * nch);
+    for (std::size_t ch = 0; ch < nch; ++ch) {
+        const std::vector<float>& layer = *sources[ch].first;
+        const std::size_t stride = layer.size() / std::max<std::size_t>(pixels, 1), comp = std::size_t(sources[ch].second);
+        for (std::size_t p = 0; p < pixels; ++p) data[p * nch + ch] = layer[p * stride + comp];
+    }
+
+    OIIO::ImageSpec spec(b.width(), b.height(), int(nch), OIIO::TypeDesc::FLOAT);
+    spec.x = b.x0;
+    spec.y = b.y0;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = image.full_width;
+    spec.full_height = image.full_height;
+    spec.channelnames = names;
+    spec.alpha_channel = 3;
+    spec.z_channel = layers.depth ? int(std::find(names.begin(), names.end(), "Z") - names.begin()) : -1;
+    spec.attribute("compression", "zip");
+    for (const auto& [k, v] : metadata.strings) spec.attribute(k, v);
+    for (const auto& [k, v] : metadata.floats) spec.attribute(k, v);
+    for (const auto& [k, v] : metadata.ints) spec.attribute(k, v);
+    // glm's column-major storage is Imath's row-vector M44f layout.
+    for (const auto& [k, m] : metadata.matrices) spec.attribute(k, OIIO::TypeMatrix44, glm::value_ptr(m));
+
+    const std::string& path = out.temp_path();
+    auto file = OIIO::ImageOutput::create(path);
+    if (!file) throw OutputError(out.target().string() + ": cannot write EXR (" + OIIO::geterror() + ")");
+    if (!file->open(path, spec) || !file->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !file->close())
+        throw OutputError(out.target().string() + ": cannot write EXR (" + file->geterror() + ")");
+    out.commit();
+}
+
+float ExrImage::at(int i, int j, const std::string& name) const
+{
+    const auto it = std::find(channels.begin(), channels.end(), name);
+    if (it == channels.end()) throw OutputError("no channel " + name);
+    return pixels[(std::size_t(j) * std::size_t(width) + std::size_t(i)) * channels.size() + std::size_t(it - channels.begin())];
+}
+
+ExrImage read_exr(const std::string& path)
+{
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw OutputError(path + ": cannot read (" + OIIO::geterror() + ")");
+    const OIIO::ImageSpec& spec = in->spec();
+    ExrImage img;
+    img.width = spec.width;
+    img.height = spec.height;
+    img.x = spec.x;
+    img.y = spec.y;
+    img.full_width = spec.full_width;
+    img.full_height = spec.full_height;
+    img.channels = spec.channelnames;
+    img.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+        throw OutputError(path + ": cannot read (" + in->geterror() + ")");
+    return img;
+}
+
+}  // namespace hbig

@@ -1,0 +1,43 @@
+// output/exr_output.h - the render as OpenEXR through OpenImageIO (DESIGN.md
+// §7): beauty RGBA float, data layers float (Albedo.R/G/B, N.X/Y/Z, Z,
+// LightCandidates, LightsInRange), the crop as the data window inside the
+// full display window, and metadata.
+#pragma once
+
+#include "output/atomic_output.h"
+#include "render/renderer.h"
+
+#include <glm/glm.hpp>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hbig {
+
+/// Which data layers to write next to the beauty.
+struct ExrLayers {
+    bool albedo = true, normal = true, depth = true, lights = true;
+};
+
+struct ExrMetadata {
+    std::vector<std::pair<std::string, std::string>> strings;
+    std::vector<std::pair<std::string, float>> floats;
+    std::vector<std::pair<std::string, int>> ints;
+    std::vector<std::pair<std::string, glm::mat4>> matrices;
+};
+
+/// Writes image into out's temporary file and commits it; throws OutputError.
+void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata);
+
+/// Reads an EXR's channels by name (tests and tools); throws OutputError.
+struct ExrImage {
+    int width = 0, height = 0, x = 0, y = 0, full_width = 0, full_height = 0;
+    std::vector<std::string> channels;
+    std::vector<float> pixels;  ///< interleaved, channels.size() per pixel
+    /// The value of channel name at data-window pixel (i, j); throws if absent.
+    float at(int i, int j, const std::string& name) const;
+};
+ExrImage read_exr(const std::string& path);
+
+}  // namespace hbig

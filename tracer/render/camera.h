@@ -1,0 +1,37 @@
+// render/camera.h - a pinhole camera on a full frame of width x height pixels.
+#pragma once
+
+#include "scene/scene.h"
+
+#include <glm/glm.hpp>
+
+namespace hbig {
+
+struct Ray {
+    glm::vec3 origin, direction;  ///< direction unit length
+};
+
+class PerspectiveCamera {
+public:
+    /// The frame's aspect ratio is width / height (the glTF aspectRatio is ignored).
+    PerspectiveCamera(const Camera& camera, int width, int height);
+    /// The ray through film position (x, y) in pixels, (0, 0) the top-left corner.
+    Ray generate(float x, float y) const;
+    /// Distance of p in front of the camera along its view axis.
+    float depth(glm::vec3 p) const;
+    /// World to camera space (camera looking down -Z, as glTF).
+    glm::mat4 world_to_camera() const { return world_to_camera_; }
+    /// World to NDC: x, y in [0, 1] across the full frame (y down, like
+    /// pixels), z = znear / depth, after the division by w.
+    glm::mat4 world_to_ndc() const;
+
+private:
+    glm::mat4 camera_to_world_, world_to_camera_;
+    float tan_half_ = 1, aspect_ = 1, znear_ = 0.01f;
+    int width_, height_;
+};
+
+/// A camera that frames bounds from +Z (a scene without cameras).
+Camera default_camera(const Box& bounds);
+
+}  // namespace hbig

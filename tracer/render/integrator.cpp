@@ -1,0 +1,142 @@
+#include "render/integrator.h"
+
+#include "render/bsdf.h"
+#include "scene/light.h"
+
+#include <algorithm>
+
+namespace hbig {
+namespace {
+
+constexpr int kRouletteDepth = 2;        // bounces before Russian roulette starts
+constexpr float kShadowEnd = 1.0f - 1e-4f;  // shadow rays stop just short of the light
+
+float weight(glm::vec3 c) { return c.r + c.g + c.b; }
+
+/// The material's values at a hit, textures applied.
+struct ShadingValues {
+    glm::vec3 base_color, emission;
+    float metallic, roughness, specular;
+};
+
+ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
+{
+    const Material& m = scene.materials[hit.material];
+    ShadingValues v{glm::vec3(m.base_color), m.emissive, m.metallic, m.roughness, m.specular};
+    if (m.base_color_texture >= 0) v.base_color *= glm::vec3(scene.textures[std::size_t(m.base_color_texture)].sample(hit.uv));
+    if (m.metallic_roughness_texture >= 0) {
+        const glm::vec4 t = scene.textures[std::size_t(m.metallic_roughness_texture)].sample(hit.uv);
+        v.roughness *= t.g;
+        v.metallic *= t.b;
+    }
+    if (m.emissive_texture >= 0) v.emission *= glm::vec3(scene.textures[std::size_t(m.emissive_texture)].sample(hit.uv));
+    return v;
+}
+
+}  // namespace
+
+bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
+{
+    const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
+    return !geometry_.occluded(o, target - o, kShadowEnd);
+}
+
+glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
+                                   PathScratch& s, PathCounters& counters) const
+{
+    // Unshadowed contribution of every light in range, in ascending light order.
+    s.contributions.resize(s.in_range.size());
+    float total = 0.0f;
+    for (std::size_t k = 0; k < s.in_range.size(); ++k) {
+        const PunctualLight& l = lights_.light(s.in_range[k]);
+        const glm::vec3 v = l.position - hit.p;
+        const float d2 = glm::dot(v, v);
+        glm::vec3 c(0.0f);
+        if (d2 > 0.0f) {
+            const glm::vec3 wi = v / std::sqrt(d2);
+            const float cos_s = glm::dot(hit.ns, wi);
+            if (glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f) {
+                const float atten = range_attenuation(d2, lights_.radius(s.in_range[k])) * spot_attenuation(l, -glm::dot(l.direction, wi));
+                c = bsdf.f(wo, wi) * l.intensity * (atten * cos_s);
+            }
+        }
+        s.contributions[k] = c;
+        total += weight(c);
+    }
+    glm::vec3 sum(0.0f);
+    if (!(total > 0.0f)) return sum;
+    if (settings_.light_sampling == LightSampling::All) {
+        for (std::size_t k = 0; k < s.in_range.size(); ++k) {
+            if (weight(s.contributions[k]) <= 0.0f) continue;
+            ++counters.shadow_rays;
+            if (visible(hit, lights_.light(s.in_range[k]).position)) sum += s.contributions[k];
+        }
+        return sum;
+    }
+    // One light, chosen in proportion to its unshadowed contribution.
+    const float u = rng.uniform() * total;
+    float run = 0.0f;
+    std::size_t chosen = s.in_range.size();
+    for (std::size_t k = 0; k < s.in_range.size(); ++k) {
+        const float w = weight(s.contributions[k]);
+        if (w <= 0.0f) continue;
+        chosen = k;
+        run += w;
+        if (u < run) break;
+    }
+    if (chosen == s.in_range.size()) return sum;
+    ++counters.shadow_rays;
+    const float pmf = weight(s.contributions[chosen]) / total;
+    if (visible(hit, lights_.light(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    return sum;
+}
+
+PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
+                             std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const
+{
+    PathSample out;
+    Ray ray = camera_ray;
+    glm::vec3 beta(1.0f);
+    for (int depth = 0;; ++depth) {
+        SurfaceHit hit;
+        if (!geometry_.intersect(ray, hit)) break;
+        const glm::vec3 wo = -ray.direction;
+        // Shade the side the ray arrived from.
+        if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
+        if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
+        const ShadingValues v = shade(scene_, hit);
+        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
+
+        const std::size_t candidates = lights_.in_range(hit.p, scratch.candidates, scratch.in_range);
+        ++counters.shading_points;
+        counters.candidates += candidates;
+        counters.in_range += scratch.in_range.size();
+        if (depth == 0) {
+            out.hit = true;
+            out.albedo = v.base_color;
+            out.normal = hit.ns;
+            out.depth = camera.depth(hit.p);
+            out.candidates = std::uint32_t(candidates);
+            out.in_range = std::uint32_t(scratch.in_range.size());
+        }
+        out.radiance += beta * v.emission;
+        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
+        out.radiance += beta * direct_light(hit, wo, bsdf, rng, scratch, counters);
+        if (depth >= settings_.max_depth) break;
+
+        const float u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+        const std::optional<BsdfSample> s = bsdf.sample(wo, u0, u1, u2);
+        if (!s || glm::dot(s->wi, hit.ng) <= 0.0f) break;
+        beta *= s->f * (glm::dot(s->wi, hit.ns) / s->pdf);
+        if (depth >= kRouletteDepth) {
+            const float q = std::min(1.0f, std::max({beta.r, beta.g, beta.b}));
+            if (!(rng.uniform() < q)) break;
+            beta /= q;
+        }
+        if (!(weight(beta) > 0.0f)) break;
+        ray = {offset_ray_origin(hit, s->wi), s->wi};
+    }
+    return out;
+}
+
+}  // namespace hbig

@@ -1,0 +1,72 @@
+// render/integrator.h - unidirectional path tracing with next-event
+// estimation to punctual lights in range (DESIGN.md §7).
+//
+// At every hit: emission (unweighted: emissive surfaces are only found by
+// BSDF sampling), then NEE to every light in range (LightSampling::All, the
+// paper's method) or to one light chosen in proportion to its estimated
+// unshadowed contribution (LightSampling::One), a shadow ray only for a light
+// in range with a non-zero contribution. Attenuation clamp(1-(d/r)^4,0,1)/d^2
+// times the spot falloff. max_depth 0 is direct light at the first hit only.
+// Russian roulette from the third bounce on.
+#pragma once
+
+#include "render/camera.h"
+#include "render/light_set.h"
+#include "render/rng.h"
+#include "render/scene_geometry.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace hbig {
+
+enum class LightSampling { All, One };
+
+struct IntegratorSettings {
+    int max_depth = 5;
+    LightSampling light_sampling = LightSampling::All;
+};
+
+/// What one camera sample found.
+struct PathSample {
+    glm::vec3 radiance{0.0f};
+    bool hit = false;
+    glm::vec3 albedo{0.0f}, normal{0.0f};  ///< first hit
+    float depth = 0;                       ///< first hit's camera depth
+    std::uint32_t candidates = 0, in_range = 0;  ///< at the first hit
+};
+
+/// Counters summed over samples (order-independent integers).
+struct PathCounters {
+    std::uint64_t shading_points = 0, candidates = 0, in_range = 0, shadow_rays = 0;
+};
+
+/// Per-thread scratch space, reused across samples.
+struct PathScratch {
+    std::vector<std::uint32_t> candidates, in_range;
+    std::vector<glm::vec3> contributions;
+};
+
+class Integrator {
+public:
+    Integrator(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights, const IntegratorSettings& settings)
+        : scene_(scene), geometry_(geometry), lights_(lights), settings_(settings)
+    {
+    }
+    /// Traces one camera ray; rng streams are keyed by (seed, pixel, sample).
+    PathSample trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
+                     std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const;
+
+private:
+    /// NEE at a hit (normals already facing wo).
+    glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
+                           PathScratch& scratch, PathCounters& counters) const;
+    bool visible(const SurfaceHit& hit, glm::vec3 target) const;
+
+    const Scene& scene_;
+    const SceneGeometry& geometry_;
+    const LightSet& lights_;
+    IntegratorSettings settings_;
+};
+
+}  // namespace hbig

@@ -1,0 +1,67 @@
+#include "render/light_set.h"
+
+#include "scene/light.h"
+
+#include <algorithm>
+
+namespace hbig {
+
+Box padded_geometry_box(const Box& b)
+{
+    const float size = std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z, 1e-3f});
+    const float pad = size * 1e-3f;
+    return {{b.lo.x - pad, b.lo.y - pad, b.lo.z - pad}, {b.hi.x + pad, b.hi.y + pad, b.hi.z + pad}};
+}
+
+LightSet::LightSet(const Scene& scene, float cutoff, const std::string& spec, LookupOptions options)
+    : lights_(&scene.lights)
+{
+    const Box geometry = padded_geometry_box(scene.bounds);
+    radius_.resize(scene.lights.size());
+    bool any = false;
+    for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
+        radius_[i] = light_radius(scene.lights[i], cutoff);
+        const Box b = light_box(scene.lights[i], radius_[i]);
+        if (scene.meshes.empty() || !(radius_[i] > 0.0f) || !b.overlaps(geometry)) continue;
+        if (!any) bounds_ = b;
+        any = true;
+        for (int a = 0; a < 3; ++a) {
+            bounds_.lo[a] = std::min(bounds_.lo[a], b.lo[a]);
+            bounds_.hi[a] = std::max(bounds_.hi[a], b.hi[a]);
+        }
+        boxes_.push_back(b);
+        entry_light_.push_back(i);
+    }
+    if (boxes_.empty()) return;
+    for (int a = 0; a < 3; ++a) {
+        bounds_.lo[a] = std::max(bounds_.lo[a], geometry.lo[a]);
+        bounds_.hi[a] = std::min(bounds_.hi[a], geometry.hi[a]);
+    }
+    options.hbig.bounds = bounds_;
+    lookup_ = make_lookup(spec, boxes_, options);
+}
+
+std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
+{
+    out.clear();
+    if (!lookup_) return 0;
+    scratch.clear();
+    const Vec3 q{p.x, p.y, p.z};
+    lookup_->candidates(q, scratch);
+    // Ascending entry order is ascending light order: sums are then the same
+    // whatever order the strategy reported candidates in.
+    std::sort(scratch.begin(), scratch.end());
+    for (std::uint32_t e : scratch) {
+        if (!boxes_[e].contains(q)) continue;
+        const std::uint32_t i = entry_light_[e];
+        const PunctualLight& l = (*lights_)[i];
+        const glm::vec3 v = p - l.position;
+        const float d2 = glm::dot(v, v);
+        if (!(d2 < radius_[i] * radius_[i])) continue;
+        if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
+        out.push_back(i);
+    }
+    return scratch.size();
+}
+
+}  // namespace hbig

@@ -1,0 +1,107 @@
+#include "render/renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <limits>
+#include <mutex>
+
+namespace hbig {
+namespace {
+
+constexpr int kTile = 16;
+
+struct Accumulator {
+    glm::vec3 radiance{0.0f}, albedo{0.0f}, normal{0.0f};
+    double depth = 0;
+    std::uint32_t hits = 0;
+    std::uint64_t candidates = 0, in_range = 0;
+};
+
+}  // namespace
+
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
+                         const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters)
+{
+    RenderImage img;
+    img.full_width = settings.width;
+    img.full_height = settings.height;
+    img.bounds = settings.bounds.width() > 0 ? settings.bounds : PixelBounds{0, settings.width, 0, settings.height};
+    const PixelBounds b = img.bounds;
+    const std::size_t pixels = std::size_t(b.width()) * std::size_t(b.height());
+    img.rgba.assign(pixels * 4, 0.0f);
+    img.albedo.assign(pixels * 3, 0.0f);
+    img.normal.assign(pixels * 3, 0.0f);
+    img.depth.assign(pixels, 0.0f);
+    img.candidates.assign(pixels, 0.0f);
+    img.in_range.assign(pixels, 0.0f);
+
+    const Integrator integrator(scene, geometry, lights, settings.integrator);
+    const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
+    const int tiles = tiles_x * tiles_y;
+    std::atomic<int> done{0};
+    std::atomic<std::uint64_t> shading{0}, cand{0}, inr{0}, shadow{0};
+    std::mutex progress_mutex;
+
+    const auto render_tile = [&](int tile) {
+        PathScratch scratch;
+        PathCounters pc;
+        const int tx = tile % tiles_x, ty = tile / tiles_x;
+        for (int y = b.y0 + ty * kTile; y < std::min(b.y1, b.y0 + (ty + 1) * kTile); ++y)
+            for (int x = b.x0 + tx * kTile; x < std::min(b.x1, b.x0 + (tx + 1) * kTile); ++x) {
+                // The pixel key is its place in the full frame: crops render the same pixels.
+                const std::uint64_t key = std::uint64_t(y) * std::uint64_t(settings.width) + std::uint64_t(x);
+                Accumulator acc;
+                for (int s = 0; s < settings.spp; ++s) {
+                    Rng rng(settings.seed, key, std::uint32_t(s), 0);
+                    const float jx = settings.jitter ? rng.uniform() : 0.5f, jy = settings.jitter ? rng.uniform() : 0.5f;
+                    const Ray ray = camera.generate(float(x) + jx, float(y) + jy);
+                    const PathSample ps = integrator.trace(ray, camera, settings.seed, key, std::uint32_t(s), scratch, pc);
+                    acc.radiance += ps.radiance;
+                    acc.candidates += ps.candidates;
+                    acc.in_range += ps.in_range;
+                    if (ps.hit) {
+                        ++acc.hits;
+                        acc.albedo += ps.albedo;
+                        acc.normal += ps.normal;
+                        acc.depth += double(ps.depth);
+                    }
+                }
+                const std::size_t i = std::size_t(y - b.y0) * std::size_t(b.width()) + std::size_t(x - b.x0);
+                const float inv = 1.0f / float(settings.spp);
+                const float inv_hits = acc.hits ? 1.0f / float(acc.hits) : 0.0f;
+                for (int c = 0; c < 3; ++c) {
+                    img.rgba[i * 4 + std::size_t(c)] = acc.radiance[c] * inv;
+                    img.albedo[i * 3 + std::size_t(c)] = acc.albedo[c] * inv_hits;
+                    img.normal[i * 3 + std::size_t(c)] = acc.normal[c] * inv_hits;
+                }
+                img.rgba[i * 4 + 3] = float(acc.hits) * inv;
+                img.depth[i] = acc.hits ? float(acc.depth / double(acc.hits)) : std::numeric_limits<float>::infinity();
+                img.candidates[i] = float(acc.candidates) * inv;
+                img.in_range[i] = float(acc.in_range) * inv;
+            }
+        shading += pc.shading_points;
+        cand += pc.candidates;
+        inr += pc.in_range;
+        shadow += pc.shadow_rays;
+        const int d = ++done;
+        if (settings.progress) {
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            settings.progress(double(d) / double(tiles));
+        }
+    };
+
+    tbb::task_arena arena(settings.threads ? int(settings.threads) : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
+            for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+        });
+    });
+    counters.paths = {shading.load(), cand.load(), inr.load(), shadow.load()};
+    counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
+    return img;
+}
+
+}  // namespace hbig

@@ -1,0 +1,280 @@
+// The file side of glTF loading: the GLB container, URIs and tinygltf's
+// file system access, checked before tinygltf reads anything.
+#include "scene/gltf_model.h"
+#include "scene/gltf_validate.h"
+
+#include "output/atomic_output.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+namespace hbig {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint32_t kGlbMagic = 0x46546C67;     // "glTF"
+constexpr std::uint32_t kChunkJson = 0x4E4F534A;    // "JSON"
+constexpr std::uint32_t kChunkBin = 0x004E4942;     // "BIN\0"
+constexpr std::size_t kGlbHeader = 12, kChunkHeader = 8;
+constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(1) << 32;  // glTF's own limit
+
+std::string read_bytes(const fs::path& file)
+{
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw SceneError(file.string() + ": no such file");
+    const std::uintmax_t size = fs::file_size(file, ec);
+    if (ec || size > kMaxFileBytes) throw SceneError(file.string() + ": cannot read (or larger than 4 GiB)");
+    std::ifstream in(file, std::ios::binary);
+    std::string bytes(std::size_t(size), '\0');
+    if (!in.read(bytes.data(), std::streamsize(size))) throw SceneError(file.string() + ": cannot read");
+    return bytes;
+}
+
+std::uint32_t read_u32(const std::string& b, std::size_t at)
+{
+    std::uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;  // glTF is little-endian, as is every machine this builds on
+}
+
+/// The GLB container's JSON text and BIN chunk size, after checking every length.
+struct GlbChunks {
+    std::string json;
+    std::size_t bin_bytes = 0;
+    bool has_bin = false;
+};
+
+GlbChunks parse_glb(const std::string& b, const std::string& name)
+{
+    if (b.size() < kGlbHeader + kChunkHeader)
+        throw SceneError(name + ": truncated GLB (" + std::to_string(b.size()) + " bytes, header needs 20)");
+    if (read_u32(b, 0) != kGlbMagic) throw SceneError(name + ": not a GLB file (bad magic)");
+    if (read_u32(b, 4) != 2) throw SceneError(name + ": GLB version " + std::to_string(read_u32(b, 4)) + " (only 2 is supported)");
+    const std::uint64_t length = read_u32(b, 8);
+    if (length > b.size())
+        throw SceneError(name + ": truncated GLB (header says " + std::to_string(length) + " bytes, file has " +
+                         std::to_string(b.size()) + ")");
+    if (length < b.size())
+        throw SceneError(name + ": GLB header says " + std::to_string(length) + " bytes, file has " + std::to_string(b.size()));
+    const std::uint64_t json_len = read_u32(b, 12);
+    if (read_u32(b, 16) != kChunkJson) throw SceneError(name + ": GLB's first chunk is not JSON");
+    if (json_len > length - kGlbHeader - kChunkHeader)
+        throw SceneError(name + ": truncated GLB (JSON chunk of " + std::to_string(json_len) + " bytes runs past the end)");
+    GlbChunks c;
+    c.json = b.substr(kGlbHeader + kChunkHeader, std::size_t(json_len));
+    const std::uint64_t next = kGlbHeader + kChunkHeader + ((json_len + 3) & ~std::uint64_t(3));
+    if (next + kChunkHeader <= length) {
+        const std::uint64_t bin_len = read_u32(b, std::size_t(next));
+        if (read_u32(b, std::size_t(next + 4)) == kChunkBin) {
+            if (bin_len > length - next - kChunkHeader)
+                throw SceneError(name + ": truncated GLB (BIN chunk of " + std::to_string(bin_len) + " bytes runs past the end)");
+            c.bin_bytes = std::size_t(bin_len);
+            c.has_bin = true;
+        }
+    }
+    return c;
+}
+
+std::string percent_decode(const std::string& s)
+{
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+            std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+            out += char(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+            i += 2;
+        } else {
+            out += s[i];
+        }
+    }
+    return out;
+}
+
+/// A URI may be a data: URI or a relative path inside the scene's folder.
+void check_uri(const std::string& uri, const fs::path& base, const std::string& where)
+{
+    if (uri.rfind("data:", 0) == 0) return;
+    const std::string path = percent_decode(uri);
+    const std::string quoted = where + " '" + uri + "'";
+    if (path.empty()) throw SceneError(quoted + ": empty URI");
+    if (path.find('\0') != std::string::npos) throw SceneError(quoted + ": NUL in URI");
+    if (path[0] == '/' || path[0] == '\\' || (path.size() > 1 && path[1] == ':'))
+        throw SceneError(quoted + ": absolute paths are not allowed (URIs must stay in the scene's folder)");
+    const std::size_t colon = path.find(':'), slash = path.find('/');
+    if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
+        throw SceneError(quoted + ": URI schemes other than data: are not allowed");
+    std::size_t start = 0;
+    while (start <= path.size()) {
+        std::size_t end = path.find_first_of("/\\", start);
+        if (end == std::string::npos) end = path.size();
+        if (path.compare(start, end - start, "..") == 0)
+            throw SceneError(quoted + ": '..' is not allowed (URIs must stay in the scene's folder)");
+        start = end + 1;
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(base / path, ec)) throw SceneError(quoted + ": file not found");
+}
+
+std::uint64_t json_uint(const nlohmann::json& o, const char* key, std::uint64_t fallback, const std::string& where)
+{
+    if (!o.contains(key)) return fallback;
+    const nlohmann::json& v = o[key];
+    if (!v.is_number_unsigned()) throw SceneError(where + "." + key + ": must be a non-negative integer");
+    return v.get<std::uint64_t>();
+}
+
+/// What tinygltf reads before our validation can run: buffer and image URIs,
+/// and the buffer views that images decode from.
+void precheck_json(const nlohmann::json& j, const fs::path& base, const GlbChunks* glb, const std::string& name)
+{
+    if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
+    const auto array = [&](const char* key) -> const nlohmann::json& {
+        static const nlohmann::json empty = nlohmann::json::array();
+        if (!j.contains(key)) return empty;
+        if (!j[key].is_array()) throw SceneError(name + ": " + key + ": must be an array");
+        return j[key];
+    };
+    const nlohmann::json& buffers = array("buffers");
+    std::vector<std::uint64_t> declared;
+    for (std::size_t i = 0; i < buffers.size(); ++i) {
+        const std::string where = name + ": buffers[" + std::to_string(i) + "]";
+        if (!buffers[i].is_object()) throw SceneError(where + ": must be an object");
+        declared.push_back(json_uint(buffers[i], "byteLength", 0, where));
+        if (buffers[i].contains("uri")) {
+            if (!buffers[i]["uri"].is_string()) throw SceneError(where + ".uri: must be a string");
+            check_uri(buffers[i]["uri"].get<std::string>(), base, where + ".uri");
+        } else if (!glb || i != 0 || !glb->has_bin) {
+            throw SceneError(where + ": no uri and no GLB BIN chunk");
+        } else if (declared.back() > glb->bin_bytes) {
+            throw SceneError(where + ": byteLength " + std::to_string(declared.back()) + " exceeds the GLB BIN chunk (" +
+                             std::to_string(glb->bin_bytes) + " bytes)");
+        }
+    }
+    const nlohmann::json& views = array("bufferViews");
+    for (std::size_t i = 0; i < views.size(); ++i) {
+        const std::string where = name + ": bufferViews[" + std::to_string(i) + "]";
+        if (!views[i].is_object()) throw SceneError(where + ": must be an object");
+        const std::uint64_t buffer = json_uint(views[i], "buffer", ~std::uint64_t(0), where);
+        if (buffer >= declared.size()) throw SceneError(where + ".buffer: index out of range");
+        const std::uint64_t offset = json_uint(views[i], "byteOffset", 0, where);
+        const std::uint64_t length = json_uint(views[i], "byteLength", 0, where);
+        if (offset > declared[buffer] || length > declared[buffer] - offset)
+            throw SceneError(where + ": byteOffset " + std::to_string(offset) + " + byteLength " + std::to_string(length) +
+                             " exceeds buffers[" + std::to_string(buffer) + "] (" + std::to_string(declared[buffer]) + " bytes)");
+    }
+    const nlohmann::json& images = array("images");
+    for (std::size_t i = 0; i < images.size(); ++i) {
+        const std::string where = name + ": images[" + std::to_string(i) + "]";
+        if (!images[i].is_object()) throw SceneError(where + ": must be an object");
+        if (images[i].contains("uri")) {
+            if (!images[i]["uri"].is_string()) throw SceneError(where + ".uri: must be a string");
+            check_uri(images[i]["uri"].get<std::string>(), base, where + ".uri");
+        } else if (json_uint(images[i], "bufferView", ~std::uint64_t(0), where) >= views.size()) {
+            throw SceneError(where + ".bufferView: index out of range");
+        }
+    }
+}
+
+/// tinygltf's file access, confined to the scene's folder (a second line of
+/// defence behind check_uri).
+struct Sandbox {
+    fs::path base;
+    bool inside(const std::string& path) const
+    {
+        const fs::path p = fs::weakly_canonical(fs::path(path));
+        const fs::path b = fs::weakly_canonical(base);
+        auto [bi, pi] = std::mismatch(b.begin(), b.end(), p.begin(), p.end());
+        return bi == b.end();
+    }
+};
+
+bool sandbox_exists(const std::string& path, void* user)
+{
+    std::error_code ec;
+    return static_cast<Sandbox*>(user)->inside(path) && fs::is_regular_file(path, ec);
+}
+
+std::string sandbox_expand(const std::string& path, void*) { return path; }
+
+bool sandbox_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user)
+{
+    if (!static_cast<Sandbox*>(user)->inside(path)) {
+        if (err) *err += "refusing to read outside the scene's folder: " + path + "\n";
+        return false;
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        if (err) *err += "cannot read " + path + "\n";
+        return false;
+    }
+    out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return true;
+}
+
+bool sandbox_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*)
+{
+    if (err) *err += "writing is not allowed while loading\n";
+    return false;
+}
+
+std::string one_line(std::string s)
+{
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    for (char& c : s)
+        if (c == '\n') c = ';';
+    return s;
+}
+
+}  // namespace
+
+tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* warnings)
+{
+    const std::string name = file.string();
+    const std::string bytes = read_bytes(file);
+    const bool binary = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
+    if (!binary && file.extension() == ".glb") parse_glb(bytes, name);  // throws the precise reason
+    GlbChunks glb;
+    if (binary) glb = parse_glb(bytes, name);
+    const nlohmann::json j = nlohmann::json::parse(binary ? glb.json : bytes, nullptr, false);
+    if (j.is_discarded()) throw SceneError(name + ": invalid JSON");
+    const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
+    precheck_json(j, base, binary ? &glb : nullptr, name);
+
+    Sandbox sandbox{base};
+    tinygltf::TinyGLTF loader;
+    loader.SetFsCallbacks({&sandbox_exists, &sandbox_expand, &sandbox_read, &sandbox_write, &sandbox});
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                  unsigned(bytes.size()), base.string())
+                    : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base.string());
+    } catch (const std::exception& e) {
+        throw SceneError(name + ": " + e.what());
+    }
+    if (!ok) throw SceneError(name + ": " + one_line(err.empty() ? "glTF could not be loaded" : err));
+    if (warnings && !warn.empty()) warnings->push_back(name + ": " + one_line(warn));
+    validate_gltf_model(model, name);
+    return model;
+}
+
+void write_gltf_model(const tinygltf::Model& model, const fs::path& file)
+{
+    const bool binary = file.extension() == ".glb";
+    AtomicOutput out(file);
+    std::ostringstream stream;
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&model, stream, !binary, binary))
+        throw OutputError(file.string() + ": the glTF writer failed");
+    out.write(stream.str());
+    out.commit();
+}
+
+}  // namespace hbig

@@ -1,0 +1,409 @@
+#include "scene/gltf_loader.h"
+
+#include "scene/gltf_model.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+
+namespace hbig {
+namespace {
+
+std::string at(const char* array, std::size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
+
+bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+glm::dmat4 local_transform(const tinygltf::Node& n)
+{
+    if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());  // column-major, as glTF
+    glm::dmat4 m(1.0);
+    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (n.rotation.size() == 4) m *= glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+    if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+    return m;
+}
+
+float srgb_to_linear(float c)
+{
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+/// Turns the validated model into a Scene.
+class Converter {
+public:
+    Converter(const tinygltf::Model& m, Scene& scene) : m_(m), s_(scene) {}
+
+    void run()
+    {
+        for (std::size_t i = 0; i < m_.materials.size(); ++i) s_.materials.push_back(material(i));
+        default_material_ = std::uint32_t(s_.materials.size());
+        s_.materials.push_back(Material{});
+        for (std::size_t i = 0; i < m_.lights.size(); ++i) check_light(i);
+        std::vector<int> roots;
+        if (!m_.scenes.empty()) {
+            roots = m_.scenes[std::size_t(std::max(0, m_.defaultScene))].nodes;
+        } else {
+            std::vector<bool> child(m_.nodes.size(), false);
+            for (const auto& n : m_.nodes)
+                for (int c : n.children) child[std::size_t(c)] = true;
+            for (std::size_t i = 0; i < m_.nodes.size(); ++i)
+                if (!child[i]) roots.push_back(int(i));
+        }
+        // Iterative walk: node trees were validated (no cycles, one parent).
+        std::vector<std::pair<int, glm::dmat4>> stack;
+        for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::dmat4(1.0));
+        while (!stack.empty()) {
+            auto [index, parent] = stack.back();
+            stack.pop_back();
+            const tinygltf::Node& n = m_.nodes[std::size_t(index)];
+            const glm::dmat4 world = parent * local_transform(n);
+            visit(std::size_t(index), n, world);
+            for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.emplace_back(*it, world);
+        }
+        bounds();
+    }
+
+private:
+    [[noreturn]] void fail(const std::string& path, const std::string& what) const
+    {
+        throw SceneError(s_.source + ": " + path + ": " + what);
+    }
+    void warn(const std::string& path, const std::string& what) { s_.warnings.push_back(s_.source + ": " + path + ": " + what); }
+
+    void visit(std::size_t index, const tinygltf::Node& n, const glm::dmat4& world)
+    {
+        if (n.mesh >= 0) mesh(index, std::size_t(n.mesh), world);
+        if (n.camera >= 0) camera(index, n, world);
+        const auto ext = n.extensions.find("KHR_lights_punctual");
+        if (ext != n.extensions.end()) light(index, ext->second, world);
+    }
+
+    // --- accessors -------------------------------------------------------
+
+    const tinygltf::Accessor& accessor(int i, const std::string& path) const
+    {
+        const tinygltf::Accessor& a = m_.accessors[std::size_t(i)];
+        if (a.bufferView < 0) fail(path + " (" + at("accessors", std::size_t(i)) + ")", "accessors without a bufferView are not supported");
+        return a;
+    }
+
+    std::vector<glm::vec3> read_vec3(int i, const std::string& path) const
+    {
+        const tinygltf::Accessor& a = accessor(i, path);
+        if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(path, "must be VEC3 of FLOAT");
+        std::vector<glm::vec3> out(a.count);
+        const unsigned char* p = accessor_data(m_, a);
+        const std::size_t stride = accessor_stride(m_, a);
+        for (std::size_t k = 0; k < a.count; ++k) {
+            std::memcpy(&out[k], p + k * stride, sizeof(glm::vec3));
+            if (!finite(out[k])) fail(path, "element " + std::to_string(k) + " is not finite");
+        }
+        return out;
+    }
+
+    std::vector<glm::vec2> read_uv(int i, const std::string& path) const
+    {
+        const tinygltf::Accessor& a = accessor(i, path);
+        if (a.type != TINYGLTF_TYPE_VEC2) fail(path, "must be VEC2");
+        std::vector<glm::vec2> out(a.count);
+        const unsigned char* p = accessor_data(m_, a);
+        const std::size_t stride = accessor_stride(m_, a);
+        for (std::size_t k = 0; k < a.count; ++k) {
+            const unsigned char* e = p + k * stride;
+            if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+                std::memcpy(&out[k], e, sizeof(glm::vec2));
+            } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && a.normalized) {
+                out[k] = glm::vec2(e[0], e[1]) / 255.0f;
+            } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && a.normalized) {
+                std::uint16_t v[2];
+                std::memcpy(v, e, sizeof(v));
+                out[k] = glm::vec2(v[0], v[1]) / 65535.0f;
+            } else {
+                fail(path, "must be FLOAT or normalized UNSIGNED_BYTE/UNSIGNED_SHORT");
+            }
+            if (!std::isfinite(out[k].x) || !std::isfinite(out[k].y)) fail(path, "element " + std::to_string(k) + " is not finite");
+        }
+        return out;
+    }
+
+    std::vector<std::uint32_t> read_indices(int i, std::size_t vertices, const std::string& path) const
+    {
+        const tinygltf::Accessor& a = accessor(i, path);
+        if (a.type != TINYGLTF_TYPE_SCALAR) fail(path, "must be SCALAR");
+        std::vector<std::uint32_t> out(a.count);
+        const unsigned char* p = accessor_data(m_, a);
+        const std::size_t stride = accessor_stride(m_, a);
+        for (std::size_t k = 0; k < a.count; ++k) {
+            const unsigned char* e = p + k * stride;
+            switch (a.componentType) {
+                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[k] = e[0]; break;
+                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                    std::uint16_t v;
+                    std::memcpy(&v, e, 2);
+                    out[k] = v;
+                    break;
+                }
+                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[k], e, 4); break;
+                default: fail(path, "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+            }
+            if (out[k] >= vertices)
+                fail(path, "index " + std::to_string(out[k]) + " at element " + std::to_string(k) + " is out of range (" +
+                               std::to_string(vertices) + " vertices)");
+        }
+        return out;
+    }
+
+    // --- meshes ----------------------------------------------------------
+
+    void mesh(std::size_t node, std::size_t mesh_index, const glm::dmat4& world)
+    {
+        const tinygltf::Mesh& mesh = m_.meshes[mesh_index];
+        const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
+        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+            const tinygltf::Primitive& prim = mesh.primitives[p];
+            const std::string path = at("meshes", mesh_index) + "." + at("primitives", p);
+            if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
+                warn(path, "mode " + std::to_string(prim.mode) + " skipped (only triangles are rendered)");
+                continue;
+            }
+            const auto pos = prim.attributes.find("POSITION");
+            if (pos == prim.attributes.end()) fail(path, "no POSITION attribute");
+            TriangleMesh out;
+            out.path = at("nodes", node) + " " + path;
+            out.positions = read_vec3(pos->second, path + ".attributes.POSITION");
+            if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+                out.normals = read_vec3(it->second, path + ".attributes.NORMAL");
+                if (out.normals.size() != out.positions.size()) fail(path + ".attributes.NORMAL", "count differs from POSITION");
+            }
+            if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
+                out.uvs = read_uv(it->second, path + ".attributes.TEXCOORD_0");
+                if (out.uvs.size() != out.positions.size()) fail(path + ".attributes.TEXCOORD_0", "count differs from POSITION");
+            }
+            std::vector<std::uint32_t> idx;
+            if (prim.indices >= 0) {
+                idx = read_indices(prim.indices, out.positions.size(), path + ".indices");
+            } else {
+                idx.resize(out.positions.size());
+                for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = std::uint32_t(k);
+            }
+            if (idx.size() % 3 != 0) fail(path, std::to_string(idx.size()) + " indices is not a whole number of triangles");
+            for (std::size_t k = 0; k < idx.size(); k += 3) out.triangles.emplace_back(idx[k], idx[k + 1], idx[k + 2]);
+            for (glm::vec3& v : out.positions) {
+                v = glm::vec3(world * glm::dvec4(v, 1.0));
+                if (!finite(v)) fail(at("nodes", node), "transformed vertex of " + path + " is not finite");
+            }
+            for (glm::vec3& n : out.normals) {
+                const glm::dvec3 t = normal_matrix * glm::dvec3(n);
+                const double len = glm::length(t);
+                n = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
+            }
+            out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
+            if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
+        }
+    }
+
+    // --- materials and textures -----------------------------------------
+
+    Material material(std::size_t i)
+    {
+        const tinygltf::Material& g = m_.materials[i];
+        const auto& pbr = g.pbrMetallicRoughness;
+        Material mat;
+        for (std::size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) mat.base_color[int(k)] = float(pbr.baseColorFactor[k]);
+        mat.metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+        mat.roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+        for (std::size_t k = 0; k < 3 && k < g.emissiveFactor.size(); ++k) mat.emissive[int(k)] = float(g.emissiveFactor[k]);
+        const std::string path = at("materials", i);
+        if (auto it = g.extensions.find("KHR_materials_emissive_strength"); it != g.extensions.end())
+            mat.emissive *= number(it->second, "emissiveStrength", 1.0, path + ".extensions.KHR_materials_emissive_strength");
+        if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end())
+            mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, path + ".extensions.KHR_materials_specular"), 0.0f, 1.0f);
+        mat.base_color_texture = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, true, path);
+        mat.metallic_roughness_texture =
+            texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord, false, path);
+        mat.emissive_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord, true, path);
+        return mat;
+    }
+
+    float number(const tinygltf::Value& obj, const char* key, double fallback, const std::string& path) const
+    {
+        if (!obj.IsObject() || !obj.Has(key)) return float(fallback);
+        const tinygltf::Value& v = obj.Get(key);
+        if (!v.IsNumber()) fail(path + "." + key, "must be a number");
+        const float f = float(v.GetNumberAsDouble());
+        if (!std::isfinite(f) || f < 0) fail(path + "." + key, "must be finite and non-negative");
+        return f;
+    }
+
+    int texture(int index, int texcoord, bool srgb, const std::string& path)
+    {
+        if (index < 0) return -1;
+        if (texcoord != 0) warn(path, "texCoord " + std::to_string(texcoord) + " read as TEXCOORD_0");
+        const tinygltf::Texture& t = m_.textures[std::size_t(index)];
+        if (t.source < 0) return -1;
+        const auto key = std::make_pair(index, srgb);
+        if (auto it = textures_.find(key); it != textures_.end()) return it->second;
+        const tinygltf::Image& im = m_.images[std::size_t(t.source)];
+        Texture tex;
+        tex.width = im.width;
+        tex.height = im.height;
+        tex.texels.resize(std::size_t(im.width) * std::size_t(im.height));
+        const std::size_t comps = std::size_t(im.component), bytes = std::size_t(im.bits / 8);
+        for (std::size_t p = 0; p < tex.texels.size(); ++p) {
+            float c[4] = {0, 0, 0, 1};
+            for (std::size_t k = 0; k < comps; ++k) {
+                const std::size_t o = (p * comps + k) * bytes;
+                c[k] = bytes == 1 ? float(im.image[o]) / 255.0f : float(im.image[o] | (im.image[o + 1] << 8)) / 65535.0f;
+            }
+            glm::vec4 v = comps == 1 ? glm::vec4(c[0], c[0], c[0], 1) : comps == 2 ? glm::vec4(c[0], c[0], c[0], c[1])
+                                                                                   : glm::vec4(c[0], c[1], c[2], c[3]);
+            if (srgb)
+                for (int k = 0; k < 3; ++k) v[k] = srgb_to_linear(v[k]);
+            tex.texels[p] = v;
+        }
+        if (t.sampler >= 0) {
+            const tinygltf::Sampler& s = m_.samplers[std::size_t(t.sampler)];
+            tex.repeat_s = s.wrapS != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+            tex.repeat_t = s.wrapT != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+            tex.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+        }
+        s_.textures.push_back(std::move(tex));
+        return textures_[key] = int(s_.textures.size() - 1);
+    }
+
+    // --- cameras and lights ----------------------------------------------
+
+    void camera(std::size_t node, const tinygltf::Node& n, const glm::dmat4& world)
+    {
+        const tinygltf::Camera& c = m_.cameras[std::size_t(n.camera)];
+        const std::string path = at("cameras", std::size_t(n.camera));
+        if (c.type != "perspective") {
+            warn(path, "camera type '" + c.type + "' skipped (only perspective cameras)");
+            return;
+        }
+        if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14) || !(c.perspective.znear >= 0))
+            fail(path + ".perspective", "yfov must be in (0, pi) and znear non-negative");
+        Camera cam;
+        cam.name = !c.name.empty() ? c.name : !n.name.empty() ? n.name : at("nodes", node);
+        glm::dmat4 m = world;
+        for (int k = 0; k < 3; ++k) {
+            const double len = glm::length(glm::dvec3(m[k]));
+            if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "camera transform is degenerate");
+            m[k] /= len;
+        }
+        cam.camera_to_world = glm::mat4(m);
+        cam.yfov = float(c.perspective.yfov);
+        cam.znear = float(c.perspective.znear);
+        s_.cameras.push_back(cam);
+    }
+
+    void check_light(std::size_t i) const
+    {
+        const tinygltf::Light& l = m_.lights[i];
+        const std::string path = "extensions.KHR_lights_punctual." + at("lights", i);
+        if (!l.color.empty() && l.color.size() != 3) fail(path + ".color", "must have 3 numbers");
+        for (double c : l.color)
+            if (!std::isfinite(float(c)) || c < 0) fail(path + ".color", "must be finite and non-negative");
+        if (!std::isfinite(float(l.intensity)) || l.intensity < 0) fail(path + ".intensity", "must be finite and non-negative");
+        if (!std::isfinite(float(l.range)) || l.range < 0) fail(path + ".range", "must be finite and positive");
+        if (l.type == "spot") {
+            const double in = l.spot.innerConeAngle, out = l.spot.outerConeAngle;
+            if (!(in >= 0 && in < out && out <= 1.5707963267948966 + 1e-9))
+                fail(path + ".spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2");
+        }
+    }
+
+    void light(std::size_t node, const tinygltf::Value& ext, const glm::dmat4& world)
+    {
+        const std::string path = at("nodes", node) + ".extensions.KHR_lights_punctual";
+        if (!ext.IsObject() || !ext.Has("light") || !ext.Get("light").IsInt()) fail(path, "needs an integer 'light'");
+        const int index = ext.Get("light").GetNumberAsInt();
+        if (index < 0 || std::size_t(index) >= m_.lights.size())
+            fail(path + ".light", "index " + std::to_string(index) + " out of range (" + std::to_string(m_.lights.size()) + " defined)");
+        const tinygltf::Light& l = m_.lights[std::size_t(index)];
+        if (l.type != "point" && l.type != "spot") {
+            warn(path, "light type '" + l.type + "' skipped (only point and spot lights have a range)");
+            return;
+        }
+        PunctualLight out;
+        out.name = l.name;
+        out.path = at("nodes", node);
+        out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
+        glm::vec3 color(1.0f);
+        if (l.color.size() == 3) color = glm::vec3(float(l.color[0]), float(l.color[1]), float(l.color[2]));
+        out.intensity = color * float(l.intensity);
+        out.range = float(l.range);
+        out.position = glm::vec3(world[3]);
+        const glm::dvec3 dir = -glm::dvec3(world[2]);
+        const double len = glm::length(dir);
+        if (!finite(out.position) || !finite(out.intensity) || !(len > 0) || !std::isfinite(len))
+            fail(at("nodes", node), "light position, direction or intensity is not finite");
+        out.direction = glm::vec3(dir / len);
+        if (out.type == LightType::Spot) {
+            out.cos_inner = float(std::cos(l.spot.innerConeAngle));
+            out.cos_outer = float(std::cos(l.spot.outerConeAngle));
+        }
+        s_.lights.push_back(out);
+    }
+
+    void bounds()
+    {
+        if (s_.meshes.empty()) return;
+        Box b{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+        for (const TriangleMesh& m : s_.meshes)
+            for (const glm::vec3& v : m.positions)
+                for (int a = 0; a < 3; ++a) {
+                    b.lo[a] = std::min(b.lo[a], v[a]);
+                    b.hi[a] = std::max(b.hi[a], v[a]);
+                }
+        s_.bounds = b;
+    }
+
+    const tinygltf::Model& m_;
+    Scene& s_;
+    std::uint32_t default_material_ = 0;
+    std::map<std::pair<int, bool>, int> textures_;
+};
+
+}  // namespace
+
+std::size_t Scene::triangle_count() const
+{
+    std::size_t n = 0;
+    for (const TriangleMesh& m : meshes) n += m.triangles.size();
+    return n;
+}
+
+glm::vec4 Texture::sample(glm::vec2 uv) const
+{
+    const auto wrap = [](int i, int n, bool repeat) { return repeat ? ((i % n) + n) % n : std::clamp(i, 0, n - 1); };
+    const float x = uv.x * float(width) - 0.5f, y = uv.y * float(height) - 0.5f;
+    if (!std::isfinite(x) || !std::isfinite(y)) return texels[0];
+    const float fx = std::floor(x), fy = std::floor(y);
+    // Wrap in double-free integer space; huge uvs are reduced first.
+    const int ix = int(std::fmod(fx, float(width) * 1024.0f)), iy = int(std::fmod(fy, float(height) * 1024.0f));
+    const auto texel = [&](int i, int j) {
+        return texels[std::size_t(wrap(j, height, repeat_t)) * std::size_t(width) + std::size_t(wrap(i, width, repeat_s))];
+    };
+    if (nearest) return texel(int(std::fmod(std::floor(uv.x * float(width)), float(width) * 1024.0f)),
+                              int(std::fmod(std::floor(uv.y * float(height)), float(height) * 1024.0f)));
+    const float tx = x - fx, ty = y - fy;
+    return glm::mix(glm::mix(texel(ix, iy), texel(ix + 1, iy), tx), glm::mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), tx), ty);
+}
+
+Scene load_scene(const std::filesystem::path& file)
+{
+    Scene scene;
+    scene.source = file.string();
+    const tinygltf::Model model = load_gltf_model(file, &scene.warnings);
+    Converter(model, scene).run();
+    return scene;
+}
+
+}  // namespace hbig

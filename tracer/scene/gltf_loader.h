@@ -1,0 +1,22 @@
+// scene/gltf_loader.h - glTF 2.0 (.gltf, .glb) to Scene (DESIGN.md §6).
+//
+// Reads the default scene's node trees: triangle primitives (POSITION,
+// NORMAL, TEXCOORD_0, indices), metallic-roughness materials (factors,
+// base-colour, metallic-roughness and emissive textures,
+// KHR_materials_emissive_strength, KHR_materials_specular's factor),
+// perspective cameras and KHR_lights_punctual point and spot lights.
+// Skipped with a warning: other primitive modes, orthographic cameras,
+// directional lights (they have no range). Non-finite geometry or light
+// values are rejected.
+#pragma once
+
+#include "scene/scene.h"
+
+#include <filesystem>
+
+namespace hbig {
+
+/// Loads file; throws SceneError naming the file and the glTF path.
+Scene load_scene(const std::filesystem::path& file);
+
+}  // namespace hbig

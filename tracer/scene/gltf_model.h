@@ -1,0 +1,39 @@
+// scene/gltf_model.h - reading a glTF 2.0 file (.gltf or .glb) into a
+// tinygltf::Model that is safe to use (DESIGN.md §9).
+//
+// Before tinygltf sees the file: the GLB container is checked (magic,
+// version, lengths, chunk types), every URI is checked (no absolute paths,
+// no `..`, no scheme other than data:, the file must exist in the scene's
+// folder) and tinygltf's file system callbacks refuse anything else. After
+// loading: every buffer view, accessor, index reference and image is checked
+// with overflow-safe arithmetic, so later code may read accessors directly.
+#pragma once
+
+#include "scene/scene.h"
+
+#include <tiny_gltf.h>
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+namespace hbig {
+
+/// Loads and validates; throws SceneError naming the file and glTF path.
+tinygltf::Model load_gltf_model(const std::filesystem::path& file, std::vector<std::string>* warnings = nullptr);
+
+/// Byte size of one element of an accessor (component size x components).
+std::size_t accessor_element_size(const tinygltf::Accessor& accessor);
+
+/// Bytes between elements: the view's stride, or the element size.
+std::size_t accessor_stride(const tinygltf::Model& model, const tinygltf::Accessor& accessor);
+
+/// Pointer to element 0 of a validated accessor (never sparse, never viewless).
+const unsigned char* accessor_data(const tinygltf::Model& model, const tinygltf::Accessor& accessor);
+
+/// Writes model as .glb (binary, buffers embedded) or .gltf (JSON, buffers
+/// as data URIs) by path's extension, through a temporary file and a rename.
+/// Throws std::runtime_error naming the file when it cannot be written.
+void write_gltf_model(const tinygltf::Model& model, const std::filesystem::path& file);
+
+}  // namespace hbig

@@ -1,0 +1,207 @@
+#include "scene/gltf_validate.h"
+
+#include "scene/gltf_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace hbig {
+namespace {
+
+using Size = std::uint64_t;
+
+std::string at(const char* array, std::size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
+
+class Validator {
+public:
+    Validator(const tinygltf::Model& m, const std::string& name) : m_(m), name_(name) {}
+
+    void run()
+    {
+        for (std::size_t i = 0; i < m_.bufferViews.size(); ++i) buffer_view(i);
+        for (std::size_t i = 0; i < m_.accessors.size(); ++i) accessor(i);
+        for (std::size_t i = 0; i < m_.images.size(); ++i) image(i);
+        for (std::size_t i = 0; i < m_.textures.size(); ++i) texture(i);
+        for (std::size_t i = 0; i < m_.materials.size(); ++i) material(i);
+        for (std::size_t i = 0; i < m_.meshes.size(); ++i) mesh(i);
+        for (std::size_t i = 0; i < m_.nodes.size(); ++i) node(i);
+        for (std::size_t i = 0; i < m_.scenes.size(); ++i)
+            for (int n : m_.scenes[i].nodes) index(n, m_.nodes.size(), at("scenes", i) + ".nodes");
+        if (m_.defaultScene >= int(m_.scenes.size()) || m_.defaultScene < -1) fail("scene", "index out of range");
+        node_graph();
+    }
+
+private:
+    [[noreturn]] void fail(const std::string& path, const std::string& what) const
+    {
+        throw SceneError(name_ + ": " + path + ": " + what);
+    }
+
+    /// An index field: -1 (absent) where allowed, else 0 <= i < size.
+    void index(int i, std::size_t size, const std::string& path, bool optional = false) const
+    {
+        if (optional && i == -1) return;
+        if (i < 0 || std::size_t(i) >= size)
+            fail(path, "index " + std::to_string(i) + " out of range (" + std::to_string(size) + " defined)");
+    }
+
+    void buffer_view(std::size_t i) const
+    {
+        const tinygltf::BufferView& v = m_.bufferViews[i];
+        const std::string path = at("bufferViews", i);
+        index(v.buffer, m_.buffers.size(), path + ".buffer");
+        const Size size = m_.buffers[std::size_t(v.buffer)].data.size();
+        if (v.byteOffset > size || v.byteLength > size - v.byteOffset)
+            fail(path, "byteOffset " + std::to_string(v.byteOffset) + " + byteLength " + std::to_string(v.byteLength) +
+                           " exceeds buffers[" + std::to_string(v.buffer) + "] (" + std::to_string(size) + " bytes)");
+        if (v.byteStride != 0 && (v.byteStride < 4 || v.byteStride > 252 || v.byteStride % 4 != 0))
+            fail(path + ".byteStride", "must be 4..252 and a multiple of 4");
+    }
+
+    void accessor(std::size_t i) const
+    {
+        const tinygltf::Accessor& a = m_.accessors[i];
+        const std::string path = at("accessors", i);
+        if (tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)) <= 0) fail(path + ".componentType", "invalid");
+        if (tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) <= 0) fail(path + ".type", "invalid");
+        if (a.sparse.isSparse) fail(path, "sparse accessors are not supported");
+        if (a.bufferView == -1) return;  // refused where used (no data to read)
+        index(a.bufferView, m_.bufferViews.size(), path + ".bufferView");
+        const tinygltf::BufferView& v = m_.bufferViews[std::size_t(a.bufferView)];
+        const Size element = accessor_element_size(a);
+        const Size stride = v.byteStride ? v.byteStride : element;
+        if (stride < element) fail(path, "byteStride " + std::to_string(stride) + " is smaller than an element");
+        if (a.count == 0) return;
+        // end = byteOffset + stride * (count - 1) + element, checked for overflow.
+        Size span = 0, end = 0;
+        if (__builtin_mul_overflow(Size(stride), Size(a.count - 1), &span) || __builtin_add_overflow(span, element, &end) ||
+            __builtin_add_overflow(end, Size(a.byteOffset), &end) || end > v.byteLength)
+            fail(path, "byteOffset " + std::to_string(a.byteOffset) + " + " + std::to_string(a.count) + " elements of stride " +
+                           std::to_string(stride) + " exceeds bufferViews[" + std::to_string(a.bufferView) + "] (" +
+                           std::to_string(v.byteLength) + " bytes)");
+    }
+
+    void image(std::size_t i) const
+    {
+        const tinygltf::Image& im = m_.images[i];
+        const std::string path = at("images", i);
+        if (im.width <= 0 || im.height <= 0) fail(path, "zero-size image");
+        if (im.component < 1 || im.component > 4 || (im.bits != 8 && im.bits != 16))
+            fail(path, "unsupported pixel format (" + std::to_string(im.component) + " channels of " + std::to_string(im.bits) + " bits)");
+        Size bytes = 0;
+        if (__builtin_mul_overflow(Size(im.width), Size(im.height), &bytes) ||
+            __builtin_mul_overflow(bytes, Size(im.component) * Size(im.bits / 8), &bytes) || bytes != im.image.size())
+            fail(path, "decoded pixel data does not match its size");
+    }
+
+    void texture(std::size_t i) const
+    {
+        const tinygltf::Texture& t = m_.textures[i];
+        index(t.source, m_.images.size(), at("textures", i) + ".source", true);
+        index(t.sampler, m_.samplers.size(), at("textures", i) + ".sampler", true);
+    }
+
+    void material(std::size_t i) const
+    {
+        const tinygltf::Material& mat = m_.materials[i];
+        const std::string path = at("materials", i);
+        const auto& pbr = mat.pbrMetallicRoughness;
+        index(pbr.baseColorTexture.index, m_.textures.size(), path + ".pbrMetallicRoughness.baseColorTexture.index", true);
+        index(pbr.metallicRoughnessTexture.index, m_.textures.size(),
+              path + ".pbrMetallicRoughness.metallicRoughnessTexture.index", true);
+        index(mat.emissiveTexture.index, m_.textures.size(), path + ".emissiveTexture.index", true);
+        for (double v : pbr.baseColorFactor)
+            if (!std::isfinite(v)) fail(path + ".pbrMetallicRoughness.baseColorFactor", "not finite");
+        for (double v : mat.emissiveFactor)
+            if (!std::isfinite(v)) fail(path + ".emissiveFactor", "not finite");
+        if (!std::isfinite(pbr.metallicFactor) || !std::isfinite(pbr.roughnessFactor))
+            fail(path + ".pbrMetallicRoughness", "metallicFactor or roughnessFactor not finite");
+    }
+
+    void mesh(std::size_t i) const
+    {
+        const tinygltf::Mesh& mesh = m_.meshes[i];
+        for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+            const tinygltf::Primitive& prim = mesh.primitives[p];
+            const std::string path = at("meshes", i) + "." + at("primitives", p);
+            for (const auto& [attr, acc] : prim.attributes) index(acc, m_.accessors.size(), path + ".attributes." + attr);
+            index(prim.indices, m_.accessors.size(), path + ".indices", true);
+            index(prim.material, m_.materials.size(), path + ".material", true);
+        }
+    }
+
+    void node(std::size_t i) const
+    {
+        const tinygltf::Node& n = m_.nodes[i];
+        const std::string path = at("nodes", i);
+        index(n.mesh, m_.meshes.size(), path + ".mesh", true);
+        index(n.camera, m_.cameras.size(), path + ".camera", true);
+        for (int c : n.children) index(c, m_.nodes.size(), path + ".children");
+        const auto check = [&](const std::vector<double>& v, std::size_t size, const char* field) {
+            if (!v.empty() && v.size() != size) fail(path + "." + field, "must have " + std::to_string(size) + " numbers");
+            for (double x : v)
+                if (!std::isfinite(x)) fail(path + "." + field, "not finite");
+        };
+        check(n.matrix, 16, "matrix");
+        check(n.translation, 3, "translation");
+        check(n.rotation, 4, "rotation");
+        check(n.scale, 3, "scale");
+    }
+
+    /// glTF node graphs are disjoint strict trees: one parent at most, no cycles.
+    void node_graph() const
+    {
+        std::vector<int> parent(m_.nodes.size(), -1);
+        for (std::size_t i = 0; i < m_.nodes.size(); ++i)
+            for (int c : m_.nodes[i].children) {
+                if (std::size_t(c) == i) fail(at("nodes", i), "node graph is recursive (the node is its own child)");
+                if (parent[std::size_t(c)] != -1)
+                    fail(at("nodes", std::size_t(c)), "has two parents (nodes[" + std::to_string(parent[std::size_t(c)]) +
+                                                          "] and nodes[" + std::to_string(i) + "]); node graphs must be trees");
+                parent[std::size_t(c)] = int(i);
+            }
+        // With one parent each, a cycle is a parent chain that comes back.
+        std::vector<unsigned char> state(m_.nodes.size(), 0);  // 0 new, 1 on this walk, 2 done
+        for (std::size_t i = 0; i < m_.nodes.size(); ++i) {
+            std::vector<std::size_t> walk;
+            std::size_t n = i;
+            while (state[n] != 2) {
+                if (state[n] == 1) fail(at("nodes", n), "node graph is recursive (the node is its own ancestor)");
+                state[n] = 1;
+                walk.push_back(n);
+                if (parent[n] == -1) break;
+                n = std::size_t(parent[n]);
+            }
+            for (std::size_t w : walk) state[w] = 2;
+        }
+    }
+
+    const tinygltf::Model& m_;
+    const std::string& name_;
+};
+
+}  // namespace
+
+std::size_t accessor_element_size(const tinygltf::Accessor& a)
+{
+    return std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType))) *
+           std::size_t(tinygltf::GetNumComponentsInType(std::uint32_t(a.type)));
+}
+
+std::size_t accessor_stride(const tinygltf::Model& model, const tinygltf::Accessor& a)
+{
+    const tinygltf::BufferView& v = model.bufferViews[std::size_t(a.bufferView)];
+    return v.byteStride ? v.byteStride : accessor_element_size(a);
+}
+
+const unsigned char* accessor_data(const tinygltf::Model& model, const tinygltf::Accessor& a)
+{
+    const tinygltf::BufferView& v = model.bufferViews[std::size_t(a.bufferView)];
+    return model.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
+}
+
+void validate_gltf_model(const tinygltf::Model& model, const std::string& name) { Validator(model, name).run(); }
+
+}  // namespace hbig

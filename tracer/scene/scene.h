@@ -1,0 +1,91 @@
+// scene/scene.h - a scene ready to render (DESIGN.md §6): world-space
+// triangle meshes, metallic-roughness materials, textures, perspective
+// cameras and punctual lights, as the glTF loader flattens them.
+#pragma once
+
+#include <hbig/grid.h>
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hbig {
+
+/// A malformed scene (exit status 2). The message names the file and, where
+/// there is one, the glTF path (e.g. `accessors[3]`).
+class SceneError : public Error {
+public:
+    using Error::Error;
+};
+
+/// Texels converted to linear float RGBA at load time.
+struct Texture {
+    int width = 0, height = 0;
+    std::vector<glm::vec4> texels;  ///< row-major, top row first
+    bool repeat_s = true, repeat_t = true;
+    bool nearest = false;
+    /// Bilinear (or nearest) lookup with the texture's wrap modes.
+    glm::vec4 sample(glm::vec2 uv) const;
+};
+
+/// glTF metallic-roughness material, factors and texture indices.
+struct Material {
+    glm::vec4 base_color{1.0f};
+    float metallic = 1.0f;
+    float roughness = 1.0f;
+    /// KHR_materials_specular specularFactor (1 = plain glTF).
+    float specular = 1.0f;
+    glm::vec3 emissive{0.0f};  ///< emissiveFactor times KHR_materials_emissive_strength
+    int base_color_texture = -1;          ///< index into Scene::textures (sRGB decoded)
+    int metallic_roughness_texture = -1;  ///< index into Scene::textures (linear)
+    int emissive_texture = -1;            ///< index into Scene::textures (sRGB decoded)
+};
+
+/// One glTF primitive instance in world space.
+struct TriangleMesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;  ///< empty: flat shading
+    std::vector<glm::vec2> uvs;      ///< empty: uv = 0
+    std::vector<glm::uvec3> triangles;
+    std::uint32_t material = 0;  ///< index into Scene::materials
+    std::string path;            ///< e.g. "nodes[2] meshes[0].primitives[1]"
+};
+
+/// A perspective camera looking down its local -Z axis.
+struct Camera {
+    std::string name;
+    glm::mat4 camera_to_world{1.0f};  ///< rigid (scale removed)
+    float yfov = 0.8f;                ///< radians
+    float znear = 0.01f;
+};
+
+enum class LightType { Point, Spot };
+
+/// A KHR_lights_punctual light in world space.
+struct PunctualLight {
+    std::string name;
+    LightType type = LightType::Point;
+    glm::vec3 position{0.0f};
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  ///< spot axis (unit)
+    glm::vec3 intensity{1.0f};               ///< color * intensity (candela)
+    float range = 0.0f;                      ///< > 0 when the glTF gave one
+    float cos_inner = 1.0f, cos_outer = 0.0f;  ///< spot cone
+    std::string path;                          ///< e.g. "nodes[7]"
+};
+
+struct Scene {
+    std::string source;  ///< the file it came from
+    std::vector<TriangleMesh> meshes;
+    std::vector<Material> materials;  ///< at least one (the glTF default material last)
+    std::vector<Texture> textures;
+    std::vector<Camera> cameras;
+    std::vector<PunctualLight> lights;
+    std::vector<std::string> warnings;  ///< things skipped, one line each
+    /// Box of all vertices; empty scene: the unit cube.
+    Box bounds{{0, 0, 0}, {1, 1, 1}};
+    std::size_t triangle_count() const;
+};
+
+}  // namespace hbig

@@ -1,0 +1,73 @@
+// Light scattering: random points of the open space (every axis ray but one
+// hits geometry, none nearer than a clearance), coloured by a random hue.
+#include "scenegen/mesh_builder.h"
+#include "scenegen/scenes.h"
+
+#include "embree/embree.h"
+#include "render/scene_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace hbig {
+namespace {
+
+constexpr float kClearance = 0.25f;  // metres from any surface
+constexpr std::uint32_t kTriesPerLight = 200;
+
+glm::vec3 hue_color(float h, float s)
+{
+    const glm::vec3 k(0.0f, 2.0f / 3.0f, 1.0f / 3.0f);
+    glm::vec3 c;
+    for (int i = 0; i < 3; ++i) c[i] = std::clamp(std::fabs(std::fmod(h + k[i], 1.0f) * 6.0f - 3.0f) - 1.0f, 0.0f, 1.0f);
+    return glm::mix(glm::vec3(1.0f), c, s);  // max component stays 1
+}
+
+bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent)
+{
+    int hits = 0;
+    for (int a = 0; a < 3; ++a)
+        for (float s : {1.0f, -1.0f}) {
+            glm::vec3 d(0.0f);
+            d[a] = s;
+            if (geometry.occluded(p, d, kClearance)) return false;
+            hits += geometry.occluded(p, d, extent) ? 1 : 0;
+        }
+    return hits >= 5;
+}
+
+}  // namespace
+
+void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff)
+{
+    if (scene.meshes.empty()) throw SceneError(scene.source + ": no geometry to scatter lights in");
+    const EmbreeDevice device(1);
+    const SceneGeometry geometry(scene, device);
+    const Box& b = scene.bounds;
+    const glm::vec3 lo(b.lo.x, b.lo.y, b.lo.z), hi(b.hi.x, b.hi.y, b.hi.z);
+    const float extent = 2.0f * glm::length(hi - lo);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    std::vector<glm::vec3> points;
+    std::uint64_t tries = 0, accepted_tries = 0;
+    while (points.size() < n) {
+        if (++tries > std::uint64_t(n) * kTriesPerLight) throw SceneError(scene.source + ": not enough open space for the lights");
+        const glm::vec3 p = lo + (hi - lo) * glm::vec3(u01(rng), u01(rng), u01(rng));
+        if (!open_space(geometry, p, extent)) continue;
+        points.push_back(p);
+        accepted_tries = tries;
+    }
+    // Open volume ~ box volume x acceptance rate; radius so that ~reach lights cover a point.
+    const glm::vec3 size = hi - lo;
+    const double open = double(size.x) * size.y * size.z * double(n) / double(std::max<std::uint64_t>(accepted_tries, 1));
+    const double radius = std::cbrt(double(reach) * open / (double(n) * 4.0 / 3.0 * std::numbers::pi));
+    const float intensity = float(radius * radius * cutoff);  // sqrt(max(color) I / cutoff) = radius, max(color) = 1
+    const std::size_t first = model.lights.size();
+    for (std::uint32_t i = 0; i < n; ++i)
+        add_point_light(model, "light" + std::to_string(first + i), points[i], hue_color(u01(rng), 0.4f + 0.6f * u01(rng)),
+                        intensity);
+}
+
+}  // namespace hbig

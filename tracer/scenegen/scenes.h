@@ -1,0 +1,30 @@
+// scenegen/scenes.h - the built-in scenes and light scattering (`hbig scene`).
+// Every generator is deterministic: the same arguments give the same bytes.
+#pragma once
+
+#include "scene/scene.h"
+
+#include <tiny_gltf.h>
+
+#include <cstdint>
+
+namespace hbig {
+
+/// A Sponza-like atrium, about 30 x 18 x 13 m (x along the nave, y up):
+/// floor, two storeys of arched colonnades along both long sides, side-aisle
+/// walls, end walls, hanging cloths, an open roof, a camera looking down the
+/// nave; more than 100,000 triangles; no lights.
+tinygltf::Model make_atrium();
+
+/// A 1 m Cornell box (open front, red left, green right, two blocks), a
+/// camera and one point light under the ceiling.
+tinygltf::Model make_cornell();
+
+/// Adds n coloured point lights (no range: their radius follows the cutoff
+/// rule) at random points of the scene's open space, with a seed. Their
+/// intensity is chosen so that a point of the open space is reached by
+/// about `reach` lights on average. Throws SceneError if the scene has no
+/// geometry or no open space is found.
+void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff);
+
+}  // namespace hbig
