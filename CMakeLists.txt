@@ -31,8 +31,10 @@ endif()
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Vulkan REQUIRED)
 
 add_subdirectory(hbig_cpu)
+add_subdirectory(hbig_gpu)
 add_subdirectory(tracer)
 add_subdirectory(tools)
 
@@ -41,7 +43,7 @@ if(HBIG_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# CMake package: find_package(hbig) gives hbig::cpu.
+# CMake package: find_package(hbig) gives hbig::cpu and hbig::gpu.
 include(CMakePackageConfigHelpers)
 set(HBIG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hbig)
 install(EXPORT hbigTargets NAMESPACE hbig:: DESTINATION ${HBIG_CMAKE_DIR})

@@ -8,7 +8,7 @@ add_library(hbig_tracer STATIC
   lookup/lookup_grid.cpp
   lookup/lookup_hbig.cpp)
 target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hbig_tracer PUBLIC hbig::cpu embree TBB::tbb PRIVATE hbig_options)
+target_link_libraries(hbig_tracer PUBLIC hbig::cpu hbig::gpu embree TBB::tbb PRIVATE hbig_options)
 
 # The path tracer proper (scene loading, rendering, output): tinygltf (Debian
 # ships it as a shared library), OpenImageIO through pkg-config (DESIGN.md

@@ -19,7 +19,7 @@ namespace {
 
 struct QueryOptions {
     std::string boxes, points, output, strategy = "hbig", build = "gpu", bounds, sort = "auto",
-                                              hierarchy = "auto";
+                                              hierarchy = "auto", vk_device;
     std::uint32_t resolution = kDefaultResolution;
     unsigned threads = 0;
     bool exact = false, stats = false;
@@ -49,6 +49,7 @@ int run_query(const QueryOptions& o)
             if (v[a] > v[a + 3]) throw InputError("--bounds: lo > hi on axis " + std::string(1, "xyz"[a]));
     }
     lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
+    lo.vk_device = o.vk_device;
     lo.notice = &print_notice;
 
     const std::unique_ptr<Lookup> lookup = make_lookup(o.strategy, boxes, lo);
@@ -97,6 +98,12 @@ int run_query(const QueryOptions& o)
                                 {"ranges", s.phases.ranges_ms},
                                 {"bitmask", s.phases.bitmask_ms},
                                 {"hierarchy", s.phases.hierarchy_ms}};
+        if (s.backend == "gpu") {
+            j["build_phases_ms"]["upload"] = s.upload_ms;
+            j["build_phases_ms"]["readback"] = s.readback_ms;
+            j["pipeline_ms"] = s.pipeline_ms;  // once per process, not part of build_ms
+            j["device"] = s.device;
+        }
         j["query_ns_per_point"] = points.empty() ? 0.0 : query_ms * 1e6 / double(points.size());
         j["candidates_per_point"] = double(total_candidates) / double(points.size());
         if (o.exact) j["exact_per_point"] = double(total_exact) / double(points.size());
@@ -119,6 +126,8 @@ void add_query_command(CLI::App& app, int& status)
     q->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
         ->check(CLI::IsMember({"cpu", "gpu"}))
         ->capture_default_str();
+    q->add_option("--vk-device", o->vk_device,
+                  "Vulkan device for --build gpu: index or part of its name (default: HBIG_VK_DEVICE, else the first)");
     q->add_option("--resolution", o->resolution, "HBIG slabs per axis")
         ->check(CLI::Range(1u, kMaxResolution))
         ->capture_default_str();

@@ -28,6 +28,8 @@ struct LookupOptions {
     /// grid:N; threads apply to every strategy's build.
     BuildOptions hbig;
     Backend backend = Backend::Gpu;
+    /// Vulkan device for Backend::Gpu: index or name part; empty: HBIG_VK_DEVICE or the first.
+    std::string vk_device;
     /// Called once with a one-line notice (e.g. the GPU build fell back to the CPU).
     void (*notice)(const std::string&) = nullptr;
 };
@@ -38,6 +40,10 @@ struct LookupStats {
     std::size_t memory_bytes = 0;  ///< bytes the structure holds
     std::string backend = "cpu";   ///< "cpu" or "gpu" (the HBIG); "cpu" elsewhere
     BuildTimings phases;           ///< HBIG per-phase times (zero elsewhere)
+    double upload_ms = 0;          ///< GPU build: entry boxes to the device
+    double readback_ms = 0;        ///< GPU build: words back into the grid
+    double pipeline_ms = 0;        ///< GPU build: creating the pipelines (once per process)
+    std::string device;            ///< GPU build: the Vulkan device's name
 };
 
 class Lookup {

@@ -3,16 +3,61 @@
 #include "lookup/lookup.h"
 #include "lookup/timer.h"
 
+#include <hbig/gpu.h>
+
+#include <memory>
+#include <mutex>
+
 namespace hbig {
 namespace {
+
+/// The process-wide GPU context and builder, created on first use (and
+/// again when another device is asked for). Builds are serialised.
+struct SharedGpu {
+    std::mutex mutex;
+    std::unique_ptr<GpuContext> context;
+    std::unique_ptr<GpuBuilder> builder;
+    std::string selector, unavailable;
+    bool tried = false;
+};
+
+SharedGpu& shared_gpu()
+{
+    static SharedGpu s;
+    return s;
+}
+
+/// The builder for this device selector, or null (with the reason) when the
+/// machine has no Vulkan device. Other errors (a missing named device) throw.
+GpuBuilder* gpu_builder(SharedGpu& s, const std::string& selector)
+{
+    if (s.tried && s.selector == selector) return s.builder.get();
+    s.builder.reset();
+    s.context.reset();
+    s.tried = true;
+    s.selector = selector;
+    s.unavailable.clear();
+    try {
+        GpuContextOptions o;
+        o.device = selector;
+        s.context = std::make_unique<GpuContext>(o);
+        s.builder = std::make_unique<GpuBuilder>(*s.context);
+    } catch (const GpuUnavailable& e) {
+        s.unavailable = e.what();
+        s.context.reset();
+    } catch (...) {
+        s.tried = false;
+        throw;
+    }
+    return s.builder.get();
+}
 
 class HbigLookup final : public Lookup {
 public:
     HbigLookup(std::span<const Box> entries, const LookupOptions& options)
     {
         Stopwatch clock;
-        if (options.backend == Backend::Gpu && options.notice)
-            options.notice("hbig: this build has no Vulkan builder; building the HBIG on the CPU");
+        if (options.backend == Backend::Gpu && build_on_gpu(entries, options)) return;
         grid_ = Grid::build(entries, options.hbig);
         stats_.build_ms = clock.ms();
         stats_.memory_bytes = grid_.memory_bytes();
@@ -29,6 +74,34 @@ public:
     const Grid& grid() const { return grid_; }
 
 private:
+    /// Builds on the GPU; false (after one notice) when no Vulkan device exists.
+    bool build_on_gpu(std::span<const Box> entries, const LookupOptions& options)
+    {
+        SharedGpu& s = shared_gpu();
+        const std::lock_guard<std::mutex> lock(s.mutex);
+        GpuBuilder* builder = gpu_builder(s, options.vk_device);
+        if (!builder) {
+            if (options.notice)
+                options.notice("hbig: no Vulkan device (" + s.unavailable + "); building the HBIG on the CPU");
+            return false;
+        }
+        builder->build(entries, options.hbig, grid_);
+        const GpuTimings& t = builder->timings();
+        stats_.build_ms = t.total_ms;  // the context and pipelines, made once, apart
+        stats_.memory_bytes = grid_.memory_bytes();
+        stats_.backend = "gpu";
+        stats_.phases.sort_ms = t.sort_ms;
+        stats_.phases.ranges_ms = t.ranges_ms;
+        stats_.phases.bitmask_ms = t.bitmask_ms;
+        stats_.phases.hierarchy_ms = t.hierarchy_ms;
+        stats_.phases.total_ms = t.total_ms;
+        stats_.upload_ms = t.upload_ms;
+        stats_.readback_ms = t.readback_ms;
+        stats_.pipeline_ms = builder->pipeline_ms();
+        stats_.device = builder->context().device().name;
+        return true;
+    }
+
     std::string name_ = "hbig";
     Grid grid_;
     LookupStats stats_;

@@ -1,0 +1,304 @@
+// context.cpp - the Vulkan instance (with optional validation), device
+// selection by index or name, and the compute queue.
+#include "vk.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+
+namespace hbig {
+namespace vk {
+
+const char* result_name(VkResult r)
+{
+    switch (r) {
+#define HBIG_VK_NAME(x) \
+    case x:             \
+        return #x;
+        HBIG_VK_NAME(VK_SUCCESS)
+        HBIG_VK_NAME(VK_NOT_READY)
+        HBIG_VK_NAME(VK_TIMEOUT)
+        HBIG_VK_NAME(VK_INCOMPLETE)
+        HBIG_VK_NAME(VK_ERROR_OUT_OF_HOST_MEMORY)
+        HBIG_VK_NAME(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+        HBIG_VK_NAME(VK_ERROR_INITIALIZATION_FAILED)
+        HBIG_VK_NAME(VK_ERROR_DEVICE_LOST)
+        HBIG_VK_NAME(VK_ERROR_MEMORY_MAP_FAILED)
+        HBIG_VK_NAME(VK_ERROR_LAYER_NOT_PRESENT)
+        HBIG_VK_NAME(VK_ERROR_EXTENSION_NOT_PRESENT)
+        HBIG_VK_NAME(VK_ERROR_FEATURE_NOT_PRESENT)
+        HBIG_VK_NAME(VK_ERROR_INCOMPATIBLE_DRIVER)
+        HBIG_VK_NAME(VK_ERROR_TOO_MANY_OBJECTS)
+        HBIG_VK_NAME(VK_ERROR_FORMAT_NOT_SUPPORTED)
+        HBIG_VK_NAME(VK_ERROR_FRAGMENTED_POOL)
+        HBIG_VK_NAME(VK_ERROR_OUT_OF_POOL_MEMORY)
+        HBIG_VK_NAME(VK_ERROR_UNKNOWN)
+#undef HBIG_VK_NAME
+    default:
+        return "VkResult (unnamed)";
+    }
+}
+
+void fail(VkResult r, const char* call)
+{
+    const std::string what = std::string("Vulkan: ") + call + " failed with " + result_name(r) + " (" +
+                             std::to_string(int(r)) + ")";
+    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
+        throw Error(what + ": the device cannot hold this HBIG");
+    throw Error(what);
+}
+
+}  // namespace vk
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                VkDebugUtilsMessageTypeFlagsEXT,
+                                                const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                void* user)
+{
+    auto* impl = static_cast<GpuContext::Impl*>(user);
+    impl->messages.fetch_add(1);
+    const std::string text = std::string(severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT
+                                             ? "Vulkan validation error: "
+                                             : "Vulkan validation warning: ") +
+                             (data && data->pMessage ? data->pMessage : "(no message)");
+    if (impl->on_message)
+        impl->on_message(text);
+    else
+        std::cerr << text << "\n";
+    return VK_FALSE;
+}
+
+std::string lower(std::string s)
+{
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+bool layer_available(const char* name)
+{
+    std::uint32_t count = 0;
+    HBIG_VK_CHECK(vkEnumerateInstanceLayerProperties(&count, nullptr));
+    std::vector<VkLayerProperties> layers(count);
+    HBIG_VK_CHECK(vkEnumerateInstanceLayerProperties(&count, layers.data()));
+    return std::any_of(layers.begin(), layers.end(),
+                       [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+/// Rank for the default choice: real GPUs before virtual and CPU devices.
+int preference(VkPhysicalDeviceType type)
+{
+    switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+        return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+        return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+        return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+        return 3;
+    default:
+        return 4;
+    }
+}
+
+std::string device_list(const std::vector<std::string>& names)
+{
+    std::string s;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        s += (i ? ", " : "") + std::to_string(i) + ": " + names[i];
+    return s;
+}
+
+/// Picks a physical device by index or name part (empty: by preference).
+std::uint32_t choose_device(const std::vector<VkPhysicalDevice>& devices, const std::vector<std::string>& names,
+                            const std::string& selector)
+{
+    if (selector.empty()) {
+        std::uint32_t best = 0;
+        int best_rank = 1 << 30;
+        for (std::uint32_t i = 0; i < devices.size(); ++i) {
+            VkPhysicalDeviceProperties p;
+            vkGetPhysicalDeviceProperties(devices[i], &p);
+            if (preference(p.deviceType) < best_rank) {
+                best_rank = preference(p.deviceType);
+                best = i;
+            }
+        }
+        return best;
+    }
+    const bool numeric =
+        std::all_of(selector.begin(), selector.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    if (numeric) {
+        const unsigned long i = std::strtoul(selector.c_str(), nullptr, 10);
+        if (selector.size() > 9 || i >= devices.size())
+            throw Error("Vulkan device index " + selector + " does not exist; devices: " + device_list(names));
+        return std::uint32_t(i);
+    }
+    for (std::uint32_t i = 0; i < names.size(); ++i)
+        if (lower(names[i]).find(lower(selector)) != std::string::npos) return i;
+    throw Error("no Vulkan device matches \"" + selector + "\"; devices: " + device_list(names));
+}
+
+bool has_extension(VkPhysicalDevice device, const char* name)
+{
+    std::uint32_t count = 0;
+    HBIG_VK_CHECK(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr));
+    std::vector<VkExtensionProperties> ext(count);
+    HBIG_VK_CHECK(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, ext.data()));
+    return std::any_of(ext.begin(), ext.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+}  // namespace
+
+GpuContext::Impl::Instance::~Instance()
+{
+    if (device != VK_NULL_HANDLE) vkDestroyDevice(device, nullptr);
+    if (messenger != VK_NULL_HANDLE) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(handle, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy) destroy(handle, messenger, nullptr);
+    }
+    if (handle != VK_NULL_HANDLE) vkDestroyInstance(handle, nullptr);
+}
+
+GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_unique<Impl>())
+{
+    Impl& c = *impl_;
+    c.on_message = options.on_validation_message;
+
+    // Instance, with the validation layer and its messenger when asked for.
+    std::vector<const char*> layers, extensions;
+    if (options.validation) {
+        if (!layer_available(kValidationLayer))
+            throw Error(std::string("Vulkan validation requested but ") + kValidationLayer +
+                        " is not installed (Debian: vulkan-validationlayers)");
+        layers.push_back(kValidationLayer);
+        extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    }
+    auto app = vk::make<VkApplicationInfo>(VK_STRUCTURE_TYPE_APPLICATION_INFO);
+    app.pApplicationName = "hbig";
+    app.pEngineName = "hbig_gpu";
+    app.apiVersion = VK_API_VERSION_1_1;
+    auto messenger = vk::make<VkDebugUtilsMessengerCreateInfoEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT);
+    messenger.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger.pfnUserCallback = on_debug_message;
+    messenger.pUserData = &c;
+    auto ici = vk::make<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
+    ici.pApplicationInfo = &app;
+    ici.enabledLayerCount = std::uint32_t(layers.size());
+    ici.ppEnabledLayerNames = layers.data();
+    ici.enabledExtensionCount = std::uint32_t(extensions.size());
+    ici.ppEnabledExtensionNames = extensions.data();
+    if (options.validation) ici.pNext = &messenger;  // also covers instance creation
+    const VkResult created = vkCreateInstance(&ici, nullptr, &c.vk.handle);
+    if (created == VK_ERROR_INCOMPATIBLE_DRIVER || created == VK_ERROR_INITIALIZATION_FAILED)
+        throw GpuUnavailable(std::string("no Vulkan driver (vkCreateInstance: ") + vk::result_name(created) + ")");
+    HBIG_VK_CHECK(created);
+    if (options.validation) {
+        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(c.vk.handle, "vkCreateDebugUtilsMessengerEXT"));
+        if (!create) throw Error("Vulkan: vkCreateDebugUtilsMessengerEXT is missing");
+        HBIG_VK_CHECK(create(c.vk.handle, &messenger, nullptr, &c.vk.messenger));
+    }
+
+    // Physical device.
+    std::uint32_t count = 0;
+    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(c.vk.handle, &count, nullptr));
+    if (count == 0) throw GpuUnavailable("no Vulkan device");
+    std::vector<VkPhysicalDevice> devices(count);
+    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(c.vk.handle, &count, devices.data()));
+    devices.resize(count);
+    for (VkPhysicalDevice d : devices) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(d, &p);
+        c.names.emplace_back(p.deviceName);
+    }
+    std::string selector = options.device;
+    if (selector.empty())
+        if (const char* env = std::getenv("HBIG_VK_DEVICE")) selector = env;
+    const std::uint32_t index = choose_device(devices, c.names, selector);
+    c.physical = devices[index];
+
+    // Limits, queried, never assumed.
+    auto subgroup = vk::make<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
+    auto maint3 = vk::make<VkPhysicalDeviceMaintenance3Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES);
+    subgroup.pNext = &maint3;
+    auto props = vk::make<VkPhysicalDeviceProperties2>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2);
+    props.pNext = &subgroup;
+    vkGetPhysicalDeviceProperties2(c.physical, &props);
+    if (VK_API_VERSION_MAJOR(props.properties.apiVersion) == 1 && VK_API_VERSION_MINOR(props.properties.apiVersion) < 1)
+        throw Error("Vulkan device " + c.names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
+    const VkPhysicalDeviceLimits& lim = props.properties.limits;
+    GpuDeviceInfo& info = c.info;
+    info.name = c.names[index];
+    info.index = index;
+    info.subgroup_size = subgroup.subgroupSize;
+    info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;
+    info.max_workgroup_count_x = lim.maxComputeWorkGroupCount[0];
+    info.max_workgroup_count_y = lim.maxComputeWorkGroupCount[1];
+    info.max_shared_memory = lim.maxComputeSharedMemorySize;
+    info.max_storage_buffer_range = lim.maxStorageBufferRange;
+    info.max_allocation = maint3.maxMemoryAllocationSize;
+    c.timestamp_period_ns = lim.timestampPeriod;
+    c.min_storage_offset_alignment = lim.minStorageBufferOffsetAlignment;
+    vkGetPhysicalDeviceMemoryProperties(c.physical, &c.memory);
+    for (std::uint32_t i = 0; i < c.memory.memoryTypeCount; ++i) {
+        const VkMemoryPropertyFlags f = c.memory.memoryTypes[i].propertyFlags;
+        const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT |
+                                           VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                           VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+        if ((f & want) == want) info.unified_memory = true;
+    }
+
+    // A queue family with compute; prefer one with timestamps.
+    std::uint32_t families = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(c.physical, &families, nullptr);
+    std::vector<VkQueueFamilyProperties> fam(families);
+    vkGetPhysicalDeviceQueueFamilyProperties(c.physical, &families, fam.data());
+    bool found = false;
+    for (int pass = 0; pass < 2 && !found; ++pass)
+        for (std::uint32_t i = 0; i < families && !found; ++i)
+            if ((fam[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (pass == 1 || fam[i].timestampValidBits > 0)) {
+                c.queue_family = i;
+                c.timestamp_bits = fam[i].timestampValidBits;
+                found = true;
+            }
+    if (!found) throw GpuUnavailable("Vulkan device " + info.name + " has no compute queue");
+    info.timestamps = c.timestamp_bits > 0 && lim.timestampPeriod > 0;
+
+    // Logical device with one compute queue; no features needed.
+    const float priority = 1.0f;
+    auto qci = vk::make<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
+    qci.queueFamilyIndex = c.queue_family;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+    std::vector<const char*> device_ext;
+    // Portability-subset devices must enable the extension they advertise.
+    if (has_extension(c.physical, "VK_KHR_portability_subset")) device_ext.push_back("VK_KHR_portability_subset");
+    auto dci = vk::make<VkDeviceCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO);
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    dci.enabledExtensionCount = std::uint32_t(device_ext.size());
+    dci.ppEnabledExtensionNames = device_ext.data();
+    HBIG_VK_CHECK(vkCreateDevice(c.physical, &dci, nullptr, &c.vk.device));
+    vkGetDeviceQueue(c.vk.device, c.queue_family, 0, &c.queue);
+}
+
+GpuContext::~GpuContext() = default;
+
+const GpuDeviceInfo& GpuContext::device() const { return impl_->info; }
+std::size_t GpuContext::validation_messages() const { return impl_->messages.load(); }
+std::vector<std::string> GpuContext::device_names() const { return impl_->names; }
+
+}  // namespace hbig

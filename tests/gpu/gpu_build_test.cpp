@@ -1,0 +1,241 @@
+// The GPU builder against the CPU mirror, word for word (DESIGN.md §3, §4):
+// sizes, resolutions, sort x hierarchy variants, numerical stress, repeated
+// builds on one context, both bitmask kernels, the staging path, limits.
+#include "gpu_fixture.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace hbig::test {
+namespace {
+
+BuildOptions options(std::uint32_t resolution, Toggle sort = Toggle::Auto, Toggle hierarchy = Toggle::Auto)
+{
+    BuildOptions o;
+    o.resolution = resolution;
+    o.sort = sort;
+    o.hierarchy = hierarchy;
+    return o;
+}
+
+/// Random boxes of sizes spread over decades, some of them degenerate.
+std::vector<Box> mixed_boxes(std::uint32_t n, std::uint64_t seed, float offset, float extent)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<Box> boxes(n);
+    for (Box& b : boxes) {
+        const float size = extent * std::pow(10.0f, -3.0f * u(rng)) * (u(rng) < 0.1f ? 0.0f : 1.0f);
+        for (int a = 0; a < 3; ++a) {
+            b.lo[a] = offset + extent * u(rng);
+            b.hi[a] = b.lo[a] + size * u(rng);
+        }
+    }
+    return boxes;
+}
+
+TEST_F(GpuTest, ReportsTheDeviceAndItsLimits)
+{
+    const GpuDeviceInfo& d = builder().context().device();
+    EXPECT_FALSE(d.name.empty());
+    EXPECT_GT(d.subgroup_size, 0u);
+    EXPECT_GE(d.max_workgroup_invocations, 128u);
+    EXPECT_GE(d.max_shared_memory, 16384u);
+    EXPECT_GE(d.max_storage_buffer_range, 1u << 27);
+    EXPECT_GT(builder().pipeline_ms(), 0.0);
+}
+
+TEST_F(GpuTest, SelectsDevicesByIndexAndName)
+{
+    const GpuDeviceInfo& d = builder().context().device();
+    GpuContextOptions by_index;
+    by_index.device = std::to_string(d.index);
+    EXPECT_EQ(GpuContext(by_index).device().name, d.name);
+    GpuContextOptions by_name;
+    by_name.device = d.name.substr(0, 4);
+    EXPECT_EQ(GpuContext(by_name).device().name.substr(0, 4), d.name.substr(0, 4));
+    GpuContextOptions missing;
+    missing.device = "no-such-device-anywhere";
+    try {
+        GpuContext c(missing);
+        ADD_FAILURE() << "a missing device was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no-such-device-anywhere"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(d.name), std::string::npos) << e.what();
+    }
+    GpuContextOptions bad_index;
+    bad_index.device = "99";
+    EXPECT_THROW(GpuContext{bad_index}, Error);
+}
+
+TEST_F(GpuTest, EmptyInputGivesAnEmptyGrid)
+{
+    expect_same({}, options(512));
+    Grid g = builder().build({}, options(512));
+    EXPECT_EQ(g.entries(), 0u);
+    EXPECT_TRUE(g.bitmask().empty());
+}
+
+TEST_F(GpuTest, MatchesTheCpuForEverySizeUpTo65536)
+{
+    for (std::uint32_t n : {1u, 2u, 3u, 31u, 32u, 33u, 127u, 128u, 129u, 255u, 257u, 1000u, 1023u, 1024u, 1025u,
+                            2047u, 2049u, 4097u, 10000u, 16383u, 16385u, 32769u, 65535u, 65536u})
+        expect_same(room_boxes(n, n), options(512), {}, "room boxes");
+}
+
+TEST_F(GpuTest, MatchesTheCpuFor262144Entries)
+{
+    expect_same(room_boxes(262144, 7), options(512), {}, "room boxes");
+}
+
+TEST_F(GpuTest, MatchesTheCpuAtEveryResolutionClass)
+{
+    for (std::uint32_t r : {1u, 2u, 511u, 512u})
+        for (std::uint32_t n : {1u, 200u, 3000u}) expect_same(room_boxes(n, n + r), options(r), {}, "room boxes");
+    // The largest resolution with few entries keeps the bitmask small.
+    for (std::uint32_t n : {1u, 129u, 1100u}) expect_same(room_boxes(n, n), options(65536), {}, "room boxes");
+    expect_same(mixed_boxes(700, 3, 0.0f, 1.0f), options(65536, Toggle::On, Toggle::On), {}, "mixed boxes");
+}
+
+TEST_F(GpuTest, MatchesTheCpuForEverySortAndHierarchyVariant)
+{
+    for (Toggle sort : {Toggle::Auto, Toggle::On, Toggle::Off})
+        for (Toggle hierarchy : {Toggle::Auto, Toggle::On, Toggle::Off})
+            for (std::uint32_t n : {77u, 1024u, 5000u})
+                expect_same(room_boxes(n, n * 3), options(100, sort, hierarchy), {},
+                            "sort " + std::to_string(int(sort)) + " hierarchy " + std::to_string(int(hierarchy)));
+}
+
+TEST_F(GpuTest, MatchesTheCpuUnderNumericalStress)
+{
+    for (float offset : {1e4f, 1e6f, 1e7f, -1e7f})
+        expect_same(mixed_boxes(3000, 11, offset, 10.0f), options(512), {}, "offset " + std::to_string(offset));
+    for (float extent : {1e-6f, 1e6f})
+        expect_same(mixed_boxes(3000, 12, 0.0f, extent), options(512), {}, "extent " + std::to_string(extent));
+    expect_same(mixed_boxes(2000, 13, 5.0f, 1e-6f), options(511), {}, "extent 1e-6 at offset 5");
+
+    // Zero-size boxes, on grid lines and anywhere.
+    std::vector<Box> points = mixed_boxes(2500, 14, 0.0f, 8.0f);
+    for (Box& b : points) b.hi = b.lo;
+    for (std::size_t i = 0; i < 200; ++i) points[i].lo = points[i].hi = Vec3{float(i % 9), 0.0f, 8.0f};
+    expect_same(points, options(8), {}, "zero-size boxes");
+    expect_same(points, options(512), {}, "zero-size boxes");
+
+    // Identical boxes (stable order), identical centroids of different boxes.
+    expect_same(std::vector<Box>(3000, Box{{1, 2, 3}, {4, 5, 6}}), options(512), {}, "identical boxes");
+    std::vector<Box> same_centre(3000);
+    for (std::size_t i = 0; i < same_centre.size(); ++i) {
+        const float h = 0.001f * float(i + 1);
+        same_centre[i] = {{2 - h, 3 - h, 4 - h}, {2 + h, 3 + h, 4 + h}};
+    }
+    expect_same(same_centre, options(512), {}, "identical centroids");
+    // One axis degenerate for the centroids only.
+    std::vector<Box> flat = mixed_boxes(2000, 15, 0.0f, 3.0f);
+    for (Box& b : flat) b.lo.y = -1.0f, b.hi.y = 1.0f;
+    expect_same(flat, options(512), {}, "centroids flat in y");
+
+    // Explicit bounds: boxes far larger than the bounds, boxes outside them
+    // (culled), boxes touching a face (closed test).
+    BuildOptions o = options(512);
+    o.bounds = Box{{0, 0, 0}, {1, 1, 1}};
+    std::vector<Box> big = mixed_boxes(3000, 16, -2.0f, 5.0f);
+    for (std::size_t i = 0; i < 300; ++i) big[i] = {{-1e6f, -1e6f, -1e6f}, {1e6f, 1e6f, 1e6f}};
+    for (std::size_t i = 300; i < 400; ++i) big[i] = {{1.0f, 0.5f, 0.5f}, {2.0f, 0.6f, 0.6f}};
+    for (std::size_t i = 400; i < 500; ++i) big[i] = {{1.0001f, 0.5f, 0.5f}, {2.0f, 0.6f, 0.6f}};
+    expect_same(big, o, {}, "explicit bounds");
+    o.bounds = Box{{3, 3, 3}, {3, 3, 3}};  // degenerate: widened on the host
+    expect_same(big, o, {}, "degenerate explicit bounds");
+
+    // Huge coordinates: centroids overflow nothing, differences do.
+    const float m = std::numeric_limits<float>::max();
+    std::vector<Box> huge = mixed_boxes(1500, 17, 0.0f, 1.0f);
+    huge[0] = {{-m, -m, -m}, {m, m, m}};
+    huge[1] = {{m, m, m}, {m, m, m}};
+    huge[2] = {{-m, 0, 0}, {-m, 0, 0}};
+    expect_same(huge, options(512), {}, "coordinates near FLT_MAX");
+}
+
+TEST_F(GpuTest, RepeatedBuildsOnOneContextAreIdentical)
+{
+    const std::vector<Box> big = room_boxes(65536, 21), small = room_boxes(100, 22);
+    const Grid cpu_big = Grid::build(big, options(512)), cpu_small = Grid::build(small, options(512));
+    Grid g;
+    builder().build(big, options(512), g);
+    EXPECT_EQ(first_difference(cpu_big, g), "") << "first big build";
+    builder().build(small, options(512), g);
+    EXPECT_EQ(first_difference(cpu_small, g), "") << "small build after a big one";
+    builder().build(big, options(512), g);
+    EXPECT_EQ(first_difference(cpu_big, g), "") << "big build after a small one";
+    // Changing options between builds of one size leaves nothing behind.
+    builder().build(big, options(512, Toggle::Off, Toggle::Off), g);
+    EXPECT_EQ(first_difference(Grid::build(big, options(512, Toggle::Off, Toggle::Off)), g), "") << "unsorted";
+    builder().build(big, options(512), g);
+    EXPECT_EQ(first_difference(cpu_big, g), "") << "sorted again";
+}
+
+TEST_F(GpuTest, PaperBitmaskKernelGivesTheSameBytes)
+{
+    GpuBuildOptions paper;
+    paper.bitmask = BitmaskKernel::Paper;
+    expect_same(room_boxes(65536, 31), options(512), paper, "paper kernel");
+    expect_same(room_boxes(1000, 32), options(100, Toggle::Off, Toggle::On), paper, "paper kernel");
+    expect_same(room_boxes(300, 33), options(65536), paper, "paper kernel");
+    expect_same(mixed_boxes(2000, 34, 1e6f, 1.0f), options(511), paper, "paper kernel");
+}
+
+TEST_F(GpuTest, StagingPathGivesTheSameBytes)
+{
+    GpuBuildOptions staging;
+    staging.force_staging = true;
+    expect_same(room_boxes(20000, 41), options(512), staging, "staging");
+    expect_same(room_boxes(500, 42), options(64, Toggle::Off, Toggle::Off), staging, "staging");
+    expect_same(room_boxes(20000, 41), options(512), {}, "mapped after staging");
+}
+
+TEST_F(GpuTest, ReportsStepTimings)
+{
+    Grid g;
+    builder().build(room_boxes(65536, 51), options(512), g);
+    const GpuTimings& t = builder().timings();
+    if (builder().context().device().timestamps) {
+        EXPECT_GT(t.sort_ms, 0.0);
+        EXPECT_GT(t.ranges_ms, 0.0);
+        EXPECT_GT(t.bitmask_ms, 0.0);
+        EXPECT_GT(t.hierarchy_ms, 0.0);
+        EXPECT_GE(t.device_ms, t.bitmask_ms);
+    }
+    EXPECT_GT(t.readback_ms, 0.0);
+    EXPECT_GE(t.total_ms, t.readback_ms);
+}
+
+TEST_F(GpuTest, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)
+{
+    // R = 65536 with 70,000 entries: 573 MiB of bitmask per axis.
+    const std::uint64_t range = builder().context().device().max_storage_buffer_range;
+    const std::uint32_t n = std::uint32_t(std::min<std::uint64_t>(range / (65536ull * 16) * 128 + 256, 1u << 24));
+    try {
+        Grid g;
+        builder().build(room_boxes(n, 61), options(65536), g);
+        ADD_FAILURE() << "a bitmask beyond maxStorageBufferRange was accepted";
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("maxStorageBufferRange"), std::string::npos) << what;
+        EXPECT_NE(what.find("MiB"), std::string::npos) << what;
+    }
+    // The builder is still usable.
+    expect_same(room_boxes(1000, 62), options(512), {}, "after a refusal");
+}
+
+TEST_F(GpuTest, RejectsInvalidEntriesLikeTheCpu)
+{
+    std::vector<Box> bad = room_boxes(10, 71);
+    bad[3].lo.x = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THROW(builder().build(bad, options(512)), Error);
+    bad[3] = {{1, 1, 1}, {0, 2, 2}};
+    EXPECT_THROW(builder().build(bad, options(512)), Error);
+    EXPECT_THROW(builder().build(room_boxes(10, 72), options(0)), Error);
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -1,0 +1,65 @@
+// `hbig query --build gpu` and `--build cpu` print identical candidates
+// (DESIGN.md §8), and --stats names the GPU and its step times.
+#include "../cli/run_hbig.h"
+#include "gpu_fixture.h"
+
+#include <nlohmann/json.hpp>
+
+#include <random>
+
+namespace hbig::test {
+namespace {
+
+/// "" when equal, else the first differing line (0-based) of both texts.
+std::string first_line_difference(const std::string& a, const std::string& b)
+{
+    std::istringstream sa(a), sb(b);
+    std::string la, lb;
+    for (int line = 0;; ++line) {
+        const bool ea = !std::getline(sa, la), eb = !std::getline(sb, lb);
+        if (ea && eb) return "";
+        if (ea != eb || la != lb)
+            return "line " + std::to_string(line) + ": gpu \"" + (ea ? "<end>" : la) + "\", cpu \"" +
+                   (eb ? "<end>" : lb) + "\"";
+    }
+}
+
+TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
+{
+    const auto dir = scratch_dir("gpu_query");
+    std::ostringstream boxes, points;
+    boxes.precision(9);
+    points.precision(9);
+    for (const Box& b : room_boxes(5000, 81))
+        boxes << b.lo.x << ' ' << b.lo.y << ' ' << b.lo.z << ' ' << b.hi.x << ' ' << b.hi.y << ' ' << b.hi.z << '\n';
+    std::mt19937_64 rng(82);
+    std::uniform_real_distribution<float> ux(-1, 31), uy(-1, 14), uz(-1, 15);
+    for (int i = 0; i < 3000; ++i) points << ux(rng) << ' ' << uy(rng) << ' ' << uz(rng) << '\n';
+    write_text(dir / "boxes.txt", boxes.str());
+    write_text(dir / "points.txt", points.str());
+    const std::string files = "--boxes '" + (dir / "boxes.txt").string() + "' --points '" +
+                              (dir / "points.txt").string() + "'";
+    for (const std::string variant : {"", " --sort off --hierarchy on --resolution 77", " --resolution 65536"}) {
+        const RunResult cpu = run_hbig("query " + files + " --build cpu" + variant, dir);
+        const RunResult gpu = run_hbig("query " + files + " --build gpu --stats" + variant, dir);
+        ASSERT_EQ(cpu.status, 0) << cpu.err;
+        ASSERT_EQ(gpu.status, 0) << gpu.err;
+        EXPECT_FALSE(cpu.out.empty());
+        EXPECT_EQ(first_line_difference(gpu.out, cpu.out), "") << "variant:" << variant;
+        // --stats: the JSON on stderr after any notice line.
+        const nlohmann::json j = nlohmann::json::parse(gpu.err.substr(gpu.err.find('{')));
+        EXPECT_EQ(j["build"], "gpu") << gpu.err;
+        EXPECT_TRUE(j["build_phases_ms"].contains("upload")) << gpu.err;
+        EXPECT_TRUE(j["build_phases_ms"].contains("readback")) << gpu.err;
+        EXPECT_TRUE(j.contains("pipeline_ms")) << gpu.err;
+    }
+    // Choosing the device by index works; a missing one is an error naming it.
+    const RunResult by_index = run_hbig("query " + files + " --build gpu --vk-device 0", dir);
+    EXPECT_EQ(by_index.status, 0) << by_index.err;
+    const RunResult missing = run_hbig("query " + files + " --build gpu --vk-device no-such-gpu", dir);
+    EXPECT_NE(missing.status, 0);
+    EXPECT_NE(missing.err.find("no-such-gpu"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -1,0 +1,48 @@
+// gpu_fixture.h - one validated Vulkan context and builder per test process,
+// the CPU-mirror comparison that names the first differing word, and entry
+// generators shared by the GPU suites.
+#pragma once
+
+#include <hbig/gpu.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hbig::test {
+
+/// The process-wide context (validation on) and builder; null when no device
+/// exists (the reason in no_device_reason()).
+GpuBuilder* shared_builder();
+const std::string& no_device_reason();
+/// Every validation message seen so far in this process.
+const std::vector<std::string>& validation_log();
+
+/// Base of every GPU test: fails without a device unless
+/// HBIG_ALLOW_NO_VULKAN=1 (then skips, saying so), and fails any test during
+/// which the validation layer said anything.
+class GpuTest : public ::testing::Test {
+protected:
+    void SetUp() override;
+    void TearDown() override;
+    GpuBuilder& builder() { return *builder_; }
+
+    /// Builds on the CPU mirror and the GPU and expects identical words.
+    void expect_same(const std::vector<Box>& entries, const BuildOptions& options, const GpuBuildOptions& gpu = {},
+                     const std::string& what = "");
+
+private:
+    GpuBuilder* builder_ = nullptr;
+    std::size_t messages_before_ = 0;
+};
+
+/// "" when the grids are word for word identical; otherwise the first
+/// difference, with its axis, slab, sector and word.
+std::string first_difference(const Grid& cpu, const Grid& gpu);
+
+/// n light-like cubes in a 30 x 13 x 14 room (about `per_point` per point).
+std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, double per_point = 20.0);
+
+}  // namespace hbig::test
