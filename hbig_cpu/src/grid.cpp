@@ -58,21 +58,6 @@ Box merge(Box a, const Box& b)
     return a;
 }
 
-template <class F>
-Box parallel_union(std::size_t n, F box_of)
-{
-    return tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, n, 4096), empty_box(),
-        [&](const tbb::blocked_range<std::size_t>& r, Box acc) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Box b = box_of(i);
-                acc = merge(acc, b);
-            }
-            return acc;
-        },
-        merge);
-}
-
 bool finite(const Box& b)
 {
     for (int a = 0; a < 3; ++a)
@@ -80,16 +65,88 @@ bool finite(const Box& b)
     return true;
 }
 
-/// Slab range of one sorted entry on each axis; culled entries set no bits.
+/// Slab range of one entry on each axis (slabs fit 16 bits since R <= 65536).
+/// A culled entry (outside the bounds) has lo > hi on axis 0 and sets no bits.
 struct SlabRange {
-    std::uint32_t lo[3], hi[3];
-    bool culled;
+    std::uint16_t lo[3], hi[3];
+    bool culled() const { return lo[0] > hi[0]; }
 };
 
-/// Per-thread scratch of the sweep: start/stop events of one block of
-/// 16 words (4 sectors) for every slab, and one hierarchy word per slab.
+/// One pass over the entries: their union, their centroids' union, and the
+/// first entry with a non-finite coordinate or lo > hi (n if none).
+struct EntrySummary {
+    Box boxes = empty_box(), centroids = empty_box();
+    std::size_t first_invalid = std::numeric_limits<std::size_t>::max();
+};
+
+bool valid(const Box& b)
+{
+    return finite(b) && b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
+}
+
+EntrySummary summarize(std::span<const Box> entries)
+{
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, entries.size(), 4096), EntrySummary{},
+        [&](const tbb::blocked_range<std::size_t>& r, EntrySummary acc) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Box& b = entries[i];
+                if (!valid(b)) {
+                    acc.first_invalid = std::min(acc.first_invalid, i);
+                    continue;
+                }
+                const Vec3 c = centroid(b);
+                acc.boxes = merge(acc.boxes, b);
+                acc.centroids = merge(acc.centroids, Box{c, c});
+            }
+            return acc;
+        },
+        [](EntrySummary a, const EntrySummary& b) {
+            a.boxes = merge(a.boxes, b.boxes);
+            a.centroids = merge(a.centroids, b.centroids);
+            a.first_invalid = std::min(a.first_invalid, b.first_invalid);
+            return a;
+        });
+}
+
+[[noreturn]] void throw_invalid(const Box& b, std::size_t i)
+{
+    if (!finite(b)) throw Error("entry " + std::to_string(i) + " has a NaN or infinite coordinate");
+    for (int a = 0; a < 3; ++a)
+        if (b.lo[a] > b.hi[a]) throw Error("entry " + std::to_string(i) + " has lo > hi on axis " + std::string(1, "xyz"[a]));
+    throw Error("entry " + std::to_string(i) + " is invalid");
+}
+
+/// The grid bounds: the given ones (validated) or the union, widened where degenerate.
+Box finish_bounds(const std::optional<Box>& given, const Box& entry_union, std::size_t n, std::uint32_t resolution)
+{
+    Box b;
+    if (given) {
+        b = *given;
+        if (!finite(b)) throw Error("grid bounds have a NaN or infinite coordinate");
+        for (int a = 0; a < 3; ++a)
+            if (b.lo[a] > b.hi[a]) throw Error("grid bounds have lo > hi on axis " + std::string(1, "xyz"[a]));
+    } else if (n == 0) {
+        b = {{0, 0, 0}, {1, 1, 1}};
+    } else {
+        b = entry_union;
+    }
+    for (int a = 0; a < 3; ++a) {
+        // Widen until R / extent is a positive finite float; each step doubles.
+        float d = std::max({std::fabs(b.lo[a]), std::fabs(b.hi[a]), 1.0f}) * 0x1p-20f;
+        while (!(b.hi[a] - b.lo[a] > 0.0f) || !std::isfinite(float(resolution) / (b.hi[a] - b.lo[a]))) {
+            b.lo[a] = std::max(b.lo[a] - d, -std::numeric_limits<float>::max());
+            b.hi[a] = std::min(b.hi[a] + d, std::numeric_limits<float>::max());
+            d *= 2.0f;
+        }
+    }
+    return b;
+}
+
+/// Per-thread scratch of the sweep: entries bucketed by first and last slab,
+/// the current words, active entries per sector, current hierarchy words.
 struct SweepScratch {
-    std::vector<std::uint32_t> start, stop, unit_word;
+    std::vector<std::uint32_t> first, last, by_first, by_last, cur, active, unit;
 };
 
 /// Stable LSD radix sort of 30-bit keys (3 passes of 10 bits) carrying the
@@ -123,7 +180,7 @@ void radix_sort_by_key(WordBuffer& keys, WordBuffer& values, WordBuffer& keys2, 
 /// steady-state rebuild allocates (and page-faults) nothing.
 struct BuildScratch {
     WordBuffer keys, values, keys2, values2;
-    PodBuffer<SlabRange> ranges;
+    PodBuffer<SlabRange> ranges, sorted_ranges;
     tbb::enumerable_thread_specific<SweepScratch> sweep;
 };
 
@@ -131,133 +188,112 @@ void Grid::ScratchFree::operator()(BuildScratch* s) const { delete s; }
 
 namespace {
 
-/// Fills order with the stable Morton order of the entries' centroids.
-void morton_order(std::span<const Box> entries, std::uint32_t* order, BuildScratch& scratch)
+/// Slab ranges of every entry in input order and, when sorting, its Morton
+/// key: one pass that reads each box once.
+void ranges_and_keys(std::span<const Box> entries, const Box& bounds, Vec3 inv, std::uint32_t R,
+                     const Box* centroid_bounds, BuildScratch& scratch)
 {
     const std::size_t n = entries.size();
-    const Box cbounds = parallel_union(n, [&](std::size_t i) {
-        const Vec3 c = centroid(entries[i]);
-        return Box{c, c};
-    });
-    const Vec3 scale = morton_scale(cbounds);
-    WordBuffer& keys = scratch.keys;
-    WordBuffer& values = scratch.values;
-    keys.resize(n);
-    values.resize(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              const Vec3 c = centroid(entries[i]);
-                              keys[i] = morton_code(morton_cell(c.x, cbounds.lo.x, scale.x),
-                                                    morton_cell(c.y, cbounds.lo.y, scale.y),
-                                                    morton_cell(c.z, cbounds.lo.z, scale.z));
-                              values[i] = std::uint32_t(i);
-                          }
-                      });
-    radix_sort_by_key(keys, values, scratch.keys2, scratch.values2);
-    std::copy_n(values.data(), n, order);
-}
-
-constexpr unsigned kBlockSectors = 4;
-constexpr unsigned kBlockWords = kBlockSectors * kWordsPerSector;  // one 64-byte cache line
-constexpr unsigned kGroupSectors = kWordBits;  // sectors behind one hierarchy word
-
-/// One sector's four words: OR in the entries that start at this slab,
-/// store, note whether the sector is non-zero, drop the entries that end here.
-struct SectorSweep {
-#if defined(__SSE2__)
-    __m128i cur = _mm_setzero_si128();
-    bool step(const std::uint32_t* start, const std::uint32_t* stop, std::uint32_t* out)
-    {
-        const __m128i v = _mm_or_si128(cur, _mm_load_si128(reinterpret_cast<const __m128i*>(start)));
-        _mm_store_si128(reinterpret_cast<__m128i*>(out), v);
-        cur = _mm_andnot_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(stop)), v);
-        return _mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) != 0xFFFF;
+    scratch.ranges.resize(n);
+    Vec3 scale;
+    if (centroid_bounds) {
+        scale = morton_scale(*centroid_bounds);
+        scratch.keys.resize(n);
+        scratch.values.resize(n);
     }
-#else
-    std::uint32_t cur[kWordsPerSector] = {};
-    bool step(const std::uint32_t* start, const std::uint32_t* stop, std::uint32_t* out)
-    {
-        std::uint32_t any = 0;
-        for (unsigned j = 0; j < kWordsPerSector; ++j) {
-            const std::uint32_t v = cur[j] | start[j];
-            out[j] = v;
-            any |= v;
-            cur[j] = v & ~stop[j];
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const Box& b = entries[i];
+            SlabRange& sr = scratch.ranges[i];
+            for (int a = 0; a < 3; ++a) {
+                sr.lo[a] = std::uint16_t(slab_of(b.lo[a], bounds.lo[a], inv[a], R));
+                sr.hi[a] = std::uint16_t(slab_of(b.hi[a], bounds.lo[a], inv[a], R));
+            }
+            if (!b.overlaps(bounds)) sr.lo[0] = 1, sr.hi[0] = 0;
+            if (centroid_bounds) {
+                const Vec3 c = centroid(b);
+                const Box& C = *centroid_bounds;
+                scratch.keys[i] = morton_code(morton_cell(c.x, C.lo.x, scale.x), morton_cell(c.y, C.lo.y, scale.y),
+                                              morton_cell(c.z, C.lo.z, scale.z));
+                scratch.values[i] = std::uint32_t(i);
+            }
         }
-        return any != 0;
-    }
-#endif
-};
-
-/// Sweeps the slabs of one block of `sectors` (1..4) sectors; bits of
-/// non-zero sectors go to unit_word[s] from bit `shift`.
-template <unsigned kSectors>
-void sweep_block(std::uint32_t R, std::size_t row, const std::uint32_t* start, const std::uint32_t* stop,
-                 std::uint32_t* out, std::uint32_t* unit_word, unsigned shift, bool hierarchy)
-{
-    SectorSweep sweep[kSectors];
-    for (std::uint32_t s = 0; s < R; ++s, out += row, start += kBlockWords, stop += kBlockWords) {
-        std::uint32_t bits = 0;
-        for (unsigned i = 0; i < kSectors; ++i)
-            bits |= std::uint32_t(sweep[i].step(start + i * kWordsPerSector, stop + i * kWordsPerSector,
-                                                 out + i * kWordsPerSector))
-                    << i;
-        if (hierarchy) unit_word[s] |= bits << shift;
-    }
+    });
 }
 
-/// Writes every bitmask word of sectors [32g, 32g + 32) on one axis, and
-/// hierarchy word g of every slab. A sweep over the slabs adds an entry's
-/// bit at its first slab and drops it after its last, so each output word
-/// is written exactly once, a cache line at a time.
-void sweep_group(const GridLayout& L, unsigned axis, std::uint32_t group,
-                 std::span<const SlabRange> ranges, std::uint32_t* bitmask,
-                 std::uint32_t* hierarchy, SweepScratch& scratch)
+constexpr unsigned kGroupSectors = kWordBits;        // sectors behind one hierarchy word
+constexpr unsigned kChunkSectors = 2 * kGroupSectors;  // sectors per sweep task (1 KiB of each row)
+
+/// Writes the bitmask words of sectors [64c, 64c + 64) on one axis for every
+/// slab, and their hierarchy words. A scanline sweep: entries are bucketed by
+/// first and last slab; going up the slabs, an entry's bit joins the current
+/// words at its first slab and leaves after its last, and each slab's row
+/// segment is one contiguous copy of the current words. Per-sector counts of
+/// active entries give the hierarchy bits without testing any word. So every
+/// output word is written exactly once, in rows, at close to memset speed.
+void sweep_chunk(const GridLayout& L, unsigned axis, std::uint32_t chunk, std::span<const SlabRange> ranges,
+                 std::uint32_t* bitmask, std::uint32_t* hierarchy, SweepScratch& S)
 {
     const std::uint32_t R = L.resolution;
-    if (scratch.start.size() < std::size_t(R) * kBlockWords) {
-        scratch.start.assign(std::size_t(R) * kBlockWords, 0);
-        scratch.stop.assign(std::size_t(R) * kBlockWords, 0);
-        scratch.unit_word.resize(R);
-    }
-    std::uint32_t* start = scratch.start.data();
-    std::uint32_t* stop = scratch.stop.data();
-    std::uint32_t* unit_word = scratch.unit_word.data();
-    if (L.hierarchy) std::fill_n(unit_word, R, 0u);
+    const std::uint32_t c0 = chunk * kChunkSectors, c1 = std::min(L.sectors, c0 + kChunkSectors);
+    const std::size_t k0 = std::size_t(c0) * kSectorEntries, k1 = std::min<std::size_t>(L.entries, std::size_t(c1) * kSectorEntries);
+    const std::size_t words = std::size_t(c1 - c0) * kWordsPerSector;
+    // Hierarchy words this task owns; the last task also zeroes the unit row's tail.
+    const std::size_t h0 = c0 / kGroupSectors;
+    const std::size_t h1 = c1 >= L.sectors ? L.unit_row_words() : (c1 + kGroupSectors - 1) / kGroupSectors;
 
-    const std::uint32_t first = group * kGroupSectors;
-    const std::uint32_t last = std::min(L.sectors, first + kGroupSectors);
-    const std::size_t row = L.row_words();
-    for (std::uint32_t block = first; block < last; block += kBlockSectors) {
-        const std::size_t k0 = std::size_t(block) * kSectorEntries;
-        const std::size_t k1 = std::min<std::size_t>(L.entries, k0 + kBlockSectors * kSectorEntries);
-        const auto for_each_event = [&](auto&& fn) {
-            for (std::size_t k = k0; k < k1; ++k) {
-                const SlabRange& r = ranges[k];
-                if (r.culled) continue;
-                const std::size_t j = (k - k0) / kWordBits;
-                fn(start[std::size_t(r.lo[axis]) * kBlockWords + j], stop[std::size_t(r.hi[axis]) * kBlockWords + j],
-                   1u << (k % kWordBits));
-            }
-        };
-        for_each_event([](std::uint32_t& st, std::uint32_t& sp, std::uint32_t bit) {
-            st |= bit;
-            sp |= bit;
-        });
-        std::uint32_t* out = bitmask + L.row_offset(axis, 0) + std::size_t(block) * kWordsPerSector;
-        const unsigned shift = block % kGroupSectors;
-        switch (std::min(kBlockSectors, L.sectors - block)) {
-        case 4: sweep_block<4>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
-        case 3: sweep_block<3>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
-        case 2: sweep_block<2>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
-        default: sweep_block<1>(R, row, start, stop, out, unit_word, shift, L.hierarchy); break;
+    // Bucket the entries by first and last slab (counting sort; ascending k within a slab).
+    S.first.assign(std::size_t(R) + 1, 0);
+    S.last.assign(std::size_t(R) + 1, 0);
+    for (std::size_t k = k0; k < k1; ++k)
+        if (!ranges[k].culled()) {
+            ++S.first[std::size_t(ranges[k].lo[axis]) + 1];
+            ++S.last[std::size_t(ranges[k].hi[axis]) + 1];
         }
-        // Only the touched events need clearing for the next block.
-        for_each_event([](std::uint32_t& st, std::uint32_t& sp, std::uint32_t) { st = sp = 0; });
+    for (std::uint32_t s = 0; s < R; ++s) {
+        S.first[s + 1] += S.first[s];
+        S.last[s + 1] += S.last[s];
     }
-    if (L.hierarchy)
-        for (std::uint32_t s = 0; s < R; ++s) hierarchy[L.unit_row_offset(axis, s) + group] = unit_word[s];
+    S.by_first.resize(S.first[R]);
+    S.by_last.resize(S.last[R]);
+    std::uint32_t* at_first = S.first.data();  // used as fill cursors, then restored
+    std::uint32_t* at_last = S.last.data();
+    for (std::size_t k = k0; k < k1; ++k) {
+        const SlabRange& r = ranges[k];
+        if (r.culled()) continue;
+        S.by_first[at_first[r.lo[axis]]++] = std::uint32_t(k - k0);
+        S.by_last[at_last[r.hi[axis]]++] = std::uint32_t(k - k0);
+    }
+    // Each cursor now holds the next slab's start: shift back by one.
+    for (std::uint32_t s = R; s > 0; --s) {
+        at_first[s] = at_first[s - 1];
+        at_last[s] = at_last[s - 1];
+    }
+    at_first[0] = at_last[0] = 0;
+    S.cur.assign(words, 0);
+    S.active.assign(c1 - c0, 0);
+    // Covers the chunk's sectors, and with a hierarchy the words this task writes.
+    S.unit.assign(std::max<std::size_t>(L.hierarchy ? h1 - h0 : 0, (c1 - c0 + kGroupSectors - 1) / kGroupSectors), 0);
+    std::uint32_t* cur = S.cur.data();
+    std::uint32_t* unit = S.unit.data();
+    std::uint32_t* active = S.active.data();
+    const std::uint32_t group0 = c0 % kGroupSectors;  // 0: chunks start on hierarchy words
+    for (std::uint32_t s = 0; s < R; ++s) {
+        for (std::uint32_t i = S.first[s]; i < S.first[s + 1]; ++i) {
+            const std::uint32_t e = S.by_first[i], sector = e / kSectorEntries + group0;
+            cur[e / kWordBits] |= 1u << (e % kWordBits);
+            unit[sector / kWordBits] |= std::uint32_t(active[sector]++ == 0) << (sector % kWordBits);
+        }
+        std::memcpy(bitmask + L.row_offset(axis, s) + std::size_t(c0) * kWordsPerSector, cur,
+                    words * sizeof(std::uint32_t));
+        if (L.hierarchy)
+            std::memcpy(hierarchy + L.unit_row_offset(axis, s) + h0, unit, (h1 - h0) * sizeof(std::uint32_t));
+        for (std::uint32_t i = S.last[s]; i < S.last[s + 1]; ++i) {
+            const std::uint32_t e = S.by_last[i], sector = e / kSectorEntries + group0;
+            cur[e / kWordBits] &= ~(1u << (e % kWordBits));
+            unit[sector / kWordBits] &= ~(std::uint32_t(--active[sector] == 0) << (sector % kWordBits));
+        }
+    }
 }
 
 }  // namespace
@@ -318,41 +354,14 @@ GridLayout make_layout(std::size_t entries, std::uint32_t resolution, bool sorte
 
 void validate_entries(std::span<const Box> entries)
 {
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-        const Box& b = entries[i];
-        if (!finite(b))
-            throw Error("entry " + std::to_string(i) + " has a NaN or infinite coordinate");
-        for (int a = 0; a < 3; ++a)
-            if (b.lo[a] > b.hi[a])
-                throw Error("entry " + std::to_string(i) + " has lo > hi on axis " +
-                            std::string(1, "xyz"[a]));
-    }
+    for (std::size_t i = 0; i < entries.size(); ++i)
+        if (!valid(entries[i])) throw_invalid(entries[i], i);
 }
 
 Box resolve_bounds(std::span<const Box> entries, const std::optional<Box>& bounds,
                    std::uint32_t resolution)
 {
-    Box b;
-    if (bounds) {
-        b = *bounds;
-        if (!finite(b)) throw Error("grid bounds have a NaN or infinite coordinate");
-        for (int a = 0; a < 3; ++a)
-            if (b.lo[a] > b.hi[a]) throw Error("grid bounds have lo > hi on axis " + std::string(1, "xyz"[a]));
-    } else if (entries.empty()) {
-        b = {{0, 0, 0}, {1, 1, 1}};
-    } else {
-        b = parallel_union(entries.size(), [&](std::size_t i) { return entries[i]; });
-    }
-    for (int a = 0; a < 3; ++a) {
-        // Widen until R / extent is a positive finite float; each step doubles.
-        float d = std::max({std::fabs(b.lo[a]), std::fabs(b.hi[a]), 1.0f}) * 0x1p-20f;
-        while (!(b.hi[a] - b.lo[a] > 0.0f) || !std::isfinite(float(resolution) / (b.hi[a] - b.lo[a]))) {
-            b.lo[a] = std::max(b.lo[a] - d, -std::numeric_limits<float>::max());
-            b.hi[a] = std::min(b.hi[a] + d, std::numeric_limits<float>::max());
-            d *= 2.0f;
-        }
-    }
-    return b;
+    return finish_bounds(bounds, bounds ? Box{} : summarize(entries).boxes, entries.size(), resolution);
 }
 
 Vec3 inverse_extent(const Box& b, std::uint32_t resolution)
@@ -392,56 +401,52 @@ void Grid::reset(const GridLayout& layout, const Box& bounds)
 void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
 {
     const auto t0 = Clock::now();
-    validate_entries(entries);
     const std::size_t n = entries.size();
     const GridLayout L =
         make_layout(n, options.resolution, resolve(options.sort, n), resolve(options.hierarchy, n));
     tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : int(options.threads));
     BuildTimings t;
     arena.execute([&] {
-        const Box bounds = resolve_bounds(entries, options.bounds, L.resolution);
+        // Validation, the default bounds and the centroid box in one pass.
+        const EntrySummary summary = summarize(entries);
+        if (summary.first_invalid < n) throw_invalid(entries[summary.first_invalid], summary.first_invalid);
+        const Box bounds = finish_bounds(options.bounds, summary.boxes, n, L.resolution);
         try {
             reset(L, bounds);
+            if (!scratch_) scratch_.reset(new BuildScratch);
         } catch (const std::bad_alloc&) {
             throw Error("cannot allocate " + mib(double(L.bytes())) + " for the HBIG of " +
                         std::to_string(n) + " entries at resolution " + std::to_string(L.resolution));
         }
+        BuildScratch& scratch = *scratch_;
 
         auto t1 = Clock::now();
-        if (!scratch_) scratch_.reset(new BuildScratch);
-        BuildScratch& scratch = *scratch_;
-        if (L.sorted)
-            morton_order(entries, order_.data(), scratch);
-        else
-            std::iota(order_.begin(), order_.end(), 0u);
-        t.sort_ms = ms_since(t1);
-
-        t1 = Clock::now();
-        PodBuffer<SlabRange>& ranges = scratch.ranges;
-        ranges.resize(n);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                              for (std::size_t k = r.begin(); k != r.end(); ++k) {
-                                  const Box& b = entries[order_[k]];
-                                  SlabRange& sr = ranges[k];
-                                  sr.culled = !b.overlaps(bounds_);
-                                  for (unsigned a = 0; a < kAxes; ++a) {
-                                      sr.lo[a] = slab(a, b.lo[int(a)]);
-                                      sr.hi[a] = slab(a, b.hi[int(a)]);
-                                  }
-                              }
-                          });
+        ranges_and_keys(entries, bounds_, inv_, L.resolution, L.sorted ? &summary.centroids : nullptr, scratch);
         t.ranges_ms = ms_since(t1);
 
         t1 = Clock::now();
-        // With a hierarchy, every hierarchy word gets a task: groups past the
-        // last sector only write their (zero) hierarchy words.
-        const std::uint32_t groups = L.hierarchy ? std::uint32_t(L.unit_row_words())
-                                                 : (L.sectors + kGroupSectors - 1) / kGroupSectors;
-        tbb::parallel_for(std::uint32_t(0), kAxes * groups, [&](std::uint32_t task) {
-            sweep_group(L, task / groups, task % groups, {ranges.data(), ranges.size()}, bitmask_.data(),
-                        hierarchy_.data(), scratch.sweep.local());
-        });
+        const SlabRange* ranges = scratch.ranges.data();
+        if (L.sorted) {
+            radix_sort_by_key(scratch.keys, scratch.values, scratch.keys2, scratch.values2);
+            std::copy_n(scratch.values.data(), n, order_.data());
+            // Ranges in sorted order, so the sweep reads them sequentially.
+            scratch.sorted_ranges.resize(n);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t k = r.begin(); k != r.end(); ++k) scratch.sorted_ranges[k] = ranges[order_[k]];
+            });
+            ranges = scratch.sorted_ranges.data();
+        } else {
+            std::iota(order_.begin(), order_.end(), 0u);
+        }
+        t.sort_ms = ms_since(t1);
+
+        t1 = Clock::now();
+        const std::uint32_t chunks = std::max(1u, (L.sectors + kChunkSectors - 1) / kChunkSectors);
+        if (L.entries > 0)
+            tbb::parallel_for(std::uint32_t(0), kAxes * chunks, [&](std::uint32_t task) {
+                sweep_chunk(L, task / chunks, task % chunks, {ranges, n}, bitmask_.data(), hierarchy_.data(),
+                            scratch.sweep.local());
+            });
         t.bitmask_ms = ms_since(t1);
     });
     t.total_ms = ms_since(t0);
