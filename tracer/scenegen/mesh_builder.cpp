@@ -29,6 +29,27 @@ void MeshBuilder::add_quad(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2, glm::vec3 p
     indices_.insert(indices_.end(), {a, b, c, a, c, d});
 }
 
+void MeshBuilder::add_triangle(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2)
+{
+    const glm::vec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+    const std::uint32_t a = vertex(p0, n), b = vertex(p1, n), c = vertex(p2, n);
+    indices_.insert(indices_.end(), {a, b, c});
+}
+
+void MeshBuilder::add_sphere(glm::vec3 centre, float radius, int segments, int rings)
+{
+    const auto point = [&](int i, int j) {
+        const float phi = 2.0f * kPi * float(i) / float(segments), theta = kPi * float(j) / float(rings);
+        return centre + radius * glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+    };
+    for (int j = 0; j < rings; ++j)
+        for (int i = 0; i < segments; ++i) {
+            const glm::vec3 a = point(i, j), b = point(i, j + 1), c = point(i + 1, j + 1), d = point(i + 1, j);
+            if (j > 0) add_triangle(a, b, d);
+            if (j < rings - 1) add_triangle(b, c, d);
+        }
+}
+
 void MeshBuilder::add_box(glm::vec3 l, glm::vec3 h)
 {
     add_quad({l.x, l.y, h.z}, {h.x, l.y, h.z}, {h.x, h.y, h.z}, {l.x, h.y, h.z});  // +z
@@ -159,6 +180,14 @@ int GltfBuilder::add_material(const MaterialDesc& m)
     mat.pbrMetallicRoughness.roughnessFactor = m.roughness;
     mat.emissiveFactor = {m.emissive.r, m.emissive.g, m.emissive.b};
     mat.doubleSided = true;
+    if (m.specular != 1.0f) {
+        tinygltf::Value::Object spec;
+        spec["specularFactor"] = tinygltf::Value(double(m.specular));
+        mat.extensions["KHR_materials_specular"] = tinygltf::Value(spec);
+        if (std::find(model_.extensionsUsed.begin(), model_.extensionsUsed.end(), "KHR_materials_specular") ==
+            model_.extensionsUsed.end())
+            model_.extensionsUsed.push_back("KHR_materials_specular");
+    }
     model_.materials.push_back(mat);
     return int(model_.materials.size() - 1);
 }

@@ -18,6 +18,10 @@ class MeshBuilder {
 public:
     /// A planar quad p0 p1 p2 p3 (counter-clockwise seen from the front).
     void add_quad(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2, glm::vec3 p3);
+    /// A flat triangle.
+    void add_triangle(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2);
+    /// A flat-shaded latitude-longitude sphere (faces outwards).
+    void add_sphere(glm::vec3 centre, float radius, int segments, int rings);
     /// An axis-aligned box, faces outwards.
     void add_box(glm::vec3 lo, glm::vec3 hi);
     /// A vertical cylinder (no caps) with smooth normals.
@@ -46,6 +50,7 @@ struct MaterialDesc {
     glm::vec4 base_color{0.8f, 0.8f, 0.8f, 1.0f};
     float metallic = 0.0f, roughness = 0.8f;
     glm::vec3 emissive{0.0f};
+    float specular = 1.0f;  ///< KHR_materials_specular's factor, written when not 1
 };
 
 /// Accumulates glTF objects; model() returns the finished model (one

@@ -14,7 +14,8 @@
 namespace hbig {
 namespace {
 
-constexpr float kClearance = 0.25f;  // metres from any surface
+constexpr float kClearance = 0.25f;         // metres from any surface, at most
+constexpr float kClearanceFraction = 0.02f;  // of the scene's diagonal, at most
 constexpr std::uint32_t kTriesPerLight = 200;
 
 glm::vec3 hue_color(float h, float s)
@@ -25,14 +26,14 @@ glm::vec3 hue_color(float h, float s)
     return glm::mix(glm::vec3(1.0f), c, s);  // max component stays 1
 }
 
-bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent)
+bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent, float clearance)
 {
     int hits = 0;
     for (int a = 0; a < 3; ++a)
         for (float s : {1.0f, -1.0f}) {
             glm::vec3 d(0.0f);
             d[a] = s;
-            if (geometry.occluded(p, d, kClearance)) return false;
+            if (geometry.occluded(p, d, clearance)) return false;
             hits += geometry.occluded(p, d, extent) ? 1 : 0;
         }
     return hits >= 5;
@@ -48,6 +49,7 @@ void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n,
     const Box& b = scene.bounds;
     const glm::vec3 lo(b.lo.x, b.lo.y, b.lo.z), hi(b.hi.x, b.hi.y, b.hi.z);
     const float extent = 2.0f * glm::length(hi - lo);
+    const float clearance = std::min(kClearance, kClearanceFraction * 0.5f * extent);
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<float> u01(0.0f, 1.0f);
     std::vector<glm::vec3> points;
@@ -55,7 +57,7 @@ void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n,
     while (points.size() < n) {
         if (++tries > std::uint64_t(n) * kTriesPerLight) throw SceneError(scene.source + ": not enough open space for the lights");
         const glm::vec3 p = lo + (hi - lo) * glm::vec3(u01(rng), u01(rng), u01(rng));
-        if (!open_space(geometry, p, extent)) continue;
+        if (!open_space(geometry, p, extent, clearance)) continue;
         points.push_back(p);
         accepted_tries = tries;
     }

@@ -21,7 +21,9 @@ tinygltf::Model make_atrium();
 tinygltf::Model make_cornell();
 
 /// Adds n coloured point lights (no range: their radius follows the cutoff
-/// rule) at random points of the scene's open space, with a seed. Their
+/// rule) at random points of the scene's open space (inside: five of the six
+/// axis rays hit geometry; at least min(0.25 m, 2% of the diagonal) from any
+/// surface), with a seed. Their
 /// intensity is chosen so that a point of the open space is reached by
 /// about `reach` lights on average. Throws SceneError if the scene has no
 /// geometry or no open space is found.

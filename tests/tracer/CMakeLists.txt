@@ -1,0 +1,11 @@
+# Path tracer suites: scene loading and bad input, the integrator against
+# closed forms, determinism across strategies, threads and crops.
+hbig_add_suite(tracer_scene_test SOURCES scene_test.cpp tracer_test_util.cpp
+  LIBS hbig_tracer LABELS unit)
+hbig_add_suite(tracer_badinput_test SOURCES badinput_test.cpp tracer_test_util.cpp
+  LIBS hbig_tracer LABELS badinput)
+hbig_add_suite(tracer_render_test SOURCES render_test.cpp tracer_test_util.cpp
+  LIBS hbig_tracer LABELS "unit")
+add_dependencies(tracer_scene_test hbig)
+add_dependencies(tracer_badinput_test hbig)
+add_dependencies(tracer_render_test hbig)

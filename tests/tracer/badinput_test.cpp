@@ -1,0 +1,228 @@
+// Bad input (DESIGN.md §9): each malformed scene or option gets one clear
+// message naming the file (and glTF path) and exit status 2; an unwritable
+// output exits 1; no case leaves a partial or temporary file behind.
+#include "tracer_test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace hbig::test {
+namespace {
+
+using nlohmann::json;
+
+/// One triangle: 3 float vertices (36 bytes) then 3 uint16 indices.
+std::vector<unsigned char> triangle_bin(float v0x = 0.0f, std::uint16_t i2 = 2)
+{
+    const float v[9] = {v0x, 0, 0, 1, 0, 0, 0, 1, 0};
+    const std::uint16_t idx[3] = {0, 1, i2};
+    std::vector<unsigned char> b(44, 0);
+    std::memcpy(b.data(), v, 36);
+    std::memcpy(b.data() + 36, idx, 6);
+    return b;
+}
+
+json triangle_gltf(const std::string& uri)
+{
+    json j = json::parse(R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}],
+      "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0.3, 0.3, 2]}],
+      "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.01}}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+      "buffers": [{"byteLength": 44}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+                    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
+    })");
+    j["buffers"][0]["uri"] = uri;
+    return j;
+}
+
+std::string data_uri(const std::vector<unsigned char>& bin) { return "data:application/octet-stream;base64," + base64(bin); }
+
+class SceneBadInput : public ::testing::Test {
+protected:
+    void SetUp() override { dir_ = fresh_dir(); }
+
+    /// Renders scene; expects status and every word of `expect` in the message.
+    void expect_failure(const std::filesystem::path& scene, int status, const std::vector<std::string>& expect,
+                        const std::string& extra = "")
+    {
+        const std::size_t before = file_count(dir_);
+        std::string err;
+        const std::filesystem::path out = dir_ / "out.exr";
+        const int rc = run_hbig("render " + scene.string() + " -o " + out.string() + " --res 8x8 --spp 1 --build cpu --quiet " + extra, &err);
+        EXPECT_EQ(rc, status) << err;
+        for (const std::string& e : expect) EXPECT_NE(err.find(e), std::string::npos) << "message lacks '" << e << "': " << err;
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one message expected: " << err;
+        EXPECT_FALSE(std::filesystem::exists(out));
+        EXPECT_EQ(file_count(dir_), before) << "a temporary file was left behind";
+    }
+
+    std::filesystem::path write_gltf(const json& j, const std::string& name = "scene.gltf")
+    {
+        write_text(dir_ / name, j.dump());
+        return dir_ / name;
+    }
+
+    std::filesystem::path dir_;
+};
+
+TEST_F(SceneBadInput, ValidTriangleRenders)
+{
+    const auto scene = write_gltf(triangle_gltf(data_uri(triangle_bin())));
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + scene.string() + " -o " + (dir_ / "ok.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 0)
+        << err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "ok.exr"));
+}
+
+TEST_F(SceneBadInput, TruncatedGlb)
+{
+    json j = triangle_gltf("");
+    j["buffers"][0].erase("uri");
+    std::vector<unsigned char> glb = make_glb(j.dump(), triangle_bin());
+    glb.resize(glb.size() * 3 / 5);
+    write_bytes(dir_ / "cut.glb", glb);
+    expect_failure(dir_ / "cut.glb", 2, {"cut.glb", "truncated"});
+}
+
+TEST_F(SceneBadInput, AccessorOutOfRange)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["accessors"][0]["count"] = 10;
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "accessors[0]", "exceeds bufferViews[0]"});
+}
+
+TEST_F(SceneBadInput, AccessorCountOverflow)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["accessors"][0]["count"] = 4611686018427387904ull;  // stride x count overflows 64 bits
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "accessors[0]"});
+}
+
+TEST_F(SceneBadInput, IndexOutOfRange)
+{
+    expect_failure(write_gltf(triangle_gltf(data_uri(triangle_bin(0.0f, 7)))), 2,
+                   {"scene.gltf", "meshes[0].primitives[0].indices", "index 7"});
+}
+
+TEST_F(SceneBadInput, MissingBufferFile)
+{
+    expect_failure(write_gltf(triangle_gltf("missing.bin")), 2, {"scene.gltf", "buffers[0].uri", "missing.bin", "not found"});
+}
+
+TEST_F(SceneBadInput, NanVertex)
+{
+    expect_failure(write_gltf(triangle_gltf(data_uri(triangle_bin(std::numeric_limits<float>::quiet_NaN())))), 2,
+                   {"scene.gltf", "POSITION", "not finite"});
+}
+
+TEST_F(SceneBadInput, NanLight)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensionsUsed"] = {"KHR_lights_punctual"};
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 1e39}}};  // inf in float
+    j["nodes"].push_back({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["scenes"][0]["nodes"].push_back(2);
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "lights[0].intensity", "finite"});
+}
+
+TEST_F(SceneBadInput, LightPositionNotFinite)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 1.0}}};
+    j["nodes"].push_back({{"translation", {1e39, 0, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["scenes"][0]["nodes"].push_back(2);
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[2]", "not finite"});
+}
+
+TEST_F(SceneBadInput, RecursiveNodeGraph)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["nodes"][0]["children"] = {2};
+    j["nodes"].push_back({{"children", {0}}});
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "recursive"});
+}
+
+TEST_F(SceneBadInput, NodeIsItsOwnChild)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["nodes"][0]["children"] = {0};
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[0]", "recursive"});
+}
+
+TEST_F(SceneBadInput, AbsoluteUri)
+{
+    expect_failure(write_gltf(triangle_gltf("/etc/hostname")), 2, {"scene.gltf", "buffers[0].uri", "absolute"});
+}
+
+TEST_F(SceneBadInput, DotDotUri)
+{
+    write_bytes(dir_.parent_path() / "outside.bin", triangle_bin());
+    expect_failure(write_gltf(triangle_gltf("../outside.bin")), 2, {"scene.gltf", "buffers[0].uri", "'..'"});
+}
+
+TEST_F(SceneBadInput, FileSchemeUri)
+{
+    expect_failure(write_gltf(triangle_gltf("file:///etc/hostname")), 2, {"scene.gltf", "buffers[0].uri"});
+}
+
+TEST_F(SceneBadInput, ZeroSizeImage)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    write_text(dir_ / "empty.png", "");
+    j["images"] = {{{"uri", "empty.png"}}};
+    j["textures"] = {{{"source", 0}}};
+    j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    expect_failure(write_gltf(j), 2, {"scene.gltf"});
+}
+
+TEST_F(SceneBadInput, BufferViewPastBuffer)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["bufferViews"][1]["byteOffset"] = 40;
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "bufferViews[1]", "exceeds buffers[0]"});
+}
+
+TEST_F(SceneBadInput, NotJson)
+{
+    write_text(dir_ / "junk.gltf", "this is not glTF {");
+    expect_failure(dir_ / "junk.gltf", 2, {"junk.gltf", "invalid JSON"});
+}
+
+TEST_F(SceneBadInput, MissingSceneFile) { expect_failure(dir_ / "nowhere.glb", 2, {"nowhere.glb", "no such file"}); }
+
+TEST_F(SceneBadInput, UnknownOption)
+{
+    const auto scene = write_gltf(triangle_gltf(data_uri(triangle_bin())));
+    expect_failure(scene, 2, {"--bogus"}, "--bogus");
+}
+
+TEST_F(SceneBadInput, BadNumbers)
+{
+    const auto scene = write_gltf(triangle_gltf(data_uri(triangle_bin())));
+    expect_failure(scene, 2, {"--res"}, "--res 0x8");
+    expect_failure(scene, 2, {"--cropwindow"}, "--cropwindow 0.5,0.2,0,1");
+    expect_failure(scene, 2, {"--spp"}, "--spp -3");
+    expect_failure(scene, 2, {"strategy"}, "--lights grid:0");
+    expect_failure(scene, 2, {"camera"}, "--camera nosuchcamera");
+}
+
+TEST_F(SceneBadInput, UnwritableOutput)
+{
+    const auto scene = write_gltf(triangle_gltf(data_uri(triangle_bin())));
+    std::string err;
+    const std::string out = (dir_ / "no_such_dir" / "out.exr").string();
+    EXPECT_EQ(run_hbig("render " + scene.string() + " -o " + out + " --res 8x8 --spp 1 --quiet", &err), 1) << err;
+    EXPECT_NE(err.find(out), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -1,0 +1,215 @@
+// The integrator against closed forms, and the image as a pure function of
+// (scene, options, seed): the same for every exact lookup strategy, any
+// thread count and any crop (DESIGN.md §7, §11).
+#include "tracer_test_util.h"
+
+#include "output/exr_output.h"
+#include "render/camera.h"
+#include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scenegen/scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace hbig::test {
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+
+/// A diffuse plane y = 0 (albedo rho, no specular), a point light of
+/// intensity I at height h, a camera looking down at it.
+std::filesystem::path plane_scene(const std::filesystem::path& dir, float rho, float intensity, float h, float range)
+{
+    GltfBuilder g;
+    MeshBuilder plane;
+    plane.add_quad({-20, 0, 20}, {20, 0, 20}, {20, 0, -20}, {-20, 0, -20});
+    MaterialDesc m{"diffuse", {rho, rho, rho, 1.0f}, 0.0f, 1.0f, {}};
+    m.specular = 0.0f;
+    g.add_mesh("plane", plane, g.add_material(m));
+    g.add_camera("top", {0.0f, 6.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 1.2f, 1.0f);
+    g.add_point_light("lamp", {0.0f, h, 0.0f}, {1, 1, 1}, intensity, range);
+    write_gltf_model(g.model(), dir / "plane.glb");
+    return dir / "plane.glb";
+}
+
+/// Radiance of the plane at p: rho / pi * I * cos / d^2 * window.
+float plane_radiance(glm::vec3 p, float rho, float intensity, float h, float range)
+{
+    const glm::vec3 v = glm::vec3(0, h, 0) - p;
+    const float d2 = glm::dot(v, v), q = d2 / (range * range);
+    const float window = std::clamp(1.0f - q * q, 0.0f, 1.0f);
+    return rho / kPi * intensity * (h / std::sqrt(d2)) / d2 * window;
+}
+
+TEST(ClosedForm, PointLightOverDiffusePlaneIsExact)
+{
+    const auto dir = fresh_dir();
+    constexpr float rho = 0.5f, intensity = 3.0f, h = 1.5f, range = 8.0f;
+    RenderRequest r;
+    r.settings.width = r.settings.height = 48;
+    r.settings.spp = 1;
+    r.settings.jitter = false;  // every sample through the pixel centre: no noise at all
+    r.settings.integrator.max_depth = 0;
+    const RenderImage img = render_file(plane_scene(dir, rho, intensity, h, range), r);
+    const Scene scene = load_scene(dir / "plane.glb");
+    const PerspectiveCamera cam(scene.cameras[0], 48, 48);
+    int checked = 0, dark = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const Ray ray = cam.generate(float(x) + 0.5f, float(y) + 0.5f);
+            if (ray.direction.y >= 0) continue;
+            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
+            if (std::fabs(p.x) > 19 || std::fabs(p.z) > 19) continue;
+            const float expected = plane_radiance(p, rho, intensity, h, range);
+            const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
+            EXPECT_NEAR(got, expected, 2e-5f + 1e-4f * expected) << "pixel " << x << "," << y;
+            ++checked;
+            dark += expected == 0.0f ? 1 : 0;
+            if (expected == 0.0f) {
+                EXPECT_EQ(got, 0.0f) << "light beyond its range must contribute nothing";
+            }
+        }
+    EXPECT_GT(checked, 1000);
+    EXPECT_GT(dark, 10);  // the range window is exercised
+}
+
+TEST(ClosedForm, OneLightSamplingMatchesAllForOneLight)
+{
+    const auto dir = fresh_dir();
+    RenderRequest r;
+    r.settings.width = r.settings.height = 24;
+    r.settings.spp = 2;
+    r.settings.integrator.max_depth = 0;
+    const auto scene = plane_scene(dir, 0.5f, 3.0f, 1.5f, 8.0f);
+    const RenderImage all = render_file(scene, r);
+    r.settings.integrator.light_sampling = LightSampling::One;
+    EXPECT_EQ(render_file(scene, r).rgba, all.rgba);
+}
+
+TEST(ClosedForm, DiffuseSphereFurnaceHasRadianceOne)
+{
+    // Inside a closed sphere of radius R, albedo rho, point light I at the
+    // centre: L = rho E / (pi (1 - rho)) with E = I / R^2; rho = 0.5, I = pi
+    // R^2 gives L = 1 (the flat facets make it ~0.1% brighter).
+    const auto dir = fresh_dir();
+    GltfBuilder g;
+    MeshBuilder sphere;
+    sphere.add_sphere({0, 0, 0}, 1.0f, 96, 48);
+    MaterialDesc m{"diffuse", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}};
+    m.specular = 0.0f;
+    g.add_mesh("sphere", sphere, g.add_material(m));
+    g.add_camera("inside", {0.0f, 0.0f, 0.3f}, {0.0f, 0.1f, -1.0f}, 1.0f, 1.0f);
+    g.add_point_light("centre", {0, 0, 0}, {1, 1, 1}, kPi, 1000.0f);
+    write_gltf_model(g.model(), dir / "furnace.glb");
+    RenderRequest r;
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 16;
+    r.settings.integrator.max_depth = 200;
+    const RenderImage img = render_file(dir / "furnace.glb", r);
+    double sum = 0;
+    for (std::size_t i = 0; i < img.rgba.size(); i += 4) sum += img.rgba[i];
+    const double mean = sum / double(img.rgba.size() / 4);
+    EXPECT_NEAR(mean, 1.0, 0.02);  // ~5 standard errors of 16k paths
+    // Direct light only: rho / pi * E = 0.5.
+    r.settings.integrator.max_depth = 0;
+    const RenderImage direct = render_file(dir / "furnace.glb", r);
+    for (std::size_t i = 0; i < direct.rgba.size(); i += 4) EXPECT_NEAR(direct.rgba[i], 0.5f, 0.005f);
+}
+
+/// A Cornell box with 2,048 scattered lights (plus its own), written once per test.
+std::filesystem::path many_lights_scene(const std::filesystem::path& dir)
+{
+    write_gltf_model(make_cornell(), dir / "cornell.glb");
+    tinygltf::Model model = load_gltf_model(dir / "cornell.glb");
+    scatter_lights(model, load_scene(dir / "cornell.glb"), 2048, 11, 24.0f, 5.0f / 256.0f);
+    write_gltf_model(model, dir / "many.glb");
+    return dir / "many.glb";
+}
+
+void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what)
+{
+    EXPECT_EQ(a.rgba, b.rgba) << what;
+    EXPECT_EQ(a.albedo, b.albedo) << what;
+    EXPECT_EQ(a.normal, b.normal) << what;
+    EXPECT_EQ(a.depth, b.depth) << what;
+    EXPECT_EQ(a.in_range, b.in_range) << what;
+}
+
+TEST(Determinism, EveryExactStrategyGivesTheSameImage)
+{
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    RenderRequest r;
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 2;
+    r.settings.integrator.max_depth = 2;
+    r.sort_on = r.hierarchy_on = true;
+    r.strategy = "brute";
+    const RenderImage reference = render_file(scene, r);
+    double in_range = 0;
+    for (float v : reference.in_range) in_range += v;
+    EXPECT_GT(in_range / 1024.0, 3.0) << "lights must overlap for the test to mean something";
+    for (const char* s : {"hbig", "grid:16", "grid:32", "embree"}) {
+        r.strategy = s;
+        expect_same_image(render_file(scene, r), reference, s);
+    }
+    r.strategy = "hbig";
+    r.resolution = 37;  // coarse slabs: many more candidates, same image
+    expect_same_image(render_file(scene, r), reference, "hbig at R = 37");
+    r.sort_on = r.hierarchy_on = false;
+    expect_same_image(render_file(scene, r), reference, "hbig without sort and hierarchy");
+    r.settings.integrator.light_sampling = LightSampling::One;
+    r.strategy = "brute";
+    const RenderImage one = render_file(scene, r);
+    r.strategy = "hbig";
+    expect_same_image(render_file(scene, r), one, "hbig, one light sampled");
+}
+
+TEST(Determinism, ThreadCountDoesNotChangeTheImage)
+{
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    RenderRequest r;
+    r.strategy = "hbig";
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 2;
+    r.settings.integrator.light_sampling = LightSampling::One;
+    r.settings.threads = 1;
+    const RenderImage one = render_file(scene, r);
+    r.settings.threads = 2;
+    expect_same_image(render_file(scene, r), one, "2 threads");
+    r.settings.seed = 1;
+    EXPECT_NE(render_file(scene, r).rgba, one.rgba) << "another seed must give another image";
+}
+
+TEST(Determinism, FourCropTilesPasteIntoTheFullFrame)
+{
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    const std::string common = scene.string() + " --res 40x30 --spp 2 --build cpu --quiet --seed 5 ";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + common + "-o " + (dir / "full.exr").string(), &err), 0) << err;
+    const ExrImage full = read_exr((dir / "full.exr").string());
+    ASSERT_EQ(full.width, 40);
+    const char* windows[] = {"0,0.5,0,0.5", "0.5,1,0,0.5", "0,0.5,0.5,1", "0.5,1,0.5,1"};
+    int pixels = 0;
+    for (int t = 0; t < 4; ++t) {
+        const std::string out = (dir / ("tile" + std::to_string(t) + ".exr")).string();
+        ASSERT_EQ(run_hbig("render " + common + "--cropwindow " + windows[t] + " -o " + out, &err), 0) << err;
+        const ExrImage tile = read_exr(out);
+        EXPECT_EQ(tile.full_width, 40);
+        EXPECT_EQ(tile.full_height, 30);
+        ASSERT_EQ(tile.channels, full.channels);
+        for (int j = 0; j < tile.height; ++j)
+            for (int i = 0; i < tile.width; ++i, ++pixels)
+                for (const std::string& c : full.channels)
+                    ASSERT_EQ(tile.at(i, j, c), full.at(tile.x + i, tile.y + j, c)) << c << " at " << tile.x + i << "," << tile.y + j;
+    }
+    EXPECT_EQ(pixels, 40 * 30);
+}
+
+}  // namespace
+}  // namespace hbig::test

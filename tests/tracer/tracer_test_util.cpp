@@ -1,0 +1,119 @@
+#include "tracer_test_util.h"
+
+#include "embree/embree.h"
+#include "render/light_set.h"
+#include "scene/gltf_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace hbig::test {
+
+std::filesystem::path fresh_dir()
+{
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::filesystem::path dir =
+        std::filesystem::path(HBIG_TEST_TMP) / "tracer" / (std::string(info->test_suite_name()) + "." + info->name());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+int run_hbig(const std::string& args, std::string* err)
+{
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string log = (std::filesystem::path(HBIG_TEST_TMP) / "tracer" /
+                             (std::string(info->test_suite_name()) + "." + info->name() + ".stderr.txt"))
+                                .string();
+    std::filesystem::create_directories(std::filesystem::path(HBIG_TEST_TMP) / "tracer");
+    const std::string cmd = std::string(HBIG_EXE) + " " + args + " > /dev/null 2> " + log;
+    const int raw = std::system(cmd.c_str());
+    if (err) {
+        std::ifstream in(log);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        *err = ss.str();
+    }
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+void write_text(const std::filesystem::path& file, const std::string& text)
+{
+    std::ofstream(file, std::ios::binary) << text;
+}
+
+void write_bytes(const std::filesystem::path& file, const std::vector<unsigned char>& bytes)
+{
+    std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+std::string base64(const std::vector<unsigned char>& b)
+{
+    static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (std::size_t i = 0; i < b.size(); i += 3) {
+        const std::uint32_t v = (std::uint32_t(b[i]) << 16) | (i + 1 < b.size() ? std::uint32_t(b[i + 1]) << 8 : 0u) |
+                                (i + 2 < b.size() ? std::uint32_t(b[i + 2]) : 0u);
+        out += k[(v >> 18) & 63];
+        out += k[(v >> 12) & 63];
+        out += i + 1 < b.size() ? k[(v >> 6) & 63] : '=';
+        out += i + 2 < b.size() ? k[v & 63] : '=';
+    }
+    return out;
+}
+
+std::vector<unsigned char> make_glb(const std::string& json, const std::vector<unsigned char>& bin)
+{
+    std::string j = json;
+    while (j.size() % 4) j += ' ';
+    std::vector<unsigned char> b = bin;
+    while (b.size() % 4) b.push_back(0);
+    std::vector<unsigned char> out;
+    const auto u32 = [&](std::uint32_t v) {
+        for (int k = 0; k < 4; ++k) out.push_back((unsigned char)(v >> (8 * k)));
+    };
+    const std::uint32_t total = std::uint32_t(12 + 8 + j.size() + (bin.empty() ? 0 : 8 + b.size()));
+    u32(0x46546C67);
+    u32(2);
+    u32(total);
+    u32(std::uint32_t(j.size()));
+    u32(0x4E4F534A);
+    out.insert(out.end(), j.begin(), j.end());
+    if (!bin.empty()) {
+        u32(std::uint32_t(b.size()));
+        u32(0x004E4942);
+        out.insert(out.end(), b.begin(), b.end());
+    }
+    return out;
+}
+
+RenderImage render_file(const std::filesystem::path& file, const RenderRequest& r)
+{
+    const Scene scene = load_scene(file);
+    const EmbreeDevice device(r.settings.threads);
+    const SceneGeometry geometry(scene, device);
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    lo.hbig.resolution = r.resolution;
+    lo.hbig.sort = r.sort_on ? Toggle::On : Toggle::Off;
+    lo.hbig.hierarchy = r.hierarchy_on ? Toggle::On : Toggle::Off;
+    lo.hbig.threads = r.settings.threads;
+    const LightSet lights(scene, r.cutoff, r.strategy, lo);
+    const PerspectiveCamera camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0], r.settings.width,
+                                   r.settings.height);
+    RenderCounters counters;
+    return render_image(scene, geometry, lights, camera, r.settings, counters);
+}
+
+std::size_t file_count(const std::filesystem::path& dir)
+{
+    std::size_t n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
+    return n;
+}
+
+}  // namespace hbig::test

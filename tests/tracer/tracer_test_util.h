@@ -1,0 +1,42 @@
+// Helpers of the tracer suites: temporary folders, running the hbig
+// program, small glTF files, and rendering a file in-process.
+#pragma once
+
+#include "render/renderer.h"
+#include "scenegen/mesh_builder.h"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hbig::test {
+
+/// A fresh, empty folder under HBIG_TEST_TMP named after the running test.
+std::filesystem::path fresh_dir();
+
+/// Runs `hbig args...`; returns the exit status, stderr in *err.
+int run_hbig(const std::string& args, std::string* err = nullptr);
+
+void write_text(const std::filesystem::path& file, const std::string& text);
+void write_bytes(const std::filesystem::path& file, const std::vector<unsigned char>& bytes);
+
+/// Base64 of bytes (for data: URIs).
+std::string base64(const std::vector<unsigned char>& bytes);
+
+/// A GLB container around json and bin (padded as the format wants).
+std::vector<unsigned char> make_glb(const std::string& json, const std::vector<unsigned char>& bin);
+
+/// Renders file in-process with the given strategy (CPU build).
+struct RenderRequest {
+    std::string strategy = "brute";
+    RenderSettings settings;
+    float cutoff = 5.0f / 256.0f;
+    std::uint32_t resolution = 512;
+    bool sort_on = false, hierarchy_on = false;
+};
+RenderImage render_file(const std::filesystem::path& file, const RenderRequest& request);
+
+/// Count of files in dir (to check that nothing partial was left).
+std::size_t file_count(const std::filesystem::path& dir);
+
+}  // namespace hbig::test
