@@ -97,26 +97,35 @@ double median(std::vector<double> v)
 }
 
 struct QueryFigures {
-    double ns_per_point = 0, candidates = 0;
+    double ns_per_point = 0, candidates = 0, in_range = 0;
 };
 
-QueryFigures time_queries(const Lookup& lookup, const std::vector<Vec3>& points, int repeats)
+/// Median time per point of the candidate query alone, or (in_range) of the
+/// query followed by the exact test of every candidate, which is what a
+/// renderer pays before shading (exact strategies need no test).
+QueryFigures time_queries(const Lookup& lookup, const std::vector<Box>& boxes, const std::vector<Vec3>& points,
+                          int repeats, bool in_range)
 {
     std::vector<std::uint32_t> out;
     out.reserve(4096);
     std::vector<double> times;
-    std::size_t total = 0;
+    std::size_t total = 0, inside = 0;
+    const bool test = in_range && !lookup.exact();
     for (int r = 0; r < repeats; ++r) {
-        total = 0;
+        total = inside = 0;
         Stopwatch clock;
         for (const Vec3& p : points) {
             out.clear();
             lookup.candidates(p, out);
             total += out.size();
+            if (test)
+                for (std::uint32_t e : out) inside += boxes[e].contains(p);
+            else
+                inside += out.size();
         }
         times.push_back(clock.ms() * 1e6 / double(points.size()));
     }
-    return {median(times), double(total) / double(points.size())};
+    return {median(times), double(total) / double(points.size()), double(inside) / double(points.size())};
 }
 
 /// Median time to memset `bytes` into an already-faulted buffer: the
@@ -137,7 +146,7 @@ double memset_ms(std::size_t bytes, int repeats)
 struct Row {
     std::string strategy, variant;
     std::uint32_t n;
-    double build_ms, rebuild_ms, uniform_ns, coherent_ns, candidates;
+    double build_ms, rebuild_ms, uniform_ns, in_range_ns, coherent_ns, candidates;
     std::size_t bytes;
 };
 
@@ -182,7 +191,7 @@ int run_bench_lookup(BenchLookupOptions o)
     std::vector<Row> rows;
     nlohmann::json ratios = nlohmann::json::array();
     std::cout << std::left << std::setw(10) << "strategy" << std::setw(11) << "variant" << std::right << std::setw(7)
-              << "n" << std::setw(11) << "build ms" << std::setw(12) << "rebuild ms" << std::setw(13) << "uniform ns"
+              << "n" << std::setw(11) << "build ms" << std::setw(12) << "rebuild ms" << std::setw(13) << "uniform ns" << std::setw(13) << "+test ns"
               << std::setw(13) << "coherent ns" << std::setw(9) << "cand." << std::setw(12) << "MiB" << "\n";
     for (std::uint32_t n : o.counts) {
         const std::vector<Box> boxes = light_boxes(n, o.candidates, o.seed + n);
@@ -214,14 +223,15 @@ int run_bench_lookup(BenchLookupOptions o)
                 rebuild = median(t);
             }
             const bool slow = v.strategy == "brute";
-            const QueryFigures qu = time_queries(*lookup, slow ? few : uniform, o.repeats);
-            const QueryFigures qc = time_queries(*lookup, slow ? few : coherent, o.repeats);
-            Row row{v.strategy, v.label, n, median(builds), rebuild, qu.ns_per_point, qc.ns_per_point, qu.candidates,
-                    lookup->stats().memory_bytes};
+            const QueryFigures qu = time_queries(*lookup, boxes, slow ? few : uniform, o.repeats, false);
+            const QueryFigures qr = time_queries(*lookup, boxes, slow ? few : uniform, o.repeats, true);
+            const QueryFigures qc = time_queries(*lookup, boxes, slow ? few : coherent, o.repeats, false);
+            Row row{v.strategy, v.label, n, median(builds), rebuild, qu.ns_per_point, qr.ns_per_point, qc.ns_per_point,
+                    qu.candidates, lookup->stats().memory_bytes};
             std::cout << std::left << std::setw(10) << row.strategy << std::setw(11) << row.variant << std::right
                       << std::setw(7) << n << std::fixed << std::setprecision(3) << std::setw(11) << row.build_ms
                       << std::setw(12) << row.rebuild_ms << std::setprecision(1) << std::setw(13) << row.uniform_ns
-                      << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setprecision(2)
+                      << std::setw(13) << row.in_range_ns << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setprecision(2)
                       << std::setw(12) << double(row.bytes) / 1048576.0 << "\n";
             by[v.strategy + v.label] = row;
             rows.push_back(row);
@@ -240,6 +250,9 @@ int run_bench_lookup(BenchLookupOptions o)
                   << " ms\n";
         ratio("query, uniform: embree / hbig", by["embree"].uniform_ns / best.uniform_ns);
         ratio("query, uniform: grid:32 / hbig", by["grid:32"].uniform_ns / best.uniform_ns);
+        ratio("query + exact test, uniform: embree / hbig", by["embree"].in_range_ns / best.in_range_ns);
+        ratio("query + exact test, uniform: grid:32 / hbig", by["grid:32"].in_range_ns / best.in_range_ns);
+        ratio("query + exact test, uniform: grid:16 / hbig", by["grid:16"].in_range_ns / best.in_range_ns);
         ratio("query, uniform: hbig sort only / sort+hier", by["hbigsort"].uniform_ns / best.uniform_ns);
         ratio("query, uniform: hbig hier only / sort+hier", by["hbighier"].uniform_ns / best.uniform_ns);
         ratio("query, uniform: hbig plain / sort+hier", by["hbigplain"].uniform_ns / best.uniform_ns);
@@ -251,7 +264,7 @@ int run_bench_lookup(BenchLookupOptions o)
 
     std::ostringstream csv;
     csv << "machine,threads,resolution,strategy,variant,entries,build_ms,rebuild_ms,uniform_ns_per_point,"
-           "coherent_ns_per_point,candidates_per_point,bytes\n";
+           "in_range_ns_per_point,coherent_ns_per_point,candidates_per_point,bytes\n";
     nlohmann::json j;
     j["machine"] = machine;
     j["threads"] = o.threads;
@@ -259,11 +272,12 @@ int run_bench_lookup(BenchLookupOptions o)
     j["rows"] = nlohmann::json::array();
     for (const Row& r : rows) {
         csv << '"' << machine << "\"," << o.threads << ',' << o.resolution << ',' << r.strategy << ',' << r.variant
-            << ',' << r.n << ',' << r.build_ms << ',' << r.rebuild_ms << ',' << r.uniform_ns << ',' << r.coherent_ns
+            << ',' << r.n << ',' << r.build_ms << ',' << r.rebuild_ms << ',' << r.uniform_ns << ',' << r.in_range_ns << ',' << r.coherent_ns
             << ',' << r.candidates << ',' << r.bytes << '\n';
         j["rows"].push_back({{"strategy", r.strategy}, {"variant", r.variant}, {"entries", r.n},
                              {"build_ms", r.build_ms}, {"rebuild_ms", r.rebuild_ms},
-                             {"uniform_ns_per_point", r.uniform_ns}, {"coherent_ns_per_point", r.coherent_ns},
+                             {"uniform_ns_per_point", r.uniform_ns}, {"in_range_ns_per_point", r.in_range_ns},
+                             {"coherent_ns_per_point", r.coherent_ns},
                              {"candidates_per_point", r.candidates}, {"bytes", r.bytes}});
     }
     j["ratios"] = ratios;
