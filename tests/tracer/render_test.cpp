@@ -9,6 +9,7 @@
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -209,6 +210,121 @@ TEST(Determinism, FourCropTilesPasteIntoTheFullFrame)
                     ASSERT_EQ(tile.at(i, j, c), full.at(tile.x + i, tile.y + j, c)) << c << " at " << tile.x + i << "," << tile.y + j;
     }
     EXPECT_EQ(pixels, 40 * 30);
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(Materials, BaseColorTextureReachesTheAlbedo)
+{
+    // A 2x2 sRGB texture (nearest) on a quad that fills the frame: each
+    // quadrant's albedo is the decoded texel times the base colour factor.
+    const auto dir = fresh_dir();
+    const unsigned char texels[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {188, 188, 188}};
+    {
+        OIIO::ImageSpec spec(2, 2, 3, OIIO::TypeDesc::UINT8);
+        auto out = OIIO::ImageOutput::create((dir / "tex.png").string());
+        ASSERT_TRUE(out && out->open((dir / "tex.png").string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, texels) && out->close());
+    }
+    GltfBuilder g;
+    MeshBuilder quad;
+    quad.add_quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});
+    g.add_mesh("quad", quad, g.add_material({"textured", {1.0f, 1.0f, 0.5f, 1.0f}, 0.0f, 1.0f, {}}));
+    g.add_camera("front", {0, 0, 1.5f}, {0, 0, 0}, 1.0f, 1.0f);
+    tinygltf::Model& m = g.model();
+    // TEXCOORD_0: (0,1) (1,1) (1,0) (0,0) for the corners (-1,-1) (1,-1) (1,1) (-1,1).
+    const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+    const std::size_t offset = m.buffers[0].data.size();
+    m.buffers[0].data.insert(m.buffers[0].data.end(), reinterpret_cast<const unsigned char*>(uv), reinterpret_cast<const unsigned char*>(uv) + 32);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = offset;
+    view.byteLength = 32;
+    m.bufferViews.push_back(view);
+    tinygltf::Accessor acc;
+    acc.bufferView = int(m.bufferViews.size() - 1);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    acc.type = TINYGLTF_TYPE_VEC2;
+    acc.count = 4;
+    m.accessors.push_back(acc);
+    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = int(m.accessors.size() - 1);
+    tinygltf::Image image;
+    image.uri = "tex.png";
+    m.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_NEAREST;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    m.samplers.push_back(sampler);
+    tinygltf::Texture tex;
+    tex.source = 0;
+    tex.sampler = 0;
+    m.textures.push_back(tex);
+    m.materials[0].pbrMetallicRoughness.baseColorTexture.index = 0;
+    write_gltf_model(m, dir / "textured.gltf");
+
+    RenderRequest r;
+    r.settings.width = r.settings.height = 16;
+    r.settings.spp = 1;
+    r.settings.jitter = false;
+    r.settings.integrator.max_depth = 0;
+    const RenderImage img = render_file(dir / "textured.gltf", r);
+    const auto albedo = [&](int x, int y) {
+        const std::size_t i = (std::size_t(y) * 16 + std::size_t(x)) * 3;
+        return glm::vec3(img.albedo[i], img.albedo[i + 1], img.albedo[i + 2]);
+    };
+    const float grey = std::pow((188.0f / 255.0f + 0.055f) / 1.055f, 2.4f);  // sRGB decode
+    const glm::vec3 expected[4] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0.5f}, {grey, grey, 0.5f * grey}};
+    const int corner[4][2] = {{4, 4}, {11, 4}, {4, 11}, {11, 11}};  // image top-left, top-right, ...
+    for (int k = 0; k < 4; ++k) {
+        const glm::vec3 a = albedo(corner[k][0], corner[k][1]);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], expected[k][c], 1e-4f) << "quadrant " << k << " channel " << c;
+    }
+}
+
+TEST(ClosedForm, SpotLightFalloffAndCone)
+{
+    // A spot pointing straight down over the diffuse plane: inside the inner
+    // cone the plane's radiance is the point light's, outside the outer cone 0.
+    const auto dir = fresh_dir();
+    constexpr float rho = 0.5f, intensity = 3.0f, h = 1.5f, range = 8.0f, inner = 0.3f, outer = 0.6f;
+    plane_scene(dir, rho, intensity, h, range);
+    tinygltf::Model m = load_gltf_model(dir / "plane.glb");
+    m.lights[0].type = "spot";
+    m.lights[0].spot.innerConeAngle = inner;
+    m.lights[0].spot.outerConeAngle = outer;
+    m.nodes.back().rotation = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};  // -Z to -Y
+    write_gltf_model(m, dir / "spot.glb");
+    RenderRequest r;
+    r.settings.width = r.settings.height = 48;
+    r.settings.spp = 1;
+    r.settings.jitter = false;
+    r.settings.integrator.max_depth = 0;
+    const RenderImage img = render_file(dir / "spot.glb", r);
+    const Scene scene = load_scene(dir / "spot.glb");
+    ASSERT_EQ(scene.lights[0].type, LightType::Spot);
+    EXPECT_NEAR(scene.lights[0].direction.y, -1.0f, 1e-6f);
+    const PerspectiveCamera cam(scene.cameras[0], 48, 48);
+    int lit = 0, dark = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const Ray ray = cam.generate(float(x) + 0.5f, float(y) + 0.5f);
+            if (ray.direction.y >= 0) continue;
+            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
+            const float angle = std::atan2(std::hypot(p.x, p.z), h);
+            const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
+            if (angle < inner - 0.01f) {
+                EXPECT_NEAR(got, plane_radiance(p, rho, intensity, h, range), 1e-4f);
+                ++lit;
+            } else if (angle > outer + 0.01f) {
+                EXPECT_EQ(got, 0.0f);
+                ++dark;
+            }
+        }
+    EXPECT_GT(lit, 10);
+    EXPECT_GT(dark, 200);
 }
 
 }  // namespace
