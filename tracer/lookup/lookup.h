@@ -6,6 +6,7 @@
 //   grid:N    dense N^3 grid, each cell a list of entry indices
 //   embree    Embree BVH over the entry boxes, rtcPointQuery, exact test in the callback
 //   brute     every entry tested; the oracle
+//   embree-anyhit:K  decals: a short ray whose callback keeps at most K boxes (lossy)
 #pragma once
 
 #include <hbig/grid.h>
@@ -55,13 +56,21 @@ public:
     /// Never misses an entry whose closed box contains p; exact strategies
     /// append nothing else. Allocates only when out must grow.
     virtual void candidates(Vec3 p, std::vector<std::uint32_t>& out) const = 0;
-    /// True when candidates() reports exactly the boxes that contain p.
+    /// As candidates(), and returns how many containing entries a lossy
+    /// strategy (embree-anyhit:K) dropped; 0 for every other strategy.
+    virtual std::uint32_t candidates_counting_drops(Vec3 p, std::vector<std::uint32_t>& out) const
+    {
+        candidates(p, out);
+        return 0;
+    }
+    /// True when candidates() reports exactly the boxes that contain p
+    /// (embree-anyhit:K is not: it may drop some).
     virtual bool exact() const = 0;
     virtual const LookupStats& stats() const = 0;
 };
 
 /// Builds the strategy named by spec over the entries. Throws Error for an
-/// unknown name, a bad parameter (grid:0) or invalid entries.
+/// unknown name, a bad parameter (grid:0, embree-anyhit:0) or invalid entries.
 std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries,
                                     const LookupOptions& options = {});
 
@@ -74,5 +83,7 @@ std::unique_ptr<Lookup> make_dense_grid_lookup(std::uint32_t cells_per_axis, std
                                                const LookupOptions& options);
 std::unique_ptr<Lookup> make_embree_lookup(std::span<const Box> entries, const LookupOptions& options);
 std::unique_ptr<Lookup> make_brute_lookup(std::span<const Box> entries, const LookupOptions& options);
+std::unique_ptr<Lookup> make_embree_anyhit_lookup(std::uint32_t limit, std::span<const Box> entries,
+                                                  const LookupOptions& options);
 
 }  // namespace hbig
