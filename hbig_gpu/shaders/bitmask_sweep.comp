@@ -11,7 +11,11 @@
 //   kSweepGroup, one axis; workgroup g sweeps word columns
 //   kSweepGroup (g % ceil(4 W / kSweepGroup)) .. + 31 of segment
 //   g / ceil(4 W / kSweepGroup).
-// Bindings: kBindRanges (read), kBindBitmask (written: the axis's R x 4 W words).
+// With a hierarchy the sweep sets its bits too: an invocation whose word is
+// non-zero ORs its sector's bit into the slab's hierarchy word (the host
+// zero-fills the hierarchy first), so no separate pass re-reads the bitmask.
+// Bindings: kBindRanges (read), kBindBitmask (written: the axis's R x 4 W
+//   words), kBindHierarchy (atomicOr, when unit_words > 0).
 // Push constants: AxisParams. Specialisation constant 0: slabs per chunk.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -20,8 +24,23 @@ layout(constant_id = 0) const uint kChunkSlabs = 64u;
 layout(push_constant) uniform Push { AxisParams p; };
 layout(std430, binding = kBindRanges) readonly buffer Ranges { uint ranges[]; };
 layout(std430, binding = kBindBitmask) writeonly buffer Bitmask { uint bitmask[]; };
+layout(std430, binding = kBindHierarchy) buffer Hierarchy { uint hierarchy[]; };
 
 shared uint toggles[kChunkSlabs * kSweepGroup];
+
+/// XORs the toggles of this invocation's entries that fall in slabs
+/// [c0, c1) into its column of shared memory.
+void toggle_chunk(uint base, uint count, uint s_begin, uint c0, uint c1, uint lid)
+{
+    for (uint i = 0u; i < count; ++i) {
+        uint r = ranges[base + i];
+        uint lo = r & 0xffffu, end = (r >> 16u) + 1u;
+        if (lo >= end) continue;  // culled
+        if (lo >= c0 && lo < c1) toggles[(lo - c0) * kSweepGroup + lid] ^= 1u << i;
+        // An entry ending just before the segment is not in `current`: no toggle.
+        if (end > s_begin && end >= c0 && end < c1) toggles[(end - c0) * kSweepGroup + lid] ^= 1u << i;
+    }
+}
 
 void main()
 {
@@ -38,6 +57,9 @@ void main()
     uint first = word * kWordBits;
     uint count = min(kWordBits, p.entries > first ? p.entries - first : 0u);
     uint base = p.axis * p.entries + first;
+    // Hierarchy word `word / 128` of a slab holds bit (word / 4) % 32 for this sector.
+    bool hierarchy_on = p.unit_words != 0u;
+    uint unit = word / kSectorEntries, unit_bit = 1u << ((word / kWordsPerSector) % kWordBits);
     // Entries open at the segment's first slab (culled ones have lo > hi).
     uint current = 0u;
     for (uint i = 0u; i < count; ++i) {
@@ -46,19 +68,13 @@ void main()
     }
     for (uint c0 = s_begin; c0 < s_end; c0 += kChunkSlabs) {
         uint c1 = min(s_end, c0 + kChunkSlabs);
-        for (uint i = 0u; i < count; ++i) {
-            uint r = ranges[base + i];
-            uint lo = r & 0xffffu, end = (r >> 16u) + 1u;
-            if (lo >= end) continue;  // culled
-            if (lo >= c0 && lo < c1) toggles[(lo - c0) * kSweepGroup + lid] ^= 1u << i;
-            // An entry ending just before the segment is not in `current`: skip its toggle.
-            if (end > s_begin && end >= c0 && end < c1) toggles[(end - c0) * kSweepGroup + lid] ^= 1u << i;
-        }
+        toggle_chunk(base, count, s_begin, c0, c1, lid);
         for (uint s = c0; s < c1; ++s) {
             uint t = (s - c0) * kSweepGroup + lid;
             current ^= toggles[t];
-            toggles[t] = 0u;
+            toggles[t] = 0u;  // cleared for the next chunk
             bitmask[s * row_words + word] = current;
+            if (hierarchy_on && current != 0u) atomicOr(hierarchy[s * p.unit_words + unit], unit_bit);
         }
     }
 }

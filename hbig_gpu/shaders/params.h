@@ -21,14 +21,15 @@ namespace hbig::gpu {
 /// (centroid bounds, Morton keys, ranges, hierarchy). Vulkan guarantees 128.
 HBIG_CONST uint kLinearGroup = 128u;
 
-/// Radix sort: 5-bit digits, 6 passes cover the 30-bit Morton code.
-HBIG_CONST uint kSortDigitBits = 5u;
-HBIG_CONST uint kSortBins = 32u;
-HBIG_CONST uint kSortPasses = 6u;
-/// Sort block: kSortGroup invocations, each owning kSortItems consecutive keys.
-HBIG_CONST uint kSortGroup = 64u;
-HBIG_CONST uint kSortItems = 16u;
-HBIG_CONST uint kSortBlock = 1024u;  // kSortGroup * kSortItems
+/// Radix sort: 6-bit digits, 5 passes cover the 30-bit Morton code.
+HBIG_CONST uint kSortDigitBits = 6u;
+HBIG_CONST uint kSortBins = 64u;
+HBIG_CONST uint kSortPasses = 5u;
+/// Sort block: kSortGroup invocations, each owning kSortItems consecutive
+/// keys; the scatter's shared table is kSortBins * kSortGroup uints (8 KiB).
+HBIG_CONST uint kSortGroup = 32u;
+HBIG_CONST uint kSortItems = 64u;
+HBIG_CONST uint kSortBlock = 2048u;  // kSortGroup * kSortItems
 /// Invocations of the single-workgroup scan of the block counts.
 HBIG_CONST uint kScanGroup = 128u;
 

@@ -60,6 +60,11 @@ enum BufferId : std::uint32_t {
     kBufferCount = kHierarchy0 + 3
 };
 
+/// The sort ends in B after an odd number of passes: `order` lives there, and
+/// sets[kOrderParity][*] bind it as kBindValuesIn for the ranges step.
+constexpr std::uint32_t kOrderParity = g::kSortPasses % 2;
+constexpr BufferId kOrder = kOrderParity ? kValuesB : kValuesA;
+
 /// A buffer and its own memory; mapped when host-visible.
 struct DeviceBuffer {
     vk::Buffer buffer;
@@ -126,8 +131,8 @@ struct GpuBuilder::Impl {
     void record_morton(std::uint32_t n);
     void record_sort(std::uint32_t n);
     void record_ranges(const GridLayout& L, const Box& bounds, Vec3 inv);
-    void record_bitmask(const GridLayout& L, BitmaskKernel kernel);
-    void record_hierarchy(const GridLayout& L);
+    void record_bitmask(const GridLayout& L, BitmaskKernel kernel, bool hierarchy_in_sweep);
+    void record_hierarchy(const GridLayout& L, bool done_in_sweep);
     void record_readback_copy(const GridLayout& L);
     void submit();
     double readback(Grid& grid, bool staging);
@@ -462,11 +467,10 @@ void GpuBuilder::Impl::record_morton(std::uint32_t n)
     barrier();
 }
 
-/// Stable LSD radix sort of (key, index) pairs; the result lands in A.
+/// Stable LSD radix sort of (key, index) pairs; the result lands in kOrder.
 void GpuBuilder::Impl::record_sort(std::uint32_t n)
 {
     const std::uint32_t blocks = (n + g::kSortBlock - 1) / g::kSortBlock;
-    static_assert(g::kSortPasses % 2 == 0, "an even number of passes ends in buffer A");
     for (std::uint32_t pass = 0; pass < g::kSortPasses; ++pass) {
         const VkDescriptorSet set = sets[pass % 2][0];
         const g::SortParams sp{n, pass * g::kSortDigitBits, blocks, blocks};
@@ -492,7 +496,7 @@ void GpuBuilder::Impl::record_ranges(const GridLayout& L, const Box& b, Vec3 inv
                              b.lo.x,    b.lo.y,       b.lo.z,             b.hi.x,
                              b.hi.y,    b.hi.z,       inv.x,              inv.y,
                              inv.z};
-    bind(g::Shader::Ranges, sets[0][0]);
+    bind(g::Shader::Ranges, sets[kOrderParity][0]);
     push(rp);
     dispatch(groups);
     barrier();
@@ -505,8 +509,16 @@ g::AxisParams axis_params(const GridLayout& L, std::uint32_t axis, std::uint32_t
 }
 }  // namespace
 
-void GpuBuilder::Impl::record_bitmask(const GridLayout& L, BitmaskKernel kernel)
+void GpuBuilder::Impl::record_bitmask(const GridLayout& L, BitmaskKernel kernel, bool hierarchy_in_sweep)
 {
+    const bool fused = kernel == BitmaskKernel::Sweep && hierarchy_in_sweep && L.hierarchy;
+    if (fused) {
+        // The sweep ORs the hierarchy bits in: start from zero.
+        const VkDeviceSize bytes = VkDeviceSize(L.resolution) * L.unit_row_words() * sizeof(std::uint32_t);
+        for (std::uint32_t a = 0; a < 3; ++a)
+            vkCmdFillBuffer(cmd, buffers[kHierarchy0 + a].buffer.get(), 0, bytes, 0u);
+        barrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    }
     for (std::uint32_t a = 0; a < 3; ++a) {
         if (kernel == BitmaskKernel::Paper) {
             const std::uint32_t slab_blocks = (L.resolution + g::kPaperSlabs - 1) / g::kPaperSlabs;
@@ -519,16 +531,18 @@ void GpuBuilder::Impl::record_bitmask(const GridLayout& L, BitmaskKernel kernel)
             const std::uint64_t segments = (L.resolution + g::kSweepSegment - 1) / g::kSweepSegment;
             const auto groups = std::uint32_t(columns * segments);
             bind(g::Shader::BitmaskSweep, sets[0][a]);
-            push(axis_params(L, a, groups));
+            g::AxisParams ap = axis_params(L, a, groups);
+            if (!fused) ap.unit_words = 0;  // tells the sweep to leave the hierarchy alone
+            push(ap);
             dispatch(groups);
         }
     }
     barrier();
 }
 
-void GpuBuilder::Impl::record_hierarchy(const GridLayout& L)
+void GpuBuilder::Impl::record_hierarchy(const GridLayout& L, bool done_in_sweep)
 {
-    if (!L.hierarchy) return;
+    if (!L.hierarchy || done_in_sweep) return;
     const std::uint64_t words = std::uint64_t(L.resolution) * L.unit_row_words();
     const std::uint32_t groups = std::uint32_t((words + g::kLinearGroup - 1) / g::kLinearGroup);
     for (std::uint32_t a = 0; a < 3; ++a) {
@@ -555,7 +569,7 @@ void GpuBuilder::Impl::record_readback_copy(const GridLayout& L)
         vkCmdCopyBuffer(cmd, buffers[id].buffer.get(), dst, 1, &region);
         at += bytes;
     };
-    if (L.sorted) copy(kValuesA, L.entries * u);
+    if (L.sorted) copy(kOrder, L.entries * u);
     for (std::uint32_t a = 0; a < 3; ++a) copy(BufferId(kBitmask0 + a), axis);
     for (std::uint32_t a = 0; a < 3; ++a) copy(BufferId(kHierarchy0 + a), units);
 }
@@ -584,7 +598,7 @@ double GpuBuilder::Impl::readback(Grid& grid, bool staging)
     auto words = [&](BufferId id) { return static_cast<const std::uint32_t*>(buffers[id].mapped); };
     const std::uint32_t* packed = static_cast<const std::uint32_t*>(readback_staging.mapped);
     if (L.sorted) {
-        std::memcpy(order.data(), staging ? packed : words(kValuesA), order.size() * u);
+        std::memcpy(order.data(), staging ? packed : words(kOrder), order.size() * u);
         if (staging) packed += order.size();
     } else {
         std::iota(order.begin(), order.end(), 0u);
@@ -642,6 +656,7 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
         timings.total_ms = ms_since(t0);
         return;
     }
+    timings.prepare_ms = ms_since(t0);
     bool staging = gpu.force_staging || !c.info.unified_memory;
     ensure_buffers(L, staging);
     if (!staging && !std::all_of(buffers.begin(), buffers.end(), [](const DeviceBuffer& b) { return b.mapped; })) {
@@ -669,9 +684,9 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
     stamp(kSortEnd);
     record_ranges(L, bounds, inv);
     stamp(kRangesEnd);
-    record_bitmask(L, gpu.bitmask);
+    record_bitmask(L, gpu.bitmask, gpu.hierarchy_in_sweep);
     stamp(kBitmaskEnd);
-    record_hierarchy(L);
+    record_hierarchy(L, gpu.bitmask == BitmaskKernel::Sweep && gpu.hierarchy_in_sweep);
     stamp(kHierarchyEnd);
     stamp(kReadbackBegin);
     if (staging) {
@@ -684,7 +699,9 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
     }
     stamp(kReadbackEnd);
     HBIG_VK_CHECK(vkEndCommandBuffer(cmd));
+    const auto t_submit = Clock::now();
     submit();
+    timings.submit_ms = ms_since(t_submit);
 
     timings.readback_ms = readback(grid, staging);
     read_timestamps(staging);

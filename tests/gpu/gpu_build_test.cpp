@@ -3,6 +3,8 @@
 // builds on one context, both bitmask kernels, the staging path, limits.
 #include "gpu_fixture.h"
 
+#include "vk.h"  // white box: the context's device, for the validation check
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -174,14 +176,60 @@ TEST_F(GpuTest, RepeatedBuildsOnOneContextAreIdentical)
     EXPECT_EQ(first_difference(cpu_big, g), "") << "sorted again";
 }
 
-TEST_F(GpuTest, PaperBitmaskKernelGivesTheSameBytes)
+TEST_F(GpuTest, EveryBitmaskKernelGivesTheSameBytes)
 {
-    GpuBuildOptions paper;
+    GpuBuildOptions paper, separate;
     paper.bitmask = BitmaskKernel::Paper;
-    expect_same(room_boxes(65536, 31), options(512), paper, "paper kernel");
-    expect_same(room_boxes(1000, 32), options(100, Toggle::Off, Toggle::On), paper, "paper kernel");
-    expect_same(room_boxes(300, 33), options(65536), paper, "paper kernel");
-    expect_same(mixed_boxes(2000, 34, 1e6f, 1.0f), options(511), paper, "paper kernel");
+    separate.hierarchy_in_sweep = false;
+    for (const GpuBuildOptions& g : {paper, separate}) {
+        const std::string what = g.bitmask == BitmaskKernel::Paper ? "paper kernel" : "sweep, separate hierarchy";
+        expect_same(room_boxes(65536, 31), options(512), g, what);
+        expect_same(room_boxes(1000, 32), options(100, Toggle::Off, Toggle::On), g, what);
+        expect_same(room_boxes(300, 33), options(65536), g, what);
+        expect_same(mixed_boxes(2000, 34, 1e6f, 1.0f), options(511), g, what);
+    }
+}
+
+TEST_F(GpuTest, SweepSegmentsJoinExactlyAtLargeResolution)
+{
+    // Bounds [0, 65536] at R = 65536: slab(x) = floor(x). Entries start, end
+    // and cross the sweep's segment boundaries (multiples of 1024) exactly.
+    BuildOptions o = options(65536, Toggle::Off, Toggle::On);
+    o.bounds = Box{{0, 0, 0}, {65536, 65536, 65536}};
+    std::vector<Box> boxes;
+    const float full_lo = 0.0f, full_hi = 65536.0f;
+    for (float k : {1.0f, 2.0f, 7.0f, 63.0f}) {
+        const float b = 1024.0f * k;
+        for (auto [lo, hi] : {std::pair{b - 0.5f, b - 0.5f}, {b - 0.5f, b + 0.5f}, {b + 0.5f, b + 0.5f},
+                              {b - 1024.5f, b - 0.5f}, {b, b + 1023.5f}, {b - 3.5f, b + 2047.5f}})
+            boxes.push_back({{lo, full_lo, lo}, {hi, full_hi, hi}});
+    }
+    boxes.push_back({{0, 0, 0}, {65536, 65536, 65536}});
+    boxes.push_back({{65535.5f, 0, 65535.5f}, {65535.5f, 1, 65535.5f}});
+    expect_same(boxes, o, {}, "segment boundaries");
+    GpuBuildOptions separate;
+    separate.hierarchy_in_sweep = false;
+    expect_same(boxes, o, separate, "segment boundaries, separate hierarchy");
+}
+
+TEST_F(GpuTest, ValidationMessagesReachTheTests)
+{
+    // A deliberately invalid call on a context of its own proves that the
+    // layer and the messenger are live (so a silent suite means no messages).
+    std::size_t seen = 0;
+    GpuContextOptions o;
+    o.validation = true;
+    o.on_validation_message = [&](const std::string&) { ++seen; };
+    GpuContext c(o);
+    VkBufferCreateInfo bi{};
+    bi.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+    bi.size = 0;  // VUID-VkBufferCreateInfo-size-00912
+    bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    VkBuffer b = VK_NULL_HANDLE;
+    if (vkCreateBuffer(c.impl().vk.device, &bi, nullptr, &b) == VK_SUCCESS && b != VK_NULL_HANDLE)
+        vkDestroyBuffer(c.impl().vk.device, b, nullptr);
+    EXPECT_GT(seen, 0u);
+    EXPECT_EQ(c.validation_messages(), seen);
 }
 
 TEST_F(GpuTest, StagingPathGivesTheSameBytes)
@@ -195,18 +243,22 @@ TEST_F(GpuTest, StagingPathGivesTheSameBytes)
 
 TEST_F(GpuTest, ReportsStepTimings)
 {
+    // The hierarchy as a step of its own, so that every step has a time.
+    GpuBuildOptions separate;
+    separate.hierarchy_in_sweep = false;
     Grid g;
-    builder().build(room_boxes(65536, 51), options(512), g);
+    builder().build(room_boxes(65536, 51), options(512), g, separate);
     const GpuTimings& t = builder().timings();
     if (builder().context().device().timestamps) {
         EXPECT_GT(t.sort_ms, 0.0);
         EXPECT_GT(t.ranges_ms, 0.0);
         EXPECT_GT(t.bitmask_ms, 0.0);
         EXPECT_GT(t.hierarchy_ms, 0.0);
-        EXPECT_GE(t.device_ms, t.bitmask_ms);
+        EXPECT_GE(t.device_ms, t.sort_ms + t.bitmask_ms);
     }
     EXPECT_GT(t.readback_ms, 0.0);
-    EXPECT_GE(t.total_ms, t.readback_ms);
+    EXPECT_GE(t.submit_ms, t.device_ms * 0.99);
+    EXPECT_GE(t.total_ms, t.submit_ms + t.readback_ms);
 }
 
 TEST_F(GpuTest, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)

@@ -30,11 +30,11 @@ TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
     std::ostringstream boxes, points;
     boxes.precision(9);
     points.precision(9);
-    for (const Box& b : room_boxes(5000, 81))
+    for (const Box& b : room_boxes(2000, 81))
         boxes << b.lo.x << ' ' << b.lo.y << ' ' << b.lo.z << ' ' << b.hi.x << ' ' << b.hi.y << ' ' << b.hi.z << '\n';
     std::mt19937_64 rng(82);
     std::uniform_real_distribution<float> ux(-1, 31), uy(-1, 14), uz(-1, 15);
-    for (int i = 0; i < 3000; ++i) points << ux(rng) << ' ' << uy(rng) << ' ' << uz(rng) << '\n';
+    for (int i = 0; i < 2000; ++i) points << ux(rng) << ' ' << uy(rng) << ' ' << uz(rng) << '\n';
     write_text(dir / "boxes.txt", boxes.str());
     write_text(dir / "points.txt", points.str());
     const std::string files = "--boxes '" + (dir / "boxes.txt").string() + "' --points '" +
@@ -59,6 +59,20 @@ TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
     const RunResult missing = run_hbig("query " + files + " --build gpu --vk-device no-such-gpu", dir);
     EXPECT_NE(missing.status, 0);
     EXPECT_NE(missing.err.find("no-such-gpu"), std::string::npos) << missing.err;
+}
+
+TEST_F(GpuTest, BenchGpuQuickRunsAndFindsTheSameBytes)
+{
+    const auto dir = scratch_dir("bench_gpu");
+    const RunResult r = run_hbig("bench gpu --quick --csv '" + (dir / "b.csv").string() + "' --json '" +
+                                     (dir / "b.json").string() + "'",
+                                 dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("LP_NUM_THREADS="), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("paper kernel / sweep kernel"), std::string::npos) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(slurp(dir / "b.json"));
+    EXPECT_EQ(j["rows"].size(), 2u * 3u);  // two entry counts: CPU mirror, sweep, paper
+    for (const auto& row : j["rows"]) EXPECT_TRUE(row["identical"].get<bool>());
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ int main(int argc, char** argv)
     int status = 0;
     hbig::add_query_command(app, status);
     hbig::add_bench_command(app, status);
+    hbig::add_bench_gpu_command(app, status);
     hbig::add_render_command(app, status);
     hbig::add_scene_command(app, status);
     try {

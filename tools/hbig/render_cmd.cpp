@@ -38,7 +38,7 @@ struct RenderOptions {
     std::uint64_t seed = 0;
     std::uint32_t resolution = kDefaultResolution;
     float cutoff = kDefaultLightCutoff;
-    bool quiet = false;
+    bool quiet = false, half = false;
 };
 
 Toggle parse_toggle(const std::string& v) { return v == "on" ? Toggle::On : v == "off" ? Toggle::Off : Toggle::Auto; }
@@ -173,7 +173,8 @@ int run_render(const RenderOptions& o)
     settings.threads = o.threads;
     settings.integrator.max_depth = o.max_depth;
     settings.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
-    const ExrLayers layers = parse_aov(o.aov);
+    ExrLayers layers = parse_aov(o.aov);
+    layers.half_beauty = o.half;
     check_strategy(o.lights);
     const std::filesystem::path out_path(o.output);
     if (out_path.extension() != ".exr") throw InputError(o.output + ": the output must end in .exr");
@@ -242,7 +243,9 @@ int run_render(const RenderOptions& o)
     meta.matrices = {{"worldToCamera", cam.world_to_camera()}, {"worldToNDC", cam.world_to_ndc()}};
     phase = Stopwatch();
     try {
-        write_exr(*out, image, layers, meta);
+        const std::size_t clamped = write_exr(*out, image, layers, meta);
+        if (clamped && !o.quiet)
+            std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
     } catch (const OutputError& e) {
         throw RunError(e.what());
     }
@@ -327,6 +330,7 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");
     r->add_option("--aov", o->aov, "Data layers: all, none, or a list of albedo,normal,z,lights")->capture_default_str();
     r->add_option("--stats", o->stats, "Write render figures as JSON to this file");
+    r->add_flag("--half", o->half, "Write the beauty as half floats (clamped, with a warning); data layers stay float");
     r->add_flag("--quiet", o->quiet, "No progress, warnings or summary");
     r->callback([o, &status] { status = run_render(*o); });
 }

@@ -5,10 +5,11 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace hbig {
 
-void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata)
+std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata)
 {
     const PixelBounds& b = image.bounds;
     std::vector<std::string> names{"R", "G", "B", "A"};
@@ -36,7 +37,24 @@ void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& lay
         for (std::size_t p = 0; p < pixels; ++p) data[p * nch + ch] = layer[p * stride + comp];
     }
 
+    std::size_t clamped = 0;
+    if (layers.half_beauty) {
+        constexpr float kHalfMax = 65504.0f;
+        for (std::size_t p = 0; p < pixels; ++p)
+            for (std::size_t c = 0; c < 4; ++c) {
+                float& v = data[p * nch + c];
+                if (std::fabs(v) > kHalfMax || std::isnan(v)) {
+                    v = std::isnan(v) ? 0.0f : std::copysign(kHalfMax, v);
+                    ++clamped;
+                }
+            }
+    }
+
     OIIO::ImageSpec spec(b.width(), b.height(), int(nch), OIIO::TypeDesc::FLOAT);
+    if (layers.half_beauty) {
+        spec.channelformats.assign(nch, OIIO::TypeDesc::FLOAT);
+        for (std::size_t c = 0; c < 4; ++c) spec.channelformats[c] = OIIO::TypeDesc::HALF;
+    }
     spec.x = b.x0;
     spec.y = b.y0;
     spec.full_x = 0;
@@ -59,6 +77,7 @@ void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& lay
     if (!file->open(path, spec) || !file->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !file->close())
         throw OutputError(out.target().string() + ": cannot write EXR (" + file->geterror() + ")");
     out.commit();
+    return clamped;
 }
 
 float ExrImage::at(int i, int j, const std::string& name) const

@@ -18,6 +18,8 @@ namespace hbig {
 /// Which data layers to write next to the beauty.
 struct ExrLayers {
     bool albedo = true, normal = true, depth = true, lights = true;
+    /// Beauty as half floats, values clamped to +-65504 (data layers stay float).
+    bool half_beauty = false;
 };
 
 struct ExrMetadata {
@@ -28,7 +30,8 @@ struct ExrMetadata {
 };
 
 /// Writes image into out's temporary file and commits it; throws OutputError.
-void write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata);
+/// Returns how many beauty values were clamped to fit half floats.
+std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata);
 
 /// Reads an EXR's channels by name (tests and tools); throws OutputError.
 struct ExrImage {

@@ -97,6 +97,9 @@ enum class BitmaskKernel {
 /// Options of the GPU build beyond hbig::BuildOptions.
 struct GpuBuildOptions {
     BitmaskKernel bitmask = BitmaskKernel::Sweep;
+    /// With the Sweep kernel: set the hierarchy bits in the sweep (atomicOr
+    /// per non-zero word) instead of a separate hierarchy pass over the bitmask.
+    bool hierarchy_in_sweep = true;
     /// Copies through host-visible staging buffers even on unified memory
     /// (the path discrete GPUs take; exposed so it can be tested anywhere).
     bool force_staging = false;
@@ -112,6 +115,8 @@ struct GpuTimings {
     double bitmask_ms = 0;    ///< bitmask words
     double hierarchy_ms = 0;  ///< hierarchy words
     double readback_ms = 0;   ///< order, bitmask and hierarchy into the Grid
+    double prepare_ms = 0;    ///< host: validation, bounds, grid storage
+    double submit_ms = 0;     ///< host: submit to fence signalled (device work plus driver latency)
     double device_ms = 0;     ///< first to last timestamp of the four steps
     double total_ms = 0;      ///< the whole build() call, validation and bounds included
 };
