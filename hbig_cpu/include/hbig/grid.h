@@ -333,25 +333,40 @@ inline void Grid::for_each_candidate(Vec3 p, Fn&& fn) const
     const std::uint32_t* units[3];
     for (unsigned a = 0; a < kAxes; ++a)
         units[a] = hierarchy_.data() + layout_.unit_row_offset(a, slabs[a]);
+    // Sectors that the hierarchy lets through are collected in batches and
+    // prefetched in all three slabs before they are visited, so their cache
+    // misses overlap instead of following one another.
+    constexpr unsigned kBatch = 32;
+    std::uint32_t batch[kBatch];
+    unsigned count = 0;
+    const auto flush = [&] {
+        for (unsigned i = 0; i < count; ++i) visit_sector(rows, batch[i], fn);
+        count = 0;
+    };
     const std::size_t unit_words = layout_.unit_row_words();
-    // First pass: prefetch the three slabs' words of every sector the
-    // hierarchy lets through, so their cache misses overlap; second pass: visit.
-    for (std::size_t w = 0; w < unit_words; ++w) {
-        std::uint32_t m = units[0][w] & units[1][w] & units[2][w];
-        while (m != 0) {
-            const std::size_t word = (w * kWordBits + unsigned(std::countr_zero(m))) * kWordsPerSector;
-            for (unsigned a = 0; a < kAxes; ++a) __builtin_prefetch(rows[a] + word);
-            m &= m - 1;
+    for (std::size_t u = 0; u < unit_words; u += kWordsPerSector) {
+        std::uint32_t m[kWordsPerSector];
+#if defined(__SSE2__)
+        const __m128i v = _mm_and_si128(
+            _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(units[0] + u)),
+                          _mm_load_si128(reinterpret_cast<const __m128i*>(units[1] + u))),
+            _mm_load_si128(reinterpret_cast<const __m128i*>(units[2] + u)));
+        if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) continue;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(m), v);
+#else
+        for (unsigned j = 0; j < kWordsPerSector; ++j) m[j] = units[0][u + j] & units[1][u + j] & units[2][u + j];
+#endif
+        for (unsigned j = 0; j < kWordsPerSector; ++j) {
+            // Hierarchy word u + j covers sectors 32 (u + j) .. 32 (u + j) + 31.
+            for (std::uint32_t bits = m[j]; bits != 0; bits &= bits - 1) {
+                const std::uint32_t sector = std::uint32_t((u + j) * kWordBits) + unsigned(std::countr_zero(bits));
+                for (unsigned a = 0; a < kAxes; ++a) __builtin_prefetch(rows[a] + std::size_t(sector) * kWordsPerSector);
+                batch[count++] = sector;
+                if (count == kBatch) flush();
+            }
         }
     }
-    for (std::size_t w = 0; w < unit_words; ++w) {
-        // Hierarchy word w covers sectors 32w .. 32w + 31.
-        std::uint32_t m = units[0][w] & units[1][w] & units[2][w];
-        while (m != 0) {
-            visit_sector(rows, std::uint32_t(w * kWordBits) + unsigned(std::countr_zero(m)), fn);
-            m &= m - 1;
-        }
-    }
+    flush();
 }
 
 }  // namespace hbig
