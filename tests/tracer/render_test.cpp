@@ -5,6 +5,7 @@
 
 #include "output/exr_output.h"
 #include "render/camera.h"
+#include "render/light_set.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
@@ -325,6 +326,71 @@ TEST(ClosedForm, SpotLightFalloffAndCone)
         }
     EXPECT_GT(lit, 10);
     EXPECT_GT(dark, 200);
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+Scene two_quads_with_lights()
+{
+    Scene s;
+    TriangleMesh m;
+    m.positions = {{0, 0, 0}, {10, 0, 0}, {10, 0, 10}, {0, 0, 10}};
+    m.triangles = {{0, 1, 2}, {0, 2, 3}};
+    s.meshes.push_back(m);
+    s.materials.push_back(Material{});
+    s.bounds = {{0, 0, 0}, {10, 0, 10}};
+    const auto light = [&](glm::vec3 p, float range) {
+        PunctualLight l;
+        l.position = p;
+        l.range = range;
+        s.lights.push_back(l);
+    };
+    light({5, 1, 5}, 2.0f);     // reaches the floor
+    light({5, 50, 5}, 2.0f);    // far above: culled
+    light({-30, 0, 5}, 1.0f);   // beside the scene: culled
+    light({9, -0.5f, 9}, 3.0f); // below, but its box reaches the floor
+    return s;
+}
+
+TEST(LightSetTest, CullsLightsThatMissTheGeometryAndCutsTheBounds)
+{
+    const Scene s = two_quads_with_lights();
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    const LightSet set(s, 5.0f / 256.0f, "hbig", lo);
+    EXPECT_EQ(set.entries(), 2u);
+    EXPECT_EQ(set.culled(), 2u);
+    ASSERT_NE(set.lookup(), nullptr);
+    // Union of the two boxes, x in [3, 12], cut to the padded floor [0, 10].
+    EXPECT_NEAR(set.bounds().lo.x, 3.0f, 1e-4f);
+    EXPECT_NEAR(set.bounds().hi.x, 10.01f, 1e-4f);
+    EXPECT_LE(set.bounds().hi.y, 0.011f);
+    std::vector<std::uint32_t> scratch, in;
+    set.in_range({9, 0, 9}, scratch, in);
+    EXPECT_EQ(in, (std::vector<std::uint32_t>{3}));  // original light index
+    set.in_range({5, 0, 5}, scratch, in);
+    EXPECT_EQ(in, (std::vector<std::uint32_t>{0}));
+    set.in_range({8, 0, 8}, scratch, in);
+    EXPECT_EQ(in, (std::vector<std::uint32_t>{3}));  // light 0's box contains it, its sphere does not
+}
+
+TEST(LightSetTest, NothingIsBuiltWithoutLightsInTheScene)
+{
+    Scene s = two_quads_with_lights();
+    s.lights.resize(3);
+    s.lights.erase(s.lights.begin());  // only the two culled ones
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    const LightSet set(s, 5.0f / 256.0f, "hbig", lo);
+    EXPECT_EQ(set.entries(), 0u);
+    EXPECT_EQ(set.lookup(), nullptr);
+    std::vector<std::uint32_t> scratch, in{7};
+    EXPECT_EQ(set.in_range({5, 0, 5}, scratch, in), 0u);
+    EXPECT_TRUE(in.empty());
 }
 
 }  // namespace
