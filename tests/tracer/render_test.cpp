@@ -395,3 +395,55 @@ TEST(LightSetTest, NothingIsBuiltWithoutLightsInTheScene)
 
 }  // namespace
 }  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(LightSampling, OneLightIsUnbiasedAgainstAll)
+{
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    RenderRequest r;
+    r.strategy = "hbig";
+    r.settings.width = r.settings.height = 24;
+    r.settings.spp = 32;
+    r.settings.integrator.max_depth = 0;
+    const RenderImage all = render_file(scene, r);
+    r.settings.integrator.light_sampling = LightSampling::One;
+    const RenderImage one = render_file(scene, r);
+    double a = 0, o = 0;
+    for (std::size_t i = 0; i < all.rgba.size(); ++i)
+        if (i % 4 != 3) {
+            a += all.rgba[i];
+            o += one.rgba[i];
+        }
+    EXPECT_GT(a, 0.0);
+    EXPECT_NEAR(o / a, 1.0, 0.03);
+}
+
+TEST(ExrOutput, MetadataAndLayersAreWritten)
+{
+    const auto dir = fresh_dir();
+    const std::filesystem::path out = dir / "m.exr";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + (std::filesystem::path(HBIG_SOURCE_DIR) / "scenes/cornell/cornell.glb").string() + " -o " +
+                           out.string() + " --res 16x12 --spp 2 --build cpu --quiet --seed 9 --stats " + (dir / "s.json").string(),
+                       &err),
+              0)
+        << err;
+    auto in = OIIO::ImageInput::open(out.string());
+    ASSERT_TRUE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    for (const char* key : {"renderTimeSeconds", "samplesPerPixel", "worldToCamera", "worldToNDC", "hbig:version", "hbig:scene",
+                            "hbig:lights", "hbig:build", "hbig:seed", "hbig:time:render_s", "hbig:time:lights_build_s"})
+        EXPECT_NE(spec.find_attribute(key), nullptr) << key;
+    EXPECT_EQ(spec.get_int_attribute("samplesPerPixel"), 2);
+    EXPECT_EQ(spec.get_string_attribute("hbig:seed"), "9");
+    EXPECT_EQ(spec.get_string_attribute("hbig:lights"), "hbig");
+    for (const char* ch : {"R", "G", "B", "A", "Albedo.R", "Albedo.G", "Albedo.B", "N.X", "N.Y", "N.Z", "Z", "LightCandidates", "LightsInRange"})
+        EXPECT_GE(spec.channelindex(ch), 0) << ch;
+    EXPECT_TRUE(std::filesystem::exists(dir / "s.json"));
+}
+
+}  // namespace
+}  // namespace hbig::test
