@@ -16,6 +16,10 @@ namespace {
 
 std::string at(const char* array, std::size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
 
+/// Meshes instanced by many nodes could ask for unbounded memory: the
+/// flattened scene is refused beyond this many triangles (about 10 GiB).
+constexpr std::uint64_t kMaxTriangles = std::uint64_t(1) << 28;
+
 bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 glm::dmat4 local_transform(const tinygltf::Node& n)
@@ -174,6 +178,11 @@ private:
             }
             const auto pos = prim.attributes.find("POSITION");
             if (pos == prim.attributes.end()) fail(path, "no POSITION attribute");
+            const std::uint64_t count = prim.indices >= 0 ? m_.accessors[std::size_t(prim.indices)].count
+                                                          : m_.accessors[std::size_t(pos->second)].count;
+            triangles_ += count / 3;
+            if (triangles_ > kMaxTriangles)
+                fail(at("nodes", node), "the scene would flatten to more than " + std::to_string(kMaxTriangles) + " triangles");
             TriangleMesh out;
             out.path = at("nodes", node) + " " + path;
             out.positions = read_vec3(pos->second, path + ".attributes.POSITION");
@@ -368,6 +377,7 @@ private:
     const tinygltf::Model& m_;
     Scene& s_;
     std::uint32_t default_material_ = 0;
+    std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
 };
 
