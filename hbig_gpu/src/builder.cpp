@@ -716,6 +716,25 @@ GpuBuilder::GpuBuilder(GpuContext& context) : impl_(std::make_unique<Impl>(conte
     impl_->create_layouts();
     impl_->create_pipelines();
     impl_->create_commands();
+    // One small build runs every pipeline once: drivers (lavapipe among them)
+    // finish compiling and start their threads on first use, which would
+    // otherwise land in the first real build's step times.
+    std::vector<Box> warm(2 * g::kSortBlock);
+    for (std::size_t i = 0; i < warm.size(); ++i) {
+        const float x = float(i % 37), y = float(i % 11), z = float(i % 5);
+        warm[i] = {{x, y, z}, {x + 1.5f, y + 2.5f, z + 0.5f}};
+    }
+    BuildOptions o;
+    o.resolution = 64;
+    o.sort = o.hierarchy = Toggle::On;
+    Grid scratch;
+    for (BitmaskKernel k : {BitmaskKernel::Paper, BitmaskKernel::Sweep}) {
+        GpuBuildOptions gpu;
+        gpu.bitmask = k;
+        gpu.hierarchy_in_sweep = k == BitmaskKernel::Sweep;
+        impl_->build(warm, o, scratch, gpu);
+    }
+    impl_->timings = {};
     impl_->pipeline_ms = ms_since(t0);
 }
 

@@ -142,7 +142,9 @@ public:
                const GpuBuildOptions& gpu = {});
 
     const GpuTimings& timings() const;
-    /// Wall time of creating the shader modules and pipelines, once.
+    /// Wall time of creating the shader modules and pipelines and of one
+    /// small warm-up build that runs each of them once (drivers finish
+    /// compiling on first use), all in the constructor.
     double pipeline_ms() const;
     GpuContext& context();
 
