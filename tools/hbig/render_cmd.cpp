@@ -152,6 +152,19 @@ private:
     int decile_ = 0;
 };
 
+/// Refuses a window whose image layers (about 64 bytes a pixel, twice over
+/// while the EXR is written) the machine cannot hold, before any work.
+void check_image_memory(const PixelBounds& b)
+{
+    constexpr double kBytesPerPixel = 2 * 64;
+    const double need = double(b.width()) * double(b.height()) * kBytesPerPixel;
+    const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (have > 0 && need > have)
+        throw RunError("a " + std::to_string(b.width()) + "x" + std::to_string(b.height()) + " window needs about " +
+                       std::to_string(int(need / double(1 << 30))) + " GiB; this machine has " +
+                       std::to_string(int(have / double(1 << 30))) + " GiB");
+}
+
 /// Fails fast on an unknown or malformed strategy name, before the scene loads.
 void check_strategy(const std::string& spec)
 {
@@ -168,6 +181,7 @@ int run_render(const RenderOptions& o)
     settings.width = width;
     settings.height = height;
     settings.bounds = parse_window(o, width, height);
+    check_image_memory(settings.bounds);
     settings.spp = o.spp;
     settings.seed = o.seed;
     settings.threads = o.threads;
