@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <unistd.h>
 
 namespace hbig::test {
 namespace {
@@ -221,6 +222,18 @@ TEST_F(SceneBadInput, UnwritableOutput)
     const std::string out = (dir_ / "no_such_dir" / "out.exr").string();
     EXPECT_EQ(run_hbig("render " + scene.string() + " -o " + out + " --res 8x8 --spp 1 --quiet", &err), 1) << err;
     EXPECT_NE(err.find(out), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST_F(SceneBadInput, FrameTooLargeForTheMachine)
+{
+    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (memory > 100.0 * double(1 << 30)) GTEST_SKIP() << "this machine could hold a 32768x32768 frame";
+    const auto scene = write_gltf(triangle_gltf(data_uri(triangle_bin())));
+    std::string err;
+    const std::filesystem::path out = dir_ / "huge.exr";
+    EXPECT_EQ(run_hbig("render " + scene.string() + " -o " + out.string() + " --res 32768x32768 --quiet", &err), 1) << err;
+    EXPECT_NE(err.find("GiB"), std::string::npos) << err;
     EXPECT_FALSE(std::filesystem::exists(out));
 }
 
