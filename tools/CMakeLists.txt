@@ -4,6 +4,7 @@ add_executable(hbig
   hbig/main.cpp
   hbig/atomic_file.cpp
   hbig/bench_cmd.cpp
+  hbig/bench_common.cpp
   hbig/bench_gpu_cmd.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp

@@ -3,6 +3,7 @@
 // run (DESIGN.md §11). A benchmark, not a test: it prints a table, writes
 // CSV/JSON and reports ratios, never pass/fail.
 #include "atomic_file.h"
+#include "bench_common.h"
 #include "cli_error.h"
 #include "commands.h"
 
@@ -34,67 +35,13 @@ struct BenchLookupOptions {
     double candidates = 20.0;
     int repeats = 5;
     std::uint64_t seed = 1;
-    std::string csv = "bench_lookup.csv", json = "bench_lookup.json";
+    std::string csv = "bench_lookup.csv", json = "bench_lookup.json", png = "bench_lookup.png";
     bool quick = false;
 };
 
-constexpr Box kRoom{{0, 0, 0}, {30, 13, 14}};
-
-/// n cubes with centres uniform in the room and sides jittered by +-50%
-/// around the side that gives about `candidates` containing boxes per point.
-std::vector<Box> light_boxes(std::uint32_t n, double candidates, std::uint64_t seed)
-{
-    const double volume = 30.0 * 13.0 * 14.0;
-    const double side = std::cbrt(candidates * volume / n);
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14), jitter(0.5f, 1.5f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes) {
-        const Vec3 c{ux(rng), uy(rng), uz(rng)};
-        const float h = float(side * 0.5) * jitter(rng);
-        b = {{c.x - h, c.y - h, c.z - h}, {c.x + h, c.y + h, c.z + h}};
-    }
-    return boxes;
-}
-
-std::vector<Vec3> uniform_points(std::size_t m, std::uint64_t seed)
-{
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14);
-    std::vector<Vec3> p(m);
-    for (Vec3& v : p) v = {ux(rng), uy(rng), uz(rng)};
-    return p;
-}
-
-/// A camera-like sweep: a pinhole at one end of the room looking down its
-/// length; each pixel (scanline order) gives the point where its ray leaves
-/// the room, so neighbouring points are close, as shading points are.
-std::vector<Vec3> coherent_points(std::size_t m)
-{
-    const std::size_t w = std::size_t(std::sqrt(double(m) * 16.0 / 9.0)), h = std::max<std::size_t>(1, m / w);
-    const Vec3 eye{0.5f, 6.5f, 7.0f};
-    std::vector<Vec3> p;
-    p.reserve(w * h);
-    for (std::size_t y = 0; y < h; ++y)
-        for (std::size_t x = 0; x < w; ++x) {
-            const float u = (float(x) + 0.5f) / float(w) * 2 - 1, v = (float(y) + 0.5f) / float(h) * 2 - 1;
-            const Vec3 d{1.0f, v * 0.5f, u * 0.9f};
-            float t = 1e30f;
-            for (int a = 0; a < 3; ++a) {
-                if (d[a] > 0) t = std::min(t, (kRoom.hi[a] - eye[a]) / d[a]);
-                if (d[a] < 0) t = std::min(t, (kRoom.lo[a] - eye[a]) / d[a]);
-            }
-            t *= 0.999f;  // just inside the wall
-            p.push_back({eye.x + d.x * t, eye.y + d.y * t, eye.z + d.z * t});
-        }
-    return p;
-}
-
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
+using bench::coherent_points;
+using bench::machine_name;
+using bench::median;
 
 struct QueryFigures {
     double ns_per_point = 0, candidates = 0, in_range = 0;
@@ -150,20 +97,6 @@ struct Row {
     std::size_t bytes;
 };
 
-std::string machine_name()
-{
-    char host[256] = {};
-    gethostname(host, sizeof(host) - 1);
-    std::ifstream cpu("/proc/cpuinfo");
-    std::string line, model;
-    while (std::getline(cpu, line))
-        if (line.rfind("model name", 0) == 0) {
-            model = line.substr(line.find(':') + 2);
-            break;
-        }
-    return model + " (" + std::to_string(std::thread::hardware_concurrency()) + " hardware threads)";
-}
-
 int run_bench_lookup(BenchLookupOptions o)
 {
     if (o.quick) {
@@ -174,7 +107,7 @@ int run_bench_lookup(BenchLookupOptions o)
     const std::string machine = machine_name();
     std::cout << "hbig bench lookup: " << machine << ", build threads " << o.threads << ", query 1 thread, R "
               << o.resolution << ", ~" << o.candidates << " boxes per point in a 30 x 13 x 14 m room\n\n";
-    const std::vector<Vec3> uniform = uniform_points(o.points, o.seed + 100);
+    const std::vector<Vec3> uniform = bench::room_points(o.points, o.seed + 100);
     const std::vector<Vec3> coherent = coherent_points(o.points);
     const std::vector<Vec3> few(uniform.begin(), uniform.begin() + std::ptrdiff_t(std::min<std::size_t>(uniform.size(), 2000)));
 
@@ -194,7 +127,7 @@ int run_bench_lookup(BenchLookupOptions o)
               << "n" << std::setw(11) << "build ms" << std::setw(12) << "rebuild ms" << std::setw(13) << "uniform ns" << std::setw(13) << "+test ns"
               << std::setw(13) << "coherent ns" << std::setw(9) << "cand." << std::setw(12) << "MiB" << "\n";
     for (std::uint32_t n : o.counts) {
-        const std::vector<Box> boxes = light_boxes(n, o.candidates, o.seed + n);
+        const std::vector<Box> boxes = bench::room_lights(n, o.candidates, o.seed + n);
         std::map<std::string, Row> by;
         for (const Variant& v : variants) {
             LookupOptions lo;
@@ -283,7 +216,19 @@ int run_bench_lookup(BenchLookupOptions o)
     j["ratios"] = ratios;
     if (!o.csv.empty()) write_file_atomically(o.csv, csv.str());
     if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
-    std::cout << "wrote " << o.csv << " and " << o.json << "\n";
+    if (!o.png.empty()) {
+        std::map<std::string, bench::Series> series;
+        for (const Row& r : rows) {
+            bench::Series& s = series[r.strategy + (r.variant.empty() ? "" : " " + r.variant)];
+            s.title = r.strategy + (r.variant.empty() ? "" : " " + r.variant);
+            s.points.push_back({double(r.n), r.in_range_ns});
+        }
+        std::vector<bench::Series> list;
+        for (auto& [name, s] : series) list.push_back(s);
+        bench::plot_png(o.png, "Query + exact test per point, uniform points (" + machine + ")", "entries",
+                        "ns per point", list, true, true);
+    }
+    std::cout << "wrote " << o.csv << ", " << o.json << (o.png.empty() ? "" : " and " + o.png) << "\n";
     return 0;
 }
 
@@ -304,6 +249,7 @@ void add_bench_command(CLI::App& app, int& status)
     l->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     l->add_option("--csv", o->csv, "CSV output")->capture_default_str();
     l->add_option("--json", o->json, "JSON output")->capture_default_str();
+    l->add_option("--png", o->png, "Plot (gnuplot); empty: none")->capture_default_str();
     l->add_flag("--quick", o->quick, "Tiny sizes (for the test that keeps the tool working)");
     l->callback([o, &status] { status = run_bench_lookup(*o); });
 }
