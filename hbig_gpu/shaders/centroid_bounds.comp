@@ -2,7 +2,9 @@
 // centroid_bounds.comp - the box C of all entry centroids (lo + hi) * 0.5,
 // reduced with atomicMin/atomicMax on order-preserving uint keys (exact: min
 // and max need no rounding).
-// Dispatch: ceil(n / kLinearGroup) workgroups of kLinearGroup, one entry each.
+// Dispatch: ceil(n / (kLinearGroup * kBoundsItems)) workgroups of
+//   kLinearGroup; each invocation reduces kBoundsItems entries in registers
+//   first, so the (serialising) atomics run once per invocation.
 // Bindings: kBindBoxes (read), kBindScratch (words 0..5: min.xyz, max.xyz as
 //   ordered keys; the host fills them with 0xffffffff and 0 first).
 // Push constants: MortonParams.
@@ -26,14 +28,22 @@ void main()
         group_max[lid] = 0u;
     }
     barrier();
-    uint i = group * kLinearGroup + lid;
-    if (i < p.entries) {
+    uint lo_key[3] = uint[3](0xffffffffu, 0xffffffffu, 0xffffffffu);
+    uint hi_key[3] = uint[3](0u, 0u, 0u);
+    uint first = (group * kLinearGroup + lid) * kBoundsItems;
+    for (uint j = 0u; j < kBoundsItems; ++j) {
+        uint i = first + j;
+        if (i >= p.entries) break;
         for (uint a = 0u; a < 3u; ++a) {
             precise float c = (boxes[6u * i + a] + boxes[6u * i + 3u + a]) * 0.5f;
             uint key = ordered_from_float_bits(floatBitsToUint(c));
-            atomicMin(group_min[a], key);
-            atomicMax(group_max[a], key);
+            lo_key[a] = min(lo_key[a], key);
+            hi_key[a] = max(hi_key[a], key);
         }
+    }
+    for (uint a = 0u; a < 3u; ++a) {
+        atomicMin(group_min[a], lo_key[a]);
+        atomicMax(group_max[a], hi_key[a]);
     }
     barrier();
     if (lid < 3u) {

@@ -21,6 +21,9 @@ namespace hbig::gpu {
 /// (centroid bounds, Morton keys, ranges, hierarchy). Vulkan guarantees 128.
 HBIG_CONST uint kLinearGroup = 128u;
 
+/// Entries per invocation of the centroid-bounds reduction.
+HBIG_CONST uint kBoundsItems = 16u;
+
 /// Radix sort: 6-bit digits, 5 passes cover the 30-bit Morton code.
 HBIG_CONST uint kSortDigitBits = 6u;
 HBIG_CONST uint kSortBins = 64u;

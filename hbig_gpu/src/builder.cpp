@@ -453,16 +453,17 @@ void GpuBuilder::Impl::record_morton(std::uint32_t n)
     vkCmdFillBuffer(cmd, scratch, 3 * sizeof(std::uint32_t), 3 * sizeof(std::uint32_t), 0u);
     barrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     const std::uint32_t groups = (n + g::kLinearGroup - 1) / g::kLinearGroup;
-    const g::MortonParams mp{n, groups};
+    const std::uint32_t per_group = g::kLinearGroup * g::kBoundsItems;
+    const g::MortonParams bp{n, (n + per_group - 1) / per_group};
     bind(g::Shader::CentroidBounds, sets[0][0]);
-    push(mp);
-    dispatch(groups);
+    push(bp);
+    dispatch(bp.groups);
     barrier();
     bind(g::Shader::MortonScale, sets[0][0]);
     dispatch(1);
     barrier();
     bind(g::Shader::Morton, sets[0][0]);
-    push(mp);
+    push(g::MortonParams{n, groups});
     dispatch(groups);
     barrier();
 }
