@@ -123,6 +123,7 @@ struct GpuTimings {
 
 /// Builds HBIGs on one GpuContext. Pipelines are created in the constructor
 /// (timed apart: pipeline_ms()); buffers grow on demand and are reused.
+/// One build at a time: callers that share a builder between threads lock.
 class GpuBuilder {
 public:
     explicit GpuBuilder(GpuContext& context);
