@@ -20,6 +20,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 target_sources(hbig_tracer PRIVATE
+  decal/decal.cpp
+  decal/decal_gltf.cpp
+  decal/decal_set.cpp
   output/atomic_output.cpp
   output/exr_output.cpp
   render/bsdf.cpp
@@ -34,6 +37,8 @@ target_sources(hbig_tracer PRIVATE
   scene/light.cpp
   scenegen/atrium.cpp
   scenegen/cornell.cpp
+  scenegen/decal_scatter.cpp
+  scenegen/decal_textures.cpp
   scenegen/mesh_builder.cpp
   scenegen/scatter.cpp)
 target_include_directories(hbig_tracer PUBLIC /usr/include/stb)

@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "text_input.h"
 
+#include "decal/decal_set.h"
 #include "embree/embree.h"
 #include "lookup/timer.h"
 #include "output/exr_output.h"
@@ -31,7 +32,7 @@ namespace hbig {
 namespace {
 
 struct RenderOptions {
-    std::string scene, output, res = "640x360", camera, lights = "hbig", build = "gpu", sort = "auto", hierarchy = "auto",
+    std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", build = "gpu", sort = "auto", hierarchy = "auto",
                                  light_sampling = "all", cropwindow, pixelbounds, aov = "all", stats;
     int spp = 16, max_depth = 5;
     unsigned threads = 0;
@@ -89,6 +90,7 @@ ExrLayers parse_aov(const std::string& list)
 {
     if (list == "all") return {};
     ExrLayers l{false, false, false, false};
+    l.decals = false;
     if (list == "none") return l;
     std::stringstream ss(list);
     std::string item;
@@ -97,7 +99,8 @@ ExrLayers parse_aov(const std::string& list)
         else if (item == "normal" || item == "N") l.normal = true;
         else if (item == "z" || item == "Z" || item == "depth") l.depth = true;
         else if (item == "lights") l.lights = true;
-        else throw InputError("--aov: unknown layer '" + item + "' (known: albedo, normal, z, lights, all, none)");
+        else if (item == "decals") l.decals = true;
+        else throw InputError("--aov: unknown layer '" + item + "' (known: albedo, normal, z, lights, decals, all, none)");
     }
     return l;
 }
@@ -190,6 +193,7 @@ int run_render(const RenderOptions& o)
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
     check_strategy(o.lights);
+    check_strategy(o.decals);
     const std::filesystem::path out_path(o.output);
     if (out_path.extension() != ".exr") throw InputError(o.output + ": the output must end in .exr");
 
@@ -223,6 +227,11 @@ int run_render(const RenderOptions& o)
     phase = Stopwatch();
     const LightSet lights(scene, o.cutoff, o.lights, lo);
     const double lights_ms = phase.ms();
+    phase = Stopwatch();
+    const std::unique_ptr<DecalSet> decals = make_decal_set(scene, o.decals, lo);  // none without decals
+    const double decals_ms = phase.ms();
+    settings.integrator.decals = decals.get();
+    const LookupStats* ds = decals && decals->lookup() ? &decals->lookup()->stats() : nullptr;
 
     const PerspectiveCamera cam(camera, width, height);
     Progress progress(o.quiet);
@@ -239,6 +248,7 @@ int run_render(const RenderOptions& o)
                    {"hbig:time:bvh_s", float(bvh_ms / 1000.0)},
                    {"hbig:time:lights_build_s", float(lights_ms / 1000.0)},
                    {"hbig:time:render_s", float(render_ms / 1000.0)}};
+    if (decals) meta.floats.push_back({"hbig:time:decals_build_s", float(decals_ms / 1000.0)});
     if (ls)
         meta.floats.insert(meta.floats.end(), {{"hbig:time:hbig_sort_ms", float(ls->phases.sort_ms)},
                                                {"hbig:time:hbig_ranges_ms", float(ls->phases.ranges_ms)},
@@ -246,6 +256,10 @@ int run_render(const RenderOptions& o)
                                                {"hbig:time:hbig_hierarchy_ms", float(ls->phases.hierarchy_ms)}});
     meta.ints = {{"samplesPerPixel", o.spp}, {"hbig:maxDepth", o.max_depth}, {"hbig:lightCount", int(scene.lights.size())},
                  {"hbig:lightEntries", int(lights.entries())}};
+    if (decals)
+        meta.ints.insert(meta.ints.end(), {{"hbig:decalCount", int(scene.decals.size())},
+                                           {"hbig:decalEntries", int(decals->entries())},
+                                           {"hbig:decalsDropped", int(std::min<std::uint64_t>(counters.paths.decals_dropped, 0x7fffffff))}});
     meta.strings = {{"hbig:version", HBIG_VERSION},
                     {"hbig:scene", o.scene},
                     {"hbig:camera", camera.name},
@@ -253,6 +267,8 @@ int run_render(const RenderOptions& o)
                     {"hbig:lightSampling", o.light_sampling},
                     {"hbig:build", ls ? ls->backend : std::string("none")},
                     {"hbig:seed", std::to_string(o.seed)},
+                    {"hbig:decals", decals ? o.decals : std::string("none")},
+                    {"hbig:decalBuild", ds ? ds->backend : std::string("none")},
                     {"software", std::string("hbig ") + HBIG_VERSION}};
     meta.matrices = {{"worldToCamera", cam.world_to_camera()}, {"worldToNDC", cam.world_to_ndc()}};
     phase = Stopwatch();
@@ -292,6 +308,18 @@ int run_render(const RenderOptions& o)
                                      {"ranges", ls->phases.ranges_ms},
                                      {"bitmask", ls->phases.bitmask_ms},
                                      {"hierarchy", ls->phases.hierarchy_ms}};
+        j["decals"] = scene.decals.size();
+        j["decal_strategy"] = decals ? o.decals : "none";
+        if (decals) {
+            j["decal_entries"] = decals->entries();
+            j["decals_culled"] = decals->culled();
+            j["decal_build"] = ds ? ds->backend : "none";
+            j["decal_lookup_bytes"] = ds ? ds->memory_bytes : 0;
+            j["time_ms"]["decals_build"] = decals_ms;
+            j["decal_candidates_per_shading_point"] = double(counters.paths.decal_candidates) / shading;
+            j["decals_applied_per_shading_point"] = double(counters.paths.decals_applied) / shading;
+            j["decals_dropped"] = counters.paths.decals_dropped;
+        }
         j["camera_rays"] = counters.camera_rays;
         j["shading_points"] = counters.paths.shading_points;
         j["shadow_rays"] = counters.paths.shadow_rays;
@@ -307,6 +335,11 @@ int run_render(const RenderOptions& o)
                   << "s, render " << render_ms / 1000 << "s, write " << write_ms / 1000 << "s, total " << total.ms() / 1000 << "s; "
                   << std::setprecision(2) << double(counters.paths.candidates) / shading << " candidates, "
                   << double(counters.paths.in_range) / shading << " in range per shading point\n";
+        if (decals)
+            std::cerr << "hbig render: decals " << decals->entries() << " of " << scene.decals.size() << " (" << o.decals << "), build "
+                      << std::setprecision(3) << decals_ms / 1000 << "s; " << std::setprecision(2)
+                      << double(counters.paths.decals_applied) / shading << " applied per shading point, "
+                      << counters.paths.decals_dropped << " dropped\n";
     }
     return 0;
 }
@@ -325,6 +358,7 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     r->add_option("--camera", o->camera, "Camera name or index (default: the scene's first)");
     r->add_option("--lights", o->lights, "Light lookup strategy: " + lookup_names_help())->capture_default_str();
+    r->add_option("--decals", o->decals, "Decal lookup strategy: " + lookup_names_help())->capture_default_str();
     r->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
         ->check(CLI::IsMember({"cpu", "gpu"}))
         ->capture_default_str();
@@ -342,7 +376,7 @@ void add_render_command(CLI::App& app, int& status)
         ->capture_default_str();
     r->add_option("--cropwindow", o->cropwindow, "Render x0,x1,y0,y1 (fractions of the frame); the EXR keeps the full display window");
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");
-    r->add_option("--aov", o->aov, "Data layers: all, none, or a list of albedo,normal,z,lights")->capture_default_str();
+    r->add_option("--aov", o->aov, "Data layers: all, none, or a list of albedo,normal,z,lights,decals")->capture_default_str();
     r->add_option("--stats", o->stats, "Write render figures as JSON to this file");
     r->add_flag("--half", o->half, "Write the beauty as half floats (clamped, with a warning); data layers stay float");
     r->add_flag("--quiet", o->quiet, "No progress, warnings or summary");

@@ -7,6 +7,7 @@
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scene/light.h"
+#include "scenegen/decals.h"
 #include "scenegen/scenes.h"
 
 #include <iostream>
@@ -17,7 +18,8 @@ namespace {
 
 struct SceneOptions {
     std::string input, output;
-    std::uint32_t lights = 4096;
+    std::uint32_t lights = 4096, decals = 0;
+    int texture_size = 128;
     std::uint64_t seed = 0;
     float reach = 24.0f;
     float cutoff = kDefaultLightCutoff;
@@ -65,7 +67,10 @@ void add_scene_command(CLI::App& app, int& status)
     CLI::App* scatter = s->add_subcommand("scatter", "Add N coloured point lights at random points of a scene's open space");
     scatter->add_option("input", o->input, "Input scene (.glb or .gltf)")->required();
     scatter->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
-    scatter->add_option("--lights", o->lights, "Number of lights")->check(CLI::Range(1u, 1u << 20))->capture_default_str();
+    scatter->add_option("--lights", o->lights, "Number of lights (0: none)")->check(CLI::Range(0u, 1u << 20))->capture_default_str();
+    scatter->add_option("--decals", o->decals, "Number of HBIG_decal nodes on the surfaces (stacks of 6, random size, rotation, colour, texture, order)")
+        ->check(CLI::Range(0u, 1u << 20))
+        ->capture_default_str();
     scatter->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     scatter->add_option("--reach", o->reach, "Lights reaching a point of the open space, on average")
         ->check(CLI::Range(0.5f, 1e5f))
@@ -76,8 +81,22 @@ void add_scene_command(CLI::App& app, int& status)
         check_extension(o->output);
         tinygltf::Model model = load_gltf_model(o->input);
         const Scene scene = load_scene(o->input);
-        scatter_lights(model, scene, o->lights, o->seed, o->reach, o->cutoff);
+        if (o->lights) scatter_lights(model, scene, o->lights, o->seed, o->reach, o->cutoff);
+        if (o->decals) scatter_decals(model, scene, o->decals, o->seed);
         status = write_model(model, o->output);
+    });
+
+    CLI::App* textures = s->add_subcommand("decal-textures", "Write the project's decal textures (decal_*.png) into a folder");
+    textures->add_option("-o,--output", o->output, "Output folder")->required();
+    textures->add_option("--size", o->texture_size, "Pixels per side")->check(CLI::Range(8, 4096))->capture_default_str();
+    textures->callback([o, &status] {
+        try {
+            write_decal_textures(o->output, o->texture_size);
+        } catch (const OutputError& e) {
+            throw RunError(e.what());
+        }
+        std::cerr << "hbig scene: wrote the decal textures into " << o->output << "\n";
+        status = 0;
     });
 }
 

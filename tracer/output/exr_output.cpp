@@ -29,6 +29,10 @@ std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLaye
         add(image.candidates, {"LightCandidates"});
         add(image.in_range, {"LightsInRange"});
     }
+    if (layers.decals && !image.decals.empty()) {
+        add(image.decals, {"Decals"});
+        add(image.decals_dropped, {"DecalsDropped"});
+    }
     const std::size_t nch = names.size(), pixels = std::size_t(b.width()) * std::size_t(b.height());
     std::vector<float> data(pixels * nch);
     for (std::size_t ch = 0; ch < nch; ++ch) {

@@ -18,6 +18,7 @@ namespace hbig {
 /// Which data layers to write next to the beauty.
 struct ExrLayers {
     bool albedo = true, normal = true, depth = true, lights = true;
+    bool decals = true;  ///< Decals, DecalsDropped (written only when the image has them)
     /// Beauty as half floats, values clamped to +-65504 (data layers stay float).
     bool half_beauty = false;
 };

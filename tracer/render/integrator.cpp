@@ -33,6 +33,20 @@ ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
     return v;
 }
 
+/// Blends the decals at the hit into v (DESIGN.md §6) and counts them.
+DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingValues& v, PathScratch& s, PathCounters& counters)
+{
+    DecalSurface surface{v.base_color, v.roughness, v.metallic};
+    const DecalQuery q = decals.apply(hit.p, hit.ng, s.decal_candidates, surface);
+    v.base_color = surface.base_color;
+    v.roughness = surface.roughness;
+    v.metallic = surface.metallic;
+    counters.decal_candidates += q.candidates;
+    counters.decals_applied += q.applied;
+    counters.decals_dropped += q.dropped;
+    return q;
+}
+
 }  // namespace
 
 bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
@@ -104,7 +118,8 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         // Shade the side the ray arrived from.
         if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
-        const ShadingValues v = shade(scene_, hit);
+        ShadingValues v = shade(scene_, hit);
+        const DecalQuery decals = settings_.decals ? apply_decals(*settings_.decals, hit, v, scratch, counters) : DecalQuery{};
         Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
 
         const std::size_t candidates = lights_.in_range(hit.p, scratch.candidates, scratch.in_range);
@@ -118,6 +133,8 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             out.depth = camera.depth(hit.p);
             out.candidates = std::uint32_t(candidates);
             out.in_range = std::uint32_t(scratch.in_range.size());
+            out.decals = decals.applied;
+            out.decals_dropped = decals.dropped;
         }
         out.radiance += beta * v.emission;
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);

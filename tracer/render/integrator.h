@@ -10,6 +10,7 @@
 // Russian roulette from the third bounce on.
 #pragma once
 
+#include "decal/decal_set.h"
 #include "render/camera.h"
 #include "render/light_set.h"
 #include "render/rng.h"
@@ -25,6 +26,8 @@ enum class LightSampling { All, One };
 struct IntegratorSettings {
     int max_depth = 5;
     LightSampling light_sampling = LightSampling::All;
+    /// The scene's decals, applied at every surface hit; nullptr: none (no query).
+    const DecalSet* decals = nullptr;
 };
 
 /// What one camera sample found.
@@ -34,16 +37,19 @@ struct PathSample {
     glm::vec3 albedo{0.0f}, normal{0.0f};  ///< first hit
     float depth = 0;                       ///< first hit's camera depth
     std::uint32_t candidates = 0, in_range = 0;  ///< at the first hit
+    std::uint32_t decals = 0, decals_dropped = 0;  ///< at the first hit: decals applied, dropped by a lossy lookup
 };
 
 /// Counters summed over samples (order-independent integers).
 struct PathCounters {
     std::uint64_t shading_points = 0, candidates = 0, in_range = 0, shadow_rays = 0;
+    std::uint64_t decal_candidates = 0, decals_applied = 0, decals_dropped = 0;
 };
 
 /// Per-thread scratch space, reused across samples.
 struct PathScratch {
     std::vector<std::uint32_t> candidates, in_range;
+    std::vector<std::uint32_t> decal_candidates;
     std::vector<glm::vec3> contributions;
 };
 

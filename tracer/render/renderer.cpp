@@ -18,6 +18,7 @@ struct Accumulator {
     double depth = 0;
     std::uint32_t hits = 0;
     std::uint64_t candidates = 0, in_range = 0;
+    std::uint64_t decals = 0, decals_dropped = 0;
 };
 
 }  // namespace
@@ -37,12 +38,17 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     img.depth.assign(pixels, 0.0f);
     img.candidates.assign(pixels, 0.0f);
     img.in_range.assign(pixels, 0.0f);
+    if (settings.integrator.decals) {
+        img.decals.assign(pixels, 0.0f);
+        img.decals_dropped.assign(pixels, 0.0f);
+    }
 
     const Integrator integrator(scene, geometry, lights, settings.integrator);
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};
     std::atomic<std::uint64_t> shading{0}, cand{0}, inr{0}, shadow{0};
+    std::atomic<std::uint64_t> decal_cand{0}, decals_applied{0}, decals_dropped{0};
     std::mutex progress_mutex;
 
     const auto render_tile = [&](int tile) {
@@ -62,6 +68,8 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                     acc.radiance += ps.radiance;
                     acc.candidates += ps.candidates;
                     acc.in_range += ps.in_range;
+                    acc.decals += ps.decals;
+                    acc.decals_dropped += ps.decals_dropped;
                     if (ps.hit) {
                         ++acc.hits;
                         acc.albedo += ps.albedo;
@@ -81,11 +89,18 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                 img.depth[i] = acc.hits ? float(acc.depth / double(acc.hits)) : std::numeric_limits<float>::infinity();
                 img.candidates[i] = float(acc.candidates) * inv;
                 img.in_range[i] = float(acc.in_range) * inv;
+                if (!img.decals.empty()) {
+                    img.decals[i] = float(acc.decals) * inv;
+                    img.decals_dropped[i] = float(acc.decals_dropped) * inv;
+                }
             }
         shading += pc.shading_points;
         cand += pc.candidates;
         inr += pc.in_range;
         shadow += pc.shadow_rays;
+        decal_cand += pc.decal_candidates;
+        decals_applied += pc.decals_applied;
+        decals_dropped += pc.decals_dropped;
         const int d = ++done;
         if (settings.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
@@ -100,6 +115,9 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         });
     });
     counters.paths = {shading.load(), cand.load(), inr.load(), shadow.load()};
+    counters.paths.decal_candidates = decal_cand.load();
+    counters.paths.decals_applied = decals_applied.load();
+    counters.paths.decals_dropped = decals_dropped.load();
     counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
     return img;
 }

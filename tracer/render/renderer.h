@@ -39,6 +39,9 @@ struct RenderImage {
     std::vector<float> albedo, normal;    ///< 3 per pixel, averaged over hitting samples
     std::vector<float> depth;             ///< averaged over hitting samples; +inf where none hit
     std::vector<float> candidates, in_range;  ///< averaged over samples
+    /// Decals applied / dropped by a lossy lookup at the first hit, averaged
+    /// over samples; empty when the scene has no decals.
+    std::vector<float> decals, decals_dropped;
 };
 
 struct RenderCounters {

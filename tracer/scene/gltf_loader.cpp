@@ -2,6 +2,8 @@
 
 #include "scene/gltf_model.h"
 
+#include "decal/decal_gltf.h"
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -85,6 +87,18 @@ private:
         if (n.camera >= 0) camera(index, n, world);
         const auto ext = n.extensions.find("KHR_lights_punctual");
         if (ext != n.extensions.end()) light(index, ext->second, world);
+        if (auto d = n.extensions.find(kDecalExtension); d != n.extensions.end()) decal(index, d->second, world);
+    }
+
+    /// An HBIG_decal node: an invalid one is skipped with a warning naming the node.
+    void decal(std::size_t node, const tinygltf::Value& ext, const glm::dmat4& world)
+    {
+        const std::string path = at("nodes", node) + ".extensions." + kDecalExtension;
+        std::string why;
+        std::optional<DecalDesc> d = read_decal(m_, ext, node, world, &why);
+        if (!d) return warn(path, why + "; decal '" + (m_.nodes[node].name.empty() ? at("nodes", node) : m_.nodes[node].name) + "' skipped");
+        d->decal.base_color_texture = texture(d->texture, d->tex_coord, true, path);
+        s_.decals.push_back(std::move(d->decal));
     }
 
     // --- accessors -------------------------------------------------------

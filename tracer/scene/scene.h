@@ -3,6 +3,8 @@
 // cameras and punctual lights, as the glTF loader flattens them.
 #pragma once
 
+#include "decal/decal.h"
+
 #include <hbig/grid.h>
 
 #include <glm/glm.hpp>
@@ -82,6 +84,7 @@ struct Scene {
     std::vector<Texture> textures;
     std::vector<Camera> cameras;
     std::vector<PunctualLight> lights;
+    std::vector<Decal> decals;  ///< valid HBIG_decal nodes, in visit order (decal/decal.h)
     std::vector<std::string> warnings;  ///< things skipped, one line each
     /// Box of all vertices; empty scene: the unit cube.
     Box bounds{{0, 0, 0}, {1, 1, 1}};

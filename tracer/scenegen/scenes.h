@@ -29,4 +29,12 @@ tinygltf::Model make_cornell();
 /// geometry or no open space is found.
 void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff);
 
+/// Adds n HBIG_decal nodes (and four project-made textures, embedded) on
+/// the scene's surfaces, with a seed: stacks of 6 decals around
+/// area-weighted points, aligned to the surface normal, with random size
+/// (0.3-1.2% of the scene's diagonal), rotation, colour, alpha, texture
+/// (or none), order (0-3) and sometimes roughness (scenegen/decal_scatter.cpp).
+/// Throws SceneError if the scene has no surface.
+void scatter_decals(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed);
+
 }  // namespace hbig

@@ -1,0 +1,35 @@
+// decal/decal_gltf.h - reading a node's HBIG_decal extension (DESIGN.md §6).
+//
+// Fields: baseColorFactor (4 finite numbers, default 1,1,1,1),
+// baseColorTexture (textureInfo: index, texCoord), roughnessFactor and
+// metallicFactor (finite, clamped to [0, 1]; absent: the surface keeps its
+// own), order (an integer, default 0). Anything malformed, and a singular
+// or non-finite transform, makes the decal invalid: the loader skips it
+// with a warning naming the node (DESIGN.md §9), it never reaches a grid.
+#pragma once
+
+#include "decal/decal.h"
+
+#include <tiny_gltf.h>
+
+#include <glm/glm.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+namespace hbig {
+
+/// A valid decal before its texture is loaded.
+struct DecalDesc {
+    Decal decal;        ///< base_color_texture still -1
+    int texture = -1;   ///< glTF texture index (checked: in range, with an image), -1: none
+    int tex_coord = 0;  ///< the textureInfo's texCoord (decals have one UV set; other values warn)
+};
+
+/// Reads node's extension value ext; world is the node's world transform.
+/// Returns nullopt with the reason in *why when the decal is invalid.
+std::optional<DecalDesc> read_decal(const tinygltf::Model& model, const tinygltf::Value& ext, std::size_t node,
+                                    const glm::dmat4& world, std::string* why);
+
+}  // namespace hbig
