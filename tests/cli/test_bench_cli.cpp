@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 namespace hbig::test {
 namespace {
 
@@ -26,6 +28,32 @@ TEST(BenchCli, LookupQuickWritesCsvAndJson)
         EXPECT_GT(row["candidates_per_point"].get<double>(), 0.0);
     }
     EXPECT_FALSE(j["ratios"].empty());
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(BenchCli, BuildQuickWritesEveryStrategyAndAPlot)
+{
+    const auto dir = scratch_dir("bench_build");
+    const RunResult r = run_hbig("bench build --quick --csv '" + (dir / "b.csv").string() + "' --json '" +
+                                     (dir / "b.json").string() + "' --png '" + (dir / "b.png").string() + "'",
+                                 dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(slurp(dir / "b.json"));
+    EXPECT_EQ(j["rows"].size(), 2u * 6u);  // two entry counts, six structures
+    std::set<std::string> names;
+    for (const auto& row : j["rows"]) {
+        names.insert(row["strategy"].get<std::string>());
+        EXPECT_GT(row["build_ms"].get<double>(), 0.0) << row.dump();
+        EXPECT_GT(row["bytes"].get<double>(), 0.0) << row.dump();
+    }
+    EXPECT_EQ(names, (std::set<std::string>{"hbig cpu", "hbig gpu", "grid:16", "grid:32", "embree", "embree-anyhit:4"}));
+    EXPECT_TRUE(std::filesystem::exists(dir / "b.png"));
+    EXPECT_NE(r.out.find("build embree"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -11,6 +11,8 @@ void add_query_command(CLI::App& app, int& status);
 void add_bench_command(CLI::App& app, int& status);
 /// Adds `bench gpu` under the `bench` subcommand (call after add_bench_command).
 void add_bench_gpu_command(CLI::App& app, int& status);
+/// Adds `bench build` under the `bench` subcommand (call after add_bench_command).
+void add_bench_build_command(CLI::App& app, int& status);
 void add_render_command(CLI::App& app, int& status);
 void add_scene_command(CLI::App& app, int& status);
 
