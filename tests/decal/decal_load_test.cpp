@@ -10,6 +10,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <fstream>
+#include <iterator>
+
 namespace hbig::test {
 namespace {
 
@@ -155,6 +158,57 @@ TEST(DecalSetApply, DecalsAwayFromTheGeometryAreCulled)
     EXPECT_EQ(set.entries(), 1u);
     EXPECT_EQ(set.culled(), 1u);
     EXPECT_LE(set.bounds().hi.x, 1.0f);
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+std::string read_file_bytes(const std::filesystem::path& f)
+{
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(DecalScatter, StacksAlignedToTheSurfaceWithTextures)
+{
+    const auto dir = fresh_dir();
+    write_gltf_model(plane_model(), dir / "plane.glb");
+    std::string err;
+    ASSERT_EQ(run_hbig("scene scatter " + (dir / "plane.glb").string() + " -o " + (dir / "a.glb").string() +
+                           " --lights 0 --decals 120 --seed 7",
+                       &err),
+              0)
+        << err;
+    ASSERT_EQ(run_hbig("scene scatter " + (dir / "plane.glb").string() + " -o " + (dir / "b.glb").string() +
+                           " --lights 0 --decals 120 --seed 7",
+                       &err),
+              0);
+    EXPECT_EQ(read_file_bytes(dir / "a.glb"), read_file_bytes(dir / "b.glb")) << "the same seed gives the same bytes";
+    const Scene s = load_scene(dir / "a.glb");
+    ASSERT_EQ(s.decals.size(), 120u) << (s.warnings.empty() ? "" : s.warnings[0]);
+    EXPECT_EQ(s.lights.size(), 1u) << "only the plane's own lamp";
+    EXPECT_GE(s.textures.size(), 4u);
+    int textured = 0, ordered = 0;
+    for (const Decal& d : s.decals) {
+        EXPECT_NEAR(std::fabs(d.projector_axis.y), 1.0f, 1e-5f) << d.name << ": aligned to the plane's normal";
+        textured += d.base_color_texture >= 0 ? 1 : 0;
+        ordered += d.order != 0 ? 1 : 0;
+    }
+    EXPECT_GT(textured, 60);
+    EXPECT_GT(ordered, 40);
+    // Every stack's centre is covered by its 6 decals.
+    const DecalSet set(s, "brute", {});
+    std::vector<std::uint32_t> scratch;
+    int deepest = 0;
+    for (const Decal& d : s.decals) {
+        const glm::vec3 centre = glm::vec3(glm::inverse(d.world_to_local)[3]);
+        DecalSurface surface{glm::vec3(0.5f), 1.0f, 0.0f};
+        deepest = std::max(deepest, int(set.apply({centre.x, 0.0f, centre.z}, {0, 1, 0}, scratch, surface).applied));
+    }
+    EXPECT_GE(deepest, 5);
 }
 
 }  // namespace

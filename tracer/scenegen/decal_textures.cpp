@@ -157,6 +157,9 @@ int add_decal_texture(tinygltf::Model& model, const DecalImage& image, const std
 
 void write_decal_textures(const std::filesystem::path& dir, int size)
 {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw OutputError(dir.string() + ": cannot create the folder (" + ec.message() + ")");
     for (DecalPattern p : kDecalPatterns) {
         const DecalImage im = make_decal_image(p, size);
         const std::filesystem::path file = dir / (std::string("decal_") + decal_pattern_name(p) + ".png");
