@@ -213,6 +213,7 @@ TEST_F(SceneBadInput, BadNumbers)
     expect_failure(scene, 2, {"--spp"}, "--spp -3");
     expect_failure(scene, 2, {"strategy"}, "--lights grid:0");
     expect_failure(scene, 2, {"camera"}, "--camera nosuchcamera");
+    expect_failure(scene, 2, {"embree-anyhit"}, "--lights embree-anyhit:4");
 }
 
 TEST_F(SceneBadInput, UnwritableOutput)

@@ -193,6 +193,8 @@ int run_render(const RenderOptions& o)
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
     check_strategy(o.lights);
+    if (o.lights.starts_with("embree-anyhit"))
+        throw InputError("--lights " + o.lights + ": embree-anyhit:K is a decal strategy (DESIGN.md §5); use an exact one for lights");
     check_strategy(o.decals);
     const std::filesystem::path out_path(o.output);
     if (out_path.extension() != ".exr") throw InputError(o.output + ": the output must end in .exr");
