@@ -447,3 +447,24 @@ TEST(ExrOutput, MetadataAndLayersAreWritten)
 
 }  // namespace
 }  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(RenderCli, PlainProgressLinesAndATimeSummaryOffATerminal)
+{
+    const auto dir = fresh_dir();
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + (std::filesystem::path(HBIG_SOURCE_DIR) / "scenes/cornell/cornell.glb").string() + " -o " +
+                           (dir / "p.exr").string() + " --res 64x64 --spp 1 --build cpu",
+                       &err),
+              0)
+        << err;
+    EXPECT_NE(err.find("hbig render: 100% elapsed"), std::string::npos) << err;
+    EXPECT_EQ(err.find('\r'), std::string::npos) << "no progress bar off a terminal";
+    EXPECT_NE(err.find("hbig render: time load"), std::string::npos) << err;
+    EXPECT_NE(err.find("wrote"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace hbig::test
