@@ -58,3 +58,25 @@ TEST(BenchCli, BuildQuickWritesEveryStrategyAndAPlot)
 
 }  // namespace
 }  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(BenchCli, StressQuickFindsNoFalseNegativesAtAnyOffset)
+{
+    const auto dir = scratch_dir("bench_stress");
+    const RunResult r = run_hbig("bench stress --quick --csv '" + (dir / "s.csv").string() + "' --json '" +
+                                     (dir / "s.json").string() + "' --png ''",
+                                 dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(slurp(dir / "s.json"));
+    EXPECT_EQ(j["context"]["false_negatives"], 0);
+    EXPECT_EQ(j["rows"].size(), 9u * 6u);  // offsets 0, 1e0 .. 1e7, six strategies
+    for (const auto& row : j["rows"]) {
+        EXPECT_EQ(row["false_negatives"], 0) << row.dump();
+        EXPECT_GE(row["candidates_per_point"].get<double>(), row["in_range_per_point"].get<double>()) << row.dump();
+    }
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -13,6 +13,8 @@ void add_bench_command(CLI::App& app, int& status);
 void add_bench_gpu_command(CLI::App& app, int& status);
 /// Adds `bench build` under the `bench` subcommand (call after add_bench_command).
 void add_bench_build_command(CLI::App& app, int& status);
+/// Adds `bench stress` under the `bench` subcommand.
+void add_bench_stress_command(CLI::App& app, int& status);
 void add_render_command(CLI::App& app, int& status);
 void add_scene_command(CLI::App& app, int& status);
 
