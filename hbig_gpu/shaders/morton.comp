@@ -1,10 +1,10 @@
 #version 450
 // morton.comp - the 30-bit Morton code of each entry's centroid, quantised
-// in C (hbig::morton_cell / morton_code of layout.h), and the identity as
-// the values the sort carries.
+// in C (hbig::morton_cell / morton_code of layout.h). The values the sort
+// carries start as the identity, which its first pass makes up itself.
 // Dispatch: ceil(n / kLinearGroup) workgroups of kLinearGroup, one entry each.
 // Bindings: kBindBoxes (read), kBindScratch (read: C.lo, scale),
-//   kBindKeysIn, kBindValuesIn (written).
+//   kBindKeysIn (written).
 // Push constants: MortonParams.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -13,7 +13,6 @@ layout(push_constant) uniform Push { MortonParams p; };
 layout(std430, binding = kBindBoxes) readonly buffer Boxes { float boxes[]; };
 layout(std430, binding = kBindScratch) readonly buffer Scratch { uint scratch[]; };
 layout(std430, binding = kBindKeysIn) writeonly buffer Keys { uint keys[]; };
-layout(std430, binding = kBindValuesIn) writeonly buffer Values { uint values[]; };
 
 void main()
 {
@@ -25,5 +24,4 @@ void main()
         q[a] = morton_cell(c, uintBitsToFloat(scratch[6u + a]), uintBitsToFloat(scratch[9u + a]));
     }
     keys[i] = morton_code(q[0], q[1], q[2]);
-    values[i] = i;
 }

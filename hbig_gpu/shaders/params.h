@@ -81,7 +81,10 @@ struct SortParams {
     uint shift;   ///< lowest bit of this pass's digit
     uint blocks;  ///< ceil(entries / kSortBlock)
     uint groups;
+    uint flags;   ///< kSortFirstPass: values are the identity; kSortLastPass: keys are not kept
 };
+HBIG_CONST uint kSortFirstPass = 1u;
+HBIG_CONST uint kSortLastPass = 2u;
 
 /// Slab ranges (ranges.comp): the grid bounds and inv from the host.
 struct RangesParams {

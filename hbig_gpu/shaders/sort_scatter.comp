@@ -4,8 +4,9 @@
 // invocation within the block (a scan of per-invocation counts in shared
 // memory), then by position within the invocation's kSortItems.
 // Dispatch: `blocks` workgroups of kSortGroup, each invocation kSortItems keys.
-// Bindings: kBindKeysIn, kBindValuesIn (read), kBindCounts (read: offsets),
-//   kBindKeysOut, kBindValuesOut (written).
+// Bindings: kBindKeysIn, kBindValuesIn (read; not the values on the first
+//   pass, which are the identity), kBindCounts (read: offsets), kBindKeysOut
+//   (written except on the last pass), kBindValuesOut (written).
 // Push constants: SortParams.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -49,8 +50,8 @@ void main()
             uint slot = ((key >> p.shift) & (kSortBins - 1u)) * kSortGroup + lid;
             uint dst = position[slot];
             position[slot] = dst + 1u;
-            keys_out[dst] = key;
-            values_out[dst] = values_in[i];
+            if ((p.flags & kSortLastPass) == 0u) keys_out[dst] = key;
+            values_out[dst] = (p.flags & kSortFirstPass) != 0u ? i : values_in[i];
         }
     }
 }

@@ -474,7 +474,9 @@ void GpuBuilder::Impl::record_sort(std::uint32_t n)
     const std::uint32_t blocks = (n + g::kSortBlock - 1) / g::kSortBlock;
     for (std::uint32_t pass = 0; pass < g::kSortPasses; ++pass) {
         const VkDescriptorSet set = sets[pass % 2][0];
-        const g::SortParams sp{n, pass * g::kSortDigitBits, blocks, blocks};
+        const std::uint32_t flags = (pass == 0 ? g::kSortFirstPass : 0u) |
+                                    (pass + 1 == g::kSortPasses ? g::kSortLastPass : 0u);
+        const g::SortParams sp{n, pass * g::kSortDigitBits, blocks, blocks, flags};
         bind(g::Shader::SortCount, set);
         push(sp);
         dispatch(blocks);
