@@ -53,7 +53,13 @@ public:
         std::uniform_real_distribution<float> u01(0.0f, 1.0f);
         float b1 = u01(rng), b2 = u01(rng);
         if (b1 + b2 > 1.0f) b1 = 1.0f - b1, b2 = 1.0f - b2;
-        return {p0 + b1 * (p1 - p0) + b2 * (p2 - p0), glm::normalize(glm::cross(p1 - p0, p2 - p0))};
+        // The mesh's own normals say which side is the front (winding may not: cylinders).
+        glm::vec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+        if (!mesh.normals.empty()) {
+            const glm::vec3 s = (1.0f - b1 - b2) * mesh.normals[tri.x] + b1 * mesh.normals[tri.y] + b2 * mesh.normals[tri.z];
+            if (glm::dot(s, n) < 0.0f) n = -n;
+        }
+        return {p0 + b1 * (p1 - p0) + b2 * (p2 - p0), n};
     }
 
 private:
