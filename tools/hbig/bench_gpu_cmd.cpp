@@ -4,6 +4,7 @@
 // test: it prints a table, writes CSV/JSON and reports ratios, never
 // pass/fail; it does check that every build gives the CPU mirror's bytes.
 #include "atomic_file.h"
+#include "bench_common.h"
 #include "cli_error.h"
 #include "commands.h"
 
@@ -35,27 +36,8 @@ struct BenchGpuOptions {
     bool quick = false;
 };
 
-/// n cubes with centres uniform in the room, sides jittered by +-50% around
-/// the side that gives about `candidates` containing boxes per point.
-std::vector<Box> room_lights(std::uint32_t n, double candidates, std::uint64_t seed)
-{
-    const double side = std::cbrt(candidates * 30.0 * 13.0 * 14.0 / n);
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14), jitter(0.5f, 1.5f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes) {
-        const Vec3 c{ux(rng), uy(rng), uz(rng)};
-        const float h = float(side * 0.5) * jitter(rng);
-        b = {{c.x - h, c.y - h, c.z - h}, {c.x + h, c.y + h, c.z + h}};
-    }
-    return boxes;
-}
-
-double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
+using bench::median;
+using bench::room_lights;
 
 /// One builder's medians, in milliseconds.
 struct Row {
@@ -122,15 +104,6 @@ Row time_gpu(GpuBuilder& builder, const std::vector<Box>& boxes, const BuildOpti
     return row;
 }
 
-std::string cpu_model()
-{
-    std::ifstream cpu("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(cpu, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown CPU";
-}
-
 int run_bench_gpu(BenchGpuOptions o)
 {
     if (o.quick) {
@@ -147,8 +120,7 @@ int run_bench_gpu(BenchGpuOptions o)
     GpuBuilder builder(context);
     const GpuDeviceInfo& d = context.device();
     std::ostringstream head;
-    head << "hbig bench gpu: " << cpu_model() << " (" << std::thread::hardware_concurrency()
-         << " hardware threads); device " << d.name << " (subgroup " << d.subgroup_size << ", shared "
+    head << "hbig bench gpu: " << bench::machine_name() << "; device " << d.name << " (subgroup " << d.subgroup_size << ", shared "
          << d.max_shared_memory / 1024 << " KiB, storage range " << d.max_storage_buffer_range / 1048576
          << " MiB); LP_NUM_THREADS=" << lp_threads << "; CPU mirror threads " << cpu_threads << "; R "
          << o.resolution << "; sort and hierarchy on; medians of " << o.repeats << "\n";
@@ -212,7 +184,7 @@ int run_bench_gpu(BenchGpuOptions o)
     csv << "device,lp_num_threads,cpu_threads,resolution,entries,builder,upload_ms,sort_ms,ranges_ms,bitmask_ms,"
            "hierarchy_ms,readback_ms,device_ms,total_ms,identical\n";
     nlohmann::json j;
-    j["machine"] = cpu_model();
+    j["machine"] = bench::machine_name();
     j["device"] = d.name;
     j["lp_num_threads"] = lp_threads;
     j["cpu_threads"] = cpu_threads;
