@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The main job on a fresh Debian 12 machine: set up, build, run.
-# Until the renderer lands this runs `hbig query` on the shipped example and
-# prints every point's light candidates and the build and query timing.
+# The main job on a fresh Debian 12 machine: set up, build, then render the
+# atrium with 4,096 scattered point lights to out/atrium_4096.exr (about a
+# minute on 2 cores). Extra arguments go to `hbig render` (e.g. --spp 64).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 cmake --preset release
 cmake --build --preset release
-build/release/tools/hbig query --boxes examples/query/lights.txt --points examples/query/points.txt --exact --stats
+mkdir -p out
+build/release/tools/hbig scene scatter scenes/atrium/atrium.glb -o out/atrium_4096.glb --lights 4096 --seed 1
+build/release/tools/hbig render out/atrium_4096.glb -o out/atrium_4096.exr --res 640x360 --spp 16 --max-depth 2 "$@"
