@@ -11,7 +11,7 @@ packages=(
   libglm-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-  gnuplot-nox
+  gnuplot-nox jq
 )
 
 missing=()
