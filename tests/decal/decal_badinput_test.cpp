@@ -13,18 +13,9 @@
 #include <cmath>
 #include <fstream>
 #include <regex>
-#include <sstream>
 
 namespace hbig::test {
 namespace {
-
-std::string read_text(const std::filesystem::path& f)
-{
-    std::ifstream in(f);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 /// Loads m with one good decal after the bad one: the bad one must be
 /// skipped with a warning that names its node and says why.
@@ -36,10 +27,10 @@ void expect_skipped(const std::filesystem::path& file, const std::string& why)
     bool named = false;
     for (const std::string& w : s.warnings) named |= w.find("'bad'") != std::string::npos && w.find(why) != std::string::npos;
     EXPECT_TRUE(named) << "no warning naming 'bad' with '" << why << "' in " << (s.warnings.empty() ? "(none)" : s.warnings[0]);
-    RenderRequest r;
+    DecalRenderRequest r;
     r.size = 8;
     r.decals = "hbig";
-    const RenderImage img = render_file(file, r);
+    const RenderImage img = render_decals(file, r);
     EXPECT_EQ(img.decals.size(), 64u);
 }
 
@@ -73,7 +64,7 @@ TEST(BadDecal, NonFiniteFactorIsSkipped)
     const auto dir = fresh_dir();
     // JSON has no NaN; 1e300 is a double but no float (Inf once read as a factor).
     bad_and_good(dir, {"", plane_decal(0, 0, 2), {0.123456f, 1, 1, 1}, -1, {}, {}, 0}, "s.gltf");
-    std::string text = read_text(dir / "s.gltf");
+    std::string text = read_file(dir / "s.gltf");
     const std::size_t at = text.find("0.12345");
     ASSERT_NE(at, std::string::npos);
     text.replace(at, text.find_first_of(",]", at) - at, "1e300");
@@ -133,7 +124,7 @@ TEST(BadDecal, MissingTextureFileIsASceneError)
     add_decal_node(m, {"d", plane_decal(0, 0, 2), glm::vec4(1), tex, {}, {}, 0});
     write_gltf_model(m, dir / "embedded.gltf");
     // The image as a file beside the scene, which is not there.
-    std::ofstream(dir / "s.gltf") << std::regex_replace(read_text(dir / "embedded.gltf"), std::regex("data:image/png;base64,[^\"]*"),
+    std::ofstream(dir / "s.gltf") << std::regex_replace(read_file(dir / "embedded.gltf"), std::regex("data:image/png;base64,[^\"]*"),
                                                         "missing.png");
     try {
         load_scene(dir / "s.gltf");
@@ -157,10 +148,10 @@ TEST(BadDecal, WholeSceneDecalCoversEverything)
         const Scene s = load_scene(dir / "s.glb");
         ASSERT_EQ(s.decals.size(), 1u) << scale;
         for (const char* strategy : {"hbig", "grid:16", "embree", "brute"}) {
-            RenderRequest r;
+            DecalRenderRequest r;
             r.size = 12;
             r.decals = strategy;
-            const RenderImage img = render_file(dir / "s.glb", r);
+            const RenderImage img = render_decals(dir / "s.glb", r);
             for (std::size_t p = 0; p < img.decals.size(); ++p) {
                 ASSERT_EQ(img.decals[p], 1.0f) << strategy << " scale " << scale << " pixel " << p;
                 ASSERT_EQ(img.albedo[p * 3 + 1], 1.0f);

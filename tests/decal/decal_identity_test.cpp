@@ -45,12 +45,12 @@ std::filesystem::path stacked_scene(const std::filesystem::path& dir)
 
 RenderImage render_with(const std::filesystem::path& file, const std::string& decals, bool gpu = false, Toggle sort = Toggle::Auto)
 {
-    RenderRequest r;
+    DecalRenderRequest r;
     r.size = kSize;
     r.decals = decals;
     r.gpu = gpu;
     r.sort = r.hierarchy = sort;
-    return render_file(file, r);
+    return render_decals(file, r);
 }
 
 TEST(DecalIdentity, ExactStrategiesAreBitIdenticalAndAnyhitDiffersWhereMoreThanFourApply)

@@ -10,8 +10,6 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include <fstream>
-#include <iterator>
 
 namespace hbig::test {
 namespace {
@@ -166,12 +164,6 @@ TEST(DecalSetApply, DecalsAwayFromTheGeometryAreCulled)
 namespace hbig::test {
 namespace {
 
-std::string read_file_bytes(const std::filesystem::path& f)
-{
-    std::ifstream in(f, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 TEST(DecalScatter, StacksAlignedToTheSurfaceWithTextures)
 {
     const auto dir = fresh_dir();
@@ -186,7 +178,7 @@ TEST(DecalScatter, StacksAlignedToTheSurfaceWithTextures)
                            " --lights 0 --decals 120 --seed 7",
                        &err),
               0);
-    EXPECT_EQ(read_file_bytes(dir / "a.glb"), read_file_bytes(dir / "b.glb")) << "the same seed gives the same bytes";
+    EXPECT_EQ(read_file(dir / "a.glb"), read_file(dir / "b.glb")) << "the same seed gives the same bytes";
     const Scene s = load_scene(dir / "a.glb");
     ASSERT_EQ(s.decals.size(), 120u) << (s.warnings.empty() ? "" : s.warnings[0]);
     EXPECT_EQ(s.lights.size(), 1u) << "only the plane's own lamp";

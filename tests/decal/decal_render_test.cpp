@@ -42,9 +42,9 @@ TEST(DecalPlane, InsideTakesTheTextureOrientedOutsideKeepsTheSurface)
     constexpr float cx = 0.7f, cz = -0.4f, s = 2.0f;
     add_decal_node(m, {"quad", plane_decal(cx, cz, s), glm::vec4(1.0f), add_quadrant_texture(m), {}, {}, 0});
     const auto file = write_scene(dir, m);
-    RenderRequest r;
+    DecalRenderRequest r;
     r.size = kSize;
-    const RenderImage img = render_file(file, r);
+    const RenderImage img = render_decals(file, r);
     const std::vector<glm::vec3> points = plane_points(file, kSize);
     // Quadrants of the 2x2 image: u = x/2 + 1/2 picks the column, v = y/2 + 1/2 the row (row 0 first).
     const glm::vec3 texel[2][2] = {{{1, 0, 0}, {0, 1, 0}}, {{0, 0, 1}, {1, 1, 1}}};
@@ -82,7 +82,7 @@ TEST(DecalPlane, SurfacesFacingAwayGetNoDecal)
     const auto dir = fresh_dir();
     tinygltf::Model m = plane_model();
     add_decal_node(m, {"away", plane_decal(0, 0, 3.0f, 0.5f, true), {1, 0, 0, 1}, -1, {}, {}, 0});
-    const RenderImage img = render_file(write_scene(dir, m), RenderRequest{});
+    const RenderImage img = render_decals(write_scene(dir, m), DecalRenderRequest{});
     for (std::size_t p = 0; p < img.decals.size(); ++p) {
         ASSERT_EQ(img.decals[p], 0.0f) << "pixel " << p;
         ASSERT_EQ(img.albedo[p * 3], kPlaneColor.r);
@@ -94,21 +94,21 @@ TEST(DecalPlane, AlphaBlendsTheBaseColour)
     const auto dir = fresh_dir();
     tinygltf::Model m = plane_model();
     add_decal_node(m, {"half", plane_decal(0, 0, 3.0f), {1, 0, 0, 0.5f}, -1, {}, {}, 0});
-    const RenderImage img = render_file(write_scene(dir, m), RenderRequest{});
+    const RenderImage img = render_decals(write_scene(dir, m), DecalRenderRequest{});
     const glm::vec3 c = albedo(img, kSize / 2, kSize / 2);
     EXPECT_FLOAT_EQ(c.r, 0.75f);
     EXPECT_FLOAT_EQ(c.g, 0.25f);
 }
 
 /// The centre pixel's albedo with two overlapping opaque decals, red and blue.
-glm::vec3 overlap_colour(const std::filesystem::path& dir, int red_order, int blue_order, bool red_first, const RenderRequest& r = {})
+glm::vec3 overlap_colour(const std::filesystem::path& dir, int red_order, int blue_order, bool red_first, const DecalRenderRequest& r = {})
 {
     tinygltf::Model m = plane_model();
     const DecalNode red{"red", plane_decal(-0.5f, 0, 2.0f), {1, 0, 0, 1}, -1, {}, {}, red_order};
     const DecalNode blue{"blue", plane_decal(0.5f, 0, 2.0f), {0, 0, 1, 1}, -1, {}, {}, blue_order};
     add_decal_node(m, red_first ? red : blue);
     add_decal_node(m, red_first ? blue : red);
-    const RenderImage img = render_file(write_scene(dir, m), r);
+    const RenderImage img = render_decals(write_scene(dir, m), r);
     EXPECT_EQ(img.decals[std::size_t(kSize / 2 * kSize + kSize / 2)], 2.0f);
     return albedo(img, kSize / 2, kSize / 2);
 }
@@ -133,7 +133,7 @@ TEST(DecalOrder, TheSameWithTheHbigSortOnAndOffAndEveryStrategy)
     const auto dir = fresh_dir();
     for (const char* strategy : {"hbig", "grid:8", "embree", "brute"})
         for (Toggle sort : {Toggle::On, Toggle::Off}) {
-            RenderRequest r;
+            DecalRenderRequest r;
             r.decals = strategy;
             r.sort = sort;
             r.hierarchy = sort;
@@ -153,14 +153,14 @@ TEST(DecalRender, SecondaryHitsSeeDecals)
     t[3].y = kCeilingHeight;
     add_decal_node(m, {"soot", t, {0, 0, 0, 1}, -1, {}, {}, 0});
     const auto with = write_scene(dir, m, "with.glb");
-    RenderRequest r;
+    DecalRenderRequest r;
     r.size = 16;
     r.spp = 4;
     r.jitter = true;
-    const RenderImage direct_a = render_file(base, r), direct_b = render_file(with, r);
+    const RenderImage direct_a = render_decals(base, r), direct_b = render_decals(with, r);
     EXPECT_EQ(direct_a.rgba, direct_b.rgba) << "max depth 0: the decal is out of view";
     r.max_depth = 1;
-    const RenderImage a = render_file(base, r), b = render_file(with, r);
+    const RenderImage a = render_decals(base, r), b = render_decals(with, r);
     EXPECT_EQ(a.albedo, b.albedo);
     double sum_a = 0, sum_b = 0;
     for (std::size_t i = 0; i < a.rgba.size(); i += 4) sum_a += a.rgba[i], sum_b += b.rgba[i];

@@ -8,38 +8,15 @@
 #include "scene/gltf_loader.h"
 #include "scenegen/mesh_builder.h"
 
-#include <gtest/gtest.h>
-
-#include <cstdlib>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 
 namespace hbig::test {
 
-std::filesystem::path fresh_dir()
+std::string read_file(const std::filesystem::path& file)
 {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const std::filesystem::path dir =
-        std::filesystem::path(HBIG_TEST_TMP) / "decal" / (std::string(info->test_suite_name()) + "." + info->name());
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
-    return dir;
-}
-
-int run_hbig(const std::string& args, std::string* err)
-{
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const std::filesystem::path dir = std::filesystem::path(HBIG_TEST_TMP) / "decal";
-    std::filesystem::create_directories(dir);
-    const std::string log = (dir / (std::string(info->test_suite_name()) + "." + info->name() + ".stderr.txt")).string();
-    const int raw = std::system((std::string(HBIG_EXE) + " " + args + " > /dev/null 2> " + log).c_str());
-    if (err) {
-        std::ifstream in(log);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        *err = ss.str();
-    }
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 tinygltf::Model plane_model(bool ceiling)
@@ -89,7 +66,7 @@ int add_quadrant_texture(tinygltf::Model& model)
     return add_decal_texture(model, im, "quadrants", true);
 }
 
-RenderImage render_file(const std::filesystem::path& file, const RenderRequest& r)
+RenderImage render_decals(const std::filesystem::path& file, const DecalRenderRequest& r)
 {
     const Scene scene = load_scene(file);
     const EmbreeDevice device(2);

@@ -1,7 +1,10 @@
 // Helpers of the decal suites: a diffuse plane y = 0 seen from straight
 // above, decal nodes lying on it, rendering in-process with chosen light
-// and decal strategies, and reading a pixel's world point.
+// and decal strategies, and reading a pixel's world point. Temporary
+// folders and running hbig come from the tracer suites' helpers.
 #pragma once
+
+#include "tracer_test_util.h"
 
 #include "render/renderer.h"
 #include "scenegen/decals.h"
@@ -16,11 +19,8 @@
 
 namespace hbig::test {
 
-/// A fresh, empty folder under HBIG_TEST_TMP named after the running test.
-std::filesystem::path fresh_dir();
-
-/// Runs `hbig args...`; returns the exit status, stderr in *err.
-int run_hbig(const std::string& args, std::string* err = nullptr);
+/// The whole file as bytes.
+std::string read_file(const std::filesystem::path& file);
 
 inline constexpr float kPlaneHalf = 10.0f;          ///< the plane spans [-10, 10]^2 in x, z
 inline constexpr glm::vec3 kPlaneColor{0.5f};       ///< its base colour
@@ -40,7 +40,7 @@ glm::mat4 plane_decal(float x, float z, float s, float d = 0.5f, bool flipped = 
 /// A 2x2 texture, nearest filtered: first row red, green; second blue, white.
 int add_quadrant_texture(tinygltf::Model& model);
 
-struct RenderRequest {
+struct DecalRenderRequest {
     std::string lights = "brute", decals = "brute";
     int size = 48;  ///< square image
     int spp = 1;
@@ -50,7 +50,7 @@ struct RenderRequest {
     Toggle sort = Toggle::Auto, hierarchy = Toggle::Auto;
     std::uint32_t resolution = 512;
 };
-RenderImage render_file(const std::filesystem::path& file, const RenderRequest& request);
+RenderImage render_decals(const std::filesystem::path& file, const DecalRenderRequest& request);
 
 /// The points of the plane y = 0 seen through each pixel's centre, row-major.
 std::vector<glm::vec3> plane_points(const std::filesystem::path& file, int size);

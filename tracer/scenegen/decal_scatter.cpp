@@ -75,13 +75,6 @@ private:
     std::vector<std::pair<std::uint32_t, std::uint32_t>> tris_;
 };
 
-glm::vec3 hue(float h)
-{
-    glm::vec3 c;
-    for (int i = 0; i < 3; ++i) c[i] = std::clamp(std::fabs(std::fmod(h + float(3 - i) / 3.0f, 1.0f) * 6.0f - 3.0f) - 1.0f, 0.0f, 1.0f);
-    return c;
-}
-
 /// Local +Z along n, local X at angle theta about it, scaled (sx, sy, sz), centred on p.
 glm::mat4 decal_frame(glm::vec3 p, glm::vec3 n, float theta, glm::vec3 scale)
 {
@@ -116,7 +109,7 @@ void scatter_decals(tinygltf::Model& model, const Scene& scene, std::uint32_t n,
         DecalNode d;
         d.name = "decal" + std::to_string(i);
         d.transform = decal_frame(centre.p + offset, centre.n, theta, glm::vec3(half, half * (0.7f + 0.6f * u01(rng)), half * kDepth));
-        d.color = glm::vec4(hue(u01(rng)), 0.6f + 0.4f * u01(rng));
+        d.color = glm::vec4(hue_color(u01(rng), 1.0f), 0.6f + 0.4f * u01(rng));
         const std::size_t pick = std::size_t(u01(rng) * float(textures.size() + 1));
         d.texture = pick < textures.size() ? textures[pick] : -1;
         d.order = int(u01(rng) * 4.0f) % 4;

@@ -18,14 +18,6 @@ constexpr float kClearance = 0.25f;         // metres from any surface, at most
 constexpr float kClearanceFraction = 0.02f;  // of the scene's diagonal, at most
 constexpr std::uint32_t kTriesPerLight = 200;
 
-glm::vec3 hue_color(float h, float s)
-{
-    const glm::vec3 k(0.0f, 2.0f / 3.0f, 1.0f / 3.0f);
-    glm::vec3 c;
-    for (int i = 0; i < 3; ++i) c[i] = std::clamp(std::fabs(std::fmod(h + k[i], 1.0f) * 6.0f - 3.0f) - 1.0f, 0.0f, 1.0f);
-    return glm::mix(glm::vec3(1.0f), c, s);  // max component stays 1
-}
-
 bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent, float clearance)
 {
     int hits = 0;
@@ -40,6 +32,14 @@ bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent, float 
 }
 
 }  // namespace
+
+glm::vec3 hue_color(float h, float s)
+{
+    const glm::vec3 k(0.0f, 2.0f / 3.0f, 1.0f / 3.0f);
+    glm::vec3 c;
+    for (int i = 0; i < 3; ++i) c[i] = std::clamp(std::fabs(std::fmod(h + k[i], 1.0f) * 6.0f - 3.0f) - 1.0f, 0.0f, 1.0f);
+    return glm::mix(glm::vec3(1.0f), c, s);  // max component stays 1
+}
 
 void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff)
 {

@@ -29,6 +29,9 @@ tinygltf::Model make_cornell();
 /// geometry or no open space is found.
 void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff);
 
+/// A colour of hue h in [0, 1) and saturation s (max component 1).
+glm::vec3 hue_color(float h, float s);
+
 /// Adds n HBIG_decal nodes (and four project-made textures, embedded) on
 /// the scene's surfaces, with a seed: stacks of 6 decals around
 /// area-weighted points, aligned to the surface normal, with random size
