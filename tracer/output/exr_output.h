@@ -1,6 +1,7 @@
 // output/exr_output.h - the render as OpenEXR through OpenImageIO (DESIGN.md
 // §7): beauty RGBA float, data layers float (Albedo.R/G/B, N.X/Y/Z, Z,
-// LightCandidates, LightsInRange), the crop as the data window inside the
+// LightCandidates, LightsInRange; Decals, DecalsDropped when the scene has
+// decals), the crop as the data window inside the
 // full display window, and metadata.
 #pragma once
 
