@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <sys/mman.h>
@@ -176,15 +177,61 @@ void radix_sort_by_key(WordBuffer& keys, WordBuffer& values, WordBuffer& keys2, 
 
 }  // namespace
 
-/// Buffers a build needs besides the grid itself, kept across rebuilds so a
-/// steady-state rebuild allocates (and page-faults) nothing.
+/// Buffers a build needs besides the grid itself. They live in a small
+/// process-wide pool, so that builds after the first, of any grid, allocate
+/// (and page-fault) nothing but the grid's own storage.
 struct BuildScratch {
     WordBuffer keys, values, keys2, values2;
     PodBuffer<SlabRange> ranges, sorted_ranges;
     tbb::enumerable_thread_specific<SweepScratch> sweep;
+    std::size_t bytes() const
+    {
+        return (keys.capacity() + values.capacity() + keys2.capacity() + values2.capacity()) * 4 +
+               (ranges.capacity() + sorted_ranges.capacity()) * sizeof(SlabRange);
+    }
 };
 
-void Grid::ScratchFree::operator()(BuildScratch* s) const { delete s; }
+namespace {
+
+/// Scratch for one build: taken from the pool (or made), given back after.
+class PooledScratch {
+public:
+    PooledScratch()
+    {
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (!pool().empty()) {
+            s_ = std::move(pool().back());
+            pool().pop_back();
+        } else {
+            s_ = std::make_unique<BuildScratch>();
+        }
+    }
+    ~PooledScratch()
+    {
+        // Keep a few, and none that grew past 256 MiB (a one-off huge build).
+        constexpr std::size_t kKeep = 4, kMaxBytes = std::size_t(256) << 20;
+        const std::lock_guard<std::mutex> lock(mutex());
+        if (pool().size() < kKeep && s_->bytes() <= kMaxBytes) pool().push_back(std::move(s_));
+    }
+    PooledScratch(const PooledScratch&) = delete;
+    PooledScratch& operator=(const PooledScratch&) = delete;
+    BuildScratch& operator*() { return *s_; }
+
+private:
+    static std::mutex& mutex()
+    {
+        static std::mutex m;
+        return m;
+    }
+    static std::vector<std::unique_ptr<BuildScratch>>& pool()
+    {
+        static std::vector<std::unique_ptr<BuildScratch>> p;
+        return p;
+    }
+    std::unique_ptr<BuildScratch> s_;
+};
+
+}  // namespace
 
 namespace {
 
@@ -413,12 +460,12 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         const Box bounds = finish_bounds(options.bounds, summary.boxes, n, L.resolution);
         try {
             reset(L, bounds);
-            if (!scratch_) scratch_.reset(new BuildScratch);
         } catch (const std::bad_alloc&) {
             throw Error("cannot allocate " + mib(double(L.bytes())) + " for the HBIG of " +
                         std::to_string(n) + " entries at resolution " + std::to_string(L.resolution));
         }
-        BuildScratch& scratch = *scratch_;
+        PooledScratch pooled;
+        BuildScratch& scratch = *pooled;
 
         auto t1 = Clock::now();
         ranges_and_keys(entries, bounds_, inv_, L.resolution, L.sorted ? &summary.centroids : nullptr, scratch);

@@ -93,7 +93,7 @@ double memset_ms(std::size_t bytes, int repeats)
 struct Row {
     std::string strategy, variant;
     std::uint32_t n;
-    double build_ms, rebuild_ms, uniform_ns, in_range_ns, coherent_ns, candidates;
+    double build_ms, rebuild_ms, uniform_ns, in_range_ns, coherent_ns, candidates, in_range;
     std::size_t bytes;
 };
 
@@ -125,7 +125,7 @@ int run_bench_lookup(BenchLookupOptions o)
     nlohmann::json ratios = nlohmann::json::array();
     std::cout << std::left << std::setw(10) << "strategy" << std::setw(11) << "variant" << std::right << std::setw(7)
               << "n" << std::setw(11) << "build ms" << std::setw(12) << "rebuild ms" << std::setw(13) << "uniform ns" << std::setw(13) << "+test ns"
-              << std::setw(13) << "coherent ns" << std::setw(9) << "cand." << std::setw(12) << "MiB" << "\n";
+              << std::setw(13) << "coherent ns" << std::setw(9) << "cand." << std::setw(9) << "in rng" << std::setw(12) << "MiB" << "\n";
     for (std::uint32_t n : o.counts) {
         const std::vector<Box> boxes = bench::room_lights(n, o.candidates, o.seed + n);
         std::map<std::string, Row> by;
@@ -160,11 +160,11 @@ int run_bench_lookup(BenchLookupOptions o)
             const QueryFigures qr = time_queries(*lookup, boxes, slow ? few : uniform, o.repeats, true);
             const QueryFigures qc = time_queries(*lookup, boxes, slow ? few : coherent, o.repeats, false);
             Row row{v.strategy, v.label, n, median(builds), rebuild, qu.ns_per_point, qr.ns_per_point, qc.ns_per_point,
-                    qu.candidates, lookup->stats().memory_bytes};
+                    qu.candidates, qr.in_range, lookup->stats().memory_bytes};
             std::cout << std::left << std::setw(10) << row.strategy << std::setw(11) << row.variant << std::right
                       << std::setw(7) << n << std::fixed << std::setprecision(3) << std::setw(11) << row.build_ms
                       << std::setw(12) << row.rebuild_ms << std::setprecision(1) << std::setw(13) << row.uniform_ns
-                      << std::setw(13) << row.in_range_ns << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setprecision(2)
+                      << std::setw(13) << row.in_range_ns << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setw(9) << row.in_range << std::setprecision(2)
                       << std::setw(12) << double(row.bytes) / 1048576.0 << "\n";
             by[v.strategy + v.label] = row;
             rows.push_back(row);
@@ -211,7 +211,7 @@ int run_bench_lookup(BenchLookupOptions o)
                              {"build_ms", r.build_ms}, {"rebuild_ms", r.rebuild_ms},
                              {"uniform_ns_per_point", r.uniform_ns}, {"in_range_ns_per_point", r.in_range_ns},
                              {"coherent_ns_per_point", r.coherent_ns},
-                             {"candidates_per_point", r.candidates}, {"bytes", r.bytes}});
+                             {"candidates_per_point", r.candidates}, {"in_range_per_point", r.in_range}, {"bytes", r.bytes}});
     }
     j["ratios"] = ratios;
     if (!o.csv.empty()) write_file_atomically(o.csv, csv.str());

@@ -222,8 +222,6 @@ private:
 
 using WordBuffer = PodBuffer<std::uint32_t>;
 
-struct BuildScratch;
-
 /// The grid: bounds, layout, `order`, bitmask and hierarchy words. Move-only.
 class Grid {
 public:
@@ -234,7 +232,8 @@ public:
     /// entries, options or sizes.
     static Grid build(std::span<const Box> entries, const BuildOptions& options = {});
 
-    /// Rebuilds in place, reusing this grid's storage where it is large enough.
+    /// Rebuilds in place, reusing this grid's storage where it is large enough
+    /// (the build's scratch buffers come from a small process-wide pool).
     void rebuild(std::span<const Box> entries, const BuildOptions& options = {});
 
     /// Prepares storage for a builder that fills the words itself (the GPU
@@ -281,10 +280,6 @@ private:
     Vec3 inv_{1, 1, 1};
     WordBuffer order_, bitmask_, hierarchy_;
     BuildTimings timings_;
-    struct ScratchFree {
-        void operator()(BuildScratch* s) const;
-    };
-    std::unique_ptr<BuildScratch, ScratchFree> scratch_;  // kept for rebuilds
 };
 
 template <class Fn>
