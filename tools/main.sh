@@ -9,4 +9,4 @@ cmake --preset release
 cmake --build --preset release
 mkdir -p out
 build/release/tools/hbig scene scatter scenes/atrium/atrium.glb -o out/atrium_4096.glb --lights 4096 --seed 1
-build/release/tools/hbig render out/atrium_4096.glb -o out/atrium_4096.exr --res 640x360 --spp 16 --max-depth 2 "$@"
+build/release/tools/hbig render out/atrium_4096.glb -o out/atrium_4096.exr --res 640x360 --spp 32 --max-depth 3 "$@"
