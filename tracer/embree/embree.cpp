@@ -35,4 +35,21 @@ void EmbreeDevice::check(const char* what) const
     throw Error(std::string(what) + ": " + e);
 }
 
+EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::size_t n, RTCBoundsFunction bounds,
+                           RTCIntersectFunctionN intersect, RTCOccludedFunctionN occluded)
+{
+    EmbreeScene scene(rtcNewScene(device.get()));
+    EmbreeGeometry geom(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_USER));
+    rtcSetGeometryUserPrimitiveCount(geom.get(), unsigned(n));
+    rtcSetGeometryUserData(geom.get(), const_cast<Box*>(boxes));
+    rtcSetGeometryBoundsFunction(geom.get(), bounds, const_cast<Box*>(boxes));
+    if (intersect) rtcSetGeometryIntersectFunction(geom.get(), intersect);
+    if (occluded) rtcSetGeometryOccludedFunction(geom.get(), occluded);
+    rtcCommitGeometry(geom.get());
+    rtcAttachGeometry(scene.get(), geom.get());
+    rtcCommitScene(scene.get());
+    device.check("Embree: building the BVH over the boxes");
+    return scene;
+}
+
 }  // namespace hbig

@@ -1,7 +1,11 @@
 // embree/embree.h - RAII ownership of Embree 3 handles and one error callback.
 #pragma once
 
+#include <hbig/grid.h>
+
 #include <embree3/rtcore.h>
+
+#include <algorithm>
 
 #include <atomic>
 #include <cstddef>
@@ -57,5 +61,18 @@ private:
 
 using EmbreeScene = EmbreeRef<RTCScene, rtcReleaseScene>;
 using EmbreeGeometry = EmbreeRef<RTCGeometry, rtcReleaseGeometry>;
+
+/// Embree discards primitives whose bounds reach beyond about 1.8e18, so box
+/// lookups clamp bounds and query points to [-kEmbreeReach, kEmbreeReach].
+/// Clamping is monotone (p in box implies clamp(p) in clamp(box)), so no
+/// containing box is lost; callbacks test the original box and point.
+inline constexpr float kEmbreeReach = 1e18f;
+inline float clamp_to_embree_reach(float x) { return std::clamp(x, -kEmbreeReach, kEmbreeReach); }
+
+/// A committed scene of one user geometry over n boxes (its user data),
+/// with the given bounds and, optionally, intersect and occluded callbacks.
+/// Throws Error with Embree's message if the build failed.
+EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::size_t n, RTCBoundsFunction bounds,
+                           RTCIntersectFunctionN intersect = nullptr, RTCOccludedFunctionN occluded = nullptr);
 
 }  // namespace hbig

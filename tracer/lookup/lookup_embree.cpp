@@ -1,23 +1,13 @@
 // embree: an Embree BVH over the entry boxes (user geometry), queried with
 // rtcPointQuery at radius 0; the callback keeps a box only when the closed
 // box contains the point, so the result is exact.
-//
-// Embree discards primitives whose bounds reach beyond about 1.8e18, so box
-// bounds and query points are both clamped to [-kReach, kReach] on the way
-// in. Clamping is monotone (p in box implies clamp(p) in clamp(box)), so no
-// containing box is lost; the callback tests the original box and point.
+// Bounds and points are clamped to Embree's reach (clamp_to_embree_reach).
 #include "embree/embree.h"
 #include "lookup/lookup.h"
 #include "lookup/timer.h"
 
-#include <algorithm>
-
 namespace hbig {
 namespace {
-
-constexpr float kReach = 1e18f;
-
-float clamp_reach(float x) { return std::clamp(x, -kReach, kReach); }
 
 struct QueryState {
     const Box* boxes;
@@ -32,15 +22,7 @@ public:
     {
         Stopwatch clock;
         validate_entries(boxes_);
-        scene_ = EmbreeScene(rtcNewScene(device_.get()));
-        EmbreeGeometry geom(rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_USER));
-        rtcSetGeometryUserPrimitiveCount(geom.get(), unsigned(boxes_.size()));
-        rtcSetGeometryUserData(geom.get(), boxes_.data());
-        rtcSetGeometryBoundsFunction(geom.get(), &EmbreeLookup::bounds, boxes_.data());
-        rtcCommitGeometry(geom.get());
-        rtcAttachGeometry(scene_.get(), geom.get());
-        rtcCommitScene(scene_.get());
-        device_.check("embree: building the BVH");
+        scene_ = make_box_scene(device_, boxes_.data(), boxes_.size(), &EmbreeLookup::bounds);
         stats_.build_ms = clock.ms();
         stats_.memory_bytes = device_.allocated_bytes() + boxes_.size() * sizeof(Box);
     }
@@ -50,9 +32,9 @@ public:
     {
         if (boxes_.empty()) return;
         RTCPointQuery q;
-        q.x = clamp_reach(p.x);
-        q.y = clamp_reach(p.y);
-        q.z = clamp_reach(p.z);
+        q.x = clamp_to_embree_reach(p.x);
+        q.y = clamp_to_embree_reach(p.y);
+        q.z = clamp_to_embree_reach(p.z);
         q.time = 0.0f;
         q.radius = 0.0f;
         RTCPointQueryContext context;
@@ -67,12 +49,12 @@ private:
     static void bounds(const RTCBoundsFunctionArguments* args)
     {
         const Box& b = static_cast<const Box*>(args->geometryUserPtr)[args->primID];
-        args->bounds_o->lower_x = clamp_reach(b.lo.x);
-        args->bounds_o->lower_y = clamp_reach(b.lo.y);
-        args->bounds_o->lower_z = clamp_reach(b.lo.z);
-        args->bounds_o->upper_x = clamp_reach(b.hi.x);
-        args->bounds_o->upper_y = clamp_reach(b.hi.y);
-        args->bounds_o->upper_z = clamp_reach(b.hi.z);
+        args->bounds_o->lower_x = clamp_to_embree_reach(b.lo.x);
+        args->bounds_o->lower_y = clamp_to_embree_reach(b.lo.y);
+        args->bounds_o->lower_z = clamp_to_embree_reach(b.lo.z);
+        args->bounds_o->upper_x = clamp_to_embree_reach(b.hi.x);
+        args->bounds_o->upper_y = clamp_to_embree_reach(b.hi.y);
+        args->bounds_o->upper_z = clamp_to_embree_reach(b.hi.z);
     }
     static bool visit(RTCPointQueryFunctionArguments* args)
     {

@@ -16,11 +16,6 @@
 namespace hbig {
 namespace {
 
-// Embree discards primitives beyond about 1.8e18 (see lookup_embree.cpp).
-constexpr float kReach = 1e18f;
-
-float clamp_reach(float x) { return std::clamp(x, -kReach, kReach); }
-
 /// The ray's context: Embree hands it back to the callback.
 struct AnyHitContext {
     RTCIntersectContext embree;  // first, so the callback can cast back
@@ -39,17 +34,8 @@ public:
     {
         Stopwatch clock;
         validate_entries(boxes_);
-        scene_ = EmbreeScene(rtcNewScene(device_.get()));
-        EmbreeGeometry geom(rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_USER));
-        rtcSetGeometryUserPrimitiveCount(geom.get(), unsigned(boxes_.size()));
-        rtcSetGeometryUserData(geom.get(), boxes_.data());
-        rtcSetGeometryBoundsFunction(geom.get(), &EmbreeAnyHitLookup::bounds, boxes_.data());
-        rtcSetGeometryIntersectFunction(geom.get(), &EmbreeAnyHitLookup::intersect);
-        rtcSetGeometryOccludedFunction(geom.get(), &EmbreeAnyHitLookup::occluded);
-        rtcCommitGeometry(geom.get());
-        rtcAttachGeometry(scene_.get(), geom.get());
-        rtcCommitScene(scene_.get());
-        device_.check("embree-anyhit: building the BVH");
+        scene_ = make_box_scene(device_, boxes_.data(), boxes_.size(), &EmbreeAnyHitLookup::bounds,
+                                &EmbreeAnyHitLookup::intersect, &EmbreeAnyHitLookup::occluded);
         stats_.build_ms = clock.ms();
         stats_.memory_bytes = device_.allocated_bytes() + boxes_.size() * sizeof(Box);
     }
@@ -62,9 +48,9 @@ public:
         AnyHitContext c{{}, boxes_.data(), p, limit_, 0, 0, &out};
         rtcInitIntersectContext(&c.embree);
         RTCRayHit rh{};
-        rh.ray.org_x = clamp_reach(p.x);
-        rh.ray.org_y = clamp_reach(p.y);
-        rh.ray.org_z = clamp_reach(p.z);
+        rh.ray.org_x = clamp_to_embree_reach(p.x);
+        rh.ray.org_y = clamp_to_embree_reach(p.y);
+        rh.ray.org_z = clamp_to_embree_reach(p.z);
         // A diagonal direction: no zero component, so no 0 * inf in the slab tests.
         rh.ray.dir_x = rh.ray.dir_y = rh.ray.dir_z = 0.57735026f;
         rh.ray.tnear = 0.0f;
@@ -89,8 +75,8 @@ private:
         float lo[3], hi[3];
         for (int a = 0; a < 3; ++a) {
             const float pad = (std::max(std::fabs(b.lo[a]), std::fabs(b.hi[a])) + (b.hi[a] - b.lo[a])) * 0x1p-20f + 1e-30f;
-            lo[a] = clamp_reach(b.lo[a] - pad);
-            hi[a] = clamp_reach(b.hi[a] + pad);
+            lo[a] = clamp_to_embree_reach(b.lo[a] - pad);
+            hi[a] = clamp_to_embree_reach(b.hi[a] + pad);
         }
         args->bounds_o->lower_x = lo[0];
         args->bounds_o->lower_y = lo[1];
