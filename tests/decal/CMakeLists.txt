@@ -14,3 +14,7 @@ add_dependencies(decal_badinput_test hbig)
 foreach(suite decal_test decal_badinput_test decal_identity_test)
   target_include_directories(${suite} PRIVATE ${PROJECT_SOURCE_DIR}/tests/tracer)
 endforeach()
+hbig_add_suite(decal_golden_test
+  SOURCES decal_golden_test.cpp decal_test_util.cpp ${PROJECT_SOURCE_DIR}/tests/tracer/golden_util.cpp ${HBIG_TRACER_TEST_UTIL}
+  LIBS hbig_tracer LABELS golden)
+target_include_directories(decal_golden_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tracer)

@@ -83,6 +83,7 @@ RenderImage render_decals(const std::filesystem::path& file, const DecalRenderRe
     s.width = s.height = r.size;
     s.spp = r.spp;
     s.jitter = r.jitter;
+    s.seed = r.seed;
     s.threads = 2;
     s.integrator.max_depth = r.max_depth;
     s.integrator.decals = decals.get();

@@ -49,6 +49,7 @@ struct DecalRenderRequest {
     bool gpu = false;  ///< HBIG built on the GPU (falls back to the CPU)
     Toggle sort = Toggle::Auto, hierarchy = Toggle::Auto;
     std::uint32_t resolution = 512;
+    std::uint64_t seed = 0;
 };
 RenderImage render_decals(const std::filesystem::path& file, const DecalRenderRequest& request);
 

@@ -9,5 +9,5 @@ hbig_add_suite(tracer_render_test SOURCES render_test.cpp tracer_test_util.cpp
 add_dependencies(tracer_scene_test hbig)
 add_dependencies(tracer_badinput_test hbig)
 add_dependencies(tracer_render_test hbig)
-hbig_add_suite(tracer_golden_test SOURCES golden_test.cpp tracer_test_util.cpp
+hbig_add_suite(tracer_golden_test SOURCES golden_test.cpp golden_util.cpp tracer_test_util.cpp
   LIBS hbig_tracer LABELS golden)
