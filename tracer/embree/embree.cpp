@@ -8,7 +8,7 @@ EmbreeDevice::EmbreeDevice(unsigned threads)
 {
     const std::string config = threads ? "threads=" + std::to_string(threads) : std::string();
     device_ = rtcNewDevice(config.c_str());
-    if (!device_) throw Error("Embree: cannot create a device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    if (!device_) throw EmbreeError("Embree: cannot create a device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device_, &EmbreeDevice::on_error, this);
     rtcSetDeviceMemoryMonitorFunction(device_, &EmbreeDevice::on_memory, this);
 }
@@ -32,7 +32,7 @@ void EmbreeDevice::check(const char* what) const
 {
     if (error_.empty()) return;
     std::string e = std::exchange(error_, std::string());
-    throw Error(std::string(what) + ": " + e);
+    throw EmbreeError(std::string(what) + ": " + e);
 }
 
 EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::size_t n, RTCBoundsFunction bounds,

@@ -8,14 +8,22 @@
 #include <algorithm>
 
 #include <atomic>
+#include <stdexcept>
 #include <cstddef>
 #include <string>
 #include <utility>
 
 namespace hbig {
 
+/// A failure inside Embree (out of memory, an invalid operation): a run
+/// failure, exit status 1, not bad input (so not an hbig::Error).
+class EmbreeError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
 /// An Embree device whose errors are collected by one callback; check()
-/// turns the first pending one into an hbig::Error.
+/// turns the first pending one into an EmbreeError.
 class EmbreeDevice {
 public:
     /// threads = 0: Embree's default (all hardware threads).
@@ -24,7 +32,7 @@ public:
     EmbreeDevice(const EmbreeDevice&) = delete;
     EmbreeDevice& operator=(const EmbreeDevice&) = delete;
     RTCDevice get() const { return device_; }
-    /// Throws Error with Embree's message if an error was reported since the last check.
+    /// Throws EmbreeError with Embree's message if an error was reported since the last check.
     void check(const char* what) const;
     /// Bytes Embree holds now (its memory monitor), BVHs included.
     std::size_t allocated_bytes() const { return std::size_t(bytes_.load() > 0 ? bytes_.load() : 0); }
@@ -71,7 +79,7 @@ inline float clamp_to_embree_reach(float x) { return std::clamp(x, -kEmbreeReach
 
 /// A committed scene of one user geometry over n boxes (its user data),
 /// with the given bounds and, optionally, intersect and occluded callbacks.
-/// Throws Error with Embree's message if the build failed.
+/// Throws EmbreeError with Embree's message if the build failed.
 EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::size_t n, RTCBoundsFunction bounds,
                            RTCIntersectFunctionN intersect = nullptr, RTCOccludedFunctionN occluded = nullptr);
 
