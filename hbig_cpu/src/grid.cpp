@@ -29,14 +29,6 @@ double ms_since(Clock::time_point t0)
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string mib(double bytes)
-{
-    std::ostringstream s;
-    s.precision(1);
-    s << std::fixed << bytes / (1024.0 * 1024.0) << " MiB";
-    return s.str();
-}
-
 double physical_memory_bytes()
 {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
@@ -374,6 +366,14 @@ void free_large(void* p, std::size_t bytes) noexcept
         munmap(p, mapped_size(bytes));
 }
 
+std::string mib_string(double bytes)
+{
+    std::ostringstream s;
+    s.precision(1);
+    s << std::fixed << bytes / (1024.0 * 1024.0) << " MiB";
+    return s.str();
+}
+
 GridLayout make_layout(std::size_t entries, std::uint32_t resolution, bool sorted,
                        bool hierarchy)
 {
@@ -394,8 +394,8 @@ GridLayout make_layout(std::size_t entries, std::uint32_t resolution, bool sorte
     const double limit = physical_memory_bytes();
     if (bytes > limit)
         throw Error("HBIG of " + std::to_string(entries) + " entries at resolution " +
-                    std::to_string(resolution) + " needs " + mib(bytes) + ", more than the " +
-                    mib(limit) + " of memory this machine has");
+                    std::to_string(resolution) + " needs " + mib_string(bytes) + ", more than the " +
+                    mib_string(limit) + " of memory this machine has");
     return L;
 }
 
@@ -461,7 +461,7 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         try {
             reset(L, bounds);
         } catch (const std::bad_alloc&) {
-            throw Error("cannot allocate " + mib(double(L.bytes())) + " for the HBIG of " +
+            throw Error("cannot allocate " + mib_string(double(L.bytes())) + " for the HBIG of " +
                         std::to_string(n) + " entries at resolution " + std::to_string(L.resolution));
         }
         PooledScratch pooled;

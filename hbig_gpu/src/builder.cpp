@@ -23,14 +23,6 @@ double ms_since(Clock::time_point t0)
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string mib(double bytes)
-{
-    std::ostringstream s;
-    s.precision(1);
-    s << std::fixed << bytes / (1024.0 * 1024.0) << " MiB";
-    return s.str();
-}
-
 /// Timestamp slots of one build.
 enum Stamp : std::uint32_t {
     kUploadBegin,
@@ -302,7 +294,7 @@ void GpuBuilder::Impl::ensure(DeviceBuffer& b, VkDeviceSize bytes, bool host_acc
     VkDeviceMemory mem = VK_NULL_HANDLE;
     const VkResult r = vkAllocateMemory(device, &mi, nullptr, &mem);
     if (r != VK_SUCCESS)
-        throw Error("Vulkan device " + c.info.name + " cannot allocate a buffer of " + mib(double(req.size)) +
+        throw Error("Vulkan device " + c.info.name + " cannot allocate a buffer of " + mib_string(double(req.size)) +
                     " (" + vk::result_name(r) + ")");
     b.memory = {device, mem};
     HBIG_VK_CHECK(vkBindBufferMemory(device, buf, mem, 0));
@@ -329,9 +321,9 @@ void GpuBuilder::Impl::check_limits(const GridLayout& L) const
     for (const auto& b : need) {
         if (b.bytes > range || b.bytes > alloc)
             throw Error("GPU build of " + std::to_string(L.entries) + " entries at resolution " +
-                        std::to_string(L.resolution) + " needs a " + b.what + " buffer of " + mib(b.bytes) +
-                        ", more than " + c.info.name + " allows (maxStorageBufferRange " + mib(range) +
-                        ", maxMemoryAllocationSize " + mib(alloc) + "); lower the resolution or build on the CPU");
+                        std::to_string(L.resolution) + " needs a " + b.what + " buffer of " + mib_string(b.bytes) +
+                        ", more than " + c.info.name + " allows (maxStorageBufferRange " + mib_string(range) +
+                        ", maxMemoryAllocationSize " + mib_string(alloc) + "); lower the resolution or build on the CPU");
     }
 }
 
@@ -652,7 +644,7 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
     try {
         grid.reset(L, bounds);
     } catch (const std::bad_alloc&) {
-        throw Error("cannot allocate " + mib(double(L.bytes())) + " for the HBIG of " + std::to_string(n) +
+        throw Error("cannot allocate " + mib_string(double(L.bytes())) + " for the HBIG of " + std::to_string(n) +
                     " entries at resolution " + std::to_string(L.resolution));
     }
     if (n == 0) {  // nothing to build: every array is empty

@@ -122,6 +122,9 @@ struct GridLayout {
     }
 };
 
+/// A byte count as "12.3 MiB", for messages that name a size.
+std::string mib_string(double bytes);
+
 /// Checks R, n and the size; throws Error naming the size when the machine
 /// cannot hold it (more than its physical memory) or the arithmetic would
 /// overflow.
