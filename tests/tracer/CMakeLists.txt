@@ -11,3 +11,6 @@ add_dependencies(tracer_badinput_test hbig)
 add_dependencies(tracer_render_test hbig)
 hbig_add_suite(tracer_golden_test SOURCES golden_test.cpp golden_util.cpp tracer_test_util.cpp
   LIBS hbig_tracer LABELS golden)
+hbig_add_suite(tracer_quilt_test SOURCES quilt_test.cpp tracer_test_util.cpp
+  LIBS hbig_tracer LABELS unit)
+add_dependencies(tracer_quilt_test hbig)

@@ -121,25 +121,6 @@ TEST(ClosedForm, DiffuseSphereFurnaceHasRadianceOne)
     for (std::size_t i = 0; i < direct.rgba.size(); i += 4) EXPECT_NEAR(direct.rgba[i], 0.5f, 0.005f);
 }
 
-/// A Cornell box with 2,048 scattered lights (plus its own), written once per test.
-std::filesystem::path many_lights_scene(const std::filesystem::path& dir)
-{
-    write_gltf_model(make_cornell(), dir / "cornell.glb");
-    tinygltf::Model model = load_gltf_model(dir / "cornell.glb");
-    scatter_lights(model, load_scene(dir / "cornell.glb"), 2048, 11, 24.0f, 5.0f / 256.0f);
-    write_gltf_model(model, dir / "many.glb");
-    return dir / "many.glb";
-}
-
-void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what)
-{
-    EXPECT_EQ(a.rgba, b.rgba) << what;
-    EXPECT_EQ(a.albedo, b.albedo) << what;
-    EXPECT_EQ(a.normal, b.normal) << what;
-    EXPECT_EQ(a.depth, b.depth) << what;
-    EXPECT_EQ(a.in_range, b.in_range) << what;
-}
-
 TEST(Determinism, EveryExactStrategyGivesTheSameImage)
 {
     const auto dir = fresh_dir();

@@ -3,6 +3,8 @@
 #include "embree/embree.h"
 #include "render/light_set.h"
 #include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scenegen/scenes.h"
 
 #include <gtest/gtest.h>
 
@@ -107,6 +109,24 @@ RenderImage render_file(const std::filesystem::path& file, const RenderRequest& 
                                    r.settings.height);
     RenderCounters counters;
     return render_image(scene, geometry, lights, camera, r.settings, counters);
+}
+
+std::filesystem::path many_lights_scene(const std::filesystem::path& dir)
+{
+    write_gltf_model(make_cornell(), dir / "cornell.glb");
+    tinygltf::Model model = load_gltf_model(dir / "cornell.glb");
+    scatter_lights(model, load_scene(dir / "cornell.glb"), 2048, 11, 24.0f, 5.0f / 256.0f);
+    write_gltf_model(model, dir / "many.glb");
+    return dir / "many.glb";
+}
+
+void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what)
+{
+    EXPECT_EQ(a.rgba, b.rgba) << what;
+    EXPECT_EQ(a.albedo, b.albedo) << what;
+    EXPECT_EQ(a.normal, b.normal) << what;
+    EXPECT_EQ(a.depth, b.depth) << what;
+    EXPECT_EQ(a.in_range, b.in_range) << what;
 }
 
 std::size_t file_count(const std::filesystem::path& dir)

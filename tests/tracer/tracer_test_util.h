@@ -36,6 +36,13 @@ struct RenderRequest {
 };
 RenderImage render_file(const std::filesystem::path& file, const RenderRequest& request);
 
+/// A Cornell box with 2,048 scattered lights (plus its own), written to
+/// dir/many.glb; returns that path.
+std::filesystem::path many_lights_scene(const std::filesystem::path& dir);
+
+/// Every layer of a equals b's, bit for bit (what names the case).
+void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what);
+
 /// Count of files in dir (to check that nothing partial was left).
 std::size_t file_count(const std::filesystem::path& dir);
 

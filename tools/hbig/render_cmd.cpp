@@ -33,20 +33,21 @@ namespace {
 
 struct RenderOptions {
     std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", build = "gpu", sort = "auto", hierarchy = "auto",
-                                 light_sampling = "all", cropwindow, pixelbounds, aov = "all", stats;
+                                 light_sampling = "all", cropwindow, pixelbounds, aov = "all", stats, views = "1x1", shadows = "on";
     int spp = 16, max_depth = 5;
     unsigned threads = 0;
     std::uint64_t seed = 0;
     std::uint32_t resolution = kDefaultResolution;
-    float cutoff = kDefaultLightCutoff;
-    bool quiet = false, half = false;
+    float cutoff = kDefaultLightCutoff, view_offset = 0.1f;
+    bool quiet = false, half = false, shade_candidates = false;
 };
 
 Toggle parse_toggle(const std::string& v) { return v == "on" ? Toggle::On : v == "off" ? Toggle::Off : Toggle::Auto; }
 
 void print_notice(const std::string& s) { std::cerr << "hbig render: " << s << "\n"; }
 
-std::pair<int, int> parse_res(const std::string& s)
+/// "WxH" with 1 <= W, H <= limit; what names the option in the message.
+std::pair<int, int> parse_size(const std::string& s, const char* what, int limit)
 {
     const std::size_t x = s.find('x');
     int w = 0, h = 0;
@@ -55,8 +56,9 @@ std::pair<int, int> parse_res(const std::string& s)
         return ec == std::errc() && end == t.data() + t.size();
     };
     if (x == std::string::npos || !number(std::string_view(s).substr(0, x), w) || !number(std::string_view(s).substr(x + 1), h) ||
-        w < 1 || h < 1 || w > 32768 || h > 32768)
-        throw InputError("--res '" + s + "': expected WxH with 1 <= W, H <= 32768");
+        w < 1 || h < 1 || w > limit || h > limit)
+        throw InputError(std::string(what) + " '" + s + "': expected " + (std::string(what) == "--views" ? "CxR" : "WxH") +
+                         " with 1 <= each <= " + std::to_string(limit));
     return {w, h};
 }
 
@@ -179,10 +181,18 @@ void check_strategy(const std::string& spec)
 int run_render(const RenderOptions& o)
 {
     Stopwatch total;
-    const auto [width, height] = parse_res(o.res);
+    const auto [view_width, view_height] = parse_size(o.res, "--res", 32768);
+    const auto [view_cols, view_rows] = parse_size(o.views, "--views", 256);
+    const int width = view_width * view_cols, height = view_height * view_rows;
+    if (width > 65536 || height > 65536)
+        throw InputError("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(width) + "x" +
+                         std::to_string(height) + ") may be at most 65536 pixels wide and high");
+    if (!std::isfinite(o.view_offset)) throw InputError("--view-offset: expected a finite number");
     RenderSettings settings;
     settings.width = width;
     settings.height = height;
+    settings.view_cols = view_cols;
+    settings.view_rows = view_rows;
     settings.bounds = parse_window(o, width, height);
     check_image_memory(settings.bounds);
     settings.spp = o.spp;
@@ -190,6 +200,8 @@ int run_render(const RenderOptions& o)
     settings.threads = o.threads;
     settings.integrator.max_depth = o.max_depth;
     settings.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
+    settings.integrator.shadows = o.shadows == "on";
+    settings.integrator.shade_candidates = o.shade_candidates;
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
     check_strategy(o.lights);
@@ -235,17 +247,20 @@ int run_render(const RenderOptions& o)
     settings.integrator.decals = decals.get();
     const LookupStats* ds = decals && decals->lookup() ? &decals->lookup()->stats() : nullptr;
 
-    const PerspectiveCamera cam(camera, width, height);
+    // One camera, or the quilt's; every view shares the lookups built above.
+    const std::vector<PerspectiveCamera> views = quilt_cameras(camera, view_width, view_height, view_cols, view_rows, o.view_offset);
+    const PerspectiveCamera cam(camera, view_width, view_height);
     Progress progress(o.quiet);
     settings.progress = [&progress](double f) { progress(f); };
     RenderCounters counters;
     phase = Stopwatch();
-    const RenderImage image = render_image(scene, geometry, lights, cam, settings, counters);
+    const RenderImage image = render_image(scene, geometry, lights, views, settings, counters);
     const double render_ms = phase.ms();
 
     const LookupStats* ls = lights.lookup() ? &lights.lookup()->stats() : nullptr;
     ExrMetadata meta;
     meta.floats = {{"renderTimeSeconds", float(render_ms / 1000.0)},
+                   {"hbig:viewOffset", o.view_offset},
                    {"hbig:time:load_s", float(load_ms / 1000.0)},
                    {"hbig:time:bvh_s", float(bvh_ms / 1000.0)},
                    {"hbig:time:lights_build_s", float(lights_ms / 1000.0)},
@@ -267,6 +282,9 @@ int run_render(const RenderOptions& o)
                     {"hbig:camera", camera.name},
                     {"hbig:lights", o.lights},
                     {"hbig:lightSampling", o.light_sampling},
+                    {"hbig:views", o.views},
+                    {"hbig:shadows", o.shadows},
+                    {"hbig:shadeCandidates", o.shade_candidates ? "on" : "off"},
                     {"hbig:build", ls ? ls->backend : std::string("none")},
                     {"hbig:seed", std::to_string(o.seed)},
                     {"hbig:decals", decals ? o.decals : std::string("none")},
@@ -290,6 +308,10 @@ int run_render(const RenderOptions& o)
         j["output"] = o.output;
         j["width"] = width;
         j["height"] = height;
+        j["views"] = {view_cols, view_rows};
+        j["view_offset"] = o.view_offset;
+        j["shadows"] = o.shadows == "on";
+        j["shade_candidates"] = o.shade_candidates;
         j["window"] = {settings.bounds.x0, settings.bounds.x1, settings.bounds.y0, settings.bounds.y1};
         j["spp"] = o.spp;
         j["threads"] = o.threads;
@@ -331,7 +353,8 @@ int run_render(const RenderOptions& o)
     }
     if (!o.quiet) {
         std::cerr << std::fixed << std::setprecision(3) << "hbig render: wrote " << o.output << " (" << settings.bounds.width() << "x"
-                  << settings.bounds.height() << ", " << o.spp << " spp, " << lights.entries() << " of " << scene.lights.size()
+                  << settings.bounds.height() << (view_cols * view_rows > 1 ? ", quilt of " + o.views + " views" : std::string()) << ", "
+                  << o.spp << " spp, " << lights.entries() << " of " << scene.lights.size()
                   << " lights, " << o.lights << ")\n"
                   << "hbig render: time load " << load_ms / 1000 << "s, bvh " << bvh_ms / 1000 << "s, lights " << lights_ms / 1000
                   << "s, render " << render_ms / 1000 << "s, write " << write_ms / 1000 << "s, total " << total.ms() / 1000 << "s; "
@@ -355,7 +378,16 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("scene", o->scene, "Scene file")->required();
     r->add_option("-o,--output", o->output, "Output .exr")->required();
     r->add_option("--spp", o->spp, "Samples per pixel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-    r->add_option("--res", o->res, "Full frame size WxH")->capture_default_str();
+    r->add_option("--res", o->res, "Frame size WxH (of each view in a quilt)")->capture_default_str();
+    r->add_option("--views", o->views, "A quilt of CxR views tiled into one image, all sharing one lookup build")->capture_default_str();
+    r->add_option("--view-offset", o->view_offset, "Quilt: distance between neighbouring views' cameras, along the camera's right and up axes")
+        ->capture_default_str();
+    r->add_option("--shadows", o->shadows, "off: no shadow rays, every light in range counts as visible")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
+    r->add_flag("--shade-candidates", o->shade_candidates,
+                "Evaluate every candidate the light lookup returns, not only the lights in range (same image; the time shows the "
+                "lookup's false positives)");
     r->add_option("--threads", o->threads, "Threads (0 = all cores)")->check(CLI::Range(0u, 4096u))->capture_default_str();
     r->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     r->add_option("--camera", o->camera, "Camera name or index (default: the scene's first)");

@@ -41,6 +41,21 @@ glm::mat4 PerspectiveCamera::world_to_ndc() const
     return p * world_to_camera_;
 }
 
+std::vector<PerspectiveCamera> quilt_cameras(const Camera& camera, int view_width, int view_height, int cols, int rows,
+                                             float offset)
+{
+    std::vector<PerspectiveCamera> views;
+    views.reserve(std::size_t(cols) * std::size_t(rows));
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+            Camera moved = camera;
+            const glm::vec3 shift((float(c) - 0.5f * float(cols - 1)) * offset, (0.5f * float(rows - 1) - float(r)) * offset, 0.0f);
+            moved.camera_to_world = camera.camera_to_world * glm::translate(glm::mat4(1.0f), shift);
+            views.emplace_back(moved, view_width, view_height);
+        }
+    return views;
+}
+
 Camera default_camera(const Box& b)
 {
     const glm::vec3 lo(b.lo.x, b.lo.y, b.lo.z), hi(b.hi.x, b.hi.y, b.hi.z);

@@ -5,6 +5,8 @@
 
 #include <glm/glm.hpp>
 
+#include <vector>
+
 namespace hbig {
 
 struct Ray {
@@ -30,6 +32,14 @@ private:
     float tan_half_ = 1, aspect_ = 1, znear_ = 0.01f;
     int width_, height_;
 };
+
+/// The cameras of a quilt of cols x rows views (DESIGN.md §7 `--views`),
+/// row-major from the top-left: view (c, r) is the camera moved by
+/// ((c - (cols-1)/2) * offset, ((rows-1)/2 - r) * offset) along its own right
+/// and up axes, looking the same way (parallel, as a light-field camera
+/// array), each on a view_width x view_height frame.
+std::vector<PerspectiveCamera> quilt_cameras(const Camera& camera, int view_width, int view_height, int cols, int rows,
+                                             float offset);
 
 /// A camera that frames bounds from +Z (a scene without cameras).
 Camera default_camera(const Box& bounds);

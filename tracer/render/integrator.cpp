@@ -56,9 +56,11 @@ bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
 }
 
 glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
-                                   PathScratch& s, PathCounters& counters) const
+                                   PathScratch& s, PathCounters& counters, std::uint32_t& in_range) const
 {
-    // Unshadowed contribution of every light in range, in ascending light order.
+    // Unshadowed contribution of every light in the list, in ascending light
+    // order. With shade_candidates the list holds lights out of range too:
+    // their attenuation window is exactly 0, so they add exact zeros.
     s.contributions.resize(s.in_range.size());
     float total = 0.0f;
     for (std::size_t k = 0; k < s.in_range.size(); ++k) {
@@ -66,6 +68,10 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         const glm::vec3 v = l.position - hit.p;
         const float d2 = glm::dot(v, v);
         glm::vec3 c(0.0f);
+        if (settings_.shade_candidates) {
+            const float r = lights_.radius(s.in_range[k]);
+            in_range += d2 < r * r && (l.type != LightType::Spot || -glm::dot(l.direction, v) >= l.cos_outer * std::sqrt(d2));
+        }
         if (d2 > 0.0f) {
             const glm::vec3 wi = v / std::sqrt(d2);
             const float cos_s = glm::dot(hit.ns, wi);
@@ -82,6 +88,10 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     if (settings_.light_sampling == LightSampling::All) {
         for (std::size_t k = 0; k < s.in_range.size(); ++k) {
             if (weight(s.contributions[k]) <= 0.0f) continue;
+            if (!settings_.shadows) {
+                sum += s.contributions[k];
+                continue;
+            }
             ++counters.shadow_rays;
             if (visible(hit, lights_.light(s.in_range[k]).position)) sum += s.contributions[k];
         }
@@ -99,9 +109,9 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         if (u < run) break;
     }
     if (chosen == s.in_range.size()) return sum;
-    ++counters.shadow_rays;
     const float pmf = weight(s.contributions[chosen]) / total;
-    if (visible(hit, lights_.light(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    if (settings_.shadows) ++counters.shadow_rays;
+    if (!settings_.shadows || visible(hit, lights_.light(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
     return sum;
 }
 
@@ -122,23 +132,26 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         const DecalQuery decals = settings_.decals ? apply_decals(*settings_.decals, hit, v, scratch, counters) : DecalQuery{};
         Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
 
-        const std::size_t candidates = lights_.in_range(hit.p, scratch.candidates, scratch.in_range);
+        const std::size_t candidates = settings_.shade_candidates ? lights_.candidates(hit.p, scratch.candidates, scratch.in_range)
+                                                                  : lights_.in_range(hit.p, scratch.candidates, scratch.in_range);
+        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
+        std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
+        const glm::vec3 direct = direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
         ++counters.shading_points;
         counters.candidates += candidates;
-        counters.in_range += scratch.in_range.size();
+        counters.in_range += in_range;
         if (depth == 0) {
             out.hit = true;
             out.albedo = v.base_color;
             out.normal = hit.ns;
             out.depth = camera.depth(hit.p);
             out.candidates = std::uint32_t(candidates);
-            out.in_range = std::uint32_t(scratch.in_range.size());
+            out.in_range = in_range;
             out.decals = decals.applied;
             out.decals_dropped = decals.dropped;
         }
         out.radiance += beta * v.emission;
-        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
-        out.radiance += beta * direct_light(hit, wo, bsdf, rng, scratch, counters);
+        out.radiance += beta * direct;
         if (depth >= settings_.max_depth) break;
 
         const float u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();

@@ -28,6 +28,14 @@ struct IntegratorSettings {
     LightSampling light_sampling = LightSampling::All;
     /// The scene's decals, applied at every surface hit; nullptr: none (no query).
     const DecalSet* decals = nullptr;
+    /// false: no shadow rays, every light counts as visible (--shadows off,
+    /// the paper's forward-rasterizer multi-view case).
+    bool shadows = true;
+    /// true: next-event estimation evaluates every candidate the lookup
+    /// returns, not only the lights in range (--shade-candidates); a light out
+    /// of range contributes exactly zero, so the image is the same and only
+    /// the time shows the lookup's false positives.
+    bool shade_candidates = false;
 };
 
 /// What one camera sample found.
@@ -64,9 +72,12 @@ public:
                      std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const;
 
 private:
-    /// NEE at a hit (normals already facing wo).
+    /// NEE at a hit (normals already facing wo) to the lights in
+    /// scratch.in_range (ascending). Returns the radiance; counts the lights
+    /// in range among them into in_range (only for shade_candidates, where
+    /// the list holds every candidate).
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
-                           PathScratch& scratch, PathCounters& counters) const;
+                           PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
     bool visible(const SurfaceHit& hit, glm::vec3 target) const;
 
     const Scene& scene_;

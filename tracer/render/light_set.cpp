@@ -64,4 +64,16 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
     return scratch.size();
 }
 
+std::size_t LightSet::candidates(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
+{
+    out.clear();
+    if (!lookup_) return 0;
+    scratch.clear();
+    lookup_->candidates(Vec3{p.x, p.y, p.z}, scratch);
+    std::sort(scratch.begin(), scratch.end());
+    out.reserve(scratch.size());
+    for (std::uint32_t e : scratch) out.push_back(entry_light_[e]);
+    return out.size();
+}
+
 }  // namespace hbig

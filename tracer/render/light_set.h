@@ -30,6 +30,10 @@ public:
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.
     std::size_t in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
 
+    /// Fills out with every candidate the lookup returns for p, as ascending
+    /// light indices, untested (--shade-candidates). Returns their count.
+    std::size_t candidates(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
+
     const PunctualLight& light(std::uint32_t i) const { return (*lights_)[i]; }
     float radius(std::uint32_t i) const { return radius_[i]; }
     /// Lights that became entries (the others are culled).

@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include <atomic>
+#include <cassert>
 #include <limits>
 #include <mutex>
 
@@ -26,6 +27,17 @@ struct Accumulator {
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
                          const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters)
 {
+    RenderSettings one = settings;
+    one.view_cols = one.view_rows = 1;
+    return render_image(scene, geometry, lights, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
+}
+
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
+                         std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters)
+{
+    const int view_w = settings.width / settings.view_cols, view_h = settings.height / settings.view_rows;
+    assert(views.size() == std::size_t(settings.view_cols) * std::size_t(settings.view_rows));
+    assert(view_w * settings.view_cols == settings.width && view_h * settings.view_rows == settings.height);
     RenderImage img;
     img.full_width = settings.width;
     img.full_height = settings.height;
@@ -59,11 +71,14 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
             for (int x = b.x0 + tx * kTile; x < std::min(b.x1, b.x0 + (tx + 1) * kTile); ++x) {
                 // The pixel key is its place in the full frame: crops render the same pixels.
                 const std::uint64_t key = std::uint64_t(y) * std::uint64_t(settings.width) + std::uint64_t(x);
+                const int vc = x / view_w, vr = y / view_h;
+                const PerspectiveCamera& camera = views[std::size_t(vr) * std::size_t(settings.view_cols) + std::size_t(vc)];
+                const float fx = float(x - vc * view_w), fy = float(y - vr * view_h);
                 Accumulator acc;
                 for (int s = 0; s < settings.spp; ++s) {
                     Rng rng(settings.seed, key, std::uint32_t(s), 0);
                     const float jx = settings.jitter ? rng.uniform() : 0.5f, jy = settings.jitter ? rng.uniform() : 0.5f;
-                    const Ray ray = camera.generate(float(x) + jx, float(y) + jy);
+                    const Ray ray = camera.generate(fx + jx, fy + jy);
                     const PathSample ps = integrator.trace(ray, camera, settings.seed, key, std::uint32_t(s), scratch, pc);
                     acc.radiance += ps.radiance;
                     acc.candidates += ps.candidates;

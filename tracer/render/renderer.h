@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 namespace hbig {
@@ -19,7 +20,10 @@ struct PixelBounds {
 };
 
 struct RenderSettings {
-    int width = 640, height = 360;  ///< the full frame
+    int width = 640, height = 360;  ///< the full frame (a quilt: all its views)
+    /// A quilt of view_cols x view_rows views, each (width / view_cols) x
+    /// (height / view_rows) pixels, tiled row-major from the top-left.
+    int view_cols = 1, view_rows = 1;
     PixelBounds bounds;             ///< empty: the full frame
     int spp = 16;
     std::uint64_t seed = 0;
@@ -49,8 +53,15 @@ struct RenderCounters {
     std::uint64_t camera_rays = 0;
 };
 
-/// Renders; throws nothing but std::bad_alloc.
+/// Renders one view; throws nothing but std::bad_alloc.
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
                          const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters);
+
+/// Renders a quilt: views holds view_cols x view_rows cameras (row-major,
+/// e.g. from quilt_cameras), each made for one view's frame; width and
+/// height are multiples of view_cols and view_rows. The random streams are
+/// keyed by the pixel's place in the whole quilt.
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
+                         std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters);
 
 }  // namespace hbig
