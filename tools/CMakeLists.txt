@@ -7,6 +7,8 @@ add_executable(hbig
   hbig/bench_cmd.cpp
   hbig/bench_common.cpp
   hbig/bench_gpu_cmd.cpp
+  hbig/bench_render.cpp
+  hbig/bench_studies_cmd.cpp
   hbig/bench_stress_cmd.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp

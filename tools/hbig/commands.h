@@ -15,6 +15,8 @@ void add_bench_gpu_command(CLI::App& app, int& status);
 void add_bench_build_command(CLI::App& app, int& status);
 /// Adds `bench stress` under the `bench` subcommand.
 void add_bench_stress_command(CLI::App& app, int& status);
+/// Adds `bench lights|decals|ablation|error` (rendering studies) under `bench`.
+void add_bench_studies_commands(CLI::App& app, int& status);
 void add_render_command(CLI::App& app, int& status);
 void add_scene_command(CLI::App& app, int& status);
 

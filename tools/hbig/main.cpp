@@ -17,6 +17,7 @@ int main(int argc, char** argv)
     hbig::add_bench_gpu_command(app, status);
     hbig::add_bench_build_command(app, status);
     hbig::add_bench_stress_command(app, status);
+    hbig::add_bench_studies_commands(app, status);
     hbig::add_render_command(app, status);
     hbig::add_scene_command(app, status);
     try {

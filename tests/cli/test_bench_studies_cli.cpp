@@ -1,0 +1,102 @@
+// The rendering studies of `hbig bench` (lights, decals, ablation, error)
+// run with --quick, write their tables and plots, and report what they must:
+// every exact strategy renders the reference's image, embree-anyhit:K's
+// error falls as K grows, the ablation's variants see the same candidates.
+// Nothing here asserts a speed.
+#include "run_hbig.h"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+namespace hbig::test {
+namespace {
+
+nlohmann::json run_study(const std::string& study, const std::filesystem::path& dir)
+{
+    const std::string out = (dir / study).string();
+    const RunResult r = run_hbig("bench " + study + " --quick --work '" + (dir / "work").string() + "' --out '" + out + "'", dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(out + ".csv"));
+    const nlohmann::json j = nlohmann::json::parse(slurp(out + ".json"));
+    EXPECT_FALSE(j["context"]["machine"].get<std::string>().empty());
+    for (const auto& row : j["rows"])
+        for (const char* key : {"strategy", "builder", "threads", "machine", "resolution"}) EXPECT_TRUE(row.contains(key)) << key << row.dump();
+    return j;
+}
+
+TEST(BenchStudies, LightsEveryExactStrategyRendersTheReferenceImage)
+{
+    const auto dir = scratch_dir("bench_lights");
+    const nlohmann::json j = run_study("lights", dir);
+    ASSERT_EQ(j["rows"].size(), 2u * 2u * 5u);  // two counts, path and multi-view, five strategies
+    std::set<std::string> contexts;
+    for (const auto& row : j["rows"]) {
+        contexts.insert(row["context"].get<std::string>());
+        EXPECT_TRUE(row["identical"].get<bool>()) << row.dump();
+        EXPECT_EQ(row["same_image_as"], "brute") << row.dump();
+        EXPECT_GT(row["render_ms"].get<double>(), 0.0);
+        EXPECT_GE(row["candidates_per_point"].get<double>(), row["in_range_per_point"].get<double>()) << row.dump();
+    }
+    EXPECT_EQ(contexts, (std::set<std::string>{"path", "multiview"}));
+    EXPECT_TRUE(j["context"]["ratios_at_largest"]["multiview"].contains("grid:32"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "lights_multiview.png"));
+}
+
+TEST(BenchStudies, DecalsExactStrategiesMatchBruteAndAnyhitCountsItsDrops)
+{
+    const auto dir = scratch_dir("bench_decals");
+    const nlohmann::json j = run_study("decals", dir);
+    ASSERT_EQ(j["rows"].size(), 2u * 6u);
+    for (const auto& row : j["rows"]) {
+        const std::string s = row["strategy"];
+        if (s.starts_with("embree-anyhit")) {
+            // It differs exactly when it dropped something.
+            EXPECT_EQ(row["decals_dropped"].get<double>() > 0, row["differing_pixels_percent"].get<double>() > 0) << row.dump();
+        } else {
+            EXPECT_EQ(row["differing_pixels_percent"], 0.0) << row.dump();
+            EXPECT_EQ(row["rmse"], 0.0) << row.dump();
+            EXPECT_EQ(row["decals_dropped"], 0) << row.dump();
+        }
+    }
+}
+
+TEST(BenchStudies, AblationVariantsSeeTheSameCandidates)
+{
+    const auto dir = scratch_dir("bench_ablation");
+    const nlohmann::json j = run_study("ablation", dir);
+    ASSERT_EQ(j["rows"].size(), 2u * 4u);  // two contexts, sort x hierarchy
+    std::map<std::string, double> candidates;
+    for (const auto& row : j["rows"]) {
+        const std::string context = row["context"];
+        if (!candidates.count(context)) candidates[context] = row["candidates_per_point"];
+        EXPECT_EQ(row["candidates_per_point"], candidates[context]) << row.dump();
+        EXPECT_EQ(row["total_ms"].get<double>() > row["render_ms"].get<double>(), true) << row.dump();
+    }
+    EXPECT_EQ(j["context"]["render_ratios"]["multiview"].size(), 3u);
+}
+
+TEST(BenchStudies, ErrorStudiesShowErrorFallingWithCostAndNoneForAnExactLookup)
+{
+    const auto dir = scratch_dir("bench_error");
+    const nlohmann::json j = run_study("error", dir);
+    std::map<std::string, std::vector<nlohmann::json>> by;
+    for (const auto& row : j["rows"]) by[row["study"].get<std::string>()].push_back(row);
+    ASSERT_EQ(by["cutoff"].size(), 6u);
+    // A smaller cutoff (larger radii) comes nearer the reference.
+    EXPECT_LT(by["cutoff"].back()["rmse"].get<double>(), by["cutoff"].front()["rmse"].get<double>());
+    ASSERT_EQ(by["sampling"].size(), 4u);
+    for (const auto& row : by["sampling"]) EXPECT_GT(row["rmse"].get<double>(), 0.0);
+    ASSERT_EQ(by["anyhit"].size(), 5u);
+    EXPECT_EQ(by["anyhit"][0]["rmse"], 0.0);  // embree itself
+    EXPECT_GE(by["anyhit"][1]["decals_dropped"].get<double>(), by["anyhit"][4]["decals_dropped"].get<double>());
+    ASSERT_EQ(by["resolution"].size(), 2u);
+    for (const auto& row : by["resolution"]) EXPECT_EQ(row["rmse"], 0.0) << "resolution must not change the image";
+    EXPECT_GT(by["resolution"][0]["candidates_per_point"].get<double>(), by["resolution"][1]["candidates_per_point"].get<double>());
+}
+
+}  // namespace
+}  // namespace hbig::test

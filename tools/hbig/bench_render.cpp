@@ -1,0 +1,146 @@
+#include "bench_render.h"
+
+#include "lookup/timer.h"
+#include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scene/light.h"
+#include "scenegen/scenes.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hbig::bench {
+namespace {
+
+constexpr std::uint64_t kScatterSeed = 1;
+constexpr float kReach = 24.0f;  // as `hbig scene scatter`
+
+double per_point(std::uint64_t n, const RenderCounters& c)
+{
+    return double(n) / double(std::max<std::uint64_t>(c.paths.shading_points, 1));
+}
+
+}  // namespace
+
+std::filesystem::path scattered_scene(const std::filesystem::path& work, const std::filesystem::path& base, std::uint32_t lights,
+                                      std::uint32_t decals)
+{
+    std::filesystem::create_directories(work);
+    std::filesystem::path from = base;
+    if (from.empty()) {
+        from = work / "atrium.glb";
+        if (!std::filesystem::exists(from)) write_gltf_model(make_atrium(), from);
+    }
+    const std::filesystem::path file =
+        work / (from.stem().string() + "_l" + std::to_string(lights) + "_d" + std::to_string(decals) + ".glb");
+    if (std::filesystem::exists(file)) return file;
+    tinygltf::Model model = load_gltf_model(from);
+    const Scene scene = load_scene(from);
+    if (lights) scatter_lights(model, scene, lights, kScatterSeed, kReach, kDefaultLightCutoff);
+    if (decals) scatter_decals(model, scene, decals, kScatterSeed);
+    write_gltf_model(model, file);
+    return file;
+}
+
+LoadedScene::LoadedScene(const std::filesystem::path& file, unsigned threads)
+    : scene(load_scene(file)),
+      device(threads),
+      geometry(scene, device),
+      camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0])
+{
+}
+
+Frame multiview_frame(int view_width, int view_height, int cols, int rows, unsigned threads)
+{
+    Frame f;
+    f.width = view_width;
+    f.height = view_height;
+    f.cols = cols;
+    f.rows = rows;
+    f.threads = threads;
+    f.integrator.max_depth = 0;
+    f.integrator.shadows = false;
+    f.integrator.shade_candidates = true;
+    return f;
+}
+
+double RenderRun::candidates_per_point() const { return per_point(counters.paths.candidates, counters); }
+double RenderRun::in_range_per_point() const { return per_point(counters.paths.in_range, counters); }
+double RenderRun::decal_candidates_per_point() const { return per_point(counters.paths.decal_candidates, counters); }
+double RenderRun::decals_applied_per_point() const { return per_point(counters.paths.decals_applied, counters); }
+
+RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& frame)
+{
+    LookupOptions lo;
+    lo.backend = st.backend;
+    lo.hbig = st.hbig;
+    lo.hbig.threads = frame.threads;
+    RenderRun run;
+    // Builds: the median of build_repeats, then the one the render uses.
+    std::vector<double> light_ms, decal_ms;
+    std::unique_ptr<LightSet> lights;
+    std::unique_ptr<DecalSet> decals;
+    for (int r = 0; r < std::max(1, st.build_repeats); ++r) {
+        Stopwatch clock;
+        lights = std::make_unique<LightSet>(s.scene, st.cutoff, st.lights, lo);
+        light_ms.push_back(clock.ms());
+        if (!st.decals.empty()) {
+            clock = Stopwatch();
+            decals = make_decal_set(s.scene, st.decals, lo);
+            decal_ms.push_back(clock.ms());
+        }
+    }
+    std::sort(light_ms.begin(), light_ms.end());
+    std::sort(decal_ms.begin(), decal_ms.end());
+    run.lights_build_ms = light_ms[light_ms.size() / 2];
+    run.decals_build_ms = decal_ms.empty() ? 0.0 : decal_ms[decal_ms.size() / 2];
+    if (lights->lookup()) run.lights_stats = lights->lookup()->stats();
+    if (decals && decals->lookup()) run.decals_stats = decals->lookup()->stats();
+    run.light_entries = lights->entries();
+    run.decal_entries = decals ? decals->entries() : 0;
+
+    RenderSettings settings;
+    settings.width = frame.width * frame.cols;
+    settings.height = frame.height * frame.rows;
+    settings.view_cols = frame.cols;
+    settings.view_rows = frame.rows;
+    settings.spp = frame.spp;
+    settings.seed = frame.seed;
+    settings.threads = frame.threads;
+    settings.integrator = frame.integrator;
+    settings.integrator.decals = decals.get();
+    const std::vector<PerspectiveCamera> views = quilt_cameras(s.camera, frame.width, frame.height, frame.cols, frame.rows, frame.offset);
+    Stopwatch clock;
+    run.image = render_image(s.scene, s.geometry, *lights, views, settings, run.counters);
+    run.render_ms = clock.ms();
+    return run;
+}
+
+ImageError image_error(const RenderImage& image, const RenderImage& reference)
+{
+    ImageError e;
+    const std::size_t pixels = reference.rgba.size() / 4;
+    if (image.rgba.size() != reference.rgba.size() || pixels == 0) {
+        e.differing_fraction = 1;
+        e.rmse = INFINITY;
+        return e;
+    }
+    std::size_t differing = 0;
+    double squares = 0;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        bool differs = false;
+        for (std::size_t c = 0; c < 3; ++c) {
+            const double d = double(image.rgba[i * 4 + c]) - double(reference.rgba[i * 4 + c]);
+            squares += d * d;
+            differs = differs || image.rgba[i * 4 + c] != reference.rgba[i * 4 + c];
+        }
+        differing += differs ? 1 : 0;
+    }
+    e.differing_fraction = double(differing) / double(pixels);
+    e.rmse = std::sqrt(squares / double(pixels * 3));
+    e.identical = image.rgba == reference.rgba && image.albedo == reference.albedo && image.normal == reference.normal &&
+                  image.depth == reference.depth && image.in_range == reference.in_range && image.decals == reference.decals;
+    return e;
+}
+
+}  // namespace hbig::bench

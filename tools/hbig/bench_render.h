@@ -1,0 +1,83 @@
+// bench_render.h - what the rendering studies of `hbig bench` (lights,
+// decals, ablation, error) share: scenes made once and cached in a work
+// folder, one in-process render of a scene with a given lookup strategy and
+// frame, and image errors against a reference. Everything is measured in
+// this process, side by side, on the same loaded scene and Embree BVH.
+#pragma once
+
+#include "decal/decal_set.h"
+#include "embree/embree.h"
+#include "render/light_set.h"
+#include "render/renderer.h"
+#include "render/scene_geometry.h"
+#include "scene/scene.h"
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace hbig::bench {
+
+/// The scene file `base` with `lights` scattered lights and `decals`
+/// scattered decals (seed 1), made once under work and reused; base empty:
+/// the built-in atrium (also made once). Returns its path.
+std::filesystem::path scattered_scene(const std::filesystem::path& work, const std::filesystem::path& base, std::uint32_t lights,
+                                      std::uint32_t decals);
+
+/// A scene loaded once, with its BVH and camera (the first, or one that frames it).
+struct LoadedScene {
+    explicit LoadedScene(const std::filesystem::path& file, unsigned threads);
+    Scene scene;
+    EmbreeDevice device;
+    SceneGeometry geometry;
+    Camera camera;
+};
+
+/// The frame of a study: one view or a quilt, and the integrator's options.
+struct Frame {
+    int width = 320, height = 180;  ///< of one view
+    int cols = 1, rows = 1;         ///< quilt views
+    float offset = 0.1f;
+    int spp = 1;
+    std::uint64_t seed = 0;
+    IntegratorSettings integrator;  ///< decals are set by render_with
+    unsigned threads = 2;
+};
+
+/// A multi-view frame as the paper's forward case: direct light at the first
+/// hit, no shadow rays, every candidate shaded.
+Frame multiview_frame(int view_width, int view_height, int cols, int rows, unsigned threads);
+
+/// The lookups to build and their options.
+struct Strategies {
+    std::string lights = "hbig", decals;  ///< decals empty: no decal lookup (none is built)
+    Backend backend = Backend::Cpu;
+    BuildOptions hbig;  ///< resolution, sort, hierarchy (bounds are the scene's)
+    float cutoff = 5.0f / 256.0f;
+    int build_repeats = 3;  ///< builds timed (median) before the one rendered with
+};
+
+struct RenderRun {
+    RenderImage image;
+    RenderCounters counters;
+    double lights_build_ms = 0, decals_build_ms = 0, render_ms = 0;
+    LookupStats lights_stats, decals_stats;
+    std::size_t light_entries = 0, decal_entries = 0;
+    double candidates_per_point() const;
+    double in_range_per_point() const;
+    double decal_candidates_per_point() const;
+    double decals_applied_per_point() const;
+};
+
+/// Builds the strategies over s and renders frame once.
+RenderRun render_with(const LoadedScene& s, const Strategies& strategies, const Frame& frame);
+
+/// The beauty's difference to a reference of the same size.
+struct ImageError {
+    double differing_fraction = 0;  ///< pixels with any RGB difference
+    double rmse = 0;                ///< over RGB values
+    bool identical = false;         ///< every layer equal, bit for bit
+};
+ImageError image_error(const RenderImage& image, const RenderImage& reference);
+
+}  // namespace hbig::bench
