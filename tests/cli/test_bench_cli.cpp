@@ -65,12 +65,17 @@ namespace {
 TEST(BenchCli, StressQuickFindsNoFalseNegativesAtAnyOffset)
 {
     const auto dir = scratch_dir("bench_stress");
-    const RunResult r = run_hbig("bench stress --quick --csv '" + (dir / "s.csv").string() + "' --json '" +
+    const RunResult r = run_hbig("bench stress --quick --work '" + (dir / "work").string() + "' --render-csv '" +
+                                     (dir / "r.csv").string() + "' --csv '" + (dir / "s.csv").string() + "' --json '" +
                                      (dir / "s.json").string() + "' --png ''",
                                  dir);
     ASSERT_EQ(r.status, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(slurp(dir / "s.json"));
     EXPECT_EQ(j["context"]["false_negatives"], 0);
+    // Rendered: the atrium moved by every offset, each strategy's image equal to brute's
+    // (far from the origin the grid bounds once lost hit points a few ulps outside them).
+    EXPECT_EQ(j["context"]["render"]["every_strategy_same_image"], true) << j["context"]["render"].dump();
+    EXPECT_EQ(j["context"]["render"]["rows"].size(), 9u * 5u);
     EXPECT_EQ(j["rows"].size(), 9u * 6u);  // offsets 0, 1e0 .. 1e7, six strategies
     for (const auto& row : j["rows"]) {
         EXPECT_EQ(row["false_negatives"], 0) << row.dump();

@@ -50,6 +50,32 @@ LoadedScene::LoadedScene(const std::filesystem::path& file, unsigned threads)
 {
 }
 
+LoadedScene::LoadedScene(Scene loaded, unsigned threads)
+    : scene(std::move(loaded)),
+      device(threads),
+      geometry(scene, device),
+      camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0])
+{
+}
+
+Scene translated(const Scene& s, float offset)
+{
+    Scene t = s;
+    bool first = true;
+    for (TriangleMesh& m : t.meshes)
+        for (glm::vec3& p : m.positions) {
+            p += glm::vec3(offset);
+            for (int a = 0; a < 3; ++a) {
+                t.bounds.lo[a] = first ? p[a] : std::min(t.bounds.lo[a], p[a]);
+                t.bounds.hi[a] = first ? p[a] : std::max(t.bounds.hi[a], p[a]);
+            }
+            first = false;
+        }
+    for (PunctualLight& l : t.lights) l.position += glm::vec3(offset);
+    for (Camera& c : t.cameras) c.camera_to_world[3] += glm::vec4(offset, offset, offset, 0.0f);
+    return t;
+}
+
 Frame multiview_frame(int view_width, int view_height, int cols, int rows, unsigned threads)
 {
     Frame f;

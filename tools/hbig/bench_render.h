@@ -27,11 +27,16 @@ std::filesystem::path scattered_scene(const std::filesystem::path& work, const s
 /// A scene loaded once, with its BVH and camera (the first, or one that frames it).
 struct LoadedScene {
     explicit LoadedScene(const std::filesystem::path& file, unsigned threads);
+    LoadedScene(Scene loaded, unsigned threads);
     Scene scene;
     EmbreeDevice device;
     SceneGeometry geometry;
     Camera camera;
 };
+
+/// s moved by offset on every axis, in float as a scene file would hold it:
+/// vertices, lights and cameras (not decals: s must have none).
+Scene translated(const Scene& s, float offset);
 
 /// The frame of a study: one view or a quilt, and the integrator's options.
 struct Frame {

@@ -6,14 +6,19 @@
 // JSON and a PNG of candidates per point against the offset.
 #include "atomic_file.h"
 #include "bench_common.h"
+#include "bench_render.h"
+#include "cli_error.h"
 #include "commands.h"
 
 #include "lookup/lookup.h"
+#include "scene/gltf_loader.h"
 
+#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 
 namespace hbig {
@@ -26,6 +31,9 @@ struct BenchStressOptions {
     std::uint32_t resolution = 512;
     std::uint64_t seed = 1;
     std::string vk_device, csv = "bench_stress.csv", json = "bench_stress.json", png = "bench_stress.png";
+    /// The rendered part: lights scattered in the atrium (0: none), frame, work folder.
+    std::uint32_t render_lights = 4096;
+    std::string render_res = "160x90", work = "bench_work", render_csv = "bench_stress_render.csv";
     bool quick = false;
 };
 
@@ -54,12 +62,66 @@ std::vector<Vec3> probes(const std::vector<Box>& boxes, std::size_t m, std::uint
 
 void print_notice(const std::string& s) { std::cerr << s << "\n"; }
 
+/// The atrium with render_lights scattered lights, translated like the boxes
+/// above, path traced by every exact strategy: each offset's image must be
+/// the same for every strategy (brute's), and its difference to the image at
+/// the origin shows what float spacing alone does to the scene.
+nlohmann::json render_stress(const BenchStressOptions& o, const std::string& machine)
+{
+    bench::Frame frame;
+    const std::size_t x = o.render_res.find('x');
+    const auto number = [](std::string_view t, int& v) {
+        const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+        return ec == std::errc() && end == t.data() + t.size() && v >= 1 && v <= 8192;
+    };
+    if (x == std::string::npos || !number(std::string_view(o.render_res).substr(0, x), frame.width) ||
+        !number(std::string_view(o.render_res).substr(x + 1), frame.height))
+        throw InputError("--render-res '" + o.render_res + "': expected WxH with 1 <= W, H <= 8192");
+    frame.integrator.max_depth = 1;
+    const Scene origin = load_scene(bench::scattered_scene(o.work, "", o.render_lights, 0));
+    std::cout << "\nrendered: the atrium with " << o.render_lights << " lights, " << frame.width << "x" << frame.height
+              << ", 1 spp, max depth 1, moved by each offset\n"
+              << std::left << std::setw(10) << "strategy" << std::right << std::setw(10) << "offset" << std::setw(14) << "= brute's"
+              << std::setw(14) << "RMSE vs 0" << std::setw(14) << "differ vs 0" << "\n";
+    bench::Table table({"machine", "strategy", "builder", "offset", "lights", "resolution", "threads", "same_as_brute",
+                        "rmse_vs_origin", "differing_vs_origin_percent"});
+    std::optional<RenderImage> at_origin;
+    bool all_same = true;
+    for (int e = -1; e <= o.max_exponent; ++e) {
+        const float offset = e < 0 ? 0.0f : float(std::pow(10.0, e));
+        const bench::LoadedScene s(bench::translated(origin, offset), frame.threads);
+        std::optional<RenderImage> brute;
+        for (const char* spec : {"brute", "hbig", "grid:16", "grid:32", "embree"}) {
+            bench::Strategies st;
+            st.lights = spec;
+            st.build_repeats = 1;
+            bench::RenderRun r = bench::render_with(s, st, frame);
+            const bool same = !brute || bench::image_error(r.image, *brute).identical;
+            all_same = all_same && same;
+            const bench::ImageError vs0 = at_origin ? bench::image_error(r.image, *at_origin) : bench::ImageError{0, 0, true};
+            table.add({machine, spec, r.lights_stats.backend, offset, o.render_lights, kDefaultResolution, frame.threads, same, vs0.rmse,
+                       100.0 * vs0.differing_fraction});
+            std::cout << std::left << std::setw(10) << spec << std::right << std::setw(10) << std::setprecision(0) << std::scientific
+                      << double(offset) << std::fixed << std::setw(14) << (same ? "yes" : "NO") << std::setprecision(5) << std::setw(14)
+                      << vs0.rmse << std::setprecision(2) << std::setw(13) << 100.0 * vs0.differing_fraction << "%\n";
+            if (!brute) brute = std::move(r.image);
+        }
+        if (!at_origin) at_origin = std::move(brute);
+    }
+    std::cout << "every exact strategy rendered brute's image at every offset: " << (all_same ? "yes" : "NO") << "\n";
+    if (!o.render_csv.empty()) write_file_atomically(o.render_csv, table.csv());
+    return {{"lights", o.render_lights}, {"res", o.render_res}, {"every_strategy_same_image", all_same},
+            {"rows", table.json({})["rows"]}};
+}
+
 int run_bench_stress(BenchStressOptions o)
 {
     if (o.quick) {
         o.entries = 1024;
         o.points = 2000;
         o.max_exponent = 7;
+        o.render_lights = std::min<std::uint32_t>(o.render_lights, 256);
+        o.render_res = "48x27";
     }
     const std::string machine = bench::machine_name();
     std::cout << "hbig bench stress: " << machine << ", " << o.entries << " light boxes, " << o.points
@@ -128,8 +190,9 @@ int run_bench_stress(BenchStressOptions o)
         }
     }
     std::cout << "\nfalse negatives over every offset and strategy: " << total_false_negatives << " (must be 0)\n";
-    const nlohmann::json context{{"machine", machine}, {"entries", o.entries}, {"points", o.points},
-                                 {"resolution", o.resolution}, {"false_negatives", total_false_negatives}};
+    nlohmann::json context{{"machine", machine}, {"entries", o.entries}, {"points", o.points},
+                           {"resolution", o.resolution}, {"false_negatives", total_false_negatives}};
+    if (o.render_lights) context["render"] = render_stress(o, machine);
     if (!o.csv.empty()) write_file_atomically(o.csv, table.csv());
     if (!o.json.empty()) write_file_atomically(o.json, table.json(context).dump(2) + "\n");
     if (!o.png.empty()) {
@@ -158,6 +221,11 @@ void add_bench_stress_command(CLI::App& app, int& status)
     s->add_option("--csv", o->csv, "CSV output")->capture_default_str();
     s->add_option("--json", o->json, "JSON output")->capture_default_str();
     s->add_option("--png", o->png, "Plot (gnuplot); empty: none")->capture_default_str();
+    s->add_option("--render-lights", o->render_lights, "Rendered part: lights scattered in the atrium (0: skip it)")
+        ->capture_default_str();
+    s->add_option("--render-res", o->render_res, "Rendered part: frame WxH")->capture_default_str();
+    s->add_option("--render-csv", o->render_csv, "Rendered part: CSV output")->capture_default_str();
+    s->add_option("--work", o->work, "Folder for the scattered scene (made once, reused)")->capture_default_str();
     s->add_flag("--quick", o->quick, "Tiny sizes (for the test that keeps the tool working)");
     s->callback([o, &status] { status = run_bench_stress(*o); });
 }

@@ -3,13 +3,19 @@
 #include "scene/light.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace hbig {
 
 Box padded_geometry_box(const Box& b)
 {
     const float size = std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z, 1e-3f});
-    const float pad = size * 1e-3f;
+    // At least 8 ulps of the largest coordinate: far from the origin a hit
+    // point strays by whole ulps, and 1e-3 of the size may round to nothing.
+    const float far = std::max({std::fabs(b.lo.x), std::fabs(b.lo.y), std::fabs(b.lo.z), std::fabs(b.hi.x), std::fabs(b.hi.y),
+                                std::fabs(b.hi.z)});
+    const float pad = std::max(size * 1e-3f, 8.0f * std::numeric_limits<float>::epsilon() * far);
     return {{b.lo.x - pad, b.lo.y - pad, b.lo.z - pad}, {b.hi.x + pad, b.hi.y + pad, b.hi.z + pad}};
 }
 

@@ -52,8 +52,9 @@ private:
     Box bounds_{};
 };
 
-/// The geometry's box widened by 1e-3 of its size (hit points recomputed
-/// from barycentrics may stray a few ulps outside the vertices' box).
+/// The geometry's box widened by 1e-3 of its size, and by at least 8 ulps
+/// of its largest coordinate (hit points recomputed from barycentrics may
+/// stray a few ulps outside the vertices' box).
 Box padded_geometry_box(const Box& b);
 
 }  // namespace hbig
