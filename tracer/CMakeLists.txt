@@ -35,6 +35,7 @@ target_sources(hbig_tracer PRIVATE
   scene/gltf_loader.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
+  scene/tangents.cpp
   scenegen/atrium.cpp
   scenegen/cornell.cpp
   scenegen/decal_scatter.cpp

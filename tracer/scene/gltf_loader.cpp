@@ -1,6 +1,7 @@
 #include "scene/gltf_loader.h"
 
 #include "scene/gltf_model.h"
+#include "scene/tangents.h"
 
 #include "decal/decal_gltf.h"
 
@@ -125,6 +126,26 @@ private:
         return out;
     }
 
+    /// TANGENT: VEC4 of FLOAT, finite, w = +-1 (stored exactly as +-1).
+    std::vector<glm::vec4> read_tangents(int i, const std::string& path) const
+    {
+        const tinygltf::Accessor& a = accessor(i, path);
+        if (a.type != TINYGLTF_TYPE_VEC4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(path, "must be VEC4 of FLOAT");
+        std::vector<glm::vec4> out(a.count);
+        const unsigned char* p = accessor_data(m_, a);
+        const std::size_t stride = accessor_stride(m_, a);
+        for (std::size_t k = 0; k < a.count; ++k) {
+            std::memcpy(&out[k], p + k * stride, sizeof(glm::vec4));
+            if (!finite(glm::vec3(out[k])) || !std::isfinite(out[k].w)) fail(path, "element " + std::to_string(k) + " is not finite");
+            // Exporters write w exactly; 1e-3 forgives a float round trip.
+            if (!(std::fabs(std::fabs(out[k].w) - 1.0f) <= 1e-3f))
+                fail(path, "element " + std::to_string(k) + " has w = " + std::to_string(out[k].w) + " (must be 1 or -1)");
+            out[k].w = out[k].w < 0.0f ? -1.0f : 1.0f;
+        }
+        return out;
+    }
+
     std::vector<glm::vec2> read_uv(int i, const std::string& path) const
     {
         const tinygltf::Accessor& a = accessor(i, path);
@@ -208,6 +229,11 @@ private:
                 out.uvs = read_uv(it->second, path + ".attributes.TEXCOORD_0");
                 if (out.uvs.size() != out.positions.size()) fail(path + ".attributes.TEXCOORD_0", "count differs from POSITION");
             }
+            std::vector<glm::vec4> tangents;
+            if (auto it = prim.attributes.find("TANGENT"); it != prim.attributes.end()) {
+                tangents = read_tangents(it->second, path + ".attributes.TANGENT");
+                if (tangents.size() != out.positions.size()) fail(path + ".attributes.TANGENT", "count differs from POSITION");
+            }
             std::vector<std::uint32_t> idx;
             if (prim.indices >= 0) {
                 idx = read_indices(prim.indices, out.positions.size(), path + ".indices");
@@ -227,8 +253,35 @@ private:
                 n = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
             }
             out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
+            if (s_.materials[out.material].normal_texture >= 0) tangent_frames(out, std::move(tangents), world, path);
             if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
         }
+    }
+
+    /// World-space tangents of a normal-mapped mesh (positions and normals
+    /// already in world space): TANGENT's, else generated from the UVs.
+    void tangent_frames(TriangleMesh& out, std::vector<glm::vec4> tangents, const glm::dmat4& world, const std::string& path)
+    {
+        if (out.uvs.empty()) return warn(path, "normal-mapped material but no TEXCOORD_0: normal map ignored");
+        if (tangents.empty()) {
+            out.tangents = generate_tangents(out.positions, out.normals, out.uvs, out.triangles);
+            return;
+        }
+        // Tangents transform like positions (the upper 3x3); a mirroring
+        // transform flips the handedness, as it flips cross(n, t) against
+        // the transformed bitangent.
+        const glm::dmat3 m(world);
+        const float flip = glm::determinant(m) < 0.0 ? -1.0f : 1.0f;
+        for (std::size_t k = 0; k < tangents.size(); ++k) {
+            const glm::vec3 t(m * glm::dvec3(glm::vec3(tangents[k])));
+            const glm::vec3 n = out.normals.empty() ? glm::vec3(0.0f) : out.normals[k];
+            // Without vertex normals the frame is re-orthogonalized at the hit
+            // against the face normal; only the length is fixed here.
+            const glm::vec3 u = glm::dot(n, n) > 0.0f ? orthogonal_tangent(n, t)
+                                                       : glm::length(t) > 0.0f && finite(t) ? glm::normalize(t) : glm::vec3(1, 0, 0);
+            tangents[k] = glm::vec4(u, tangents[k].w * flip);
+        }
+        out.tangents = std::move(tangents);
     }
 
     // --- materials and textures -----------------------------------------
@@ -251,6 +304,8 @@ private:
         mat.metallic_roughness_texture =
             texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord, false, path);
         mat.emissive_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord, true, path);
+        mat.normal_texture = texture(g.normalTexture.index, g.normalTexture.texCoord, false, path);  // data, not colour
+        mat.normal_scale = float(g.normalTexture.scale);
         return mat;
     }
 

@@ -1,9 +1,10 @@
 // scene/gltf_loader.h - glTF 2.0 (.gltf, .glb) to Scene (DESIGN.md §6).
 //
 // Reads the default scene's node trees: triangle primitives (POSITION,
-// NORMAL, TEXCOORD_0, indices), metallic-roughness materials (factors,
-// base-colour, metallic-roughness and emissive textures,
+// NORMAL, TANGENT, TEXCOORD_0, indices), metallic-roughness materials (factors,
+// base-colour, metallic-roughness, emissive and normal textures,
 // KHR_materials_emissive_strength, KHR_materials_specular's factor),
+// tangents generated where a normal-mapped primitive has no TANGENT,
 // perspective cameras and KHR_lights_punctual point and spot lights.
 // Skipped with a warning: other primitive modes, orthographic cameras,
 // directional lights (they have no range). Non-finite geometry or light

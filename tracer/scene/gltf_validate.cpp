@@ -112,6 +112,8 @@ private:
         index(pbr.metallicRoughnessTexture.index, m_.textures.size(),
               path + ".pbrMetallicRoughness.metallicRoughnessTexture.index", true);
         index(mat.emissiveTexture.index, m_.textures.size(), path + ".emissiveTexture.index", true);
+        index(mat.normalTexture.index, m_.textures.size(), path + ".normalTexture.index", true);
+        if (!std::isfinite(float(mat.normalTexture.scale))) fail(path + ".normalTexture.scale", "not finite");
         for (double v : pbr.baseColorFactor)
             if (!std::isfinite(v)) fail(path + ".pbrMetallicRoughness.baseColorFactor", "not finite");
         for (double v : mat.emissiveFactor)

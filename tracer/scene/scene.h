@@ -43,6 +43,10 @@ struct Material {
     int base_color_texture = -1;          ///< index into Scene::textures (sRGB decoded)
     int metallic_roughness_texture = -1;  ///< index into Scene::textures (linear)
     int emissive_texture = -1;            ///< index into Scene::textures (sRGB decoded)
+    /// Tangent-space normal map (linear, glTF's +X right, +Y up in the
+    /// image); needs TriangleMesh::tangents to apply.
+    int normal_texture = -1;  ///< index into Scene::textures (linear)
+    float normal_scale = 1.0f;  ///< normalTexture.scale: x and y of the map times this
 };
 
 /// One glTF primitive instance in world space.
@@ -50,6 +54,11 @@ struct TriangleMesh {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  ///< empty: flat shading
     std::vector<glm::vec2> uvs;      ///< empty: uv = 0
+    /// Unit world-space tangent (along +u) and handedness w = +-1, the
+    /// bitangent being w * cross(normal, tangent) (along -v, the image's up);
+    /// from TANGENT or generated (scene/tangents.h). Empty unless the
+    /// material has a normal map that can apply.
+    std::vector<glm::vec4> tangents;
     std::vector<glm::uvec3> triangles;
     std::uint32_t material = 0;  ///< index into Scene::materials
     std::string path;            ///< e.g. "nodes[2] meshes[0].primitives[1]"
