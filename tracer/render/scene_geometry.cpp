@@ -1,5 +1,7 @@
 #include "render/scene_geometry.h"
 
+#include "scene/tangents.h"
+
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -34,6 +36,16 @@ glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w)
         po[a] = std::fabs(p[a]) < kOrigin ? p[a] + kFloatScale * n[a] : std::bit_cast<float>(bits);
     }
     return po;
+}
+
+glm::vec3 normal_mapped(glm::vec3 n, glm::vec4 tangent, glm::vec3 texel, float scale)
+{
+    const glm::vec3 t = orthogonal_tangent(n, glm::vec3(tangent));
+    const glm::vec3 b = (tangent.w < 0.0f ? -1.0f : 1.0f) * glm::cross(n, t);
+    const glm::vec3 m = (2.0f * texel - 1.0f) * glm::vec3(scale, scale, 1.0f);
+    const glm::vec3 s = t * m.x + b * m.y + n * m.z;
+    const float len = glm::length(s);
+    return len > 0.0f && std::isfinite(len) ? s / len : n;
 }
 
 SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : scene_(scene)
@@ -92,6 +104,12 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
         if (sl > 0.0f && std::isfinite(sl)) hit.ns = s / sl;
     }
     if (!mesh.uvs.empty()) hit.uv = b0 * mesh.uvs[tri.x] + b1 * mesh.uvs[tri.y] + b2 * mesh.uvs[tri.z];
+    // The loader gives tangents only to meshes whose material has a normal map.
+    if (const Material& m = scene_.materials[mesh.material]; !mesh.tangents.empty() && m.normal_texture >= 0) {
+        const glm::vec4 t = b0 * mesh.tangents[tri.x] + b1 * mesh.tangents[tri.y] + b2 * mesh.tangents[tri.z];
+        const glm::vec3 texel(scene_.textures[std::size_t(m.normal_texture)].sample(hit.uv));
+        hit.ns = normal_mapped(hit.ns, t, texel, m.normal_scale);
+    }
     hit.material = mesh.material;
     hit.t = rh.ray.tfar;
     return true;
