@@ -191,6 +191,75 @@ TEST_F(SceneBadInput, BufferViewPastBuffer)
     expect_failure(write_gltf(j), 2, {"scene.gltf", "bufferViews[1]", "exceeds buffers[0]"});
 }
 
+/// triangle_gltf plus accessors[2]: TANGENT (VEC4 FLOAT x 3) after the
+/// triangle, each tangent (1, 0, 0, w) but for tangent 1's x.
+json tangent_gltf(float t1x = 1.0f, float w = 1.0f)
+{
+    std::vector<unsigned char> bin = triangle_bin();
+    bin.resize(44 + 48);
+    for (int k = 0; k < 3; ++k) {
+        const float t[4] = {k == 1 ? t1x : 1.0f, 0, 0, w};
+        std::memcpy(bin.data() + 44 + 16 * k, t, 16);
+    }
+    json j = triangle_gltf(data_uri(bin));
+    j["buffers"][0]["byteLength"] = bin.size();
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 44}, {"byteLength", 48}});
+    j["accessors"].push_back({{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}});
+    j["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = 2;
+    return j;
+}
+
+TEST_F(SceneBadInput, ValidTangentsRender)
+{
+    const auto scene = write_gltf(tangent_gltf());
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + scene.string() + " -o " + (dir_ / "ok.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 0)
+        << err;
+}
+
+TEST_F(SceneBadInput, TangentOfTheWrongType)
+{
+    json j = tangent_gltf();
+    j["accessors"][2]["type"] = "VEC3";
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "meshes[0].primitives[0].attributes.TANGENT", "VEC4 of FLOAT"});
+}
+
+TEST_F(SceneBadInput, TangentCountDiffersFromPositions)
+{
+    json j = tangent_gltf();
+    j["accessors"][2]["count"] = 2;
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "meshes[0].primitives[0].attributes.TANGENT", "count differs from POSITION"});
+}
+
+TEST_F(SceneBadInput, NanTangent)
+{
+    expect_failure(write_gltf(tangent_gltf(std::numeric_limits<float>::quiet_NaN())), 2,
+                   {"scene.gltf", "meshes[0].primitives[0].attributes.TANGENT", "element 1", "not finite"});
+}
+
+TEST_F(SceneBadInput, TangentHandednessNotPlusOrMinusOne)
+{
+    expect_failure(write_gltf(tangent_gltf(1.0f, 0.5f)), 2,
+                   {"scene.gltf", "meshes[0].primitives[0].attributes.TANGENT", "must be 1 or -1"});
+}
+
+TEST_F(SceneBadInput, NormalTextureIndexOutOfRange)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["materials"] = {{{"normalTexture", {{"index", 3}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "materials[0].normalTexture.index", "index 3 out of range"});
+}
+
+TEST_F(SceneBadInput, NormalTextureScaleNotFinite)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["textures"] = {json::object()};
+    j["materials"] = {{{"normalTexture", {{"index", 0}, {"scale", 1e39}}}}};  // inf in float
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "materials[0].normalTexture.scale", "not finite"});
+}
+
 TEST_F(SceneBadInput, NotJson)
 {
     write_text(dir_ / "junk.gltf", "this is not glTF {");
