@@ -162,6 +162,34 @@ TEST(NormalMap, MissingTangentsAreGeneratedAlongTheUvs)
     }
 }
 
+TEST(NormalMap, WithoutUvsOrOnTexCoord1TheLoaderWarns)
+{
+    // No TEXCOORD_0: nothing to orient the map by, so it is not applied;
+    // texCoord 1 is read as TEXCOORD_0, as for the other textures.
+    const auto dir = fresh_dir();
+    GltfBuilder g;
+    MeshBuilder quad;
+    quad.add_quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});
+    g.add_mesh("quad", quad, g.add_material({"bumpy", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}}));
+    tinygltf::Model& m = g.model();
+    const std::uint16_t flat[3] = {to_u16(0.5f), to_u16(0.5f), to_u16(1.0f)};
+    write_constant_png(dir / "normal.png", flat);
+    add_normal_map(m, "normal.png", 1.0);
+    m.materials[0].normalTexture.texCoord = 1;
+    write_gltf_model(m, dir / "no_uv.gltf");
+
+    const Scene scene = load_scene(dir / "no_uv.gltf");
+    ASSERT_EQ(scene.meshes.size(), 1u);
+    EXPECT_TRUE(scene.meshes[0].tangents.empty());
+    const auto warned = [&](const std::string& what) {
+        return std::any_of(scene.warnings.begin(), scene.warnings.end(), [&](const std::string& w) {
+            return w.find("no_uv.gltf") != std::string::npos && w.find(what) != std::string::npos;
+        });
+    };
+    EXPECT_TRUE(warned("materials[0]: texCoord 1 read as TEXCOORD_0"));
+    EXPECT_TRUE(warned("meshes[0].primitives[0]: normal-mapped material but no TEXCOORD_0"));
+}
+
 TEST(NormalMap, GeneratedTangentsAreOrthogonalUnitVectors)
 {
     // A bent, unevenly parameterized grid with smooth normals; plus a
@@ -230,9 +258,9 @@ TEST(NormalMap, NormalMappedFrame)
 /// rho, no specular), with uv = ((x + 20) / 40, (z + 20) / 40), so the
 /// generated tangent is +x and the bitangent -z; a point light of intensity
 /// I at height h (range 8), a camera looking down at it. normal_png empty:
-/// no normal map.
+/// no normal map. tangent: written as TANGENT when w != 0.
 std::filesystem::path bumpy_plane(const std::filesystem::path& dir, const std::string& normal_png, double scale, float rho,
-                                  float intensity, float h)
+                                  float intensity, float h, glm::vec4 tangent = glm::vec4(0.0f))
 {
     GltfBuilder g;
     MeshBuilder plane;
@@ -246,7 +274,11 @@ std::filesystem::path bumpy_plane(const std::filesystem::path& dir, const std::s
     const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
     m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
     if (!normal_png.empty()) add_normal_map(m, normal_png, scale);
-    const std::string name = normal_png.empty() ? "plane.gltf" : "plane_mapped.gltf";
+    if (tangent.w != 0.0f) {
+        const glm::vec4 t[4] = {tangent, tangent, tangent, tangent};
+        m.meshes[0].primitives[0].attributes["TANGENT"] = add_accessor(m, t, sizeof(t), TINYGLTF_TYPE_VEC4, 4);
+    }
+    const std::string name = normal_png.empty() ? "plane.gltf" : tangent.w != 0.0f ? "plane_tangents.gltf" : "plane_mapped.gltf";
     write_gltf_model(m, dir / name);
     return dir / name;
 }
@@ -321,6 +353,27 @@ TEST(NormalMap, FlatMapGivesTheImageWithoutOne)
         lit += plain.rgba[k] > 0.01f ? 1 : 0;
     }
     EXPECT_GT(lit, 1000);
+}
+
+TEST(NormalMap, TangentAttributeRendersAsTheGeneratedFrame)
+{
+    // The plane's TANGENT (1, 0, 0, 1) is the frame the generator finds;
+    // (-1, 0, 0, -1), a mirrored layout, reverses the tangent and keeps the
+    // bitangent: only the map's x turns around.
+    const auto dir = fresh_dir();
+    const std::uint16_t q[3] = {to_u16(0.70f), to_u16(0.40f), to_u16(0.95f)};
+    write_constant_png(dir / "tilt.png", q);
+    const RenderImage generated = render_file(bumpy_plane(dir, "tilt.png", 1.0, 0.5f, 3.0f, 1.5f), exact_request());
+    const RenderImage given = render_file(bumpy_plane(dir, "tilt.png", 1.0, 0.5f, 3.0f, 1.5f, {1, 0, 0, 1}), exact_request());
+    ASSERT_EQ(generated.rgba.size(), given.rgba.size());
+    for (std::size_t k = 0; k < given.rgba.size(); ++k)
+        EXPECT_NEAR(given.rgba[k], generated.rgba[k], 1e-7f + 1e-5f * generated.rgba[k]) << "value " << k;
+    const RenderImage reversed = render_file(bumpy_plane(dir, "tilt.png", 1.0, 0.5f, 3.0f, 1.5f, {-1, 0, 0, -1}), exact_request());
+    const glm::vec3 c = glm::vec3(q[0], q[1], q[2]) / 65535.0f;
+    const glm::vec3 nts = 2.0f * c - 1.0f;
+    const glm::vec3 ns = glm::normalize(glm::vec3(-nts.x, nts.z, -nts.y));  // t = -x, b = -cross(y, -x) = -z
+    const std::size_t centre = (std::size_t(24) * 48 + 24) * 3;
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(reversed.normal[centre + std::size_t(a)], ns[a], 1e-5f);
 }
 
 }  // namespace
