@@ -125,6 +125,19 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     run.light_entries = lights->entries();
     run.decal_entries = decals ? decals->entries() : 0;
 
+    if (st.query_points && lights->lookup()) {
+        std::vector<std::uint32_t> out;
+        std::size_t total = 0;
+        Stopwatch clock;
+        for (const glm::vec3& p : *st.query_points) {
+            out.clear();
+            lights->lookup()->candidates(Vec3{p.x, p.y, p.z}, out);
+            total += out.size();
+        }
+        run.query_ms = clock.ms();
+        if (total == std::size_t(-1)) run.query_ms = 0;  // keeps the loop from being optimised away
+    }
+
     RenderSettings settings;
     settings.width = frame.width * frame.cols;
     settings.height = frame.height * frame.rows;
@@ -140,6 +153,21 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     run.image = render_image(s.scene, s.geometry, *lights, views, settings, run.counters);
     run.render_ms = clock.ms();
     return run;
+}
+
+std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame)
+{
+    std::vector<glm::vec3> points;
+    const std::vector<PerspectiveCamera> views = quilt_cameras(s.camera, frame.width, frame.height, frame.cols, frame.rows, frame.offset);
+    for (int r = 0; r < frame.rows; ++r)
+        for (int y = 0; y < frame.height; ++y)
+            for (int c = 0; c < frame.cols; ++c)
+                for (int x = 0; x < frame.width; ++x) {
+                    SurfaceHit hit;
+                    if (s.geometry.intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit))
+                        points.push_back(hit.p);
+                }
+    return points;
 }
 
 ImageError image_error(const RenderImage& image, const RenderImage& reference)

@@ -60,12 +60,16 @@ struct Strategies {
     BuildOptions hbig;  ///< resolution, sort, hierarchy (bounds are the scene's)
     float cutoff = 5.0f / 256.0f;
     int build_repeats = 3;  ///< builds timed (median) before the one rendered with
+    /// Points whose light lookups (the raw query, one thread) are timed
+    /// apart from the render; nullptr: none.
+    const std::vector<glm::vec3>* query_points = nullptr;
 };
 
 struct RenderRun {
     RenderImage image;
     RenderCounters counters;
     double lights_build_ms = 0, decals_build_ms = 0, render_ms = 0;
+    double query_ms = 0;  ///< the raw light queries of Strategies::query_points
     LookupStats lights_stats, decals_stats;
     std::size_t light_entries = 0, decal_entries = 0;
     double candidates_per_point() const;
@@ -73,6 +77,9 @@ struct RenderRun {
     double decal_candidates_per_point() const;
     double decals_applied_per_point() const;
 };
+
+/// The first hits of the frame's camera rays through pixel centres (every view).
+std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame);
 
 /// Builds the strategies over s and renders frame once.
 RenderRun render_with(const LoadedScene& s, const Strategies& strategies, const Frame& frame);

@@ -284,37 +284,43 @@ int run_ablation(AblationOptions o)
     for (const auto& [name, f] : contexts) std::cout << "  " << name << ": " << frame_name(f) << "\n";
     const bench::LoadedScene scene(bench::scattered_scene(o.work, o.scene, o.lights, 0), o.threads);
     bench::Table table({"machine", "threads", "context", "strategy", "builder", "lights", "entries", "resolution", "sort", "hierarchy",
-                        "sort_ms", "ranges_ms", "bitmask_ms", "hierarchy_ms", "build_ms", "render_ms", "total_ms", "candidates_per_point"});
+                        "sort_ms", "ranges_ms", "bitmask_ms", "hierarchy_ms", "build_ms", "render_ms", "total_ms", "candidates_per_point",
+                        "query_points", "query_ms"});
     std::cout << "\n" << std::left << std::setw(10) << "context" << std::setw(18) << "variant" << std::right << std::setw(8) << "sort"
               << std::setw(8) << "range" << std::setw(9) << "bitmask" << std::setw(8) << "hier." << std::setw(9) << "build" << std::setw(10)
               << "render" << std::setw(10) << "total" << "  (ms)\n";
-    nlohmann::json ratios;
+    nlohmann::json ratios, query_ratios;
     for (const auto& [context, frame] : contexts) {
-        std::map<std::string, double> render;
+        std::map<std::string, double> render, queries;
+        const std::vector<glm::vec3> points = bench::first_hits(scene, frame);
         for (const auto& [sort, hier] : {std::pair(true, true), std::pair(true, false), std::pair(false, true), std::pair(false, false)}) {
             bench::Strategies st;
             st.backend = backend(o);
             st.hbig.sort = sort ? Toggle::On : Toggle::Off;
             st.hbig.hierarchy = hier ? Toggle::On : Toggle::Off;
+            st.query_points = &points;
             const bench::RenderRun r = bench::render_with(scene, st, frame);
             const std::string variant = sort && hier ? "sorted + hierarchy" : sort ? "sorted only" : hier ? "hierarchy only" : "plain";
             const BuildTimings& p = r.lights_stats.phases;
             table.add({machine, o.threads, context, "hbig", r.lights_stats.backend, o.lights, r.light_entries, kDefaultResolution, sort, hier,
                        p.sort_ms, p.ranges_ms, p.bitmask_ms, p.hierarchy_ms, r.lights_build_ms, r.render_ms, r.lights_build_ms + r.render_ms,
-                       r.candidates_per_point()});
+                       r.candidates_per_point(), points.size(), r.query_ms});
             render[variant] = r.render_ms;
+            queries[variant] = r.query_ms;
             std::cout << std::left << std::setw(10) << context << std::setw(18) << variant << std::right << std::fixed
                       << std::setprecision(2) << std::setw(8) << p.sort_ms << std::setw(8) << p.ranges_ms << std::setw(9) << p.bitmask_ms
                       << std::setw(8) << p.hierarchy_ms << std::setw(9) << r.lights_build_ms << std::setprecision(1) << std::setw(10)
-                      << r.render_ms << std::setw(10) << r.lights_build_ms + r.render_ms << "\n";
+                      << r.render_ms << std::setw(10) << r.lights_build_ms + r.render_ms << std::setw(10) << r.query_ms << "\n";
         }
         for (const char* other : {"sorted only", "hierarchy only", "plain"}) {
-            std::cout << "  " << context << ": render " << other << " / sorted + hierarchy " << ratio(render[other], render["sorted + hierarchy"])
-                      << "\n";
+            std::cout << "  " << context << ": " << other << " / sorted + hierarchy: render " << ratio(render[other], render["sorted + hierarchy"])
+                      << ", first-hit queries alone " << ratio(queries[other], queries["sorted + hierarchy"]) << "\n";
             ratios[context][other] = render[other] / render["sorted + hierarchy"];
+            query_ratios[context][other] = queries[other] / queries["sorted + hierarchy"];
         }
     }
-    nlohmann::json context{{"machine", machine}, {"threads", o.threads}, {"lights", o.lights}, {"render_ratios", ratios}};
+    nlohmann::json context{{"machine", machine}, {"threads", o.threads}, {"lights", o.lights}, {"render_ratios", ratios},
+                           {"query_ratios", query_ratios}};
     for (const auto& [name, f] : contexts) context["frames"][name] = frame_json(f);
     write_results(o, table, context);
     return 0;

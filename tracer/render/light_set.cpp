@@ -45,6 +45,7 @@ LightSet::LightSet(const Scene& scene, float cutoff, const std::string& spec, Lo
     }
     options.hbig.bounds = bounds_;
     lookup_ = make_lookup(spec, boxes_, options);
+    identity_ = entry_light_.size() == scene.lights.size();  // nothing culled: entry i is light i
 }
 
 std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
@@ -72,13 +73,13 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
 
 std::size_t LightSet::candidates(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
 {
+    (void)scratch;
     out.clear();
     if (!lookup_) return 0;
-    scratch.clear();
-    lookup_->candidates(Vec3{p.x, p.y, p.z}, scratch);
-    std::sort(scratch.begin(), scratch.end());
-    out.reserve(scratch.size());
-    for (std::uint32_t e : scratch) out.push_back(entry_light_[e]);
+    lookup_->candidates(Vec3{p.x, p.y, p.z}, out);
+    std::sort(out.begin(), out.end());
+    if (!identity_)
+        for (std::uint32_t& e : out) e = entry_light_[e];  // ascending: entry_light_ is
     return out.size();
 }
 

@@ -50,6 +50,7 @@ private:
     std::vector<std::uint32_t> entry_light_; ///< entry -> light index, ascending
     std::unique_ptr<Lookup> lookup_;
     Box bounds_{};
+    bool identity_ = false;  ///< entry i is light i (nothing culled)
 };
 
 /// The geometry's box widened by 1e-3 of its size, and by at least 8 ulps
