@@ -189,7 +189,7 @@ void GpuBuilder::Impl::create_pipelines()
     sweep_chunk = 16;
     while (sweep_chunk * 2 <= std::min<std::uint32_t>(256, fit)) sweep_chunk *= 2;
     if (c.info.max_workgroup_invocations < g::kLinearGroup)
-        throw Error("Vulkan device " + c.info.name + " allows only " +
+        throw GpuError("Vulkan device " + c.info.name + " allows only " +
                     std::to_string(c.info.max_workgroup_invocations) + " invocations per workgroup");
 
     const VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
@@ -213,7 +213,7 @@ void GpuBuilder::Impl::create_pipelines()
         VkPipeline p = VK_NULL_HANDLE;
         const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &p);
         if (r != VK_SUCCESS)
-            throw Error(std::string("Vulkan: creating the pipeline of ") + g::shader_name(s) + " failed with " +
+            throw GpuError(std::string("Vulkan: creating the pipeline of ") + g::shader_name(s) + " failed with " +
                         vk::result_name(r));
         pipelines[std::size_t(i)] = {device, p};
     }
@@ -287,14 +287,14 @@ void GpuBuilder::Impl::ensure(DeviceBuffer& b, VkDeviceSize bytes, bool host_acc
         if (type == UINT32_MAX) type = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
         if (type == UINT32_MAX) type = memory_type(req.memoryTypeBits, 0);
     }
-    if (type == UINT32_MAX) throw Error("Vulkan device " + c.info.name + " has no memory type for a buffer");
+    if (type == UINT32_MAX) throw GpuError("Vulkan device " + c.info.name + " has no memory type for a buffer");
     auto mi = vk::make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
     mi.allocationSize = req.size;
     mi.memoryTypeIndex = type;
     VkDeviceMemory mem = VK_NULL_HANDLE;
     const VkResult r = vkAllocateMemory(device, &mi, nullptr, &mem);
     if (r != VK_SUCCESS)
-        throw Error("Vulkan device " + c.info.name + " cannot allocate a buffer of " + mib_string(double(req.size)) +
+        throw GpuError("Vulkan device " + c.info.name + " cannot allocate a buffer of " + mib_string(double(req.size)) +
                     " (" + vk::result_name(r) + ")");
     b.memory = {device, mem};
     HBIG_VK_CHECK(vkBindBufferMemory(device, buf, mem, 0));
@@ -320,7 +320,7 @@ void GpuBuilder::Impl::check_limits(const GridLayout& L) const
     const double alloc = c.info.max_allocation > 0 ? double(c.info.max_allocation) : range;
     for (const auto& b : need) {
         if (b.bytes > range || b.bytes > alloc)
-            throw Error("GPU build of " + std::to_string(L.entries) + " entries at resolution " +
+            throw GpuError("GPU build of " + std::to_string(L.entries) + " entries at resolution " +
                         std::to_string(L.resolution) + " needs a " + b.what + " buffer of " + mib_string(b.bytes) +
                         ", more than " + c.info.name + " allows (maxStorageBufferRange " + mib_string(range) +
                         ", maxMemoryAllocationSize " + mib_string(alloc) + "); lower the resolution or build on the CPU");
@@ -401,7 +401,7 @@ void GpuBuilder::Impl::dispatch(std::uint32_t groups)
     const std::uint32_t x = groups_x(groups);
     const std::uint32_t y = (groups + x - 1) / x;
     if (y > c.info.max_workgroup_count_y)
-        throw Error("a dispatch of " + std::to_string(groups) + " workgroups exceeds the limits of " + c.info.name);
+        throw GpuError("a dispatch of " + std::to_string(groups) + " workgroups exceeds the limits of " + c.info.name);
     vkCmdDispatch(cmd, x, y, 1);
 }
 

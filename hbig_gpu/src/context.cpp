@@ -46,8 +46,8 @@ void fail(VkResult r, const char* call)
     const std::string what = std::string("Vulkan: ") + call + " failed with " + result_name(r) + " (" +
                              std::to_string(int(r)) + ")";
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
-        throw Error(what + ": the device cannot hold this HBIG");
-    throw Error(what);
+        throw GpuError(what + ": the device cannot hold this HBIG");
+    throw GpuError(what);
 }
 
 }  // namespace vk
@@ -177,7 +177,7 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     std::vector<const char*> layers, extensions;
     if (options.validation) {
         if (!layer_available(kValidationLayer))
-            throw Error(std::string("Vulkan validation requested but ") + kValidationLayer +
+            throw GpuError(std::string("Vulkan validation requested but ") + kValidationLayer +
                         " is not installed (Debian: vulkan-validationlayers)");
         layers.push_back(kValidationLayer);
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -208,7 +208,7 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     if (options.validation) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(c.vk.handle, "vkCreateDebugUtilsMessengerEXT"));
-        if (!create) throw Error("Vulkan: vkCreateDebugUtilsMessengerEXT is missing");
+        if (!create) throw GpuError("Vulkan: vkCreateDebugUtilsMessengerEXT is missing");
         HBIG_VK_CHECK(create(c.vk.handle, &messenger, nullptr, &c.vk.messenger));
     }
 
@@ -238,7 +238,7 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     props.pNext = &subgroup;
     vkGetPhysicalDeviceProperties2(c.physical, &props);
     if (VK_API_VERSION_MAJOR(props.properties.apiVersion) == 1 && VK_API_VERSION_MINOR(props.properties.apiVersion) < 1)
-        throw Error("Vulkan device " + c.names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
+        throw GpuError("Vulkan device " + c.names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
     const VkPhysicalDeviceLimits& lim = props.properties.limits;
     GpuDeviceInfo& info = c.info;
     info.name = c.names[index];

@@ -61,6 +61,28 @@ TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
     EXPECT_NE(missing.err.find("no-such-gpu"), std::string::npos) << missing.err;
 }
 
+TEST_F(GpuTest, ADeviceLimitIsARunFailureNotBadInput)
+{
+    // Valid boxes whose R = 65536 bitmask exceeds the device's storage range
+    // (as RefusesBuffersBeyondTheStorageRangeNamingTheSizes): exit 1, naming
+    // the limit, no output file; the same input builds on the CPU.
+    const auto dir = scratch_dir("gpu_limit");
+    const std::uint64_t range = builder().context().device().max_storage_buffer_range;
+    const std::uint32_t n = std::uint32_t(std::min<std::uint64_t>(range / (65536ull * 16) * 128 + 256, 1u << 24));
+    std::ostringstream boxes;
+    boxes.precision(9);
+    for (const Box& b : room_boxes(n, 61))
+        boxes << b.lo.x << ' ' << b.lo.y << ' ' << b.lo.z << ' ' << b.hi.x << ' ' << b.hi.y << ' ' << b.hi.z << '\n';
+    write_text(dir / "boxes.txt", boxes.str());
+    write_text(dir / "points.txt", "1 1 1\n");
+    const std::string args = "query --boxes '" + (dir / "boxes.txt").string() + "' --points '" + (dir / "points.txt").string() +
+                             "' --resolution 65536 -o '" + (dir / "out.txt").string() + "'";
+    const RunResult gpu = run_hbig(args + " --build gpu", dir);
+    EXPECT_EQ(gpu.status, 1) << gpu.err;
+    EXPECT_NE(gpu.err.find("maxStorageBufferRange"), std::string::npos) << gpu.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.txt"));
+}
+
 TEST_F(GpuTest, BenchGpuQuickRunsAndFindsTheSameBytes)
 {
     const auto dir = scratch_dir("bench_gpu");

@@ -2,6 +2,7 @@
 #include "cli_error.h"
 #include "commands.h"
 
+#include <hbig/gpu.h>
 #include <hbig/grid.h>
 
 #include <iostream>
@@ -31,6 +32,9 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         std::cerr << "hbig: " << e.what() << " (see hbig --help)\n";
         return hbig::kExitInput;
+    } catch (const hbig::GpuError& e) {  // valid input, the GPU failed: not the user's fault
+        std::cerr << "hbig: " << e.what() << "\n";
+        return hbig::kExitFailure;
     } catch (const hbig::InputError& e) {
         std::cerr << "hbig: " << e.what() << "\n";
         return hbig::kExitInput;

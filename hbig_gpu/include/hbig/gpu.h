@@ -34,6 +34,15 @@ public:
     using Error::Error;
 };
 
+/// The GPU failed at run time, with valid input: a Vulkan call, a device
+/// allocation, a device limit the build exceeds, a missing validation layer.
+/// (Error itself stays for what the caller got wrong: invalid entries, a
+/// device selector that names no device.) The hbig program exits 1 for it.
+class GpuError : public Error {
+public:
+    using Error::Error;
+};
+
 /// How to open a device.
 struct GpuContextOptions {
     /// The device: an index into the list of physical devices, or a
