@@ -20,6 +20,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <thread>
 
 namespace hbig {
 namespace {
@@ -135,7 +136,7 @@ int run_bench_stress(BenchStressOptions o)
     const std::vector<Strategy> strategies{{"hbig cpu", "hbig", Backend::Cpu}, {"hbig gpu", "hbig", Backend::Gpu},
                                            {"grid:16", "grid:16", Backend::Cpu},  {"grid:32", "grid:32", Backend::Cpu},
                                            {"embree", "embree", Backend::Cpu},    {"brute", "brute", Backend::Cpu}};
-    bench::Table table({"machine", "strategy", "builder", "offset", "entries", "points", "false_negatives",
+    bench::Table table({"machine", "threads", "resolution", "strategy", "builder", "offset", "entries", "points", "false_negatives",
                         "candidates_per_point", "in_range_per_point", "changed_vs_origin"});
     std::map<std::string, std::vector<std::pair<double, double>>> curves;
     std::uint64_t total_false_negatives = 0;
@@ -179,7 +180,8 @@ int run_bench_stress(BenchStressOptions o)
             }
             total_false_negatives += false_negatives;
             const double m = double(points.size());
-            table.add({machine, s.label, l->stats().backend, offset, o.entries, points.size(), false_negatives,
+            table.add({machine, std::thread::hardware_concurrency(), o.resolution, s.label, l->stats().backend, offset, o.entries,
+                       points.size(), false_negatives,
                        double(candidates) / m, double(in_range) / m, double(changed) / m});
             curves[s.label].push_back({std::max(0.1, double(offset)), double(candidates) / m});
             std::cout << std::left << std::setw(10) << s.label << std::setw(6) << l->stats().backend << std::right
