@@ -340,6 +340,14 @@ int run_render(const RenderOptions& o)
             j["decal_build"] = ds ? ds->backend : "none";
             j["decal_lookup_bytes"] = ds ? ds->memory_bytes : 0;
             j["time_ms"]["decals_build"] = decals_ms;
+            j["time_ms"]["decals_prepare"] = decals->prepare_ms();
+            j["time_ms"]["decals_lookup_build"] = decals->lookup_build_ms();
+            if (ds)
+                j["decal_lookup_phases_ms"] = {{"build", ds->build_ms},
+                                               {"sort", ds->phases.sort_ms},
+                                               {"ranges", ds->phases.ranges_ms},
+                                               {"bitmask", ds->phases.bitmask_ms},
+                                               {"hierarchy", ds->phases.hierarchy_ms}};
             j["decal_candidates_per_shading_point"] = double(counters.paths.decal_candidates) / shading;
             j["decals_applied_per_shading_point"] = double(counters.paths.decals_applied) / shading;
             j["decals_dropped"] = counters.paths.decals_dropped;
@@ -362,7 +370,8 @@ int run_render(const RenderOptions& o)
                   << double(counters.paths.in_range) / shading << " in range per shading point\n";
         if (decals)
             std::cerr << "hbig render: decals " << decals->entries() << " of " << scene.decals.size() << " (" << o.decals << "), build "
-                      << std::setprecision(3) << decals_ms / 1000 << "s; " << std::setprecision(2)
+                      << std::setprecision(3) << decals_ms / 1000 << "s (structure " << decals->lookup_build_ms() / 1000 << "s); "
+                      << std::setprecision(2)
                       << double(counters.paths.decals_applied) / shading << " applied per shading point, "
                       << counters.paths.decals_dropped << " dropped\n";
     }

@@ -1,40 +1,118 @@
 #include "decal/decal_set.h"
 
+#include "lookup/timer.h"
 #include "render/light_set.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
-#include <numeric>
+#include <array>
+#include <utility>
+#include <vector>
 
 namespace hbig {
 
+namespace {
+
+/// A decal's place in blend order: (order, node) packed into one key, then
+/// its index in Scene::decals, which breaks ties as a stable sort would.
+struct BlendRank {
+    std::uint64_t key;
+    std::uint32_t decal;
+    bool operator<(const BlendRank& o) const { return key < o.key || (key == o.key && decal < o.decal); }
+};
+
+/// (order, node) as one unsigned key with the same ordering: the sign bit
+/// flipped makes int order compare as unsigned.
+std::uint64_t blend_key(const Decal& d)
+{
+    return std::uint64_t(std::uint32_t(d.order) ^ 0x80000000u) << 32 | d.node;
+}
+
+constexpr std::size_t kGrain = 4096;
+
+/// Stable LSD radix sort by key, 11 bits a digit: equal keys keep their
+/// input order (ascending decal). A digit that every key shares moves
+/// nothing and is skipped (the high bits of order and node mostly are).
+void radix_sort(PodBuffer<BlendRank>& ranks)
+{
+    constexpr unsigned kBits = 11, kDigits = (64 + kBits - 1) / kBits;
+    constexpr std::uint32_t kBuckets = 1u << kBits;
+    const std::size_t n = ranks.size();
+    std::vector<std::array<std::uint32_t, kBuckets>> count(kDigits);
+    for (std::size_t i = 0; i < n; ++i)
+        for (unsigned d = 0; d < kDigits; ++d) ++count[d][(ranks[i].key >> (d * kBits)) & (kBuckets - 1)];
+    PodBuffer<BlendRank> out;
+    for (unsigned d = 0; d < kDigits; ++d) {
+        std::array<std::uint32_t, kBuckets>& c = count[d];
+        if (n == 0 || c[(ranks[0].key >> (d * kBits)) & (kBuckets - 1)] == n) continue;
+        std::uint32_t sum = 0;
+        for (std::uint32_t& b : c) sum += std::exchange(b, sum);
+        out.resize(n);
+        for (std::size_t i = 0; i < n; ++i) out[c[(ranks[i].key >> (d * kBits)) & (kBuckets - 1)]++] = ranks[i];
+        ranks.swap(out);
+    }
+}
+
+}  // namespace
+
 DecalSet::DecalSet(const Scene& scene, const std::string& spec, LookupOptions options) : scene_(&scene)
 {
+    Stopwatch clock;
     const std::vector<Decal>& decals = scene.decals;
-    // Blend order: ascending order, ties in node order.
-    std::vector<std::uint32_t> rank(decals.size());
-    std::iota(rank.begin(), rank.end(), 0u);
-    std::stable_sort(rank.begin(), rank.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return std::pair(decals[a].order, decals[a].node) < std::pair(decals[b].order, decals[b].node);
-    });
+    const std::size_t n = decals.size();
     const Box geometry = padded_geometry_box(scene.bounds);
-    for (std::uint32_t i : rank) {
-        if (scene.meshes.empty() || !decals[i].bounds.overlaps(geometry)) continue;
-        Box b = decals[i].bounds;
-        for (int a = 0; a < 3; ++a) {
-            b.lo[a] = std::max(b.lo[a], geometry.lo[a]);
-            b.hi[a] = std::min(b.hi[a], geometry.hi[a]);
-        }
-        if (boxes_.empty()) bounds_ = b;
+    const bool any_geometry = !scene.meshes.empty();
+    // One pass over the (208-byte) Decal records in their own order: blend
+    // key and box cut to the geometry, so that the sort and the gather read
+    // only compact arrays. PodBuffer storage asks for huge pages: on small
+    // pages the faults alone of a 65,536-decal scene cost more than its work.
+    PodBuffer<BlendRank> rank(n);
+    PodBuffer<Box> cut(n);
+    PodBuffer<std::uint8_t> kept(n);
+    tbb::task_arena arena(options.hbig.threads == 0 ? tbb::task_arena::automatic : int(options.hbig.threads));
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Decal& d = decals[i];
+                rank[i] = {blend_key(d), std::uint32_t(i)};
+                kept[i] = any_geometry && d.bounds.overlaps(geometry);
+                Box b = d.bounds;
+                for (int a = 0; a < 3; ++a) {
+                    b.lo[a] = std::max(b.lo[a], geometry.lo[a]);
+                    b.hi[a] = std::min(b.hi[a], geometry.hi[a]);
+                }
+                cut[i] = b;
+            }
+        });
+    });
+    // Blend order: ascending order, ties in node order (loaded scenes mostly come so).
+    if (!std::is_sorted(rank.begin(), rank.end())) radix_sort(rank);
+    // Entries in blend order; culled decals (off the geometry) leave no gap.
+    std::size_t entries = 0;
+    for (std::size_t i = 0; i < n; ++i) entries += kept[i];
+    boxes_.resize(entries);
+    entry_decal_.resize(entries);
+    std::size_t e = 0;
+    for (const BlendRank& r : rank) {
+        if (!kept[r.decal]) continue;
+        const Box& b = cut[r.decal];
+        if (e == 0) bounds_ = b;
         for (int a = 0; a < 3; ++a) {
             bounds_.lo[a] = std::min(bounds_.lo[a], b.lo[a]);
             bounds_.hi[a] = std::max(bounds_.hi[a], b.hi[a]);
         }
-        boxes_.push_back(b);
-        entry_decal_.push_back(i);
+        boxes_[e] = b;
+        entry_decal_[e] = r.decal;
+        ++e;
     }
-    if (boxes_.empty()) return;
+    prepare_ms_ = clock.ms();
+    if (entries == 0) return;
     options.hbig.bounds = bounds_;
-    lookup_ = make_lookup(spec, boxes_, options);
+    clock = Stopwatch();
+    lookup_ = make_lookup(spec, {boxes_.data(), boxes_.size()}, options);
+    lookup_build_ms_ = clock.ms();
 }
 
 DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>& scratch, DecalSurface& surface) const

@@ -53,15 +53,21 @@ public:
     /// The strategy, or nullptr when nothing was built.
     const Lookup* lookup() const { return lookup_.get(); }
     const Box& bounds() const { return bounds_; }
+    /// Wall time of the shared preparation (blend-order ranking, cutting
+    /// and culling), in milliseconds: the same work for every strategy.
+    double prepare_ms() const { return prepare_ms_; }
+    /// Wall time of make_lookup over the entries (0 when nothing was built).
+    double lookup_build_ms() const { return lookup_build_ms_; }
 
 private:
     void blend(const Decal& d, glm::vec3 local, DecalSurface& surface) const;
 
     const Scene* scene_;
-    std::vector<Box> boxes_;                  ///< per entry, in blend order
-    std::vector<std::uint32_t> entry_decal_;  ///< entry -> index into Scene::decals
+    PodBuffer<Box> boxes_;                  ///< per entry, in blend order
+    PodBuffer<std::uint32_t> entry_decal_;  ///< entry -> index into Scene::decals
     std::unique_ptr<Lookup> lookup_;
     Box bounds_{};
+    double prepare_ms_ = 0, lookup_build_ms_ = 0;
 };
 
 /// A DecalSet when scene has decals, else nullptr (no structure, no query).
