@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Decal figure run (issue 5): 65,536 decals scattered on the atrium, each
 # decal strategy renders the same frame (480x270, 1 spp, max depth 1, the
-# same seed); per strategy: decal structure build time, render time, and
+# same seed); per strategy: the decal build time (preparation shared by all
+# strategies - blend-order ranking, cutting to the geometry - plus the
+# lookup structure) and the structure's build alone, render time, and
 # against brute (the oracle) the share of differing pixels and the RMSE of
-# the beauty. Writes OUT/decals.csv and OUT/decals.md (a Markdown table).
+# the beauty. Writes OUT/decals.csv and OUT/decals.md (a Markdown table);
+# then the build ratios of hbig (cpu) to embree and embree-anyhit:4.
 #
 #   tools/bench_decals.sh [HBIG] [OUT] [DECALS]
 #     HBIG    the hbig program (default build/release/tools/hbig)
@@ -36,22 +39,29 @@ difference() {
 }
 
 render brute brute cpu
-echo "strategy,build,decal_build_ms,render_ms,decal_candidates_per_point,decals_applied_per_point,decals_dropped,differing_pixels_percent,rmse" >"$OUT/decals.csv"
+echo "strategy,build,decal_build_ms,decal_structure_ms,render_ms,decal_candidates_per_point,decals_applied_per_point,decals_dropped,differing_pixels_percent,rmse" >"$OUT/decals.csv"
 for spec in "hbig cpu" "hbig gpu" "grid:16 cpu" "grid:32 cpu" "embree cpu" "embree-anyhit:4 cpu" "brute cpu"; do
     set -- $spec
     name="${1//:/_}_$2"
     [ "$1" = brute ] && name=brute || render "$name" "$1" "$2"
     diff=$(difference "$name")
     jq -r --arg s "$1" --arg d "$diff" \
-        '[$s, .decal_build, .time_ms.decals_build, .time_ms.render, .decal_candidates_per_shading_point,
+        '[$s, .decal_build, .time_ms.decals_build, .time_ms.decals_lookup_build, .time_ms.render, .decal_candidates_per_shading_point,
           .decals_applied_per_shading_point, .decals_dropped, ($d | split(",")[0]), ($d | split(",")[1])] | @csv' \
         "$OUT/$name.json" | tr -d '"' >>"$OUT/decals.csv"
 done
 
 {
-    echo "| strategy | build | decal build ms | render ms | candidates / point | applied / point | dropped | differing pixels % | RMSE vs brute |"
-    echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
-    tail -n +2 "$OUT/decals.csv" | awk -F, '{ printf "| %s | %s | %.2f | %.0f | %.2f | %.3f | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6, $7, $8, $9 }'
+    echo "| strategy | build | decal build ms | structure build ms | render ms | candidates / point | applied / point | dropped | differing pixels % | RMSE vs brute |"
+    echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+    tail -n +2 "$OUT/decals.csv" |
+        awk -F, '{ printf "| %s | %s | %.2f | %.2f | %.0f | %.2f | %.3f | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6, $7, $8, $9, $10 }'
 } >"$OUT/decals.md"
 cat "$OUT/decals.md"
 echo "machine: $(nproc) cores, $(uname -m); threads $THREADS; $RES, 1 spp, max depth 1, seed 0; $DECALS decals, 1024 lights" | tee -a "$OUT/decals.md"
+# Build ratios, hbig (cpu) over each Embree structure: the whole decal build and the structure alone.
+awk -F, '$2 == "cpu" && !($1 in build) { build[$1] = $3; structure[$1] = $4 }
+    END { for (s in build) if (s ~ /^embree/)
+              printf "hbig/%s: decal build %.3f (%.1fx faster), structure build %.3f (%.1fx faster)\n", s,
+                     build["hbig"] / build[s], build[s] / build["hbig"], structure["hbig"] / structure[s], structure[s] / structure["hbig"] }' \
+    "$OUT/decals.csv" | sort | tee -a "$OUT/decals.md"
