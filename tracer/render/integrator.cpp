@@ -64,19 +64,18 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     s.contributions.resize(s.in_range.size());
     float total = 0.0f;
     for (std::size_t k = 0; k < s.in_range.size(); ++k) {
-        const PunctualLight& l = lights_.light(s.in_range[k]);
+        const ShadingLight& l = lights_.shading(s.in_range[k]);
         const glm::vec3 v = l.position - hit.p;
         const float d2 = glm::dot(v, v);
         glm::vec3 c(0.0f);
-        if (settings_.shade_candidates) {
-            const float r = lights_.radius(s.in_range[k]);
-            in_range += d2 < r * r && (l.type != LightType::Spot || -glm::dot(l.direction, v) >= l.cos_outer * std::sqrt(d2));
-        }
+        if (settings_.shade_candidates)
+            in_range += d2 < l.radius * l.radius && (!l.spot || -glm::dot(l.direction, v) >= l.cos_outer * std::sqrt(d2));
         if (d2 > 0.0f) {
             const glm::vec3 wi = v / std::sqrt(d2);
             const float cos_s = glm::dot(hit.ns, wi);
             if (glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f) {
-                const float atten = range_attenuation(d2, lights_.radius(s.in_range[k])) * spot_attenuation(l, -glm::dot(l.direction, wi));
+                const float spot = l.spot ? spot_attenuation(l.cos_inner, l.cos_outer, -glm::dot(l.direction, wi)) : 1.0f;
+                const float atten = range_attenuation(d2, l.radius) * spot;
                 c = bsdf.f(wo, wi) * l.intensity * (atten * cos_s);
             }
         }
@@ -93,7 +92,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
                 continue;
             }
             ++counters.shadow_rays;
-            if (visible(hit, lights_.light(s.in_range[k]).position)) sum += s.contributions[k];
+            if (visible(hit, lights_.shading(s.in_range[k]).position)) sum += s.contributions[k];
         }
         return sum;
     }
@@ -111,7 +110,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     if (chosen == s.in_range.size()) return sum;
     const float pmf = weight(s.contributions[chosen]) / total;
     if (settings_.shadows) ++counters.shadow_rays;
-    if (!settings_.shadows || visible(hit, lights_.light(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    if (!settings_.shadows || visible(hit, lights_.shading(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
     return sum;
 }
 

@@ -23,12 +23,14 @@ LightSet::LightSet(const Scene& scene, float cutoff, const std::string& spec, Lo
     : lights_(&scene.lights)
 {
     const Box geometry = padded_geometry_box(scene.bounds);
-    radius_.resize(scene.lights.size());
+    shading_.resize(scene.lights.size());
     bool any = false;
     for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
-        radius_[i] = light_radius(scene.lights[i], cutoff);
-        const Box b = light_box(scene.lights[i], radius_[i]);
-        if (scene.meshes.empty() || !(radius_[i] > 0.0f) || !b.overlaps(geometry)) continue;
+        const PunctualLight& l = scene.lights[i];
+        ShadingLight& sl = shading_[i];
+        sl = {l.position, light_radius(l, cutoff), l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot};
+        const Box b = light_box(l, sl.radius);
+        if (scene.meshes.empty() || !(sl.radius > 0.0f) || !b.overlaps(geometry)) continue;
         if (!any) bounds_ = b;
         any = true;
         for (int a = 0; a < 3; ++a) {
@@ -61,11 +63,11 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
     for (std::uint32_t e : scratch) {
         if (!boxes_[e].contains(q)) continue;
         const std::uint32_t i = entry_light_[e];
-        const PunctualLight& l = (*lights_)[i];
+        const ShadingLight& l = shading_[i];
         const glm::vec3 v = p - l.position;
         const float d2 = glm::dot(v, v);
-        if (!(d2 < radius_[i] * radius_[i])) continue;
-        if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
+        if (!(d2 < l.radius * l.radius)) continue;
+        if (l.spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
         out.push_back(i);
     }
     return scratch.size();

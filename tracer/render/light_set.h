@@ -20,6 +20,18 @@
 
 namespace hbig {
 
+/// What shading reads of a light, in one 64-byte line (next-event
+/// estimation touches one per candidate, in random order).
+struct alignas(64) ShadingLight {
+    glm::vec3 position{0.0f};
+    float radius = 0;  ///< light_radius: the cutoff
+    glm::vec3 intensity{0.0f};
+    float cos_outer = 0;
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};
+    float cos_inner = 1;
+    bool spot = false;
+};
+
 class LightSet {
 public:
     /// Builds the strategy named by spec over the lights of scene (nothing
@@ -35,7 +47,8 @@ public:
     std::size_t candidates(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
 
     const PunctualLight& light(std::uint32_t i) const { return (*lights_)[i]; }
-    float radius(std::uint32_t i) const { return radius_[i]; }
+    float radius(std::uint32_t i) const { return shading_[i].radius; }
+    const ShadingLight& shading(std::uint32_t i) const { return shading_[i]; }
     /// Lights that became entries (the others are culled).
     std::size_t entries() const { return entry_light_.size(); }
     std::size_t culled() const { return lights_->size() - entries(); }
@@ -45,7 +58,7 @@ public:
 
 private:
     const std::vector<PunctualLight>* lights_;
-    std::vector<float> radius_;              ///< per light
+    std::vector<ShadingLight> shading_;      ///< per light
     std::vector<Box> boxes_;                 ///< per entry
     std::vector<std::uint32_t> entry_light_; ///< entry -> light index, ascending
     std::unique_ptr<Lookup> lookup_;

@@ -65,9 +65,13 @@ float range_attenuation(float distance_squared, float radius)
 
 float spot_attenuation(const PunctualLight& light, float cos_angle)
 {
-    if (light.type != LightType::Spot) return 1.0f;
-    const float scale = 1.0f / std::max(0.001f, light.cos_inner - light.cos_outer);
-    const float t = std::clamp((cos_angle - light.cos_outer) * scale, 0.0f, 1.0f);
+    return light.type == LightType::Spot ? spot_attenuation(light.cos_inner, light.cos_outer, cos_angle) : 1.0f;
+}
+
+float spot_attenuation(float cos_inner, float cos_outer, float cos_angle)
+{
+    const float scale = 1.0f / std::max(0.001f, cos_inner - cos_outer);
+    const float t = std::clamp((cos_angle - cos_outer) * scale, 0.0f, 1.0f);
     return t * t;
 }
 

@@ -26,5 +26,7 @@ float range_attenuation(float distance_squared, float radius);
 /// glTF's spot falloff (smooth between the outer and inner cone) for the
 /// cosine between the spot axis and the direction to the point; 1 for points.
 float spot_attenuation(const PunctualLight& light, float cos_angle);
+/// The same for a spot cone given by its cosines (light.type == Spot).
+float spot_attenuation(float cos_inner, float cos_outer, float cos_angle);
 
 }  // namespace hbig
