@@ -23,9 +23,17 @@ add_library(hbig_options INTERFACE)
 target_compile_options(hbig_options INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict -ffp-contract=off
   $<$<BOOL:${HBIG_WERROR}>:-Werror>)
 if(HBIG_SANITIZE)
+  # -Wno-maybe-uninitialized: the sanitizers' instrumentation makes GCC 12 warn
+  # falsely inside libstdc++ (std::regex, std::function), as GCC's manual warns.
   target_compile_options(hbig_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined)
+    -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(hbig_options INTERFACE -fsanitize=address,undefined)
+  # Every executable (hbig, the test suites) gets the default options: a
+  # finding exits 99, leaks in third-party libraries are suppressed by name.
+  target_sources(hbig_options INTERFACE
+    $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${PROJECT_SOURCE_DIR}/tools/sanitize/defaults.cpp>)
+  target_compile_definitions(hbig_options INTERFACE
+    HBIG_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tools/sanitize/lsan.supp")
 endif()
 
 find_package(TBB REQUIRED)
