@@ -13,7 +13,14 @@ function(hbig_add_suite name)
     HBIG_EXE="$<TARGET_FILE:hbig>"
     HBIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HBIG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${S_LABELS}" DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES NO_PRETTY_TYPES)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES NO_PRETTY_TYPES)
+  # Labels go on after discovery from the list the discovered file defines
+  # (${name}_TESTS): passed through gtest_discover_tests's PROPERTIES, a
+  # list reaches the tests as its first label only.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_file}"
+    "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${S_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
 add_subdirectory(hbig)
