@@ -21,8 +21,10 @@ cd "$OUT"
 for study in $STUDIES; do
     echo "== hbig bench $study" | tee "$study.txt"
     case $study in
-        lookup|build|gpu)
+        lookup|build)
             "$HBIG" bench "$study" --threads "$THREADS" --csv "bench_$study.csv" --json "bench_$study.json" --png "bench_$study.png" ;;
+        gpu)
+            "$HBIG" bench gpu --threads "$THREADS" --csv bench_gpu.csv --json bench_gpu.json ;;
         stress)
             "$HBIG" bench stress --work "$WORK" --csv bench_stress.csv --json bench_stress.json --png bench_stress.png \
                 --render-csv bench_stress_render.csv ;;

@@ -16,7 +16,6 @@
 #include <mutex>
 #include <numeric>
 #include <sstream>
-#include <sys/mman.h>
 #include <unistd.h>
 
 namespace hbig {
@@ -337,34 +336,13 @@ void sweep_chunk(const GridLayout& L, unsigned axis, std::uint32_t chunk, std::s
 
 }  // namespace
 
-namespace {
-constexpr std::size_t kHugePage = std::size_t(2) << 20;
-constexpr std::size_t kMapThreshold = std::size_t(256) << 10;
-
-std::size_t mapped_size(std::size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
-}
-
 void* allocate_large(std::size_t bytes)
 {
     if (bytes == 0) return nullptr;
-    if (bytes < kMapThreshold) return ::operator new(bytes, std::align_val_t(64));
-    bytes = mapped_size(bytes);
-    void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (p == MAP_FAILED) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes, MADV_HUGEPAGE);  // a hint: without THP the pages are just small
-#endif
-    return p;
+    return ::operator new(bytes, std::align_val_t(64));
 }
 
-void free_large(void* p, std::size_t bytes) noexcept
-{
-    if (!p) return;
-    if (bytes < kMapThreshold)
-        ::operator delete(p, std::align_val_t(64));
-    else
-        munmap(p, mapped_size(bytes));
-}
+void free_large(void* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t(64)); }
 
 std::string mib_string(double bytes)
 {

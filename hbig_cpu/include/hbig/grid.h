@@ -163,11 +163,12 @@ struct BuildTimings {
     double total_ms = 0;      ///< everything, allocation and validation included
 };
 
-/// Uninitialised storage for `bytes` bytes, 64-byte aligned. Requests of
-/// 256 KiB and up are mapped directly, rounded up to 2 MiB, and asked for
-/// transparent huge pages: a grid's rows are strided by W sectors, and with
-/// 4 KiB pages a build pays a page fault and a TLB miss for nearly every row.
-/// Throws std::bad_alloc.
+/// Uninitialised storage for `bytes` bytes, 64-byte aligned, from the
+/// process's allocator (aligned operator new), never cleared. In a renderer
+/// that has loaded a scene, the allocator hands back memory the loader has
+/// already touched, so a build pays no page faults; a hand-rolled mapping
+/// with transparent huge pages measured 2-10x slower builds here (each fresh
+/// mapping is faulted in anew). Throws std::bad_alloc.
 void* allocate_large(std::size_t bytes);
 /// Frees what allocate_large returned for the same size.
 void free_large(void* p, std::size_t bytes) noexcept;
