@@ -288,7 +288,8 @@ int run_ablation(AblationOptions o)
                         "query_points", "query_ms"});
     std::cout << "\n" << std::left << std::setw(10) << "context" << std::setw(18) << "variant" << std::right << std::setw(8) << "sort"
               << std::setw(8) << "range" << std::setw(9) << "bitmask" << std::setw(8) << "hier." << std::setw(9) << "build" << std::setw(10)
-              << "render" << std::setw(10) << "total" << "  (ms)\n";
+              << "render" << std::setw(10) << "total" << std::setw(10) << "queries"
+              << "  (ms; queries: the first hits' lookups alone; hier. is 0 for the CPU build, whose bitmask sweep writes the hierarchy)\n";
     nlohmann::json ratios, query_ratios;
     for (const auto& [context, frame] : contexts) {
         std::map<std::string, double> render, queries;
