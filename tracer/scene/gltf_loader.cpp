@@ -111,33 +111,32 @@ private:
         return a;
     }
 
-    std::vector<glm::vec3> read_vec3(int i, const std::string& path) const
+    /// A VEC3 or VEC4 of FLOAT accessor whose every component is finite.
+    template <class V>
+    std::vector<V> read_finite_floats(int i, const std::string& path) const
     {
+        constexpr int n = V::length();
         const tinygltf::Accessor& a = accessor(i, path);
-        if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-            fail(path, "must be VEC3 of FLOAT");
-        std::vector<glm::vec3> out(a.count);
+        if (a.type != (n == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4) || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(path, n == 3 ? "must be VEC3 of FLOAT" : "must be VEC4 of FLOAT");
+        std::vector<V> out(a.count);
         const unsigned char* p = accessor_data(m_, a);
         const std::size_t stride = accessor_stride(m_, a);
         for (std::size_t k = 0; k < a.count; ++k) {
-            std::memcpy(&out[k], p + k * stride, sizeof(glm::vec3));
-            if (!finite(out[k])) fail(path, "element " + std::to_string(k) + " is not finite");
+            std::memcpy(&out[k], p + k * stride, sizeof(V));
+            for (int c = 0; c < n; ++c)
+                if (!std::isfinite(out[k][c])) fail(path, "element " + std::to_string(k) + " is not finite");
         }
         return out;
     }
 
+    std::vector<glm::vec3> read_vec3(int i, const std::string& path) const { return read_finite_floats<glm::vec3>(i, path); }
+
     /// TANGENT: VEC4 of FLOAT, finite, w = +-1 (stored exactly as +-1).
     std::vector<glm::vec4> read_tangents(int i, const std::string& path) const
     {
-        const tinygltf::Accessor& a = accessor(i, path);
-        if (a.type != TINYGLTF_TYPE_VEC4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-            fail(path, "must be VEC4 of FLOAT");
-        std::vector<glm::vec4> out(a.count);
-        const unsigned char* p = accessor_data(m_, a);
-        const std::size_t stride = accessor_stride(m_, a);
-        for (std::size_t k = 0; k < a.count; ++k) {
-            std::memcpy(&out[k], p + k * stride, sizeof(glm::vec4));
-            if (!finite(glm::vec3(out[k])) || !std::isfinite(out[k].w)) fail(path, "element " + std::to_string(k) + " is not finite");
+        std::vector<glm::vec4> out = read_finite_floats<glm::vec4>(i, path);
+        for (std::size_t k = 0; k < out.size(); ++k) {
             // Exporters write w exactly; 1e-3 forgives a float round trip.
             if (!(std::fabs(std::fabs(out[k].w) - 1.0f) <= 1e-3f))
                 fail(path, "element " + std::to_string(k) + " has w = " + std::to_string(out[k].w) + " (must be 1 or -1)");
