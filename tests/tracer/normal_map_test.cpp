@@ -314,25 +314,20 @@ TEST(NormalMap, ConstantMapTiltsLambertByAKnownAngle)
     const Scene scene = load_scene(dir / "plane_mapped.gltf");
     const PerspectiveCamera cam(scene.cameras[0], 48, 48);
     int checked = 0, shadowed = 0;
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 48; ++x) {
-            const Ray ray = cam.generate(float(x) + 0.5f, float(y) + 0.5f);
-            if (ray.direction.y >= 0) continue;
-            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
-            if (std::fabs(p.x) > 19 || std::fabs(p.z) > 19) continue;
-            const glm::vec3 v = glm::vec3(0, h, 0) - p;
-            const float d2 = glm::dot(v, v), qd = d2 / (range * range);
-            const float window = std::clamp(1.0f - qd * qd, 0.0f, 1.0f);
-            const float cos_i = glm::dot(ns, v / std::sqrt(d2)), cos_o = glm::dot(ns, -ray.direction);
-            if (std::fabs(cos_i) < 1e-3f || std::fabs(cos_o) < 1e-3f) continue;  // the terminator: no honest answer
-            const float expected = cos_o > 0 ? rho / kPi * intensity * std::max(cos_i, 0.0f) / d2 * window : 0.0f;
-            const std::size_t i = std::size_t(y) * 48 + std::size_t(x);
-            EXPECT_NEAR(img.rgba[i * 4], expected, 2e-5f + 1e-4f * expected) << "pixel " << x << "," << y;
-            // The N layer holds the tilted normal.
-            for (int a = 0; a < 3; ++a) EXPECT_NEAR(img.normal[i * 3 + std::size_t(a)], ns[a], 1e-5f) << "pixel " << x << "," << y;
-            ++checked;
-            shadowed += expected == 0.0f && window > 0.0f ? 1 : 0;
-        }
+    for_each_plane_pixel(cam, 48, 19.0f, [&](int x, int y, const Ray& ray, glm::vec3 p) {
+        const glm::vec3 v = glm::vec3(0, h, 0) - p;
+        const float d2 = glm::dot(v, v), qd = d2 / (range * range);
+        const float window = std::clamp(1.0f - qd * qd, 0.0f, 1.0f);
+        const float cos_i = glm::dot(ns, v / std::sqrt(d2)), cos_o = glm::dot(ns, -ray.direction);
+        if (std::fabs(cos_i) < 1e-3f || std::fabs(cos_o) < 1e-3f) return;  // the terminator: no honest answer
+        const float expected = cos_o > 0 ? rho / kPi * intensity * std::max(cos_i, 0.0f) / d2 * window : 0.0f;
+        const std::size_t i = std::size_t(y) * 48 + std::size_t(x);
+        EXPECT_NEAR(img.rgba[i * 4], expected, 2e-5f + 1e-4f * expected) << "pixel " << x << "," << y;
+        // The N layer holds the tilted normal.
+        for (int a = 0; a < 3; ++a) EXPECT_NEAR(img.normal[i * 3 + std::size_t(a)], ns[a], 1e-5f) << "pixel " << x << "," << y;
+        ++checked;
+        shadowed += expected == 0.0f && window > 0.0f ? 1 : 0;
+    });
     EXPECT_GT(checked, 1000);
     EXPECT_GT(shadowed, 10);  // the tilt turns part of the lit plane away from the light
 }

@@ -59,21 +59,16 @@ TEST(ClosedForm, PointLightOverDiffusePlaneIsExact)
     const Scene scene = load_scene(dir / "plane.glb");
     const PerspectiveCamera cam(scene.cameras[0], 48, 48);
     int checked = 0, dark = 0;
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 48; ++x) {
-            const Ray ray = cam.generate(float(x) + 0.5f, float(y) + 0.5f);
-            if (ray.direction.y >= 0) continue;
-            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
-            if (std::fabs(p.x) > 19 || std::fabs(p.z) > 19) continue;
-            const float expected = plane_radiance(p, rho, intensity, h, range);
-            const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
-            EXPECT_NEAR(got, expected, 2e-5f + 1e-4f * expected) << "pixel " << x << "," << y;
-            ++checked;
-            dark += expected == 0.0f ? 1 : 0;
-            if (expected == 0.0f) {
-                EXPECT_EQ(got, 0.0f) << "light beyond its range must contribute nothing";
-            }
+    for_each_plane_pixel(cam, 48, 19.0f, [&](int x, int y, const Ray&, glm::vec3 p) {
+        const float expected = plane_radiance(p, rho, intensity, h, range);
+        const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
+        EXPECT_NEAR(got, expected, 2e-5f + 1e-4f * expected) << "pixel " << x << "," << y;
+        ++checked;
+        dark += expected == 0.0f ? 1 : 0;
+        if (expected == 0.0f) {
+            EXPECT_EQ(got, 0.0f) << "light beyond its range must contribute nothing";
         }
+    });
     EXPECT_GT(checked, 1000);
     EXPECT_GT(dark, 10);  // the range window is exercised
 }
@@ -290,21 +285,17 @@ TEST(ClosedForm, SpotLightFalloffAndCone)
     EXPECT_NEAR(scene.lights[0].direction.y, -1.0f, 1e-6f);
     const PerspectiveCamera cam(scene.cameras[0], 48, 48);
     int lit = 0, dark = 0;
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 48; ++x) {
-            const Ray ray = cam.generate(float(x) + 0.5f, float(y) + 0.5f);
-            if (ray.direction.y >= 0) continue;
-            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
-            const float angle = std::atan2(std::hypot(p.x, p.z), h);
-            const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
-            if (angle < inner - 0.01f) {
-                EXPECT_NEAR(got, plane_radiance(p, rho, intensity, h, range), 1e-4f);
-                ++lit;
-            } else if (angle > outer + 0.01f) {
-                EXPECT_EQ(got, 0.0f);
-                ++dark;
-            }
+    for_each_plane_pixel(cam, 48, INFINITY, [&](int x, int y, const Ray&, glm::vec3 p) {
+        const float angle = std::atan2(std::hypot(p.x, p.z), h);
+        const float got = img.rgba[(std::size_t(y) * 48 + std::size_t(x)) * 4];
+        if (angle < inner - 0.01f) {
+            EXPECT_NEAR(got, plane_radiance(p, rho, intensity, h, range), 1e-4f);
+            ++lit;
+        } else if (angle > outer + 0.01f) {
+            EXPECT_EQ(got, 0.0f);
+            ++dark;
         }
+    });
     EXPECT_GT(lit, 10);
     EXPECT_GT(dark, 200);
 }

@@ -2,9 +2,11 @@
 // program, small glTF files, and rendering a file in-process.
 #pragma once
 
+#include "render/camera.h"
 #include "render/renderer.h"
 #include "scenegen/mesh_builder.h"
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -45,5 +47,21 @@ void expect_same_image(const RenderImage& a, const RenderImage& b, const std::st
 
 /// Count of files in dir (to check that nothing partial was left).
 std::size_t file_count(const std::filesystem::path& dir);
+
+/// Calls fn(x, y, ray, p) for every pixel centre of a size x size view of
+/// camera whose ray meets the plane y = 0 at p with |p.x| and |p.z| at most
+/// half_extent (the closed-form plane tests).
+template <class Fn>
+void for_each_plane_pixel(const PerspectiveCamera& camera, int size, float half_extent, Fn&& fn)
+{
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const Ray ray = camera.generate(float(x) + 0.5f, float(y) + 0.5f);
+            if (ray.direction.y >= 0) continue;
+            const glm::vec3 p = ray.origin + ray.direction * (-ray.origin.y / ray.direction.y);
+            if (std::fabs(p.x) > half_extent || std::fabs(p.z) > half_extent) continue;
+            fn(x, y, ray, p);
+        }
+}
 
 }  // namespace hbig::test
