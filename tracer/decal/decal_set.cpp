@@ -66,8 +66,8 @@ DecalSet::DecalSet(const Scene& scene, const std::string& spec, LookupOptions op
     const bool any_geometry = !scene.meshes.empty();
     // One pass over the (208-byte) Decal records in their own order: blend
     // key and box cut to the geometry, so that the sort and the gather read
-    // only compact arrays. PodBuffer storage asks for huge pages: on small
-    // pages the faults alone of a 65,536-decal scene cost more than its work.
+    // only compact arrays. PodBuffers are not value-initialised, so they
+    // reuse the memory the loader freed without touching it twice.
     PodBuffer<BlendRank> rank(n);
     PodBuffer<Box> cut(n);
     PodBuffer<std::uint8_t> kept(n);
