@@ -166,9 +166,10 @@ struct BuildTimings {
 /// Uninitialised storage for `bytes` bytes, 64-byte aligned, from the
 /// process's allocator (aligned operator new), never cleared. In a renderer
 /// that has loaded a scene, the allocator hands back memory the loader has
-/// already touched, so a build pays no page faults; a hand-rolled mapping
-/// with transparent huge pages measured 2-10x slower builds here (each fresh
-/// mapping is faulted in anew). Throws std::bad_alloc.
+/// already touched, so a build pays no page faults. (Private mappings with
+/// transparent huge pages, used before, are faulted in anew by every build:
+/// on the project's virtual machine builds were 2x slower in `hbig bench
+/// build` and up to 10x in a fresh `hbig render`.) Throws std::bad_alloc.
 void* allocate_large(std::size_t bytes);
 /// Frees what allocate_large returned for the same size.
 void free_large(void* p, std::size_t bytes) noexcept;
