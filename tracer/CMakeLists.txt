@@ -1,13 +1,11 @@
-# hbig_tracer: the Embree path tracer's pieces. For now the lookup
-# strategies of DESIGN.md §5 and the Embree RAII wrappers.
+# hbig_tracer: the Embree path tracer as a library (tracer/README.md).
+# Lookup strategies are one file each (lookup/lookup_NAME.cpp) plus a row of
+# lookup/registry.cpp, so their sources are found by pattern.
+file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
 add_library(hbig_tracer STATIC
   embree/embree.cpp
-  lookup/lookup.cpp
-  lookup/lookup_brute.cpp
-  lookup/lookup_embree.cpp
-  lookup/lookup_embree_anyhit.cpp
-  lookup/lookup_grid.cpp
-  lookup/lookup_hbig.cpp)
+  lookup/registry.cpp
+  ${strategy_sources})
 target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hbig_tracer PUBLIC hbig::cpu hbig::gpu embree TBB::tbb PRIVATE hbig_options)
 

@@ -1,6 +1,7 @@
 // The CPU mirror of the HBIG build (DESIGN.md §3): validation, bounds,
 // Morton sort, slab ranges, then bitmask and hierarchy in one sweep.
 #include <hbig/grid.h>
+#include <hbig/stopwatch.h>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -9,7 +10,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -21,12 +21,6 @@
 namespace hbig {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 double physical_memory_bytes()
 {
@@ -425,7 +419,7 @@ void Grid::reset(const GridLayout& layout, const Box& bounds)
 
 void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
 {
-    const auto t0 = Clock::now();
+    const Stopwatch total;
     const std::size_t n = entries.size();
     const GridLayout L =
         make_layout(n, options.resolution, resolve(options.sort, n), resolve(options.hierarchy, n));
@@ -445,11 +439,11 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         PooledScratch pooled;
         BuildScratch& scratch = *pooled;
 
-        auto t1 = Clock::now();
+        Stopwatch phase;
         ranges_and_keys(entries, bounds_, inv_, L.resolution, L.sorted ? &summary.centroids : nullptr, scratch);
-        t.ranges_ms = ms_since(t1);
+        t.ranges_ms = phase.ms();
 
-        t1 = Clock::now();
+        phase.restart();
         const SlabRange* ranges = scratch.ranges.data();
         if (L.sorted) {
             radix_sort_by_key(scratch.keys, scratch.values, scratch.keys2, scratch.values2);
@@ -463,18 +457,18 @@ void Grid::rebuild(std::span<const Box> entries, const BuildOptions& options)
         } else {
             std::iota(order_.begin(), order_.end(), 0u);
         }
-        t.sort_ms = ms_since(t1);
+        t.sort_ms = phase.ms();
 
-        t1 = Clock::now();
+        phase.restart();
         const std::uint32_t chunks = std::max(1u, (L.sectors + kChunkSectors - 1) / kChunkSectors);
         if (L.entries > 0)
             tbb::parallel_for(std::uint32_t(0), kAxes * chunks, [&](std::uint32_t task) {
                 sweep_chunk(L, task / chunks, task % chunks, {ranges, n}, bitmask_.data(), hierarchy_.data(),
                             scratch.sweep.local());
             });
-        t.bitmask_ms = ms_since(t1);
+        t.bitmask_ms = phase.ms();
     });
-    t.total_ms = ms_since(t0);
+    t.total_ms = total.ms();
     timings_ = t;
 }
 

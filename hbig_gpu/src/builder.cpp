@@ -1,13 +1,14 @@
 // builder.cpp - the GPU build of the HBIG (DESIGN.md §4): pipelines once,
 // buffers grown on demand, then per build one command buffer that reads
 // top-down: upload, morton, sort, ranges, bitmask, hierarchy, readback.
+#include <hbig/stopwatch.h>
+
 #include "params.h"
 #include "shaders.h"
 #include "vk.h"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -15,13 +16,8 @@
 namespace hbig {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 namespace g = hbig::gpu;
 
-double ms_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 /// Timestamp slots of one build.
 enum Stamp : std::uint32_t {
@@ -425,10 +421,10 @@ void GpuBuilder::Impl::stamp(Stamp s)
 double GpuBuilder::Impl::upload(std::span<const Box> entries, bool staging)
 {
     static_assert(sizeof(Box) == 6 * sizeof(float), "Box must be six packed floats");
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     void* dst = staging ? upload_staging.mapped : buffers[kBoxes].mapped;
     std::memcpy(dst, entries.data(), entries.size_bytes());
-    return ms_since(t0);
+    return t0.ms();
 }
 
 void GpuBuilder::Impl::record_upload_copy(std::size_t n)
@@ -583,7 +579,7 @@ void GpuBuilder::Impl::submit()
 /// Copies order, bitmask and hierarchy from mapped memory into the grid.
 double GpuBuilder::Impl::readback(Grid& grid, bool staging)
 {
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     const GridLayout& L = grid.layout();
     const std::size_t u = sizeof(std::uint32_t);
     const std::size_t axis = std::size_t(L.resolution) * L.row_words();
@@ -606,7 +602,7 @@ double GpuBuilder::Impl::readback(Grid& grid, bool staging)
         std::memcpy(hierarchy.data() + a * units, staging ? packed : words(BufferId(kHierarchy0 + a)), units * u);
         if (staging) packed += units;
     }
-    return ms_since(t0);
+    return t0.ms();
 }
 
 void GpuBuilder::Impl::read_timestamps(bool staging)
@@ -632,7 +628,7 @@ void GpuBuilder::Impl::read_timestamps(bool staging)
 void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& options, Grid& grid,
                              const GpuBuildOptions& gpu)
 {
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     timings = {};
     validate_entries(entries);
     const std::size_t n = entries.size();
@@ -648,10 +644,10 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
                     " entries at resolution " + std::to_string(L.resolution));
     }
     if (n == 0) {  // nothing to build: every array is empty
-        timings.total_ms = ms_since(t0);
+        timings.total_ms = t0.ms();
         return;
     }
-    timings.prepare_ms = ms_since(t0);
+    timings.prepare_ms = t0.ms();
     bool staging = gpu.force_staging || !c.info.unified_memory;
     ensure_buffers(L, staging);
     if (!staging && !std::all_of(buffers.begin(), buffers.end(), [](const DeviceBuffer& b) { return b.mapped; })) {
@@ -694,20 +690,20 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
     }
     stamp(kReadbackEnd);
     HBIG_VK_CHECK(vkEndCommandBuffer(cmd));
-    const auto t_submit = Clock::now();
+    const Stopwatch t_submit;
     submit();
-    timings.submit_ms = ms_since(t_submit);
+    timings.submit_ms = t_submit.ms();
 
     timings.readback_ms = readback(grid, staging);
     read_timestamps(staging);
-    timings.total_ms = ms_since(t0);
+    timings.total_ms = t0.ms();
 }
 
 // --- public API ------------------------------------------------------------------
 
 GpuBuilder::GpuBuilder(GpuContext& context) : impl_(std::make_unique<Impl>(context))
 {
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     impl_->create_layouts();
     impl_->create_pipelines();
     impl_->create_commands();
@@ -730,7 +726,7 @@ GpuBuilder::GpuBuilder(GpuContext& context) : impl_(std::make_unique<Impl>(conte
         impl_->build(warm, o, scratch, gpu);
     }
     impl_->timings = {};
-    impl_->pipeline_ms = ms_since(t0);
+    impl_->pipeline_ms = t0.ms();
 }
 
 GpuBuilder::~GpuBuilder() = default;

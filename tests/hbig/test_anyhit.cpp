@@ -3,7 +3,7 @@
 // equals brute wherever no more than K boxes overlap, faces and corners included.
 #include "test_support.h"
 
-#include "lookup/lookup.h"
+#include "lookup/registry.h"
 
 #include <gtest/gtest.h>
 

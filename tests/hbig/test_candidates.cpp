@@ -3,7 +3,7 @@
 // contains the point; every strategy agrees exactly after the exact test.
 #include "test_support.h"
 
-#include "lookup/lookup.h"
+#include "lookup/registry.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // larger than the bounds, extreme finite values; NaN and Inf are refused.
 #include "test_support.h"
 
-#include "lookup/lookup.h"
+#include "lookup/registry.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "atomic_file.h"
 
-#include "cli_error.h"
+#include <hbig/error.h>
 
 #include <cerrno>
 #include <cstdio>

@@ -7,8 +7,8 @@
 #include "bench_common.h"
 #include "commands.h"
 
-#include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include "lookup/registry.h"
+#include <hbig/stopwatch.h>
 
 #include <iomanip>
 #include <iostream>

@@ -4,11 +4,11 @@
 // CSV/JSON and reports ratios, never pass/fail.
 #include "atomic_file.h"
 #include "bench_common.h"
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 
-#include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include "lookup/registry.h"
+#include <hbig/stopwatch.h>
 
 #include <nlohmann/json.hpp>
 

@@ -5,7 +5,7 @@
 // pass/fail; it does check that every build gives the CPU mirror's bytes.
 #include "atomic_file.h"
 #include "bench_common.h"
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 
 #include <hbig/gpu.h>

@@ -1,6 +1,6 @@
 #include "bench_render.h"
 
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scene/light.h"

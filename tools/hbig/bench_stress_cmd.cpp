@@ -7,10 +7,10 @@
 #include "atomic_file.h"
 #include "bench_common.h"
 #include "bench_render.h"
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 
-#include "lookup/lookup.h"
+#include "lookup/registry.h"
 #include "scene/gltf_loader.h"
 
 #include <charconv>
@@ -77,7 +77,7 @@ nlohmann::json render_stress(const BenchStressOptions& o, const std::string& mac
     };
     if (x == std::string::npos || !number(std::string_view(o.render_res).substr(0, x), frame.width) ||
         !number(std::string_view(o.render_res).substr(x + 1), frame.height))
-        throw InputError("--render-res '" + o.render_res + "': expected WxH with 1 <= W, H <= 8192");
+        throw Error("--render-res '" + o.render_res + "': expected WxH with 1 <= W, H <= 8192");
     frame.integrator.max_depth = 1;
     const Scene origin = load_scene(bench::scattered_scene(o.work, "", o.render_lights, 0));
     std::cout << "\nrendered: the atrium with " << o.render_lights << " lights, " << frame.width << "x" << frame.height

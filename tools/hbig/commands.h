@@ -6,7 +6,7 @@
 namespace hbig {
 
 /// Each adds its subcommand to app; when chosen, its callback stores the
-/// exit status in status (errors are thrown as InputError / RunError).
+/// exit status in status (errors are thrown as Error / RunError).
 void add_query_command(CLI::App& app, int& status);
 void add_bench_command(CLI::App& app, int& status);
 /// Adds `bench gpu` under the `bench` subcommand (call after add_bench_command).

@@ -1,5 +1,5 @@
 // hbig - the command-line program: render, scene, query, bench (DESIGN.md §8).
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 
 #include <hbig/gpu.h>
@@ -32,18 +32,9 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         std::cerr << "hbig: " << e.what() << " (see hbig --help)\n";
         return hbig::kExitInput;
-    } catch (const hbig::GpuError& e) {  // valid input, the GPU failed: not the user's fault
+    } catch (const std::exception& e) {  // the exit status is decided here only (hbig/error.h)
         std::cerr << "hbig: " << e.what() << "\n";
-        return hbig::kExitFailure;
-    } catch (const hbig::InputError& e) {
-        std::cerr << "hbig: " << e.what() << "\n";
-        return hbig::kExitInput;
-    } catch (const hbig::Error& e) {
-        std::cerr << "hbig: " << e.what() << "\n";
-        return hbig::kExitInput;
-    } catch (const std::exception& e) {
-        std::cerr << "hbig: " << e.what() << "\n";
-        return hbig::kExitFailure;
+        return hbig::exit_status(e);
     }
     return status;
 }

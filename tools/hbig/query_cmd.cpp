@@ -1,12 +1,12 @@
 // hbig query: candidates of points among boxes, through any lookup strategy
 // (DESIGN.md §8). Output: one line per point, candidate indices ascending.
 #include "atomic_file.h"
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 #include "text_input.h"
 
-#include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include "lookup/registry.h"
+#include <hbig/stopwatch.h>
 
 #include <nlohmann/json.hpp>
 
@@ -46,7 +46,7 @@ int run_query(const QueryOptions& o)
         const std::vector<float> v = parse_float_list(o.bounds, 6, "--bounds");
         lo.hbig.bounds = Box{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
         for (int a = 0; a < 3; ++a)
-            if (v[a] > v[a + 3]) throw InputError("--bounds: lo > hi on axis " + std::string(1, "xyz"[a]));
+            if (v[a] > v[a + 3]) throw Error("--bounds: lo > hi on axis " + std::string(1, "xyz"[a]));
     }
     lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
     lo.vk_device = o.vk_device;
@@ -122,7 +122,7 @@ void add_query_command(CLI::App& app, int& status)
     q->add_option("--boxes", o->boxes, "Boxes file: one `lox loy loz hix hiy hiz` per line")->required();
     q->add_option("--points", o->points, "Points file: one `x y z` per line")->required();
     q->add_option("-o,--output", o->output, "Output file (default: standard output)");
-    q->add_option("--strategy", o->strategy, "Lookup strategy: " + lookup_names_help())->capture_default_str();
+    q->add_option("--strategy", o->strategy, "Lookup strategy: " + strategy_help())->capture_default_str();
     q->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
         ->check(CLI::IsMember({"cpu", "gpu"}))
         ->capture_default_str();

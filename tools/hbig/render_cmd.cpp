@@ -2,13 +2,14 @@
 // §8). Bad options and scenes exit 2 with one message; an unwritable output
 // exits 1 before any rendering (the temporary output file is made first).
 #include "atomic_file.h"
-#include "cli_error.h"
+#include "lookup/registry.h"
+#include <hbig/error.h>
 #include "commands.h"
 #include "text_input.h"
 
 #include "decal/decal_set.h"
 #include "embree/embree.h"
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 #include "output/exr_output.h"
 #include "render/camera.h"
 #include "render/light_set.h"
@@ -57,7 +58,7 @@ std::pair<int, int> parse_size(const std::string& s, const char* what, int limit
     };
     if (x == std::string::npos || !number(std::string_view(s).substr(0, x), w) || !number(std::string_view(s).substr(x + 1), h) ||
         w < 1 || h < 1 || w > limit || h > limit)
-        throw InputError(std::string(what) + " '" + s + "': expected " + (std::string(what) == "--views" ? "CxR" : "WxH") +
+        throw Error(std::string(what) + " '" + s + "': expected " + (std::string(what) == "--views" ? "CxR" : "WxH") +
                          " with 1 <= each <= " + std::to_string(limit));
     return {w, h};
 }
@@ -65,23 +66,23 @@ std::pair<int, int> parse_size(const std::string& s, const char* what, int limit
 /// The pixel window from --cropwindow (fractions, pbrt's rounding) or --pixelbounds.
 PixelBounds parse_window(const RenderOptions& o, int w, int h)
 {
-    if (!o.cropwindow.empty() && !o.pixelbounds.empty()) throw InputError("--cropwindow and --pixelbounds exclude each other");
+    if (!o.cropwindow.empty() && !o.pixelbounds.empty()) throw Error("--cropwindow and --pixelbounds exclude each other");
     if (!o.cropwindow.empty()) {
         const std::vector<float> c = parse_float_list(o.cropwindow, 4, "--cropwindow");
         if (!(c[0] >= 0 && c[0] < c[1] && c[1] <= 1 && c[2] >= 0 && c[2] < c[3] && c[3] <= 1))
-            throw InputError("--cropwindow: need 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1");
+            throw Error("--cropwindow: need 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1");
         PixelBounds b{int(std::ceil(float(w) * c[0])), int(std::ceil(float(w) * c[1])), int(std::ceil(float(h) * c[2])),
                       int(std::ceil(float(h) * c[3]))};
-        if (b.width() < 1 || b.height() < 1) throw InputError("--cropwindow: the window holds no pixel");
+        if (b.width() < 1 || b.height() < 1) throw Error("--cropwindow: the window holds no pixel");
         return b;
     }
     if (!o.pixelbounds.empty()) {
         const std::vector<float> c = parse_float_list(o.pixelbounds, 4, "--pixelbounds");
         for (float v : c)
-            if (v != std::floor(v)) throw InputError("--pixelbounds: expected integers x0,x1,y0,y1");
+            if (v != std::floor(v)) throw Error("--pixelbounds: expected integers x0,x1,y0,y1");
         PixelBounds b{int(c[0]), int(c[1]), int(c[2]), int(c[3])};
         if (!(b.x0 >= 0 && b.x0 < b.x1 && b.x1 <= w && b.y0 >= 0 && b.y0 < b.y1 && b.y1 <= h))
-            throw InputError("--pixelbounds: need 0 <= x0 < x1 <= " + std::to_string(w) + " and 0 <= y0 < y1 <= " +
+            throw Error("--pixelbounds: need 0 <= x0 < x1 <= " + std::to_string(w) + " and 0 <= y0 < y1 <= " +
                              std::to_string(h));
         return b;
     }
@@ -102,7 +103,7 @@ ExrLayers parse_aov(const std::string& list)
         else if (item == "z" || item == "Z" || item == "depth") l.depth = true;
         else if (item == "lights") l.lights = true;
         else if (item == "decals") l.decals = true;
-        else throw InputError("--aov: unknown layer '" + item + "' (known: albedo, normal, z, lights, decals, all, none)");
+        else throw Error("--aov: unknown layer '" + item + "' (known: albedo, normal, z, lights, decals, all, none)");
     }
     return l;
 }
@@ -121,7 +122,7 @@ const Camera& choose_camera(const Scene& scene, const std::string& wanted, Camer
     if (ec == std::errc() && end == wanted.data() + wanted.size() && index < scene.cameras.size()) return scene.cameras[index];
     std::string names;
     for (const Camera& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
-    throw InputError(scene.source + ": no camera '" + wanted + "' (cameras: " + (names.empty() ? "none" : names) + ")");
+    throw Error(scene.source + ": no camera '" + wanted + "' (cameras: " + (names.empty() ? "none" : names) + ")");
 }
 
 /// A progress bar on a terminal, else a plain line every 10% (render farms parse them).
@@ -170,14 +171,6 @@ void check_image_memory(const PixelBounds& b)
                        std::to_string(int(have / double(1 << 30))) + " GiB");
 }
 
-/// Fails fast on an unknown or malformed strategy name, before the scene loads.
-void check_strategy(const std::string& spec)
-{
-    LookupOptions lo;
-    lo.backend = Backend::Cpu;
-    make_lookup(spec, std::span<const Box>(), lo);
-}
-
 int run_render(const RenderOptions& o)
 {
     Stopwatch total;
@@ -185,9 +178,9 @@ int run_render(const RenderOptions& o)
     const auto [view_cols, view_rows] = parse_size(o.views, "--views", 256);
     const int width = view_width * view_cols, height = view_height * view_rows;
     if (width > 65536 || height > 65536)
-        throw InputError("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(width) + "x" +
+        throw Error("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(width) + "x" +
                          std::to_string(height) + ") may be at most 65536 pixels wide and high");
-    if (!std::isfinite(o.view_offset)) throw InputError("--view-offset: expected a finite number");
+    if (!std::isfinite(o.view_offset)) throw Error("--view-offset: expected a finite number");
     RenderSettings settings;
     settings.width = width;
     settings.height = height;
@@ -204,19 +197,12 @@ int run_render(const RenderOptions& o)
     settings.integrator.shade_candidates = o.shade_candidates;
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
-    check_strategy(o.lights);
-    if (o.lights.starts_with("embree-anyhit"))
-        throw InputError("--lights " + o.lights + ": embree-anyhit:K is a decal strategy (DESIGN.md §5); use an exact one for lights");
-    check_strategy(o.decals);
+    parse_strategy(o.lights, EntryUse::Lights, "--lights");
+    parse_strategy(o.decals, EntryUse::Decals, "--decals");
     const std::filesystem::path out_path(o.output);
-    if (out_path.extension() != ".exr") throw InputError(o.output + ": the output must end in .exr");
+    if (out_path.extension() != ".exr") throw Error(o.output + ": the output must end in .exr");
 
-    std::unique_ptr<AtomicOutput> out;
-    try {
-        out = std::make_unique<AtomicOutput>(out_path);
-    } catch (const OutputError& e) {
-        throw RunError(e.what());
-    }
+    const auto out = std::make_unique<AtomicOutput>(out_path);
 
     Stopwatch phase;
     const Scene scene = load_scene(o.scene);
@@ -292,13 +278,9 @@ int run_render(const RenderOptions& o)
                     {"software", std::string("hbig ") + HBIG_VERSION}};
     meta.matrices = {{"worldToCamera", cam.world_to_camera()}, {"worldToNDC", cam.world_to_ndc()}};
     phase = Stopwatch();
-    try {
-        const std::size_t clamped = write_exr(*out, image, layers, meta);
-        if (clamped && !o.quiet)
-            std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
-    } catch (const OutputError& e) {
-        throw RunError(e.what());
-    }
+    const std::size_t clamped = write_exr(*out, image, layers, meta);
+    if (clamped && !o.quiet)
+        std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
     const double write_ms = phase.ms();
 
     const double shading = double(std::max<std::uint64_t>(counters.paths.shading_points, 1));
@@ -400,8 +382,8 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--threads", o->threads, "Threads (0 = all cores)")->check(CLI::Range(0u, 4096u))->capture_default_str();
     r->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     r->add_option("--camera", o->camera, "Camera name or index (default: the scene's first)");
-    r->add_option("--lights", o->lights, "Light lookup strategy: " + lookup_names_help())->capture_default_str();
-    r->add_option("--decals", o->decals, "Decal lookup strategy: " + lookup_names_help())->capture_default_str();
+    r->add_option("--lights", o->lights, "Light lookup strategy: " + strategy_help(EntryUse::Lights))->capture_default_str();
+    r->add_option("--decals", o->decals, "Decal lookup strategy: " + strategy_help(EntryUse::Decals))->capture_default_str();
     r->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
         ->check(CLI::IsMember({"cpu", "gpu"}))
         ->capture_default_str();

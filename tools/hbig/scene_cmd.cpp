@@ -1,6 +1,6 @@
 // hbig scene: the built-in scenes (atrium, cornell) and light scattering
 // over a scene's open space (DESIGN.md §8). Output .glb or .gltf by extension.
-#include "cli_error.h"
+#include <hbig/error.h>
 #include "commands.h"
 
 #include "output/atomic_output.h"
@@ -28,16 +28,12 @@ struct SceneOptions {
 void check_extension(const std::string& path)
 {
     const std::string ext = std::filesystem::path(path).extension().string();
-    if (ext != ".glb" && ext != ".gltf") throw InputError(path + ": the output must end in .glb or .gltf");
+    if (ext != ".glb" && ext != ".gltf") throw Error(path + ": the output must end in .glb or .gltf");
 }
 
 int write_model(const tinygltf::Model& model, const std::string& output)
 {
-    try {
-        write_gltf_model(model, output);
-    } catch (const OutputError& e) {
-        throw RunError(e.what());
-    }
+    write_gltf_model(model, output);
     std::cerr << "hbig scene: wrote " << output << "\n";
     return 0;
 }
@@ -90,11 +86,7 @@ void add_scene_command(CLI::App& app, int& status)
     textures->add_option("-o,--output", o->output, "Output folder")->required();
     textures->add_option("--size", o->texture_size, "Pixels per side")->check(CLI::Range(8, 4096))->capture_default_str();
     textures->callback([o, &status] {
-        try {
-            write_decal_textures(o->output, o->texture_size);
-        } catch (const OutputError& e) {
-            throw RunError(e.what());
-        }
+        write_decal_textures(o->output, o->texture_size);
         std::cerr << "hbig scene: wrote the decal textures into " << o->output << "\n";
         status = 0;
     });

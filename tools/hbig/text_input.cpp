@@ -1,6 +1,6 @@
 #include "text_input.h"
 
-#include "cli_error.h"
+#include <hbig/error.h>
 
 #include <charconv>
 #include <cmath>
@@ -13,10 +13,10 @@ namespace {
 std::string read_file(const std::filesystem::path& file)
 {
     std::ifstream in(file, std::ios::binary);
-    if (!in) throw InputError(file.string() + ": cannot open the file");
+    if (!in) throw Error(file.string() + ": cannot open the file");
     std::ostringstream s;
     s << in.rdbuf();
-    if (in.bad()) throw InputError(file.string() + ": cannot read the file");
+    if (in.bad()) throw Error(file.string() + ": cannot read the file");
     return s.str();
 }
 
@@ -57,18 +57,18 @@ void for_each_record(const std::filesystem::path& file, std::size_t columns, con
             while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
             float v = 0;
             if (const std::string why = parse_float(line.substr(i, j - i), v); !why.empty())
-                throw InputError(where() + why);
+                throw Error(where() + why);
             values.push_back(v);
             i = j;
         }
         if (values.empty()) continue;
         if (values.size() != columns)
-            throw InputError(where() + "expected " + std::to_string(columns) + " numbers (" + what +
+            throw Error(where() + "expected " + std::to_string(columns) + " numbers (" + what +
                              "), found " + std::to_string(values.size()));
         fn(line_no, values, where);
         ++records;
     }
-    if (records == 0) throw InputError(file.string() + ": no " + std::string(what) + " in the file");
+    if (records == 0) throw Error(file.string() + ": no " + std::string(what) + " in the file");
 }
 
 }  // namespace
@@ -80,7 +80,7 @@ std::vector<Box> read_boxes(const std::filesystem::path& file)
         const Box b{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
         for (int a = 0; a < 3; ++a)
             if (b.lo[a] > b.hi[a])
-                throw InputError(where() + "lo > hi on axis " + std::string(1, "xyz"[a]));
+                throw Error(where() + "lo > hi on axis " + std::string(1, "xyz"[a]));
         boxes.push_back(b);
     });
     return boxes;
@@ -104,13 +104,13 @@ std::vector<float> parse_float_list(std::string_view text, std::size_t count, st
         const std::string_view token = text.substr(pos, comma == std::string_view::npos ? text.npos : comma - pos);
         float v = 0;
         if (const std::string why = parse_float(token, v); !why.empty())
-            throw InputError(std::string(what) + ": " + why);
+            throw Error(std::string(what) + ": " + why);
         values.push_back(v);
         if (comma == std::string_view::npos) break;
         pos = comma + 1;
     }
     if (values.size() != count)
-        throw InputError(std::string(what) + ": expected " + std::to_string(count) + " comma-separated numbers, found " +
+        throw Error(std::string(what) + ": expected " + std::to_string(count) + " comma-separated numbers, found " +
                          std::to_string(values.size()));
     return values;
 }

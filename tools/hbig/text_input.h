@@ -11,11 +11,11 @@
 
 namespace hbig {
 
-/// Boxes `lox loy loz hix hiy hiz`; throws InputError on a bad number, a
+/// Boxes `lox loy loz hix hiy hiz`; throws Error on a bad number, a
 /// wrong column count, NaN/Inf, lo > hi, a missing or empty file.
 std::vector<Box> read_boxes(const std::filesystem::path& file);
 
-/// Points `x y z`; throws InputError as read_boxes does.
+/// Points `x y z`; throws Error as read_boxes does.
 std::vector<Vec3> read_points(const std::filesystem::path& file);
 
 /// Parses `count` comma-separated finite floats (an option value); what names

@@ -1,6 +1,7 @@
 #include "decal/decal_set.h"
+#include "lookup/registry.h"
 
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 #include "render/light_set.h"
 
 #include <tbb/parallel_for.h>

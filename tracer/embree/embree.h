@@ -16,10 +16,10 @@
 namespace hbig {
 
 /// A failure inside Embree (out of memory, an invalid operation): a run
-/// failure, exit status 1, not bad input (so not an hbig::Error).
-class EmbreeError : public std::runtime_error {
+/// failure, exit status 1, not bad input.
+class EmbreeError : public RunError {
 public:
-    using std::runtime_error::runtime_error;
+    using RunError::RunError;
 };
 
 /// An Embree device whose errors are collected by one callback; check()

@@ -1,12 +1,8 @@
 // lookup/lookup.h - the one interface behind which every lookup strategy
 // (DESIGN.md §5) answers "which entries may contain this point?".
 //
-// Strategies, by name:
-//   hbig      the HBIG (hbig_cpu), built on the CPU or the GPU
-//   grid:N    dense N^3 grid, each cell a list of entry indices
-//   embree    Embree BVH over the entry boxes, rtcPointQuery, exact test in the callback
-//   brute     every entry tested; the oracle
-//   embree-anyhit:K  decals: a short ray whose callback keeps at most K boxes (lossy)
+// The strategies themselves are rows of lookup/registry.h, one file each
+// (lookup_NAME.cpp); make_lookup builds one by name.
 #pragma once
 
 #include <hbig/grid.h>
@@ -68,22 +64,5 @@ public:
     virtual bool exact() const = 0;
     virtual const LookupStats& stats() const = 0;
 };
-
-/// Builds the strategy named by spec over the entries. Throws Error for an
-/// unknown name, a bad parameter (grid:0, embree-anyhit:0) or invalid entries.
-std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries,
-                                    const LookupOptions& options = {});
-
-/// The names make_lookup accepts, for help texts.
-std::string lookup_names_help();
-
-// One factory per strategy (one file each).
-std::unique_ptr<Lookup> make_hbig_lookup(std::span<const Box> entries, const LookupOptions& options);
-std::unique_ptr<Lookup> make_dense_grid_lookup(std::uint32_t cells_per_axis, std::span<const Box> entries,
-                                               const LookupOptions& options);
-std::unique_ptr<Lookup> make_embree_lookup(std::span<const Box> entries, const LookupOptions& options);
-std::unique_ptr<Lookup> make_brute_lookup(std::span<const Box> entries, const LookupOptions& options);
-std::unique_ptr<Lookup> make_embree_anyhit_lookup(std::uint32_t limit, std::span<const Box> entries,
-                                                  const LookupOptions& options);
 
 }  // namespace hbig

@@ -28,7 +28,7 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Lookup> make_brute_lookup(std::span<const Box> entries, const LookupOptions&)
+std::unique_ptr<Lookup> make_brute_lookup(std::uint32_t, std::span<const Box> entries, const LookupOptions&)
 {
     return std::make_unique<BruteLookup>(entries);
 }

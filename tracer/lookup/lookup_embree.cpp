@@ -4,7 +4,7 @@
 // Bounds and points are clamped to Embree's reach (clamp_to_embree_reach).
 #include "embree/embree.h"
 #include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 
 namespace hbig {
 namespace {
@@ -72,7 +72,7 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Lookup> make_embree_lookup(std::span<const Box> entries, const LookupOptions& options)
+std::unique_ptr<Lookup> make_embree_lookup(std::uint32_t, std::span<const Box> entries, const LookupOptions& options)
 {
     return std::make_unique<EmbreeLookup>(entries, options);
 }

@@ -7,7 +7,7 @@
 // BVH traversal order, as with a GPU any-hit shader.
 #include "embree/embree.h"
 #include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 // number of cells each entry covers. Candidates are a superset of the
 // containing boxes (cells use the same slab formula as the HBIG).
 #include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>

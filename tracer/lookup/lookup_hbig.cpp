@@ -1,7 +1,7 @@
 // hbig: the Hierarchical Bitmask Implicit Grid, built by the CPU mirror or
 // the GPU builder. Candidates are a superset of the containing boxes.
 #include "lookup/lookup.h"
-#include "lookup/timer.h"
+#include <hbig/stopwatch.h>
 
 #include <hbig/gpu.h>
 
@@ -109,7 +109,7 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Lookup> make_hbig_lookup(std::span<const Box> entries, const LookupOptions& options)
+std::unique_ptr<Lookup> make_hbig_lookup(std::uint32_t, std::span<const Box> entries, const LookupOptions& options)
 {
     return std::make_unique<HbigLookup>(entries, options);
 }

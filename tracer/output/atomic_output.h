@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <hbig/error.h>
+
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -11,9 +13,9 @@
 namespace hbig {
 
 /// An output that cannot be written (exit status 1, not a bad-input error).
-class OutputError : public std::runtime_error {
+class OutputError : public RunError {
 public:
-    using std::runtime_error::runtime_error;
+    using RunError::RunError;
 };
 
 class AtomicOutput {

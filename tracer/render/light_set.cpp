@@ -1,4 +1,5 @@
 #include "render/light_set.h"
+#include "lookup/registry.h"
 
 #include "scene/light.h"
 

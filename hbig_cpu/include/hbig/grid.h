@@ -15,6 +15,7 @@
 #ifndef HBIG_GRID_H
 #define HBIG_GRID_H
 
+#include <hbig/error.h>
 #include <hbig/layout.h>
 
 #include <bit>
@@ -57,12 +58,6 @@ struct Box {
         return lo.x <= b.hi.x && hi.x >= b.lo.x && lo.y <= b.hi.y && hi.y >= b.lo.y &&
                lo.z <= b.hi.z && hi.z >= b.lo.z;
     }
-};
-
-/// Every error of the library: invalid input, an impossible size.
-class Error : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
 };
 
 /// A switch that can be left to the library (on from kAutoThreshold entries).

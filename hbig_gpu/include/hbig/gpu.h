@@ -37,10 +37,10 @@ public:
 /// The GPU failed at run time, with valid input: a Vulkan call, a device
 /// allocation, a device limit the build exceeds, a missing validation layer.
 /// (Error itself stays for what the caller got wrong: invalid entries, a
-/// device selector that names no device.) The hbig program exits 1 for it.
-class GpuError : public Error {
+/// device selector that names no device.) A RunError: exit status 1.
+class GpuError : public RunError {
 public:
-    using Error::Error;
+    using RunError::RunError;
 };
 
 /// How to open a device.

@@ -1,0 +1,105 @@
+// The strategy registry: one row per strategy. A new strategy is a file
+// lookup/lookup_NAME.cpp defining its factory, plus its declaration and
+// row below.
+#include "lookup/registry.h"
+
+#include <charconv>
+
+namespace hbig {
+
+// The factories, one file each.
+std::unique_ptr<Lookup> make_hbig_lookup(std::uint32_t, std::span<const Box>, const LookupOptions&);
+std::unique_ptr<Lookup> make_dense_grid_lookup(std::uint32_t cells_per_axis, std::span<const Box>, const LookupOptions&);
+std::unique_ptr<Lookup> make_embree_lookup(std::uint32_t, std::span<const Box>, const LookupOptions&);
+std::unique_ptr<Lookup> make_embree_anyhit_lookup(std::uint32_t limit, std::span<const Box>, const LookupOptions&);
+std::unique_ptr<Lookup> make_brute_lookup(std::uint32_t, std::span<const Box>, const LookupOptions&);
+
+std::span<const StrategyInfo> strategy_table()
+{
+    // name, parameter, max, summary, exact, lights, decals, studied parameters, factory
+    static const std::vector<StrategyInfo> table{
+        {"hbig", "", 0, "the HBIG (--build, --resolution, --sort, --hierarchy)", true, true, true, {}, &make_hbig_lookup},
+        {"grid", "N", 512, "dense N^3 grid, each cell a list of entries", true, true, true, {16, 32}, &make_dense_grid_lookup},
+        {"embree", "", 0, "Embree BVH over the boxes, rtcPointQuery", true, true, true, {}, &make_embree_lookup},
+        {"embree-anyhit", "K", 1024, "decals: a short ray keeping at most K boxes (lossy)", false, false, true, {4},
+         &make_embree_anyhit_lookup},
+        {"brute", "", 0, "every entry tested; the oracle", true, true, true, {}, &make_brute_lookup},
+    };
+    return table;
+}
+
+std::string Strategy::spec() const
+{
+    return std::string(info->name) + (info->parameter.empty() ? "" : ":" + std::to_string(parameter));
+}
+
+Strategy parse_strategy(std::string_view spec)
+{
+    const std::size_t colon = spec.find(':');
+    const std::string_view name = spec.substr(0, colon);
+    for (const StrategyInfo& row : strategy_table()) {
+        if (row.name != name) continue;
+        if (row.parameter.empty()) {
+            if (colon != std::string_view::npos)
+                throw Error("strategy '" + std::string(spec) + "': " + std::string(name) + " takes no parameter");
+            return {&row, 0};
+        }
+        const std::string_view arg = colon == std::string_view::npos ? std::string_view() : spec.substr(colon + 1);
+        std::uint32_t p = 0;
+        const auto [end, ec] = std::from_chars(arg.data(), arg.data() + arg.size(), p);
+        if (arg.empty() || ec != std::errc() || end != arg.data() + arg.size() || p < 1 || p > row.max_parameter)
+            throw Error("strategy '" + std::string(spec) + "': " + std::string(name) + " takes an integer in 1.." +
+                        std::to_string(row.max_parameter) + " (" + std::string(name) + ":" + std::string(row.parameter) + ")");
+        return {&row, p};
+    }
+    throw Error("unknown strategy '" + std::string(spec) + "' (known: " + strategy_help() + ")");
+}
+
+Strategy parse_strategy(std::string_view spec, EntryUse use, std::string_view what)
+{
+    const Strategy s = parse_strategy(spec);
+    if (!s.info->serves(use))
+        throw Error(std::string(what) + " " + std::string(spec) + ": " + std::string(s.info->name) + " is a " +
+                    (use == EntryUse::Lights ? "decal" : "light") + " strategy (DESIGN.md §5); use one of " + strategy_help(use));
+    return s;
+}
+
+std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries, const LookupOptions& options)
+{
+    const Strategy s = parse_strategy(spec);
+    return s.info->make(s.parameter, entries, options);
+}
+
+namespace {
+
+std::string help(bool any, EntryUse use)
+{
+    std::string out;
+    for (const StrategyInfo& row : strategy_table()) {
+        if (!any && !row.serves(use)) continue;
+        out += out.empty() ? "" : ", ";
+        out += row.name;
+        if (!row.parameter.empty())
+            out += ":" + std::string(row.parameter) + " (" + std::string(row.parameter) + " = 1.." + std::to_string(row.max_parameter) +
+                   (row.exact ? ")" : ", lossy)");
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string strategy_help(EntryUse use) { return help(false, use); }
+std::string strategy_help() { return help(true, EntryUse::Lights); }
+
+std::vector<std::string> studied_strategies(EntryUse use, bool exact_only)
+{
+    std::vector<std::string> specs;
+    for (const StrategyInfo& row : strategy_table()) {
+        if (!row.serves(use) || (exact_only && !row.exact)) continue;
+        if (row.parameter.empty()) specs.emplace_back(row.name);
+        for (std::uint32_t p : row.studied) specs.push_back(std::string(row.name) + ":" + std::to_string(p));
+    }
+    return specs;
+}
+
+}  // namespace hbig

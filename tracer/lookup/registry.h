@@ -1,0 +1,74 @@
+// lookup/registry.h - every lookup strategy (DESIGN.md §5) as one row of one
+// table: its name and parameter, whether it is exact, what it may look up,
+// the parameters studies run it with, and its factory. make_lookup, the
+// help texts, option validation and the lists that benchmarks and tests
+// iterate all read this table, so a new strategy is one file (its factory)
+// plus one row in registry.cpp.
+#pragma once
+
+#include "lookup/lookup.h"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hbig {
+
+/// What a strategy may be asked to look up.
+enum class EntryUse { Lights, Decals };
+
+/// Builds a strategy over entries; parameter is 0 for a strategy without one.
+using LookupFactory = std::unique_ptr<Lookup> (*)(std::uint32_t parameter, std::span<const Box> entries,
+                                                  const LookupOptions& options);
+
+/// One row of the registry.
+struct StrategyInfo {
+    std::string_view name;       ///< "hbig", "grid", ... (a spec is name or name:P)
+    std::string_view parameter;  ///< the parameter's letter ("N", "K"); empty: none
+    std::uint32_t max_parameter; ///< the parameter's range is 1..max_parameter
+    std::string_view summary;    ///< one line for help texts
+    bool exact;                  ///< reports every containing entry (after the in-range test)
+    bool lights, decals;         ///< what it may look up
+    std::vector<std::uint32_t> studied;  ///< the parameters benchmarks and tests run it with
+    LookupFactory make;
+
+    bool serves(EntryUse use) const { return use == EntryUse::Lights ? lights : decals; }
+};
+
+/// The table, in the order help texts, studies and tests list strategies.
+std::span<const StrategyInfo> strategy_table();
+
+/// A parsed spec: a row and its parameter (0 without one).
+struct Strategy {
+    const StrategyInfo* info = nullptr;
+    std::uint32_t parameter = 0;
+    /// The spec again: "hbig", "grid:32".
+    std::string spec() const;
+};
+
+/// Parses "name" or "name:P"; throws Error naming the spec and what is
+/// known for an unknown name, a missing, extra or out-of-range parameter.
+Strategy parse_strategy(std::string_view spec);
+
+/// As parse_strategy, and refuses a strategy that cannot look up `use`;
+/// what names the option in the message (e.g. "--lights").
+Strategy parse_strategy(std::string_view spec, EntryUse use, std::string_view what);
+
+/// Builds the strategy named by spec over the entries. Throws Error for a
+/// bad spec (as parse_strategy) or invalid entries.
+std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries, const LookupOptions& options = {});
+
+/// "hbig, grid:N (N = 1..512), ..." for the strategies that serve use.
+std::string strategy_help(EntryUse use);
+/// Every strategy, as strategy_help lists them (lossy ones marked).
+std::string strategy_help();
+
+/// The specs to study for use: every row that serves it, each with its
+/// studied parameters ("hbig", "grid:16", "grid:32", ...), in table order;
+/// exact_only leaves out the lossy ones.
+std::vector<std::string> studied_strategies(EntryUse use, bool exact_only = false);
+
+}  // namespace hbig
