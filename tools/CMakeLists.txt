@@ -2,7 +2,6 @@
 find_package(nlohmann_json REQUIRED)
 add_executable(hbig
   hbig/main.cpp
-  hbig/atomic_file.cpp
   hbig/bench_build_cmd.cpp
   hbig/bench_cmd.cpp
   hbig/bench_common.cpp

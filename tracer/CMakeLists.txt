@@ -4,6 +4,7 @@
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
 add_library(hbig_tracer STATIC
   embree/embree.cpp
+  lookup/entry_set.cpp
   lookup/registry.cpp
   ${strategy_sources})
 target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,17 +19,19 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 target_sources(hbig_tracer PRIVATE
-  decal/decal.cpp
-  decal/decal_gltf.cpp
+  scene/decal.cpp
+  scene/decal_gltf.cpp
   decal/decal_set.cpp
-  output/atomic_output.cpp
+  util/atomic_file.cpp
   output/exr_output.cpp
+  output/render_stats.cpp
   render/bsdf.cpp
   render/camera.cpp
   render/integrator.cpp
   render/light_set.cpp
   render/renderer.cpp
   render/scene_geometry.cpp
+  render/session.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
   scene/gltf_validate.cpp
@@ -41,4 +44,5 @@ target_sources(hbig_tracer PRIVATE
   scenegen/mesh_builder.cpp
   scenegen/scatter.cpp)
 target_include_directories(hbig_tracer PUBLIC /usr/include/stb)
+target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer PUBLIC TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json)

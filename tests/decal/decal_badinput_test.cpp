@@ -3,7 +3,7 @@
 // (exit 2 naming the file); a decal covering the whole scene works.
 #include "decal_test_util.h"
 
-#include "decal/decal_gltf.h"
+#include "scene/decal_gltf.h"
 #include "decal/decal_set.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"

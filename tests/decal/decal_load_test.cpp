@@ -153,9 +153,9 @@ TEST(DecalSetApply, DecalsAwayFromTheGeometryAreCulled)
 {
     const Scene scene = point_scene({decal_at(0, 0, 1, glm::vec4(1), 0, 0), decal_at(100, 100, 1, glm::vec4(1), 0, 1)});
     const DecalSet set(scene, "brute", {});
-    EXPECT_EQ(set.entries(), 1u);
-    EXPECT_EQ(set.culled(), 1u);
-    EXPECT_LE(set.bounds().hi.x, 1.0f);
+    EXPECT_EQ(set.entries().size(), 1u);
+    EXPECT_EQ(set.entries().culled(), 1u);
+    EXPECT_LE(set.entries().bounds().hi.x, 1.0f);
 }
 
 }  // namespace

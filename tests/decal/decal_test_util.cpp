@@ -1,10 +1,6 @@
 #include "decal_test_util.h"
 
-#include "decal/decal_set.h"
-#include "embree/embree.h"
-#include "render/camera.h"
-#include "render/light_set.h"
-#include "render/scene_geometry.h"
+#include "render/session.h"
 #include "scene/gltf_loader.h"
 #include "scenegen/mesh_builder.h"
 
@@ -68,28 +64,23 @@ int add_quadrant_texture(tinygltf::Model& model)
 
 RenderImage render_decals(const std::filesystem::path& file, const DecalRenderRequest& r)
 {
-    const Scene scene = load_scene(file);
-    const EmbreeDevice device(2);
-    const SceneGeometry geometry(scene, device);
-    LookupOptions lo;
+    RenderJob job;
+    job.scene_file = file;
+    job.camera = "0";
+    job.frame.width = job.frame.height = r.size;
+    job.frame.spp = r.spp;
+    job.frame.jitter = r.jitter;
+    job.frame.seed = r.seed;
+    job.threads = 2;
+    job.integrator.max_depth = r.max_depth;
+    job.lookups.lights = r.lights;
+    job.lookups.decals = r.decals;
+    LookupOptions& lo = job.lookups.options;
     lo.backend = r.gpu ? Backend::Gpu : Backend::Cpu;
     lo.hbig.resolution = r.resolution;
     lo.hbig.sort = r.sort;
     lo.hbig.hierarchy = r.hierarchy;
-    lo.hbig.threads = 2;
-    const LightSet lights(scene, 5.0f / 256.0f, r.lights, lo);
-    const std::unique_ptr<DecalSet> decals = make_decal_set(scene, r.decals, lo);
-    RenderSettings s;
-    s.width = s.height = r.size;
-    s.spp = r.spp;
-    s.jitter = r.jitter;
-    s.seed = r.seed;
-    s.threads = 2;
-    s.integrator.max_depth = r.max_depth;
-    s.integrator.decals = decals.get();
-    const PerspectiveCamera camera(scene.cameras.at(0), r.size, r.size);
-    RenderCounters counters;
-    return render_image(scene, geometry, lights, camera, s, counters);
+    return render(job).image;
 }
 
 std::vector<glm::vec3> plane_points(const std::filesystem::path& file, int size)

@@ -2,7 +2,7 @@
 
 #include "tracer_test_util.h"
 
-#include "output/atomic_output.h"
+#include "util/atomic_file.h"
 #include "output/exr_output.h"
 
 #include <gtest/gtest.h>

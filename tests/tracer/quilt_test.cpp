@@ -60,7 +60,7 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
     const std::vector<PerspectiveCamera> views = quilt_cameras(base, kViewW, kViewH, kCols, kRows, kOffset);
     ASSERT_EQ(views.size(), std::size_t(kCols * kRows));
     RenderCounters counters;
-    const RenderImage quilt = render_image(f.scene, f.geometry, f.lights, views, s, counters);
+    const RenderImage quilt = render_image(f.scene, f.geometry, {&f.lights, nullptr}, views, s, counters);
     EXPECT_EQ(counters.camera_rays, std::uint64_t(kViewW * kCols * kViewH * kRows));
 
     bool views_differ = false;
@@ -73,7 +73,7 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
             const PerspectiveCamera cam(moved, kViewW, kViewH);
             RenderCounters single_counters;
             const RenderImage single =
-                render_image(f.scene, f.geometry, f.lights, cam, direct_settings(kViewW, kViewH), single_counters);
+                render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, direct_settings(kViewW, kViewH), single_counters);
             for (int y = 0; y < kViewH; ++y)
                 for (int x = 0; x < kViewW; ++x) {
                     const std::size_t q = std::size_t(r * kViewH + y) * std::size_t(kViewW * kCols) + std::size_t(c * kViewW + x);
@@ -98,7 +98,7 @@ TEST(Quilt, ZeroOffsetRepeatsOneView)
     s.view_cols = s.view_rows = 2;
     const std::vector<PerspectiveCamera> views = quilt_cameras(f.scene.cameras.at(0), kViewW, kViewH, 2, 2, 0.0f);
     RenderCounters counters;
-    const RenderImage quilt = render_image(f.scene, f.geometry, f.lights, views, s, counters);
+    const RenderImage quilt = render_image(f.scene, f.geometry, {&f.lights, nullptr}, views, s, counters);
     for (int y = 0; y < kViewH; ++y)
         for (int x = 0; x < kViewW; ++x) {
             const auto at = [&](int vx, int vy) {
@@ -153,9 +153,9 @@ TEST(ForwardShading, NoShadowsLetsEveryLightThrough)
     RenderSettings s = direct_settings(24, 24);
     RenderCounters shadowed_counters, open_counters;
     const PerspectiveCamera cam(f.scene.cameras.at(0), 24, 24);
-    const RenderImage shadowed = render_image(f.scene, f.geometry, f.lights, cam, s, shadowed_counters);
+    const RenderImage shadowed = render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, s, shadowed_counters);
     s.integrator.shadows = false;
-    const RenderImage open = render_image(f.scene, f.geometry, f.lights, cam, s, open_counters);
+    const RenderImage open = render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, s, open_counters);
     EXPECT_GT(shadowed_counters.paths.shadow_rays, 0u);
     EXPECT_EQ(open_counters.paths.shadow_rays, 0u);
     // Occlusion only removes light: never darker without shadows, brighter somewhere.

@@ -328,19 +328,19 @@ Scene two_quads_with_lights()
     return s;
 }
 
-TEST(LightSetTest, CullsLightsThatMissTheGeometryAndCutsTheBounds)
+TEST(LightSet, CullsLightsThatMissTheGeometryAndCutsTheBounds)
 {
     const Scene s = two_quads_with_lights();
     LookupOptions lo;
     lo.backend = Backend::Cpu;
     const LightSet set(s, 5.0f / 256.0f, "hbig", lo);
-    EXPECT_EQ(set.entries(), 2u);
-    EXPECT_EQ(set.culled(), 2u);
-    ASSERT_NE(set.lookup(), nullptr);
+    EXPECT_EQ(set.entries().size(), 2u);
+    EXPECT_EQ(set.entries().culled(), 2u);
+    ASSERT_NE(set.entries().lookup(), nullptr);
     // Union of the two boxes, x in [3, 12], cut to the padded floor [0, 10].
-    EXPECT_NEAR(set.bounds().lo.x, 3.0f, 1e-4f);
-    EXPECT_NEAR(set.bounds().hi.x, 10.01f, 1e-4f);
-    EXPECT_LE(set.bounds().hi.y, 0.011f);
+    EXPECT_NEAR(set.entries().bounds().lo.x, 3.0f, 1e-4f);
+    EXPECT_NEAR(set.entries().bounds().hi.x, 10.01f, 1e-4f);
+    EXPECT_LE(set.entries().bounds().hi.y, 0.011f);
     std::vector<std::uint32_t> scratch, in;
     set.in_range({9, 0, 9}, scratch, in);
     EXPECT_EQ(in, (std::vector<std::uint32_t>{3}));  // original light index
@@ -350,7 +350,7 @@ TEST(LightSetTest, CullsLightsThatMissTheGeometryAndCutsTheBounds)
     EXPECT_EQ(in, (std::vector<std::uint32_t>{3}));  // light 0's box contains it, its sphere does not
 }
 
-TEST(LightSetTest, NothingIsBuiltWithoutLightsInTheScene)
+TEST(LightSet, NothingIsBuiltWithoutLightsInTheScene)
 {
     Scene s = two_quads_with_lights();
     s.lights.resize(3);
@@ -358,8 +358,8 @@ TEST(LightSetTest, NothingIsBuiltWithoutLightsInTheScene)
     LookupOptions lo;
     lo.backend = Backend::Cpu;
     const LightSet set(s, 5.0f / 256.0f, "hbig", lo);
-    EXPECT_EQ(set.entries(), 0u);
-    EXPECT_EQ(set.lookup(), nullptr);
+    EXPECT_EQ(set.entries().size(), 0u);
+    EXPECT_EQ(set.entries().lookup(), nullptr);
     std::vector<std::uint32_t> scratch, in{7};
     EXPECT_EQ(set.in_range({5, 0, 5}, scratch, in), 0u);
     EXPECT_TRUE(in.empty());

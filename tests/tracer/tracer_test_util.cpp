@@ -1,7 +1,5 @@
 #include "tracer_test_util.h"
 
-#include "embree/embree.h"
-#include "render/light_set.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
@@ -93,23 +91,29 @@ std::vector<unsigned char> make_glb(const std::string& json, const std::vector<u
     return out;
 }
 
-RenderImage render_file(const std::filesystem::path& file, const RenderRequest& r)
+RenderJob render_job(const std::filesystem::path& file, const RenderRequest& r)
 {
-    const Scene scene = load_scene(file);
-    const EmbreeDevice device(r.settings.threads);
-    const SceneGeometry geometry(scene, device);
-    LookupOptions lo;
+    RenderJob job;
+    job.scene_file = file;
+    job.frame.width = r.settings.width;
+    job.frame.height = r.settings.height;
+    job.frame.window = r.settings.bounds;
+    job.frame.spp = r.settings.spp;
+    job.frame.seed = r.settings.seed;
+    job.frame.jitter = r.settings.jitter;
+    job.integrator = r.settings.integrator;
+    job.threads = r.settings.threads;
+    job.lookups.lights = r.strategy;
+    job.lookups.light_cutoff = r.cutoff;
+    LookupOptions& lo = job.lookups.options;
     lo.backend = Backend::Cpu;
     lo.hbig.resolution = r.resolution;
     lo.hbig.sort = r.sort_on ? Toggle::On : Toggle::Off;
     lo.hbig.hierarchy = r.hierarchy_on ? Toggle::On : Toggle::Off;
-    lo.hbig.threads = r.settings.threads;
-    const LightSet lights(scene, r.cutoff, r.strategy, lo);
-    const PerspectiveCamera camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0], r.settings.width,
-                                   r.settings.height);
-    RenderCounters counters;
-    return render_image(scene, geometry, lights, camera, r.settings, counters);
+    return job;
 }
+
+RenderImage render_file(const std::filesystem::path& file, const RenderRequest& r) { return render(render_job(file, r)).image; }
 
 std::filesystem::path many_lights_scene(const std::filesystem::path& dir)
 {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "render/camera.h"
-#include "render/renderer.h"
+#include "render/session.h"
 #include "scenegen/mesh_builder.h"
 
 #include <cmath>
@@ -28,7 +28,8 @@ std::string base64(const std::vector<unsigned char>& bytes);
 /// A GLB container around json and bin (padded as the format wants).
 std::vector<unsigned char> make_glb(const std::string& json, const std::vector<unsigned char>& bin);
 
-/// Renders file in-process with the given strategy (CPU build).
+/// Renders file in-process through the render session with the given light
+/// strategy (CPU build; decals, if any, through hbig).
 struct RenderRequest {
     std::string strategy = "brute";
     RenderSettings settings;
@@ -36,6 +37,7 @@ struct RenderRequest {
     std::uint32_t resolution = 512;
     bool sort_on = false, hierarchy_on = false;
 };
+RenderJob render_job(const std::filesystem::path& file, const RenderRequest& request);
 RenderImage render_file(const std::filesystem::path& file, const RenderRequest& request);
 
 /// A Cornell box with 2,048 scattered lights (plus its own), written to

@@ -3,7 +3,7 @@
 // the GPU's per-step times), grid:16, grid:32, embree and embree-anyhit:4,
 // measured side by side in one run on light-like boxes. Writes CSV, JSON and
 // a PNG; prints a table and the ratios at the largest count.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include "bench_common.h"
 #include "commands.h"
 

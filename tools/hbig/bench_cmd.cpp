@@ -2,7 +2,7 @@
 // light-like boxes in a 30 x 13 x 14 m room, measured side by side in one
 // run (DESIGN.md §11). A benchmark, not a test: it prints a table, writes
 // CSV/JSON and reports ratios, never pass/fail.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include "bench_common.h"
 #include <hbig/error.h>
 #include "commands.h"

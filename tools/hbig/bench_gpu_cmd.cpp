@@ -3,7 +3,7 @@
 // boxes in a 30 x 13 x 14 m room (DESIGN.md §4, §11). A benchmark, not a
 // test: it prints a table, writes CSV/JSON and reports ratios, never
 // pass/fail; it does check that every build gives the CPU mirror's bytes.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include "bench_common.h"
 #include <hbig/error.h>
 #include "commands.h"

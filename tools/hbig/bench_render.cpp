@@ -43,18 +43,13 @@ std::filesystem::path scattered_scene(const std::filesystem::path& work, const s
 }
 
 LoadedScene::LoadedScene(const std::filesystem::path& file, unsigned threads)
-    : scene(load_scene(file)),
-      device(threads),
-      geometry(scene, device),
-      camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0])
+    : prepared(PreparedScene::load(file, threads)), scene(prepared->scene()), camera(choose_camera(scene, ""))
 {
 }
 
 LoadedScene::LoadedScene(Scene loaded, unsigned threads)
-    : scene(std::move(loaded)),
-      device(threads),
-      geometry(scene, device),
-      camera(scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0])
+    : prepared(std::make_shared<const PreparedScene>(std::move(loaded), threads)), scene(prepared->scene()),
+      camera(choose_camera(scene, ""))
 {
 }
 
@@ -97,61 +92,59 @@ double RenderRun::decals_applied_per_point() const { return per_point(counters.p
 
 RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& frame)
 {
-    LookupOptions lo;
-    lo.backend = st.backend;
-    lo.hbig = st.hbig;
-    lo.hbig.threads = frame.threads;
-    RenderRun run;
+    RenderJob job;
+    job.scene = s.prepared;
+    job.frame.width = frame.width;
+    job.frame.height = frame.height;
+    job.frame.view_cols = frame.cols;
+    job.frame.view_rows = frame.rows;
+    job.frame.view_offset = frame.offset;
+    job.frame.spp = frame.spp;
+    job.frame.seed = frame.seed;
+    job.integrator = frame.integrator;
+    job.threads = frame.threads;
+    job.lookups.lights = st.lights;
+    job.lookups.decals = st.decals.empty() ? "hbig" : st.decals;
+    job.lookups.options.backend = st.backend;
+    job.lookups.options.hbig = st.hbig;
+    job.lookups.light_cutoff = st.cutoff;
     // Builds: the median of build_repeats, then the one the render uses.
     std::vector<double> light_ms, decal_ms;
-    std::unique_ptr<LightSet> lights;
-    std::unique_ptr<DecalSet> decals;
+    EntrySets sets;
     for (int r = 0; r < std::max(1, st.build_repeats); ++r) {
-        Stopwatch clock;
-        lights = std::make_unique<LightSet>(s.scene, st.cutoff, st.lights, lo);
-        light_ms.push_back(clock.ms());
-        if (!st.decals.empty()) {
-            clock = Stopwatch();
-            decals = make_decal_set(s.scene, st.decals, lo);
-            decal_ms.push_back(clock.ms());
-        }
+        sets = build_entry_sets(s.scene, job.lookups, frame.threads);
+        if (st.decals.empty()) sets.decals.reset();  // no decal lookup asked for
+        light_ms.push_back(sets.lights_ms);
+        if (sets.decals) decal_ms.push_back(sets.decals_ms);
     }
     std::sort(light_ms.begin(), light_ms.end());
     std::sort(decal_ms.begin(), decal_ms.end());
+    RenderRun run;
     run.lights_build_ms = light_ms[light_ms.size() / 2];
     run.decals_build_ms = decal_ms.empty() ? 0.0 : decal_ms[decal_ms.size() / 2];
-    if (lights->lookup()) run.lights_stats = lights->lookup()->stats();
-    if (decals && decals->lookup()) run.decals_stats = decals->lookup()->stats();
-    run.light_entries = lights->entries();
-    run.decal_entries = decals ? decals->entries() : 0;
+    const Lookup* lights = sets.lights->entries().lookup();
+    if (lights) run.lights_stats = lights->stats();
+    if (sets.decals && sets.decals->entries().lookup()) run.decals_stats = sets.decals->entries().lookup()->stats();
+    run.light_entries = sets.lights->entries().size();
+    run.decal_entries = sets.decals ? sets.decals->entries().size() : 0;
 
-    if (st.query_points && lights->lookup()) {
+    if (st.query_points && lights) {
         std::vector<std::uint32_t> out;
         std::size_t total = 0;
         Stopwatch clock;
         for (const glm::vec3& p : *st.query_points) {
             out.clear();
-            lights->lookup()->candidates(Vec3{p.x, p.y, p.z}, out);
+            lights->candidates(Vec3{p.x, p.y, p.z}, out);
             total += out.size();
         }
         run.query_ms = clock.ms();
         if (total == std::size_t(-1)) run.query_ms = 0;  // keeps the loop from being optimised away
     }
 
-    RenderSettings settings;
-    settings.width = frame.width * frame.cols;
-    settings.height = frame.height * frame.rows;
-    settings.view_cols = frame.cols;
-    settings.view_rows = frame.rows;
-    settings.spp = frame.spp;
-    settings.seed = frame.seed;
-    settings.threads = frame.threads;
-    settings.integrator = frame.integrator;
-    settings.integrator.decals = decals.get();
-    const std::vector<PerspectiveCamera> views = quilt_cameras(s.camera, frame.width, frame.height, frame.cols, frame.rows, frame.offset);
-    Stopwatch clock;
-    run.image = render_image(s.scene, s.geometry, *lights, views, settings, run.counters);
-    run.render_ms = clock.ms();
+    RenderResult result = render(job, sets);
+    run.image = std::move(result.image);
+    run.counters = result.counters;
+    run.render_ms = result.times.render;
     return run;
 }
 
@@ -164,7 +157,7 @@ std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame)
             for (int c = 0; c < frame.cols; ++c)
                 for (int x = 0; x < frame.width; ++x) {
                     SurfaceHit hit;
-                    if (s.geometry.intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit))
+                    if (s.prepared->geometry().intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit))
                         points.push_back(hit.p);
                 }
     return points;

@@ -5,12 +5,7 @@
 // this process, side by side, on the same loaded scene and Embree BVH.
 #pragma once
 
-#include "decal/decal_set.h"
-#include "embree/embree.h"
-#include "render/light_set.h"
-#include "render/renderer.h"
-#include "render/scene_geometry.h"
-#include "scene/scene.h"
+#include "render/session.h"
 
 #include <filesystem>
 #include <memory>
@@ -24,13 +19,13 @@ namespace hbig::bench {
 std::filesystem::path scattered_scene(const std::filesystem::path& work, const std::filesystem::path& base, std::uint32_t lights,
                                       std::uint32_t decals);
 
-/// A scene loaded once, with its BVH and camera (the first, or one that frames it).
+/// A scene loaded once, with its BVH (render/session.h) and camera (the
+/// first, or one that frames it).
 struct LoadedScene {
     explicit LoadedScene(const std::filesystem::path& file, unsigned threads);
     LoadedScene(Scene loaded, unsigned threads);
-    Scene scene;
-    EmbreeDevice device;
-    SceneGeometry geometry;
+    std::shared_ptr<const PreparedScene> prepared;
+    const Scene& scene;
     Camera camera;
 };
 
@@ -45,7 +40,7 @@ struct Frame {
     float offset = 0.1f;
     int spp = 1;
     std::uint64_t seed = 0;
-    IntegratorSettings integrator;  ///< decals are set by render_with
+    IntegratorSettings integrator;
     unsigned threads = 2;
 };
 
@@ -81,7 +76,8 @@ struct RenderRun {
 /// The first hits of the frame's camera rays through pixel centres (every view).
 std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame);
 
-/// Builds the strategies over s and renders frame once.
+/// Builds the strategies over s (timed, build_repeats times) and renders
+/// frame once through the render session.
 RenderRun render_with(const LoadedScene& s, const Strategies& strategies, const Frame& frame);
 
 /// The beauty's difference to a reference of the same size.

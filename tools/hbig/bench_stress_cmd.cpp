@@ -4,7 +4,7 @@
 // point and the share of points whose exact answer changed against the
 // scene at the origin (float spacing grows with the offset). Writes CSV,
 // JSON and a PNG of candidates per point against the offset.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include "bench_common.h"
 #include "bench_render.h"
 #include <hbig/error.h>

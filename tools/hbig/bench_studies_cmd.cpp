@@ -11,7 +11,7 @@
 // Each writes OUT.csv and OUT.json (every row names strategy, builder, entry
 // count, resolution, threads and machine) and OUT_*.png, and prints a table
 // and the ratios. Scenes are scattered once into --work and reused.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include "bench_common.h"
 #include "bench_render.h"
 #include "commands.h"

@@ -1,6 +1,6 @@
 // hbig query: candidates of points among boxes, through any lookup strategy
 // (DESIGN.md §8). Output: one line per point, candidate indices ascending.
-#include "atomic_file.h"
+#include "util/atomic_file.h"
 #include <hbig/error.h>
 #include "commands.h"
 #include "text_input.h"

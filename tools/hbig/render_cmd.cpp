@@ -1,22 +1,17 @@
 // hbig render: path-trace a glTF scene into an OpenEXR image (DESIGN.md §7,
 // §8). Bad options and scenes exit 2 with one message; an unwritable output
 // exits 1 before any rendering (the temporary output file is made first).
-#include "atomic_file.h"
-#include "lookup/registry.h"
-#include <hbig/error.h>
 #include "commands.h"
 #include "text_input.h"
 
-#include "decal/decal_set.h"
-#include "embree/embree.h"
-#include <hbig/stopwatch.h>
+#include "lookup/registry.h"
 #include "output/exr_output.h"
-#include "render/camera.h"
-#include "render/light_set.h"
-#include "render/renderer.h"
-#include "render/scene_geometry.h"
-#include "scene/gltf_loader.h"
-#include "scene/light.h"
+#include "output/render_stats.h"
+#include "render/session.h"
+#include "util/atomic_file.h"
+
+#include <hbig/error.h>
+#include <hbig/stopwatch.h>
 
 #include <nlohmann/json.hpp>
 
@@ -25,7 +20,6 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
-#include <memory>
 #include <sstream>
 #include <unistd.h>
 
@@ -108,23 +102,6 @@ ExrLayers parse_aov(const std::string& list)
     return l;
 }
 
-const Camera& choose_camera(const Scene& scene, const std::string& wanted, Camera& fallback)
-{
-    if (wanted.empty()) {
-        if (!scene.cameras.empty()) return scene.cameras[0];
-        fallback = default_camera(scene.bounds);
-        return fallback;
-    }
-    for (const Camera& c : scene.cameras)
-        if (c.name == wanted) return c;
-    std::size_t index = 0;
-    const auto [end, ec] = std::from_chars(wanted.data(), wanted.data() + wanted.size(), index);
-    if (ec == std::errc() && end == wanted.data() + wanted.size() && index < scene.cameras.size()) return scene.cameras[index];
-    std::string names;
-    for (const Camera& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
-    throw Error(scene.source + ": no camera '" + wanted + "' (cameras: " + (names.empty() ? "none" : names) + ")");
-}
-
 /// A progress bar on a terminal, else a plain line every 10% (render farms parse them).
 class Progress {
 public:
@@ -158,205 +135,87 @@ private:
     int decile_ = 0;
 };
 
-/// Refuses a window whose image layers (about 64 bytes a pixel, twice over
-/// while the EXR is written) the machine cannot hold, before any work.
-void check_image_memory(const PixelBounds& b)
+/// The job the options describe (validated by the session before anything loads).
+RenderJob make_job(const RenderOptions& o)
 {
-    constexpr double kBytesPerPixel = 2 * 64;
-    const double need = double(b.width()) * double(b.height()) * kBytesPerPixel;
-    const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
-    if (have > 0 && need > have)
-        throw RunError("a " + std::to_string(b.width()) + "x" + std::to_string(b.height()) + " window needs about " +
-                       std::to_string(int(need / double(1 << 30))) + " GiB; this machine has " +
-                       std::to_string(int(have / double(1 << 30))) + " GiB");
+    RenderJob job;
+    job.scene_file = o.scene;
+    job.camera = o.camera;
+    Frame& f = job.frame;
+    std::tie(f.width, f.height) = parse_size(o.res, "--res", 32768);
+    std::tie(f.view_cols, f.view_rows) = parse_size(o.views, "--views", 256);
+    if (f.full_width() > 65536 || f.full_height() > 65536)
+        throw Error("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(f.full_width()) + "x" +
+                    std::to_string(f.full_height()) + ") may be at most 65536 pixels wide and high");
+    if (!std::isfinite(o.view_offset)) throw Error("--view-offset: expected a finite number");
+    f.view_offset = o.view_offset;
+    f.window = parse_window(o, f.full_width(), f.full_height());
+    f.spp = o.spp;
+    f.seed = o.seed;
+    job.threads = o.threads;
+    job.integrator.max_depth = o.max_depth;
+    job.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
+    job.integrator.shadows = o.shadows == "on";
+    job.integrator.shade_candidates = o.shade_candidates;
+    job.lookups.lights = o.lights;
+    job.lookups.decals = o.decals;
+    job.lookups.light_cutoff = o.cutoff;
+    LookupOptions& lo = job.lookups.options;
+    lo.hbig.resolution = o.resolution;
+    lo.hbig.sort = parse_toggle(o.sort);
+    lo.hbig.hierarchy = parse_toggle(o.hierarchy);
+    lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
+    lo.notice = o.quiet ? nullptr : &print_notice;
+    return job;
+}
+
+/// The time summary on standard error.
+void print_summary(const RenderOptions& o, const RenderJob& job, const RenderResult& r, double write_ms, double total_ms)
+{
+    const PathCounters& c = r.counters.paths;
+    const PixelBounds& w = r.image.bounds;
+    std::cerr << std::fixed << std::setprecision(3) << "hbig render: wrote " << o.output << " (" << w.width() << "x" << w.height()
+              << (job.frame.view_cols * job.frame.view_rows > 1 ? ", quilt of " + o.views + " views" : std::string()) << ", " << o.spp
+              << " spp, " << r.lights.entries << " of " << r.lights_in_scene << " lights, " << o.lights << ")\n"
+              << "hbig render: time load " << r.times.load / 1000 << "s, bvh " << r.times.bvh / 1000 << "s, lights "
+              << r.times.lights / 1000 << "s, render " << r.times.render / 1000 << "s, write " << write_ms / 1000 << "s, total "
+              << total_ms / 1000 << "s; " << std::setprecision(2) << r.per_shading_point(c.candidates) << " candidates, "
+              << r.per_shading_point(c.in_range) << " in range per shading point\n";
+    if (r.decals_in_scene)
+        std::cerr << "hbig render: decals " << r.decals.entries << " of " << r.decals_in_scene << " (" << o.decals << "), build "
+                  << std::setprecision(3) << r.times.decals / 1000 << "s (structure " << r.decals.structure_ms / 1000 << "s); "
+                  << std::setprecision(2) << r.per_shading_point(c.decals_applied) << " applied per shading point, "
+                  << c.decals_dropped << " dropped\n";
 }
 
 int run_render(const RenderOptions& o)
 {
     Stopwatch total;
-    const auto [view_width, view_height] = parse_size(o.res, "--res", 32768);
-    const auto [view_cols, view_rows] = parse_size(o.views, "--views", 256);
-    const int width = view_width * view_cols, height = view_height * view_rows;
-    if (width > 65536 || height > 65536)
-        throw Error("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(width) + "x" +
-                         std::to_string(height) + ") may be at most 65536 pixels wide and high");
-    if (!std::isfinite(o.view_offset)) throw Error("--view-offset: expected a finite number");
-    RenderSettings settings;
-    settings.width = width;
-    settings.height = height;
-    settings.view_cols = view_cols;
-    settings.view_rows = view_rows;
-    settings.bounds = parse_window(o, width, height);
-    check_image_memory(settings.bounds);
-    settings.spp = o.spp;
-    settings.seed = o.seed;
-    settings.threads = o.threads;
-    settings.integrator.max_depth = o.max_depth;
-    settings.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
-    settings.integrator.shadows = o.shadows == "on";
-    settings.integrator.shade_candidates = o.shade_candidates;
+    RenderJob job = make_job(o);
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
-    parse_strategy(o.lights, EntryUse::Lights, "--lights");
-    parse_strategy(o.decals, EntryUse::Decals, "--decals");
-    const std::filesystem::path out_path(o.output);
-    if (out_path.extension() != ".exr") throw Error(o.output + ": the output must end in .exr");
+    validate(job);
+    if (std::filesystem::path(o.output).extension() != ".exr") throw Error(o.output + ": the output must end in .exr");
+    AtomicOutput out(o.output);  // an unwritable output fails now, before any work
 
-    const auto out = std::make_unique<AtomicOutput>(out_path);
-
-    Stopwatch phase;
-    const Scene scene = load_scene(o.scene);
-    const double load_ms = phase.ms();
-    if (!o.quiet)
-        for (const std::string& w : scene.warnings) std::cerr << "hbig render: warning: " << w << "\n";
-    Camera fallback;
-    const Camera& camera = choose_camera(scene, o.camera, fallback);
-
-    phase = Stopwatch();
-    const EmbreeDevice device(o.threads);
-    const SceneGeometry geometry(scene, device);
-    const double bvh_ms = phase.ms();
-
-    LookupOptions lo;
-    lo.hbig.resolution = o.resolution;
-    lo.hbig.sort = parse_toggle(o.sort);
-    lo.hbig.hierarchy = parse_toggle(o.hierarchy);
-    lo.hbig.threads = o.threads;
-    lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
-    lo.notice = o.quiet ? nullptr : &print_notice;
-    phase = Stopwatch();
-    const LightSet lights(scene, o.cutoff, o.lights, lo);
-    const double lights_ms = phase.ms();
-    phase = Stopwatch();
-    const std::unique_ptr<DecalSet> decals = make_decal_set(scene, o.decals, lo);  // none without decals
-    const double decals_ms = phase.ms();
-    settings.integrator.decals = decals.get();
-    const LookupStats* ds = decals && decals->lookup() ? &decals->lookup()->stats() : nullptr;
-
-    // One camera, or the quilt's; every view shares the lookups built above.
-    const std::vector<PerspectiveCamera> views = quilt_cameras(camera, view_width, view_height, view_cols, view_rows, o.view_offset);
-    const PerspectiveCamera cam(camera, view_width, view_height);
     Progress progress(o.quiet);
-    settings.progress = [&progress](double f) { progress(f); };
-    RenderCounters counters;
-    phase = Stopwatch();
-    const RenderImage image = render_image(scene, geometry, lights, views, settings, counters);
-    const double render_ms = phase.ms();
+    job.progress = [&progress](double f) { progress(f); };
+    const RenderResult result = render(job);
+    if (!o.quiet)
+        for (const std::string& w : result.warnings) std::cerr << "hbig render: warning: " << w << "\n";
 
-    const LookupStats* ls = lights.lookup() ? &lights.lookup()->stats() : nullptr;
-    ExrMetadata meta;
-    meta.floats = {{"renderTimeSeconds", float(render_ms / 1000.0)},
-                   {"hbig:viewOffset", o.view_offset},
-                   {"hbig:time:load_s", float(load_ms / 1000.0)},
-                   {"hbig:time:bvh_s", float(bvh_ms / 1000.0)},
-                   {"hbig:time:lights_build_s", float(lights_ms / 1000.0)},
-                   {"hbig:time:render_s", float(render_ms / 1000.0)}};
-    if (decals) meta.floats.push_back({"hbig:time:decals_build_s", float(decals_ms / 1000.0)});
-    if (ls)
-        meta.floats.insert(meta.floats.end(), {{"hbig:time:hbig_sort_ms", float(ls->phases.sort_ms)},
-                                               {"hbig:time:hbig_ranges_ms", float(ls->phases.ranges_ms)},
-                                               {"hbig:time:hbig_bitmask_ms", float(ls->phases.bitmask_ms)},
-                                               {"hbig:time:hbig_hierarchy_ms", float(ls->phases.hierarchy_ms)}});
-    meta.ints = {{"samplesPerPixel", o.spp}, {"hbig:maxDepth", o.max_depth}, {"hbig:lightCount", int(scene.lights.size())},
-                 {"hbig:lightEntries", int(lights.entries())}};
-    if (decals)
-        meta.ints.insert(meta.ints.end(), {{"hbig:decalCount", int(scene.decals.size())},
-                                           {"hbig:decalEntries", int(decals->entries())},
-                                           {"hbig:decalsDropped", int(std::min<std::uint64_t>(counters.paths.decals_dropped, 0x7fffffff))}});
-    meta.strings = {{"hbig:version", HBIG_VERSION},
-                    {"hbig:scene", o.scene},
-                    {"hbig:camera", camera.name},
-                    {"hbig:lights", o.lights},
-                    {"hbig:lightSampling", o.light_sampling},
-                    {"hbig:views", o.views},
-                    {"hbig:shadows", o.shadows},
-                    {"hbig:shadeCandidates", o.shade_candidates ? "on" : "off"},
-                    {"hbig:build", ls ? ls->backend : std::string("none")},
-                    {"hbig:seed", std::to_string(o.seed)},
-                    {"hbig:decals", decals ? o.decals : std::string("none")},
-                    {"hbig:decalBuild", ds ? ds->backend : std::string("none")},
-                    {"software", std::string("hbig ") + HBIG_VERSION}};
-    meta.matrices = {{"worldToCamera", cam.world_to_camera()}, {"worldToNDC", cam.world_to_ndc()}};
-    phase = Stopwatch();
-    const std::size_t clamped = write_exr(*out, image, layers, meta);
-    if (clamped && !o.quiet)
-        std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
-    const double write_ms = phase.ms();
-
-    const double shading = double(std::max<std::uint64_t>(counters.paths.shading_points, 1));
+    Stopwatch write;
+    const std::size_t clamped = write_exr(out, result.image, layers, render_metadata(job, result));
+    if (clamped && !o.quiet) std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
+    const double write_ms = write.ms();
     if (!o.stats.empty()) {
-        nlohmann::json j;
-        j["scene"] = o.scene;
+        nlohmann::json j = render_stats(job, result);
         j["output"] = o.output;
-        j["width"] = width;
-        j["height"] = height;
-        j["views"] = {view_cols, view_rows};
-        j["view_offset"] = o.view_offset;
-        j["shadows"] = o.shadows == "on";
-        j["shade_candidates"] = o.shade_candidates;
-        j["window"] = {settings.bounds.x0, settings.bounds.x1, settings.bounds.y0, settings.bounds.y1};
-        j["spp"] = o.spp;
-        j["threads"] = o.threads;
-        j["seed"] = o.seed;
-        j["strategy"] = o.lights;
-        j["build"] = ls ? ls->backend : "none";
-        j["light_sampling"] = o.light_sampling;
-        j["max_depth"] = o.max_depth;
-        j["triangles"] = scene.triangle_count();
-        j["lights"] = scene.lights.size();
-        j["light_entries"] = lights.entries();
-        j["lights_culled"] = lights.culled();
-        j["lookup_bytes"] = ls ? ls->memory_bytes : 0;
-        j["time_ms"] = {{"load", load_ms}, {"bvh", bvh_ms}, {"lights_build", lights_ms}, {"render", render_ms}, {"write", write_ms},
-                        {"total", total.ms()}};
-        if (ls)
-            j["lookup_phases_ms"] = {{"sort", ls->phases.sort_ms},
-                                     {"ranges", ls->phases.ranges_ms},
-                                     {"bitmask", ls->phases.bitmask_ms},
-                                     {"hierarchy", ls->phases.hierarchy_ms}};
-        j["decals"] = scene.decals.size();
-        j["decal_strategy"] = decals ? o.decals : "none";
-        if (decals) {
-            j["decal_entries"] = decals->entries();
-            j["decals_culled"] = decals->culled();
-            j["decal_build"] = ds ? ds->backend : "none";
-            j["decal_lookup_bytes"] = ds ? ds->memory_bytes : 0;
-            j["time_ms"]["decals_build"] = decals_ms;
-            j["time_ms"]["decals_prepare"] = decals->prepare_ms();
-            j["time_ms"]["decals_lookup_build"] = decals->lookup_build_ms();
-            if (ds)
-                j["decal_lookup_phases_ms"] = {{"build", ds->build_ms},
-                                               {"sort", ds->phases.sort_ms},
-                                               {"ranges", ds->phases.ranges_ms},
-                                               {"bitmask", ds->phases.bitmask_ms},
-                                               {"hierarchy", ds->phases.hierarchy_ms}};
-            j["decal_candidates_per_shading_point"] = double(counters.paths.decal_candidates) / shading;
-            j["decals_applied_per_shading_point"] = double(counters.paths.decals_applied) / shading;
-            j["decals_dropped"] = counters.paths.decals_dropped;
-        }
-        j["camera_rays"] = counters.camera_rays;
-        j["shading_points"] = counters.paths.shading_points;
-        j["shadow_rays"] = counters.paths.shadow_rays;
-        j["candidates_per_shading_point"] = double(counters.paths.candidates) / shading;
-        j["in_range_per_shading_point"] = double(counters.paths.in_range) / shading;
+        j["time_ms"]["write"] = write_ms;
+        j["time_ms"]["total"] = total.ms();
         write_file_atomically(o.stats, j.dump(2) + "\n");
     }
-    if (!o.quiet) {
-        std::cerr << std::fixed << std::setprecision(3) << "hbig render: wrote " << o.output << " (" << settings.bounds.width() << "x"
-                  << settings.bounds.height() << (view_cols * view_rows > 1 ? ", quilt of " + o.views + " views" : std::string()) << ", "
-                  << o.spp << " spp, " << lights.entries() << " of " << scene.lights.size()
-                  << " lights, " << o.lights << ")\n"
-                  << "hbig render: time load " << load_ms / 1000 << "s, bvh " << bvh_ms / 1000 << "s, lights " << lights_ms / 1000
-                  << "s, render " << render_ms / 1000 << "s, write " << write_ms / 1000 << "s, total " << total.ms() / 1000 << "s; "
-                  << std::setprecision(2) << double(counters.paths.candidates) / shading << " candidates, "
-                  << double(counters.paths.in_range) / shading << " in range per shading point\n";
-        if (decals)
-            std::cerr << "hbig render: decals " << decals->entries() << " of " << scene.decals.size() << " (" << o.decals << "), build "
-                      << std::setprecision(3) << decals_ms / 1000 << "s (structure " << decals->lookup_build_ms() / 1000 << "s); "
-                      << std::setprecision(2)
-                      << double(counters.paths.decals_applied) / shading << " applied per shading point, "
-                      << counters.paths.decals_dropped << " dropped\n";
-    }
+    if (!o.quiet) print_summary(o, job, result, write_ms, total.ms());
     return 0;
 }
 

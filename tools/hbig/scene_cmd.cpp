@@ -3,7 +3,7 @@
 #include <hbig/error.h>
 #include "commands.h"
 
-#include "output/atomic_output.h"
+#include "util/atomic_file.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scene/light.h"

@@ -1,8 +1,6 @@
 #include "decal/decal_set.h"
-#include "lookup/registry.h"
 
 #include <hbig/stopwatch.h>
-#include "render/light_set.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -58,77 +56,44 @@ void radix_sort(PodBuffer<BlendRank>& ranks)
 
 }  // namespace
 
-DecalSet::DecalSet(const Scene& scene, const std::string& spec, LookupOptions options) : scene_(&scene)
+DecalSet::DecalSet(const Scene& scene, std::string_view spec, const LookupOptions& options) : scene_(&scene)
 {
     Stopwatch clock;
     const std::vector<Decal>& decals = scene.decals;
     const std::size_t n = decals.size();
-    const Box geometry = padded_geometry_box(scene.bounds);
-    const bool any_geometry = !scene.meshes.empty();
     // One pass over the (208-byte) Decal records in their own order: blend
-    // key and box cut to the geometry, so that the sort and the gather read
-    // only compact arrays. PodBuffers are not value-initialised, so they
-    // reuse the memory the loader freed without touching it twice.
+    // key and world box, so that the sort and the entry set read only
+    // compact arrays.
     PodBuffer<BlendRank> rank(n);
-    PodBuffer<Box> cut(n);
-    PodBuffer<std::uint8_t> kept(n);
+    PodBuffer<Box> boxes(n);
     tbb::task_arena arena(options.hbig.threads == 0 ? tbb::task_arena::automatic : int(options.hbig.threads));
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Decal& d = decals[i];
-                rank[i] = {blend_key(d), std::uint32_t(i)};
-                kept[i] = any_geometry && d.bounds.overlaps(geometry);
-                Box b = d.bounds;
-                for (int a = 0; a < 3; ++a) {
-                    b.lo[a] = std::max(b.lo[a], geometry.lo[a]);
-                    b.hi[a] = std::min(b.hi[a], geometry.hi[a]);
-                }
-                cut[i] = b;
+                rank[i] = {blend_key(decals[i]), std::uint32_t(i)};
+                boxes[i] = decals[i].bounds;
             }
         });
     });
     // Blend order: ascending order, ties in node order (loaded scenes mostly come so).
     if (!std::is_sorted(rank.begin(), rank.end())) radix_sort(rank);
-    // Entries in blend order; culled decals (off the geometry) leave no gap.
-    std::size_t entries = 0;
-    for (std::size_t i = 0; i < n; ++i) entries += kept[i];
-    boxes_.resize(entries);
-    entry_decal_.resize(entries);
-    std::size_t e = 0;
-    for (const BlendRank& r : rank) {
-        if (!kept[r.decal]) continue;
-        const Box& b = cut[r.decal];
-        if (e == 0) bounds_ = b;
-        for (int a = 0; a < 3; ++a) {
-            bounds_.lo[a] = std::min(bounds_.lo[a], b.lo[a]);
-            bounds_.hi[a] = std::max(bounds_.hi[a], b.hi[a]);
-        }
-        boxes_[e] = b;
-        entry_decal_[e] = r.decal;
-        ++e;
-    }
-    prepare_ms_ = clock.ms();
-    if (entries == 0) return;
-    options.hbig.bounds = bounds_;
-    clock = Stopwatch();
-    lookup_ = make_lookup(spec, {boxes_.data(), boxes_.size()}, options);
-    lookup_build_ms_ = clock.ms();
+    PodBuffer<std::uint32_t> order(n);
+    for (std::size_t k = 0; k < n; ++k) order[k] = rank[k].decal;
+    const double ranking_ms = clock.ms();
+    entries_ = EntrySet({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, spec, options);
+    prepare_ms_ = ranking_ms + entries_.prepare_ms();
 }
 
 DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>& scratch, DecalSurface& surface) const
 {
     DecalQuery q;
-    if (!lookup_) return q;
-    scratch.clear();
     const Vec3 v{p.x, p.y, p.z};
-    q.dropped = lookup_->candidates_counting_drops(v, scratch);
+    q.dropped = entries_.sorted_candidates(v, scratch);
     q.candidates = std::uint32_t(scratch.size());
     // Entry order is blend order: the same for every strategy.
-    std::sort(scratch.begin(), scratch.end());
     for (std::uint32_t e : scratch) {
-        if (!boxes_[e].contains(v)) continue;
-        const Decal& d = scene_->decals[entry_decal_[e]];
+        if (!entries_.contains(e, v)) continue;
+        const Decal& d = scene_->decals[entries_.item(e)];
         if (!d.faces(n)) continue;
         const glm::vec3 local = d.to_local(p);
         if (!Decal::inside(local)) continue;
@@ -148,7 +113,7 @@ void DecalSet::blend(const Decal& d, glm::vec3 local, DecalSurface& s) const
     if (d.metallic) s.metallic = glm::mix(s.metallic, *d.metallic, alpha);
 }
 
-std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, const std::string& spec, const LookupOptions& options)
+std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, std::string_view spec, const LookupOptions& options)
 {
     if (scene.decals.empty()) return nullptr;
     return std::make_unique<DecalSet>(scene, spec, options);

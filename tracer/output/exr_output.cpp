@@ -9,6 +9,60 @@
 
 namespace hbig {
 
+namespace {
+
+float seconds(double ms) { return float(ms / 1000.0); }
+
+}  // namespace
+
+std::string light_sampling_name(LightSampling s) { return s == LightSampling::One ? "one" : "all"; }
+
+std::string views_name(const Frame& f) { return std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows); }
+
+ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
+{
+    const std::optional<LookupStats>& ls = r.lights.stats;
+    const std::optional<LookupStats>& ds = r.decals.stats;
+    const bool decals = r.decals_in_scene > 0;
+    ExrMetadata meta;
+    meta.floats = {{"renderTimeSeconds", seconds(r.times.render)},
+                   {"hbig:viewOffset", job.frame.view_offset},
+                   {"hbig:time:load_s", seconds(r.times.load)},
+                   {"hbig:time:bvh_s", seconds(r.times.bvh)},
+                   {"hbig:time:lights_build_s", seconds(r.times.lights)},
+                   {"hbig:time:render_s", seconds(r.times.render)}};
+    if (decals) meta.floats.push_back({"hbig:time:decals_build_s", seconds(r.times.decals)});
+    if (ls)
+        meta.floats.insert(meta.floats.end(), {{"hbig:time:hbig_sort_ms", float(ls->phases.sort_ms)},
+                                               {"hbig:time:hbig_ranges_ms", float(ls->phases.ranges_ms)},
+                                               {"hbig:time:hbig_bitmask_ms", float(ls->phases.bitmask_ms)},
+                                               {"hbig:time:hbig_hierarchy_ms", float(ls->phases.hierarchy_ms)}});
+    meta.ints = {{"samplesPerPixel", job.frame.spp},
+                 {"hbig:maxDepth", job.integrator.max_depth},
+                 {"hbig:lightCount", int(r.lights_in_scene)},
+                 {"hbig:lightEntries", int(r.lights.entries)}};
+    if (decals)
+        meta.ints.insert(meta.ints.end(), {{"hbig:decalCount", int(r.decals_in_scene)},
+                                           {"hbig:decalEntries", int(r.decals.entries)},
+                                           {"hbig:decalsDropped", int(std::min<std::uint64_t>(r.counters.paths.decals_dropped, 0x7fffffff))}});
+    meta.strings = {{"hbig:version", HBIG_VERSION},
+                    {"hbig:scene", job.scene_file.empty() ? r.scene : job.scene_file.string()},
+                    {"hbig:camera", r.camera},
+                    {"hbig:lights", job.lookups.lights},
+                    {"hbig:lightSampling", light_sampling_name(job.integrator.light_sampling)},
+                    {"hbig:views", views_name(job.frame)},
+                    {"hbig:shadows", job.integrator.shadows ? "on" : "off"},
+                    {"hbig:shadeCandidates", job.integrator.shade_candidates ? "on" : "off"},
+                    {"hbig:build", ls ? ls->backend : std::string("none")},
+                    {"hbig:seed", std::to_string(job.frame.seed)},
+                    {"hbig:decals", decals ? job.lookups.decals : std::string("none")},
+                    {"hbig:decalBuild", ds ? ds->backend : std::string("none")},
+                    {"software", std::string("hbig ") + HBIG_VERSION}};
+    meta.matrices = {{"worldToCamera", r.world_to_camera}, {"worldToNDC", r.world_to_ndc}};
+    return meta;
+}
+
+
 std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLayers& layers, const ExrMetadata& metadata)
 {
     const PixelBounds& b = image.bounds;

@@ -5,8 +5,9 @@
 // full display window, and metadata.
 #pragma once
 
-#include "output/atomic_output.h"
-#include "render/renderer.h"
+#include "render/image.h"
+#include "render/session.h"
+#include "util/atomic_file.h"
 
 #include <glm/glm.hpp>
 
@@ -30,6 +31,17 @@ struct ExrMetadata {
     std::vector<std::pair<std::string, int>> ints;
     std::vector<std::pair<std::string, glm::mat4>> matrices;
 };
+
+/// "all" or "one", as --light-sampling and the metadata name it.
+std::string light_sampling_name(LightSampling s);
+/// "CxR", as --views and the metadata name a quilt.
+std::string views_name(const Frame& frame);
+
+/// The metadata of a render (DESIGN.md §7): renderTimeSeconds,
+/// samplesPerPixel, worldToCamera, worldToNDC, software, and hbig:-prefixed
+/// keys for the version, scene, camera, strategies, builders, sampling,
+/// quilt, seed, counts and per-phase times.
+ExrMetadata render_metadata(const RenderJob& job, const RenderResult& result);
 
 /// Writes image into out's temporary file and commits it; throws OutputError.
 /// Returns how many beauty values were clamped to fit half floats.

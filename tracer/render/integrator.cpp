@@ -64,7 +64,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     s.contributions.resize(s.in_range.size());
     float total = 0.0f;
     for (std::size_t k = 0; k < s.in_range.size(); ++k) {
-        const ShadingLight& l = lights_.shading(s.in_range[k]);
+        const ShadingLight& l = lookups_.lights->shading(s.in_range[k]);
         const glm::vec3 v = l.position - hit.p;
         const float d2 = glm::dot(v, v);
         glm::vec3 c(0.0f);
@@ -92,7 +92,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
                 continue;
             }
             ++counters.shadow_rays;
-            if (visible(hit, lights_.shading(s.in_range[k]).position)) sum += s.contributions[k];
+            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position)) sum += s.contributions[k];
         }
         return sum;
     }
@@ -110,7 +110,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     if (chosen == s.in_range.size()) return sum;
     const float pmf = weight(s.contributions[chosen]) / total;
     if (settings_.shadows) ++counters.shadow_rays;
-    if (!settings_.shadows || visible(hit, lights_.shading(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
     return sum;
 }
 
@@ -128,11 +128,13 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
         ShadingValues v = shade(scene_, hit);
-        const DecalQuery decals = settings_.decals ? apply_decals(*settings_.decals, hit, v, scratch, counters) : DecalQuery{};
+        const DecalQuery decals = lookups_.decals ? apply_decals(*lookups_.decals, hit, v, scratch, counters) : DecalQuery{};
         Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
 
-        const std::size_t candidates = settings_.shade_candidates ? lights_.candidates(hit.p, scratch.candidates, scratch.in_range)
-                                                                  : lights_.in_range(hit.p, scratch.candidates, scratch.in_range);
+        scratch.in_range.clear();
+        const std::size_t candidates = !lookups_.lights          ? 0
+                                       : settings_.shade_candidates ? lookups_.lights->candidates(hit.p, scratch.in_range)
+                                                                    : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
         const glm::vec3 direct = direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);

@@ -23,11 +23,16 @@ namespace hbig {
 
 enum class LightSampling { All, One };
 
+/// What the integrator looks up at every hit, lights and decals alike;
+/// nullptr: none (no query).
+struct SceneLookups {
+    const LightSet* lights = nullptr;
+    const DecalSet* decals = nullptr;
+};
+
 struct IntegratorSettings {
     int max_depth = 5;
     LightSampling light_sampling = LightSampling::All;
-    /// The scene's decals, applied at every surface hit; nullptr: none (no query).
-    const DecalSet* decals = nullptr;
     /// false: no shadow rays, every light counts as visible (--shadows off,
     /// the paper's forward-rasterizer multi-view case).
     bool shadows = true;
@@ -63,8 +68,8 @@ struct PathScratch {
 
 class Integrator {
 public:
-    Integrator(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights, const IntegratorSettings& settings)
-        : scene_(scene), geometry_(geometry), lights_(lights), settings_(settings)
+    Integrator(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups, const IntegratorSettings& settings)
+        : scene_(scene), geometry_(geometry), lookups_(lookups), settings_(settings)
     {
     }
     /// Traces one camera ray; rng streams are keyed by (seed, pixel, sample).
@@ -82,7 +87,7 @@ private:
 
     const Scene& scene_;
     const SceneGeometry& geometry_;
-    const LightSet& lights_;
+    SceneLookups lookups_;
     IntegratorSettings settings_;
 };
 

@@ -1,21 +1,20 @@
 // render/light_set.h - the scene's lights as lookup entries (DESIGN.md §6/§7).
 //
-// Each light's box (light_box of its radius) is an entry; lights whose box
-// misses the scene geometry's box are culled, and the lookup's grid bounds
-// are the union of the entry boxes cut to the geometry's box. A light is
-// *in range* of p when its box contains p, p is nearer than its radius and,
-// for a spot, inside its outer cone. in_range() returns the lights in range
-// in ascending light index whatever the strategy, so every exact strategy
+// Each light's box (light_box of its radius) is an entry of an EntrySet, in
+// light order: lights without a positive radius or whose box misses the
+// scene geometry are culled (lookup/entry_set.h). A light is *in range* of
+// p when its box contains p, p is nearer than its radius and, for a spot,
+// inside its outer cone. in_range() returns the lights in range in
+// ascending light index whatever the strategy, so every exact strategy
 // renders the same image.
 #pragma once
 
-#include "lookup/lookup.h"
+#include "lookup/entry_set.h"
 #include "scene/scene.h"
 
 #include <glm/glm.hpp>
 
-#include <memory>
-#include <string>
+#include <string_view>
 #include <vector>
 
 namespace hbig {
@@ -36,7 +35,7 @@ class LightSet {
 public:
     /// Builds the strategy named by spec over the lights of scene (nothing
     /// is built when no light reaches the geometry). Throws Error.
-    LightSet(const Scene& scene, float cutoff, const std::string& spec, LookupOptions options);
+    LightSet(const Scene& scene, float cutoff, std::string_view spec, const LookupOptions& options);
 
     /// Fills out with the lights in range of p (ascending indices into
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.
@@ -44,31 +43,18 @@ public:
 
     /// Fills out with every candidate the lookup returns for p, as ascending
     /// light indices, untested (--shade-candidates). Returns their count.
-    std::size_t candidates(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
+    std::size_t candidates(glm::vec3 p, std::vector<std::uint32_t>& out) const;
 
     const PunctualLight& light(std::uint32_t i) const { return (*lights_)[i]; }
     float radius(std::uint32_t i) const { return shading_[i].radius; }
     const ShadingLight& shading(std::uint32_t i) const { return shading_[i]; }
-    /// Lights that became entries (the others are culled).
-    std::size_t entries() const { return entry_light_.size(); }
-    std::size_t culled() const { return lights_->size() - entries(); }
-    /// The strategy, or nullptr when nothing was built.
-    const Lookup* lookup() const { return lookup_.get(); }
-    const Box& bounds() const { return bounds_; }
+    /// The lights as entries: counts, bounds, the strategy and its build time.
+    const EntrySet& entries() const { return entries_; }
 
 private:
     const std::vector<PunctualLight>* lights_;
-    std::vector<ShadingLight> shading_;      ///< per light
-    std::vector<Box> boxes_;                 ///< per entry
-    std::vector<std::uint32_t> entry_light_; ///< entry -> light index, ascending
-    std::unique_ptr<Lookup> lookup_;
-    Box bounds_{};
-    bool identity_ = false;  ///< entry i is light i (nothing culled)
+    std::vector<ShadingLight> shading_;  ///< per light
+    EntrySet entries_;
 };
-
-/// The geometry's box widened by 1e-3 of its size, and by at least 8 ulps
-/// of its largest coordinate (hit points recomputed from barycentrics may
-/// stray a few ulps outside the vertices' box).
-Box padded_geometry_box(const Box& b);
 
 }  // namespace hbig

@@ -24,15 +24,15 @@ struct Accumulator {
 
 }  // namespace
 
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
                          const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters)
 {
     RenderSettings one = settings;
     one.view_cols = one.view_rows = 1;
-    return render_image(scene, geometry, lights, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
+    return render_image(scene, geometry, lookups, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
 }
 
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const LightSet& lights,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
                          std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters)
 {
     const int view_w = settings.width / settings.view_cols, view_h = settings.height / settings.view_rows;
@@ -50,12 +50,12 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     img.depth.assign(pixels, 0.0f);
     img.candidates.assign(pixels, 0.0f);
     img.in_range.assign(pixels, 0.0f);
-    if (settings.integrator.decals) {
+    if (lookups.decals) {
         img.decals.assign(pixels, 0.0f);
         img.decals_dropped.assign(pixels, 0.0f);
     }
 
-    const Integrator integrator(scene, geometry, lights, settings.integrator);
+    const Integrator integrator(scene, geometry, lookups, settings.integrator);
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};

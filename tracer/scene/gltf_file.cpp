@@ -3,7 +3,7 @@
 #include "scene/gltf_model.h"
 #include "scene/gltf_validate.h"
 
-#include "output/atomic_output.h"
+#include "util/atomic_file.h"
 
 #include <nlohmann/json.hpp>
 

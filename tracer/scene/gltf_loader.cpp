@@ -3,7 +3,7 @@
 #include "scene/gltf_model.h"
 #include "scene/tangents.h"
 
-#include "decal/decal_gltf.h"
+#include "scene/decal_gltf.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>

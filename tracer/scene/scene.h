@@ -3,7 +3,7 @@
 // cameras and punctual lights, as the glTF loader flattens them.
 #pragma once
 
-#include "decal/decal.h"
+#include "scene/decal.h"
 
 #include <hbig/grid.h>
 

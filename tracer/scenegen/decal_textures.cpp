@@ -1,8 +1,8 @@
 // The project's decal textures and the glTF pieces of a decal node.
 #include "scenegen/decals.h"
 
-#include "decal/decal.h"
-#include "output/atomic_output.h"
+#include "scene/decal.h"
+#include "util/atomic_file.h"
 
 #include <OpenImageIO/imageio.h>
 

@@ -1,4 +1,4 @@
-#include "decal/decal_gltf.h"
+#include "scene/decal_gltf.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// decal/decal.h - one projected decal (DESIGN.md §6, the HBIG_decal
+// scene/decal.h - one projected decal (DESIGN.md §6, the HBIG_decal
 // extension): the node's world transform applied to the cube [-1, 1]^3,
 // projected along the node's local -Z onto surfaces that face it.
 //

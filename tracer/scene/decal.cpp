@@ -1,4 +1,4 @@
-#include "decal/decal.h"
+#include "scene/decal.h"
 
 #include <cmath>
 #include <limits>

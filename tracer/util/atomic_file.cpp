@@ -1,4 +1,4 @@
-#include "output/atomic_output.h"
+#include "util/atomic_file.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -60,6 +60,13 @@ void AtomicOutput::commit()
 {
     if (std::rename(temp_.c_str(), target_.c_str()) != 0) fail(target_, errno);
     committed_ = true;
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view data)
+{
+    AtomicOutput out(path);
+    out.write(data);
+    out.commit();
 }
 
 }  // namespace hbig

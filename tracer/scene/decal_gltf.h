@@ -1,4 +1,4 @@
-// decal/decal_gltf.h - reading a node's HBIG_decal extension (DESIGN.md §6).
+// scene/decal_gltf.h - reading a node's HBIG_decal extension (DESIGN.md §6).
 //
 // Fields: baseColorFactor (4 finite numbers, default 1,1,1,1),
 // baseColorTexture (textureInfo: index, texCoord), roughnessFactor and
@@ -8,7 +8,7 @@
 // with a warning naming the node (DESIGN.md §9), it never reaches a grid.
 #pragma once
 
-#include "decal/decal.h"
+#include "scene/decal.h"
 
 #include <tiny_gltf.h>
 

@@ -1,6 +1,7 @@
-// output/atomic_output.h - an output file is written whole or not at all
+// util/atomic_file.h - an output file is written whole or not at all
 // (DESIGN.md §9): the writer fills a temporary file beside the target, which
-// is renamed onto the target on commit() and removed otherwise.
+// is renamed onto the target on commit() and removed otherwise. The one
+// writer of every file the project makes (images, scenes, tables, JSON).
 #pragma once
 
 #include <filesystem>
@@ -41,5 +42,9 @@ private:
     std::string temp_;
     bool committed_ = false;
 };
+
+/// Writes data to path whole or not at all (an AtomicOutput written and
+/// committed); throws OutputError naming the file.
+void write_file_atomically(const std::filesystem::path& path, std::string_view data);
 
 }  // namespace hbig

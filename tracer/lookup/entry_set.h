@@ -1,0 +1,80 @@
+// lookup/entry_set.h - the entries of one lookup: lights and decals alike
+// (DESIGN.md §3, §6).
+//
+// Items (lights, decals) come with world boxes and an entry order. An item
+// whose box misses the scene geometry's padded box is culled; the others
+// become entries, numbered in the given order, their boxes cut to that
+// padded box; the grid bounds are the union of the entries. Nothing is
+// built when no entry remains. sorted_candidates() reports a point's
+// candidates as ascending entry numbers whatever order the strategy (or the
+// HBIG's Morton sort) found them in, so sums and blends run in the same
+// order for every exact strategy and the images are identical.
+#pragma once
+
+#include "lookup/lookup.h"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace hbig {
+
+/// The geometry's box widened by 1e-3 of its size, and by at least 8 ulps
+/// of its largest coordinate (hit points recomputed from barycentrics may
+/// stray a few ulps outside the vertices' box).
+Box padded_geometry_box(const Box& b);
+
+/// Where the entries may be: the scene geometry's box, when there is geometry.
+struct EntryBounds {
+    Box geometry{};             ///< the scene's (unpadded) geometry box
+    bool has_geometry = false;  ///< false: every item is culled
+};
+
+class EntrySet {
+public:
+    /// No entries, no lookup.
+    EntrySet() = default;
+
+    /// Culls, cuts and numbers the items and builds the strategy named by
+    /// spec over the entries. boxes[i] is item i's world box; order lists
+    /// the items that may become entries, in entry order (items it leaves
+    /// out are culled too). Throws Error (a bad spec, invalid boxes).
+    EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, std::string_view spec,
+             LookupOptions options);
+
+    /// Fills out with p's candidates as ascending entry numbers; returns how
+    /// many containing entries a lossy strategy dropped (0 for exact ones).
+    std::uint32_t sorted_candidates(Vec3 p, std::vector<std::uint32_t>& out) const;
+
+    /// True when entry e's (cut) box contains p: the first part of every in-range test.
+    bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }
+    /// The item entry e stands for.
+    std::uint32_t item(std::uint32_t e) const { return identity_ ? e : entry_item_[e]; }
+    /// True when entry e is item e for every e (nothing culled, identity order).
+    bool identity() const { return identity_; }
+
+    std::size_t size() const { return boxes_.size(); }
+    /// Items that did not become entries.
+    std::size_t culled() const { return items_ - size(); }
+    /// The strategy, or nullptr when nothing was built.
+    const Lookup* lookup() const { return lookup_.get(); }
+    /// The grid bounds (the entries' union); meaningless without entries.
+    const Box& bounds() const { return bounds_; }
+    /// Wall time of the culling, cutting and numbering, in ms (the same work for every strategy).
+    double prepare_ms() const { return prepare_ms_; }
+    /// Wall time of make_lookup over the entries, in ms (0 when nothing was built).
+    double build_ms() const { return build_ms_; }
+
+private:
+    PodBuffer<Box> boxes_;                 ///< per entry, cut to the padded geometry box
+    PodBuffer<std::uint32_t> entry_item_;  ///< entry -> item
+    std::unique_ptr<Lookup> lookup_;
+    Box bounds_{};
+    std::size_t items_ = 0;
+    bool identity_ = false;
+    double prepare_ms_ = 0, build_ms_ = 0;
+};
+
+}  // namespace hbig

@@ -1,0 +1,74 @@
+#include "output/render_stats.h"
+
+#include "output/exr_output.h"
+
+namespace hbig {
+
+namespace {
+
+nlohmann::json phases(const LookupStats& s)
+{
+    return {{"sort", s.phases.sort_ms}, {"ranges", s.phases.ranges_ms}, {"bitmask", s.phases.bitmask_ms}, {"hierarchy", s.phases.hierarchy_ms}};
+}
+
+}  // namespace
+
+nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
+{
+    const Frame& f = job.frame;
+    const PathCounters& c = r.counters.paths;
+    const std::optional<LookupStats>& ls = r.lights.stats;
+    const std::optional<LookupStats>& ds = r.decals.stats;
+    // Per shading point, counting at least one (a frame that hit nothing has 0s).
+    const double shading = double(std::max<std::uint64_t>(c.shading_points, 1));
+    nlohmann::json j;
+    j["scene"] = job.scene_file.empty() ? r.scene : job.scene_file.string();
+    j["width"] = f.full_width();
+    j["height"] = f.full_height();
+    j["views"] = {f.view_cols, f.view_rows};
+    j["view_offset"] = f.view_offset;
+    j["shadows"] = job.integrator.shadows;
+    j["shade_candidates"] = job.integrator.shade_candidates;
+    j["window"] = {r.image.bounds.x0, r.image.bounds.x1, r.image.bounds.y0, r.image.bounds.y1};
+    j["spp"] = f.spp;
+    j["threads"] = job.threads;
+    j["seed"] = f.seed;
+    j["strategy"] = job.lookups.lights;
+    j["build"] = ls ? ls->backend : "none";
+    j["light_sampling"] = light_sampling_name(job.integrator.light_sampling);
+    j["max_depth"] = job.integrator.max_depth;
+    j["triangles"] = r.triangles;
+    j["lights"] = r.lights_in_scene;
+    j["light_entries"] = r.lights.entries;
+    j["lights_culled"] = r.lights.culled;
+    j["lookup_bytes"] = ls ? ls->memory_bytes : 0;
+    j["time_ms"] = {{"load", r.times.load}, {"bvh", r.times.bvh}, {"lights_build", r.times.lights}, {"render", r.times.render},
+                    {"total", r.times.total}};
+    if (ls) j["lookup_phases_ms"] = phases(*ls);
+    j["decals"] = r.decals_in_scene;
+    j["decal_strategy"] = r.decals_in_scene ? job.lookups.decals : "none";
+    if (r.decals_in_scene) {
+        j["decal_entries"] = r.decals.entries;
+        j["decals_culled"] = r.decals.culled;
+        j["decal_build"] = ds ? ds->backend : "none";
+        j["decal_lookup_bytes"] = ds ? ds->memory_bytes : 0;
+        j["time_ms"]["decals_build"] = r.times.decals;
+        j["time_ms"]["decals_prepare"] = r.decals.prepare_ms;
+        j["time_ms"]["decals_lookup_build"] = r.decals.structure_ms;
+        if (ds) {
+            j["decal_lookup_phases_ms"] = phases(*ds);
+            j["decal_lookup_phases_ms"]["build"] = ds->build_ms;
+        }
+        j["decal_candidates_per_shading_point"] = double(c.decal_candidates) / shading;
+        j["decals_applied_per_shading_point"] = double(c.decals_applied) / shading;
+        j["decals_dropped"] = c.decals_dropped;
+    }
+    j["camera_rays"] = r.counters.camera_rays;
+    j["shading_points"] = c.shading_points;
+    j["shadow_rays"] = c.shadow_rays;
+    j["candidates_per_shading_point"] = double(c.candidates) / shading;
+    j["in_range_per_shading_point"] = double(c.in_range) / shading;
+    return j;
+}
+
+}  // namespace hbig

@@ -1,0 +1,186 @@
+#include "render/session.h"
+
+#include "lookup/registry.h"
+#include "scene/gltf_loader.h"
+
+#include <hbig/stopwatch.h>
+
+#include <charconv>
+#include <cmath>
+#include <unistd.h>
+
+namespace hbig {
+
+namespace {
+
+constexpr int kMaxFrame = 65536;  ///< pixels across a whole quilt, each way
+
+/// Refuses a window whose image layers (about 64 bytes a pixel, twice over
+/// while the EXR is written) the machine cannot hold, before any work.
+void check_image_memory(const PixelBounds& b)
+{
+    constexpr double kBytesPerPixel = 2 * 64;
+    const double need = double(b.width()) * double(b.height()) * kBytesPerPixel;
+    const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    if (have > 0 && need > have)
+        throw RunError("a " + std::to_string(b.width()) + "x" + std::to_string(b.height()) + " window needs about " +
+                       std::to_string(int(need / double(1 << 30))) + " GiB; this machine has " +
+                       std::to_string(int(have / double(1 << 30))) + " GiB");
+}
+
+PixelBounds window_of(const Frame& f)
+{
+    return f.window.width() > 0 ? f.window : PixelBounds{0, f.full_width(), 0, f.full_height()};
+}
+
+EntryReport report(const EntrySet& set, const std::string& spec, std::size_t items, double build_ms, double prepare_ms)
+{
+    EntryReport r;
+    r.strategy = spec;
+    r.items = items;
+    r.entries = set.size();
+    r.culled = set.culled();
+    r.build_ms = build_ms;
+    r.prepare_ms = prepare_ms;
+    r.structure_ms = set.build_ms();
+    if (set.lookup()) r.stats = set.lookup()->stats();
+    return r;
+}
+
+}  // namespace
+
+std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::path& file, unsigned threads)
+{
+    Stopwatch clock;
+    Scene scene = load_scene(file);
+    const double ms = clock.ms();
+    return std::shared_ptr<const PreparedScene>(new PreparedScene(std::move(scene), threads, ms));
+}
+
+PreparedScene::PreparedScene(Scene scene, unsigned threads) : PreparedScene(std::move(scene), threads, 0.0) {}
+
+PreparedScene::PreparedScene(Scene scene, unsigned threads, double load_ms)
+    : scene_(std::move(scene)), device_(threads), geometry_(scene_, device_), load_ms_(load_ms), bvh_ms_(bvh_clock_.ms())
+{
+}
+
+double RenderResult::per_shading_point(std::uint64_t n) const
+{
+    const std::uint64_t points = counters.paths.shading_points;
+    return points ? double(n) / double(points) : 0.0;
+}
+
+void validate(const RenderJob& job)
+{
+    parse_strategy(job.lookups.lights, EntryUse::Lights, "--lights");
+    parse_strategy(job.lookups.decals, EntryUse::Decals, "--decals");
+    const Frame& f = job.frame;
+    if (f.width < 1 || f.height < 1 || f.view_cols < 1 || f.view_rows < 1 || f.full_width() > kMaxFrame || f.full_height() > kMaxFrame)
+        throw Error("frame of " + std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows) + " views of " +
+                    std::to_string(f.width) + "x" + std::to_string(f.height) + ": the whole frame must be 1.." +
+                    std::to_string(kMaxFrame) + " pixels each way");
+    if (!std::isfinite(f.view_offset)) throw Error("view offset: expected a finite number");
+    if (f.spp < 1) throw Error("samples per pixel: expected at least 1");
+    const PixelBounds w = window_of(f);
+    if (!(w.x0 >= 0 && w.x0 < w.x1 && w.x1 <= f.full_width() && w.y0 >= 0 && w.y0 < w.y1 && w.y1 <= f.full_height()))
+        throw Error("window [" + std::to_string(w.x0) + "," + std::to_string(w.x1) + ") x [" + std::to_string(w.y0) + "," +
+                    std::to_string(w.y1) + ") is not inside the " + std::to_string(f.full_width()) + "x" +
+                    std::to_string(f.full_height()) + " frame");
+    if (!(job.lookups.light_cutoff > 0.0f) || !std::isfinite(job.lookups.light_cutoff))
+        throw Error("light cutoff: expected a positive finite number");
+    if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
+    check_image_memory(w);
+}
+
+Camera choose_camera(const Scene& scene, const std::string& wanted)
+{
+    if (wanted.empty()) return scene.cameras.empty() ? default_camera(scene.bounds) : scene.cameras[0];
+    for (const Camera& c : scene.cameras)
+        if (c.name == wanted) return c;
+    std::size_t index = 0;
+    const auto [end, ec] = std::from_chars(wanted.data(), wanted.data() + wanted.size(), index);
+    if (ec == std::errc() && end == wanted.data() + wanted.size() && index < scene.cameras.size()) return scene.cameras[index];
+    std::string names;
+    for (const Camera& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
+    throw Error(scene.source + ": no camera '" + wanted + "' (cameras: " + (names.empty() ? "none" : names) + ")");
+}
+
+EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads)
+{
+    LookupOptions options = choice.options;
+    options.hbig.threads = threads;
+    EntrySets sets;
+    Stopwatch clock;
+    sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
+    sets.lights_ms = clock.ms();
+    clock.restart();
+    sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
+    sets.decals_ms = clock.ms();
+    return sets;
+}
+
+RenderResult render(const RenderJob& job)
+{
+    Stopwatch total;
+    validate(job);
+    RenderJob loaded = job;
+    if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads);
+    const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads);
+    RenderResult r = render(loaded, sets);
+    if (!job.scene) {
+        r.times.load = loaded.scene->load_ms();
+        r.times.bvh = loaded.scene->bvh_ms();
+    }
+    r.times.total = total.ms();
+    return r;
+}
+
+RenderResult render(const RenderJob& job, const EntrySets& sets)
+{
+    Stopwatch total;
+    validate(job);
+    if (!job.scene) throw Error("render: the job has no loaded scene for its prebuilt entry sets");
+    const Scene& scene = job.scene->scene();
+    const Frame& f = job.frame;
+    const Camera camera = choose_camera(scene, job.camera);
+
+    RenderResult r;
+    r.scene = scene.source;
+    r.camera = camera.name;
+    r.triangles = scene.triangle_count();
+    r.lights_in_scene = scene.lights.size();
+    r.decals_in_scene = scene.decals.size();
+    r.warnings = scene.warnings;
+    r.times.lights = sets.lights_ms;
+    r.times.decals = sets.decals_ms;
+    if (sets.lights)
+        r.lights = report(sets.lights->entries(), job.lookups.lights, scene.lights.size(), sets.lights_ms,
+                          sets.lights->entries().prepare_ms());
+    if (sets.decals)
+        r.decals = report(sets.decals->entries(), job.lookups.decals, scene.decals.size(), sets.decals_ms, sets.decals->prepare_ms());
+
+    RenderSettings settings;
+    settings.width = f.full_width();
+    settings.height = f.full_height();
+    settings.view_cols = f.view_cols;
+    settings.view_rows = f.view_rows;
+    settings.bounds = window_of(f);
+    settings.spp = f.spp;
+    settings.seed = f.seed;
+    settings.jitter = f.jitter;
+    settings.threads = job.threads;
+    settings.integrator = job.integrator;
+    settings.progress = job.progress;
+    // One camera, or the quilt's; every view shares the entry sets.
+    const std::vector<PerspectiveCamera> views = quilt_cameras(camera, f.width, f.height, f.view_cols, f.view_rows, f.view_offset);
+    const PerspectiveCamera unshifted(camera, f.width, f.height);
+    r.world_to_camera = unshifted.world_to_camera();
+    r.world_to_ndc = unshifted.world_to_ndc();
+    Stopwatch clock;
+    r.image = render_image(scene, job.scene->geometry(), sets.lookups(), views, settings, r.counters);
+    r.times.render = clock.ms();
+    r.times.total = total.ms();
+    return r;
+}
+
+}  // namespace hbig

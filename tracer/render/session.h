@@ -1,0 +1,156 @@
+// render/session.h - the tracer's one entry point (DESIGN.md §2): a
+// RenderJob in, a RenderResult out. The CLI, the benchmarks and the tests
+// all render through it; none of them wires loader, Embree scene, light
+// set, decal set and integrator by hand.
+//
+//   load the scene (or take one loaded before) -> its Embree BVH ->
+//   entry sets: lights, decals (lookup/entry_set.h) -> lookup builds ->
+//   the integrator over every view -> RenderResult (image, AOVs, counters,
+//   phase times, lookup statistics); output/ writes it (EXR, --stats JSON).
+#pragma once
+
+#include "decal/decal_set.h"
+#include "embree/embree.h"
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/integrator.h"
+#include "render/light_set.h"
+#include "render/renderer.h"
+#include "render/scene_geometry.h"
+#include "scene/light.h"
+#include "scene/scene.h"
+
+#include <hbig/stopwatch.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hbig {
+
+/// A scene loaded once with its Embree BVH, for any number of renders.
+class PreparedScene {
+public:
+    /// Loads file (throws SceneError) and builds its BVH with threads (0: all cores).
+    static std::shared_ptr<const PreparedScene> load(const std::filesystem::path& file, unsigned threads = 0);
+    /// Takes a scene made in memory.
+    PreparedScene(Scene scene, unsigned threads = 0);
+    PreparedScene(const PreparedScene&) = delete;
+    PreparedScene& operator=(const PreparedScene&) = delete;
+
+    const Scene& scene() const { return scene_; }
+    const SceneGeometry& geometry() const { return geometry_; }
+    double load_ms() const { return load_ms_; }  ///< 0 for a scene made in memory
+    double bvh_ms() const { return bvh_ms_; }
+
+private:
+    PreparedScene(Scene scene, unsigned threads, double load_ms);
+
+    Scene scene_;
+    Stopwatch bvh_clock_;  ///< started before the device and geometry_ are made
+    EmbreeDevice device_;
+    SceneGeometry geometry_;
+    double load_ms_ = 0, bvh_ms_ = 0;
+};
+
+/// The lookup strategies of a render and how to build them.
+struct LookupChoice {
+    std::string lights = "hbig";  ///< a registry spec (lookup/registry.h) that serves lights
+    std::string decals = "hbig";  ///< one that serves decals (not built for a scene without decals)
+    /// Builder, HBIG resolution, sort and hierarchy, Vulkan device, notices;
+    /// the bounds and threads are set by the session.
+    LookupOptions options;
+    /// Radius of a light without `range`: sqrt(max(color * intensity) / cutoff).
+    float light_cutoff = kDefaultLightCutoff;
+};
+
+/// The frame: one view or a quilt of views (DESIGN.md §7 `--views`), the window and the samples.
+struct Frame {
+    int width = 640, height = 360;     ///< of one view
+    int view_cols = 1, view_rows = 1;  ///< quilt views, tiled row-major from the top-left
+    float view_offset = 0.1f;          ///< distance between neighbouring views' cameras
+    PixelBounds window;                ///< pixels of the whole quilt to render; empty: all
+    int spp = 16;
+    std::uint64_t seed = 0;
+    bool jitter = true;  ///< false: every sample through the pixel centre
+    int full_width() const { return width * view_cols; }
+    int full_height() const { return height * view_rows; }
+};
+
+struct RenderJob {
+    std::filesystem::path scene_file;            ///< loaded when scene is null
+    std::shared_ptr<const PreparedScene> scene;  ///< a scene loaded before (rendered many times)
+    std::string camera;  ///< a camera's name or index; empty: the first, or one framing the scene
+    Frame frame;
+    LookupChoice lookups;
+    IntegratorSettings integrator;
+    unsigned threads = 0;  ///< for the BVH, the lookup builds and the render; 0: all cores
+    /// Called now and then with the fraction done (never concurrently).
+    std::function<void(double)> progress;
+};
+
+/// What one entry set (lights or decals) cost and holds.
+struct EntryReport {
+    std::string strategy = "none";  ///< the spec, "none" when the scene has none of these items
+    std::size_t items = 0, entries = 0, culled = 0;
+    double build_ms = 0;      ///< the whole set: preparation and structure
+    double prepare_ms = 0;    ///< culling, cutting, ordering: the same for every strategy
+    double structure_ms = 0;  ///< the lookup structure alone
+    std::optional<LookupStats> stats;  ///< the structure's; none when nothing was built
+};
+
+/// Wall times of a render's phases, in milliseconds.
+struct PhaseTimes {
+    double load = 0, bvh = 0, lights = 0, decals = 0, render = 0, total = 0;
+};
+
+struct RenderResult {
+    RenderImage image;  ///< beauty and AOVs of the window
+    RenderCounters counters;
+    PhaseTimes times;
+    EntryReport lights, decals;
+    std::string scene;   ///< the scene's source
+    std::string camera;  ///< the chosen camera's name
+    /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).
+    glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};
+    std::size_t triangles = 0, lights_in_scene = 0, decals_in_scene = 0;
+    std::vector<std::string> warnings;  ///< the scene loader's
+    /// n per shading point (0 without shading points).
+    double per_shading_point(std::uint64_t n) const;
+};
+
+/// The entry sets of a render, built from a scene by a job's choice; the
+/// decal set is null for a scene without decals (no structure, no query).
+struct EntrySets {
+    std::unique_ptr<LightSet> lights;
+    std::unique_ptr<DecalSet> decals;
+    double lights_ms = 0, decals_ms = 0;
+    SceneLookups lookups() const { return {lights.get(), decals.get()}; }
+};
+
+/// Throws Error for a job that cannot render: a strategy that is unknown
+/// or does not serve its items, a frame or window out of range; RunError
+/// when the window's image would not fit in this machine's memory. Runs
+/// before anything is loaded.
+void validate(const RenderJob& job);
+
+/// The camera named by wanted (a name or an index; empty: the first, or one
+/// framing the scene). Throws Error naming the scene's cameras.
+Camera choose_camera(const Scene& scene, const std::string& wanted);
+
+/// Builds the job's entry sets over scene with threads.
+EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads);
+
+/// Validates, loads (or takes job.scene), builds the entry sets and renders.
+/// Throws Error for bad input, RunError when the run fails.
+RenderResult render(const RenderJob& job);
+
+/// Renders job.scene (which must be set) with entry sets built before by
+/// build_entry_sets (benchmarks time the builds apart).
+RenderResult render(const RenderJob& job, const EntrySets& sets);
+
+}  // namespace hbig
