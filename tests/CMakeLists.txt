@@ -3,16 +3,33 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# What every test executable and test helper library is compiled with: the
+# hbig program to run, the source tree, and a folder for temporary files.
+function(hbig_test_definitions target)
+  target_compile_definitions(${target} PRIVATE
+    HBIG_EXE="$<TARGET_FILE:hbig>"
+    HBIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HBIG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+
+# hbig_add_test_library(name SOURCES ... LIBS ...): helpers shared by suites.
+function(hbig_add_test_library name)
+  cmake_parse_arguments(S "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(${name} STATIC ${S_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC GTest::gtest ${S_LIBS} PRIVATE hbig_options)
+  hbig_test_definitions(${name})
+endfunction()
+
 # hbig_add_suite(name SOURCES ... LIBS ... LABELS ...)
+# Naming: tests/<folder>/<topic>_test.cpp builds <folder>_<topic>_test;
+# helpers are <topic>_util.{h,cpp} (or a fixture), gathered in a library.
 function(hbig_add_suite name)
   cmake_parse_arguments(S "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${S_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${S_LIBS} hbig_options)
-  target_compile_definitions(${name} PRIVATE
-    HBIG_EXE="$<TARGET_FILE:hbig>"
-    HBIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    HBIG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  hbig_test_definitions(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES NO_PRETTY_TYPES)
   # Labels go on after discovery from the list the discovered file defines
   # (${name}_TESTS): passed through gtest_discover_tests's PROPERTIES, a

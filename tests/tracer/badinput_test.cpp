@@ -1,7 +1,7 @@
 // Bad input (DESIGN.md §9): each malformed scene or option gets one clear
 // message naming the file (and glTF path) and exit status 2; an unwritable
 // output exits 1; no case leaves a partial or temporary file behind.
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -4,7 +4,7 @@
 //     HBIG_REGENERATE_GOLDEN=1 build/tracer/tests/tracer/tracer_golden_test
 // which writes tests/tracer/golden/*.exr.
 #include "golden_util.h"
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"

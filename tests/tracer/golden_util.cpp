@@ -1,6 +1,6 @@
 #include "golden_util.h"
 
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "util/atomic_file.h"
 #include "output/exr_output.h"

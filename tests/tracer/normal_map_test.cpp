@@ -1,7 +1,7 @@
 // Tangent-space normal maps (glTF normalTexture): loading TANGENT and the
 // map, generated tangents, and the shading normal they give against Lambert's
 // closed form over a plane.
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "render/camera.h"
 #include "render/scene_geometry.h"

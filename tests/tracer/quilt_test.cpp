@@ -2,7 +2,8 @@
 // switches of the multi-view context (--shadows off, --shade-candidates),
 // DESIGN.md §7: every view is the image of its own shifted camera, all views
 // share one lookup build, and shading every candidate changes the time only.
-#include "tracer_test_util.h"
+#include "tracer_util.h"
+#include "lookup/registry.h"
 
 #include "embree/embree.h"
 #include "output/exr_output.h"
@@ -123,9 +124,9 @@ TEST(ForwardShading, ShadingEveryCandidateGivesTheSameImageForEveryStrategy)
     r.strategy = "brute";
     const RenderImage in_range_only = render_file(file, r);
     r.settings.integrator.shade_candidates = true;
-    for (const char* s : {"brute", "hbig", "grid:16", "grid:32", "embree"}) {
+    for (const std::string& s : studied_strategies(EntryUse::Lights, /*exact_only=*/true)) {
         r.strategy = s;
-        expect_same_image(render_file(file, r), in_range_only, std::string(s) + " shading every candidate");
+        expect_same_image(render_file(file, r), in_range_only, s + " shading every candidate");
     }
     // The candidates counted are the lookup's (grid:16 reports many more than it shades to effect).
     r.strategy = "grid:16";

@@ -1,7 +1,8 @@
 // The integrator against closed forms, and the image as a pure function of
 // (scene, options, seed): the same for every exact lookup strategy, any
 // thread count and any crop (DESIGN.md §7, §11).
-#include "tracer_test_util.h"
+#include "tracer_util.h"
+#include "lookup/registry.h"
 
 #include "output/exr_output.h"
 #include "render/camera.h"
@@ -130,7 +131,7 @@ TEST(Determinism, EveryExactStrategyGivesTheSameImage)
     double in_range = 0;
     for (float v : reference.in_range) in_range += v;
     EXPECT_GT(in_range / 1024.0, 3.0) << "lights must overlap for the test to mean something";
-    for (const char* s : {"hbig", "grid:16", "grid:32", "embree"}) {
+    for (const std::string& s : studied_strategies(EntryUse::Lights, /*exact_only=*/true)) {
         r.strategy = s;
         expect_same_image(render_file(scene, r), reference, s);
     }

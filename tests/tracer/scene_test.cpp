@@ -1,6 +1,6 @@
 // Scene loading: node hierarchies, cameras, lights and their boxes, the
 // built-in scenes.
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"

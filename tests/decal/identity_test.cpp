@@ -2,7 +2,8 @@
 // images of a plane with >= 10,000 decals in stacks of up to 8; the lossy
 // embree-anyhit:4 differs exactly where more than 4 decals apply, and its
 // DecalsDropped layer says how many it dropped (DESIGN.md §5, §7).
-#include "decal_test_util.h"
+#include "decal_util.h"
+#include "lookup/registry.h"
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
@@ -70,15 +71,17 @@ TEST(DecalIdentity, ExactStrategiesAreBitIdenticalAndAnyhitDiffersWhereMoreThanF
     EXPECT_GT(max_stack, 5);
 
     struct Variant {
-        const char* name;
+        std::string name;
         bool gpu;
         Toggle sort;
     };
-    for (const Variant& v : {Variant{"hbig", false, Toggle::Auto}, Variant{"hbig", false, Toggle::Off}, Variant{"hbig", true, Toggle::Auto},
-                             Variant{"grid:16", false, Toggle::Auto}, Variant{"grid:32", false, Toggle::Auto},
-                             Variant{"embree", false, Toggle::Auto}}) {
+    // Every exact decal strategy of the registry; the HBIG also unsorted and built on the GPU.
+    std::vector<Variant> variants{{"hbig", false, Toggle::Off}, {"hbig", true, Toggle::Auto}};
+    for (const std::string& s : studied_strategies(EntryUse::Decals, /*exact_only=*/true))
+        if (s != "brute") variants.push_back({s, false, Toggle::Auto});
+    for (const Variant& v : variants) {
         const RenderImage img = render_with(file, v.name, v.gpu, v.sort);
-        const std::string what = std::string(v.name) + (v.gpu ? " gpu" : " cpu") + (v.sort == Toggle::Off ? " unsorted" : "");
+        const std::string what = v.name + (v.gpu ? " gpu" : " cpu") + (v.sort == Toggle::Off ? " unsorted" : "");
         EXPECT_EQ(img.rgba, brute.rgba) << what;
         EXPECT_EQ(img.albedo, brute.albedo) << what;
         EXPECT_EQ(img.decals, brute.decals) << what;

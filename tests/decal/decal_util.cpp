@@ -1,4 +1,4 @@
-#include "decal_test_util.h"
+#include "decal_util.h"
 
 #include "render/session.h"
 #include "scene/gltf_loader.h"

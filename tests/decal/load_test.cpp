@@ -1,6 +1,7 @@
 // HBIG_decal loading (fields, world box, nested transforms) and DecalSet's
 // blending at a point, without rendering (DESIGN.md §6).
-#include "decal_test_util.h"
+#include "decal_util.h"
+#include "lookup/registry.h"
 
 #include "decal/decal_set.h"
 #include "scene/gltf_loader.h"
@@ -131,7 +132,7 @@ TEST(DecalSetApply, OrderThenNodeWhateverTheDecalVectorOrder)
     // Scene::decals in visit order; blending by (order, node) regardless.
     const glm::vec4 red{1, 0, 0, 1}, green{0, 1, 0, 1}, blue{0, 0, 1, 1};
     const std::vector<Decal> decals{decal_at(0, 0, 1, red, 2, 5), decal_at(0, 0, 1, green, 2, 3), decal_at(0, 0, 1, blue, -1, 9)};
-    for (const char* strategy : {"brute", "hbig", "grid:4", "embree"}) {
+    for (const std::string& strategy : studied_strategies(EntryUse::Decals, /*exact_only=*/true)) {
         const Scene scene = point_scene(decals);
         LookupOptions lo;
         lo.backend = Backend::Cpu;

@@ -3,9 +3,9 @@
 // lights and decals through the HBIG. Regenerate the references with
 //     HBIG_REGENERATE_GOLDEN=1 build/release/tests/decal/decal_golden_test
 // which writes tests/decal/golden/*.exr.
-#include "decal_test_util.h"
+#include "decal_util.h"
 #include "golden_util.h"
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"

@@ -4,7 +4,7 @@
 // folders and running hbig come from the tracer suites' helpers.
 #pragma once
 
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "render/renderer.h"
 #include "scenegen/decals.h"

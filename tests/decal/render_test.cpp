@@ -1,7 +1,8 @@
 // Decals in rendered images: one decal on a plane against the closed form
 // (inside, outside, texture orientation, surfaces facing away), blend order,
 // the Decals AOV and `hbig render --decals` (DESIGN.md §6, §7).
-#include "decal_test_util.h"
+#include "decal_util.h"
+#include "lookup/registry.h"
 
 #include "output/exr_output.h"
 #include "scene/gltf_loader.h"
@@ -131,7 +132,7 @@ TEST(DecalOrder, EqualOrderBlendsInNodeOrder)
 TEST(DecalOrder, TheSameWithTheHbigSortOnAndOffAndEveryStrategy)
 {
     const auto dir = fresh_dir();
-    for (const char* strategy : {"hbig", "grid:8", "embree", "brute"})
+    for (const std::string& strategy : studied_strategies(EntryUse::Decals, /*exact_only=*/true))
         for (Toggle sort : {Toggle::On, Toggle::Off}) {
             DecalRenderRequest r;
             r.decals = strategy;

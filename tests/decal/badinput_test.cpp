@@ -1,7 +1,8 @@
 // Bad decals (DESIGN.md §9): invalid ones are skipped with a warning naming
 // the node and never reach a grid; a missing texture file is a scene error
 // (exit 2 naming the file); a decal covering the whole scene works.
-#include "decal_test_util.h"
+#include "decal_util.h"
+#include "lookup/registry.h"
 
 #include "scene/decal_gltf.h"
 #include "decal/decal_set.h"
@@ -147,7 +148,7 @@ TEST(BadDecal, WholeSceneDecalCoversEverything)
         write_gltf_model(m, dir / "s.glb");
         const Scene s = load_scene(dir / "s.glb");
         ASSERT_EQ(s.decals.size(), 1u) << scale;
-        for (const char* strategy : {"hbig", "grid:16", "embree", "brute"}) {
+        for (const std::string& strategy : studied_strategies(EntryUse::Decals, /*exact_only=*/true)) {
             DecalRenderRequest r;
             r.size = 12;
             r.decals = strategy;

@@ -1,4 +1,4 @@
-#include "tracer_test_util.h"
+#include "tracer_util.h"
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
