@@ -1,30 +1,33 @@
-# hbig_tracer: the Embree path tracer as a library (tracer/README.md).
-# Lookup strategies are one file each (lookup/lookup_NAME.cpp) plus a row of
-# lookup/registry.cpp, so their sources are found by pattern.
-file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
-add_library(hbig_tracer STATIC
-  embree/embree.cpp
-  lookup/entry_set.cpp
-  lookup/registry.cpp
-  ${strategy_sources})
-target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hbig_tracer PUBLIC hbig::cpu hbig::gpu embree TBB::tbb PRIVATE hbig_options)
-
-# The path tracer proper (scene loading, rendering, output): tinygltf (Debian
-# ships it as a shared library), OpenImageIO through pkg-config (DESIGN.md
-# §10: Debian's CMake target is broken), glm, and stb's folder for tinygltf.
+# hbig_tracer: the Embree path tracer as a library (tracer/README.md), its
+# folders listed bottom-up in the order they may include each other
+# (tests/layering checks it). Lookup strategies are one file each
+# (lookup/lookup_NAME.cpp) plus a row of lookup/registry.cpp, so their
+# sources are found by pattern.
+#
+# Dependencies: Embree 3, TBB, tinygltf (Debian ships it as a shared
+# library), OpenImageIO through pkg-config (DESIGN.md §10: Debian's CMake
+# target is broken), glm, nlohmann-json, and stb's folder for tinygltf.
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-target_sources(hbig_tracer PRIVATE
+
+file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
+add_library(hbig_tracer STATIC
+  util/atomic_file.cpp
+  embree/embree.cpp
   scene/decal.cpp
   scene/decal_gltf.cpp
+  scene/gltf_file.cpp
+  scene/gltf_loader.cpp
+  scene/gltf_validate.cpp
+  scene/light.cpp
+  scene/tangents.cpp
+  lookup/entry_set.cpp
+  lookup/registry.cpp
+  ${strategy_sources}
   decal/decal_set.cpp
-  util/atomic_file.cpp
-  output/exr_output.cpp
-  output/render_stats.cpp
   render/bsdf.cpp
   render/camera.cpp
   render/integrator.cpp
@@ -32,17 +35,16 @@ target_sources(hbig_tracer PRIVATE
   render/renderer.cpp
   render/scene_geometry.cpp
   render/session.cpp
-  scene/gltf_file.cpp
-  scene/gltf_loader.cpp
-  scene/gltf_validate.cpp
-  scene/light.cpp
-  scene/tangents.cpp
+  output/exr_output.cpp
+  output/render_stats.cpp
   scenegen/atrium.cpp
   scenegen/cornell.cpp
   scenegen/decal_scatter.cpp
   scenegen/decal_textures.cpp
   scenegen/mesh_builder.cpp
   scenegen/scatter.cpp)
-target_include_directories(hbig_tracer PUBLIC /usr/include/stb)
+target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb)
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hbig_tracer PUBLIC TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json)
+target_link_libraries(hbig_tracer
+  PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json
+  PRIVATE hbig_options)
