@@ -10,6 +10,7 @@ add_executable(hbig
   hbig/bench_render.cpp
   hbig/bench_studies_cmd.cpp
   hbig/bench_stress_cmd.cpp
+  hbig/lookup_options.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp
   hbig/scene_cmd.cpp

@@ -3,6 +3,7 @@
 #include "atomic_file.h"
 #include <hbig/error.h>
 #include "commands.h"
+#include "lookup_options.h"
 #include "text_input.h"
 
 #include "lookup/registry.h"
@@ -18,17 +19,10 @@ namespace hbig {
 namespace {
 
 struct QueryOptions {
-    std::string boxes, points, output, strategy = "hbig", build = "gpu", bounds, sort = "auto",
-                                              hierarchy = "auto", vk_device;
-    std::uint32_t resolution = kDefaultResolution;
-    unsigned threads = 0;
+    std::string boxes, points, output, strategy = "hbig", bounds;
+    LookupOptions lookup;  ///< --build (default gpu), --vk-device, --resolution, --sort, --hierarchy, --threads
     bool exact = false, stats = false;
 };
-
-Toggle parse_toggle(const std::string& v)
-{
-    return v == "on" ? Toggle::On : v == "off" ? Toggle::Off : Toggle::Auto;
-}
 
 void print_notice(const std::string& s) { std::cerr << s << "\n"; }
 
@@ -37,19 +31,13 @@ int run_query(const QueryOptions& o)
     const std::vector<Box> boxes = read_boxes(o.boxes);
     const std::vector<Vec3> points = read_points(o.points);
 
-    LookupOptions lo;
-    lo.hbig.resolution = o.resolution;
-    lo.hbig.sort = parse_toggle(o.sort);
-    lo.hbig.hierarchy = parse_toggle(o.hierarchy);
-    lo.hbig.threads = o.threads;
+    LookupOptions lo = o.lookup;
     if (!o.bounds.empty()) {
         const std::vector<float> v = parse_float_list(o.bounds, 6, "--bounds");
         lo.hbig.bounds = Box{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
         for (int a = 0; a < 3; ++a)
             if (v[a] > v[a + 3]) throw Error("--bounds: lo > hi on axis " + std::string(1, "xyz"[a]));
     }
-    lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
-    lo.vk_device = o.vk_device;
     lo.notice = &print_notice;
 
     const std::unique_ptr<Lookup> lookup = make_lookup(o.strategy, boxes, lo);
@@ -92,7 +80,7 @@ int run_query(const QueryOptions& o)
         j["build"] = s.backend;
         j["entries"] = boxes.size();
         j["points"] = points.size();
-        j["resolution"] = o.resolution;
+        j["resolution"] = lo.hbig.resolution;
         j["build_ms"] = s.build_ms;
         j["build_phases_ms"] = {{"sort", s.phases.sort_ms},
                                 {"ranges", s.phases.ranges_ms},
@@ -122,23 +110,9 @@ void add_query_command(CLI::App& app, int& status)
     q->add_option("--boxes", o->boxes, "Boxes file: one `lox loy loz hix hiy hiz` per line")->required();
     q->add_option("--points", o->points, "Points file: one `x y z` per line")->required();
     q->add_option("-o,--output", o->output, "Output file (default: standard output)");
-    q->add_option("--strategy", o->strategy, "Lookup strategy: " + strategy_help())->capture_default_str();
-    q->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
-        ->check(CLI::IsMember({"cpu", "gpu"}))
-        ->capture_default_str();
-    q->add_option("--vk-device", o->vk_device,
-                  "Vulkan device for --build gpu: index or part of its name (default: HBIG_VK_DEVICE, else the first)");
-    q->add_option("--resolution", o->resolution, "HBIG slabs per axis")
-        ->check(CLI::Range(1u, kMaxResolution))
-        ->capture_default_str();
+    add_strategy_option(q, "--strategy", o->strategy, std::nullopt, "Lookup strategy");
+    add_lookup_options(q, o->lookup, {.build = true, .resolution = true, .toggles = true, .threads = "Build threads"});
     q->add_option("--bounds", o->bounds, "Grid bounds x0,y0,z0,x1,y1,z1 (default: union of the boxes)");
-    q->add_option("--sort", o->sort, "Morton sort of the entries")
-        ->check(CLI::IsMember({"auto", "on", "off"}))
-        ->capture_default_str();
-    q->add_option("--hierarchy", o->hierarchy, "Sector hierarchy")
-        ->check(CLI::IsMember({"auto", "on", "off"}))
-        ->capture_default_str();
-    q->add_option("--threads", o->threads, "Build threads (0 = all cores)")->capture_default_str();
     q->add_flag("--exact", o->exact, "Keep only boxes whose closed box contains the point");
     q->add_flag("--stats", o->stats, "Print build and query figures as JSON on standard error");
     q->callback([o, &status] { status = run_query(*o); });

@@ -1,0 +1,62 @@
+// lookup_options.h - the lookup options of the `hbig` commands, declared
+// once: --build cpu|gpu, --vk-device, --resolution, --sort, --hierarchy,
+// --threads, and the strategy options (--strategy, --lights, --decals).
+// Every command that builds a lookup declares them here, so their names,
+// values, checks and help texts are the same in `hbig query`, `hbig render`
+// and every `hbig bench` study.
+//
+//   hbig::LookupOptions lookup;               // defaults: the command's own
+//   lookup.backend = hbig::Backend::Cpu;
+//   hbig::add_lookup_options(cmd, lookup, {.build = true, .resolution = true, .toggles = true,
+//                                          .threads = "Build and render threads"});
+//   hbig::add_strategy_option(cmd, "--lights", lights, hbig::EntryUse::Lights, "Light lookup strategy");
+//   hbig::add_strategy_option(cmd, "--decals", decals, hbig::EntryUse::Decals, "Decal lookup strategy");
+//
+// The options write into the LookupOptions (and strategy strings) given,
+// which must outlive parsing; the values they hold when declared are the
+// defaults shown in the help.
+#pragma once
+
+#include "lookup/lookup.h"
+#include "lookup/registry.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+
+namespace hbig {
+
+/// Which lookup options a command takes.
+struct LookupOptionSet {
+    bool build = false;       ///< --build cpu|gpu (LookupOptions::backend) and --vk-device
+    bool vk_device = false;   ///< --vk-device alone, for a command that runs both builders itself
+    bool resolution = false;  ///< --resolution (hbig.resolution)
+    bool toggles = false;     ///< --sort and --hierarchy auto|on|off (hbig.sort, hbig.hierarchy)
+    /// --threads (hbig.threads) with this help text, to which " (0 = all
+    /// cores)" is added; empty: no --threads.
+    std::string threads;
+};
+
+/// Declares on cmd the options `which` names, filling `lookup` directly.
+/// Enumerated values go through CLI::CheckedTransformer (name -> enum), so
+/// a bad value is a parse error (exit status 2).
+void add_lookup_options(CLI::App* cmd, LookupOptions& lookup, const LookupOptionSet& which);
+
+/// Declares `name` (e.g. "--strategy", "--lights", "--decals") as a lookup
+/// strategy spec written into spec, checked against the registry while
+/// parsing: any strategy when use is empty, else one that serves use. The
+/// help text is description + ": " + the registry's list.
+CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, std::string& spec, std::optional<EntryUse> use,
+                                 const std::string& description);
+
+/// "cpu" or "gpu"; "auto", "on" or "off": the option values.
+std::string_view backend_name(Backend b);
+std::string_view toggle_name(Toggle t);
+
+/// The options `which` names as they were given, for a record of a run
+/// ({"build": "cpu", "vk_device": "", "resolution": 512, ...}).
+nlohmann::json lookup_options_json(const LookupOptions& lookup, const LookupOptionSet& which);
+
+}  // namespace hbig
