@@ -1,20 +1,17 @@
-# The `hbig` command-line program.
+# The `hbig` command-line program. The studies of `hbig bench` are globbed:
+# a new one is a file under hbig/bench/ plus its row in hbig/bench/bench.cpp.
 find_package(nlohmann_json REQUIRED)
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hbig/bench/*.cpp)
 add_executable(hbig
   hbig/main.cpp
   hbig/atomic_file.cpp
-  hbig/bench_build_cmd.cpp
-  hbig/bench_cmd.cpp
-  hbig/bench_common.cpp
-  hbig/bench_gpu_cmd.cpp
-  hbig/bench_render.cpp
-  hbig/bench_studies_cmd.cpp
-  hbig/bench_stress_cmd.cpp
   hbig/lookup_options.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp
   hbig/scene_cmd.cpp
-  hbig/text_input.cpp)
+  hbig/text_input.cpp
+  ${bench_sources})
+target_include_directories(hbig PRIVATE hbig)
 target_compile_definitions(hbig PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig PRIVATE hbig_tracer CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
 install(TARGETS hbig RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,27 +8,23 @@
 #     HBIG  the hbig program (default build/release/tools/hbig)
 #     OUT   folder for the results (default docs/benchmarks)
 # Environment: THREADS (default 2), WORK (scattered scenes, default build/bench-work),
-# STUDIES (default "lookup build gpu stress lights decals ablation error").
+# STUDIES (default: every study of `hbig bench --list`), ARGS (extra options
+# for every study, e.g. --quick).
+# Per study STUDY: STUDY.txt (what it printed) and bench_STUDY.csv, .json, _*.png.
 set -euo pipefail
 HBIG=$(realpath "${1:-build/release/tools/hbig}")
 OUT=${2:-docs/benchmarks}
 THREADS=${THREADS:-2}
 WORK=$(realpath -m "${WORK:-build/bench-work}")
-STUDIES=${STUDIES:-"lookup build gpu stress lights decals ablation error"}
+STUDIES=${STUDIES:-$("$HBIG" bench --list | awk '{ print $1 }')}
 export LP_NUM_THREADS=${LP_NUM_THREADS:-$THREADS}
 mkdir -p "$OUT" "$WORK"
 cd "$OUT"
 for study in $STUDIES; do
+    args=(--threads "$THREADS" --out "bench_$study")
+    # The studies that scatter scenes take --work.
+    if "$HBIG" bench "$study" --help | grep -q -- '--work'; then args+=(--work "$WORK"); fi
     echo "== hbig bench $study" | tee "$study.txt"
-    case $study in
-        lookup|build)
-            "$HBIG" bench "$study" --threads "$THREADS" --csv "bench_$study.csv" --json "bench_$study.json" --png "bench_$study.png" ;;
-        gpu)
-            "$HBIG" bench gpu --threads "$THREADS" --csv bench_gpu.csv --json bench_gpu.json ;;
-        stress)
-            "$HBIG" bench stress --work "$WORK" --csv bench_stress.csv --json bench_stress.json --png bench_stress.png \
-                --render-csv bench_stress_render.csv ;;
-        *)
-            "$HBIG" bench "$study" --threads "$THREADS" --work "$WORK" --out "bench_$study" ;;
-    esac 2>&1 | tee -a "$study.txt"
+    # shellcheck disable=SC2086  # ARGS is split on purpose
+    "$HBIG" bench "$study" "${args[@]}" ${ARGS:-} 2>&1 | tee -a "$study.txt"
 done

@@ -1,5 +1,6 @@
-// `hbig bench lookup --quick` runs, writes its CSV and JSON, and reports the
-// ratios, so the benchmark cannot rot (it asserts nothing about speed).
+// `hbig bench lookup|build|stress --quick` run, write their CSV and JSON, and
+// report the ratios, so the benchmarks cannot rot (they assert nothing about
+// speed).
 #include "run_hbig.h"
 
 #include <nlohmann/json.hpp>
@@ -14,9 +15,7 @@ namespace {
 TEST(BenchCli, LookupQuickWritesCsvAndJson)
 {
     const auto dir = scratch_dir("bench_lookup");
-    const RunResult r = run_hbig("bench lookup --quick --csv '" + (dir / "b.csv").string() + "' --json '" +
-                                     (dir / "b.json").string() + "'",
-                                 dir);
+    const RunResult r = run_hbig("bench lookup --quick --out '" + (dir / "b").string() + "'", dir);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("embree / hbig"), std::string::npos) << r.out;
     const std::string csv = slurp(dir / "b.csv");
@@ -39,9 +38,7 @@ namespace {
 TEST(BenchCli, BuildQuickWritesEveryStrategyAndAPlot)
 {
     const auto dir = scratch_dir("bench_build");
-    const RunResult r = run_hbig("bench build --quick --csv '" + (dir / "b.csv").string() + "' --json '" +
-                                     (dir / "b.json").string() + "' --png '" + (dir / "b.png").string() + "'",
-                                 dir);
+    const RunResult r = run_hbig("bench build --quick --out '" + (dir / "b").string() + "'", dir);
     ASSERT_EQ(r.status, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(slurp(dir / "b.json"));
     EXPECT_EQ(j["rows"].size(), 2u * 6u);  // two entry counts, six structures
@@ -52,7 +49,7 @@ TEST(BenchCli, BuildQuickWritesEveryStrategyAndAPlot)
         EXPECT_GT(row["bytes"].get<double>(), 0.0) << row.dump();
     }
     EXPECT_EQ(names, (std::set<std::string>{"hbig cpu", "hbig gpu", "grid:16", "grid:32", "embree", "embree-anyhit:4"}));
-    EXPECT_TRUE(std::filesystem::exists(dir / "b.png"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "b_time.png"));
     EXPECT_NE(r.out.find("build embree"), std::string::npos) << r.out;
 }
 
@@ -65,10 +62,7 @@ namespace {
 TEST(BenchCli, StressQuickFindsNoFalseNegativesAtAnyOffset)
 {
     const auto dir = scratch_dir("bench_stress");
-    const RunResult r = run_hbig("bench stress --quick --work '" + (dir / "work").string() + "' --render-csv '" +
-                                     (dir / "r.csv").string() + "' --csv '" + (dir / "s.csv").string() + "' --json '" +
-                                     (dir / "s.json").string() + "' --png ''",
-                                 dir);
+    const RunResult r = run_hbig("bench stress --quick --work '" + (dir / "work").string() + "' --out '" + (dir / "s").string() + "'", dir);
     ASSERT_EQ(r.status, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(slurp(dir / "s.json"));
     EXPECT_EQ(j["context"]["false_negatives"], 0);

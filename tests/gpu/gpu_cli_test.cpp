@@ -86,9 +86,7 @@ TEST_F(GpuTest, ADeviceLimitIsARunFailureNotBadInput)
 TEST_F(GpuTest, BenchGpuQuickRunsAndFindsTheSameBytes)
 {
     const auto dir = scratch_dir("bench_gpu");
-    const RunResult r = run_hbig("bench gpu --quick --csv '" + (dir / "b.csv").string() + "' --json '" +
-                                     (dir / "b.json").string() + "'",
-                                 dir);
+    const RunResult r = run_hbig("bench gpu --quick --out '" + (dir / "b").string() + "'", dir);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("LP_NUM_THREADS="), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("paper kernel / sweep kernel"), std::string::npos) << r.out;

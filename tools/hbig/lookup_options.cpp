@@ -58,17 +58,17 @@ std::string_view toggle_name(Toggle t) { return name_of(toggle_names(), t); }
 
 void add_lookup_options(CLI::App* cmd, LookupOptions& lookup, const LookupOptionSet& which)
 {
-    if (which.build)
+    if (which.has(LookupOptionSet::Build))
         add_enum_option(cmd, "--build", lookup.backend, backend_names(),
                         "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists");
-    if (which.build || which.vk_device)
+    if (which.has(LookupOptionSet::Build) || which.has(LookupOptionSet::VkDevice))
         cmd->add_option("--vk-device", lookup.vk_device,
                         "Vulkan device for GPU builds: index or part of its name (default: HBIG_VK_DEVICE, else the first)");
-    if (which.resolution)
+    if (which.has(LookupOptionSet::Resolution))
         cmd->add_option("--resolution", lookup.hbig.resolution, "HBIG slabs per axis")
             ->check(CLI::Range(1u, kMaxResolution))
             ->capture_default_str();
-    if (which.toggles) {
+    if (which.has(LookupOptionSet::Toggles)) {
         add_enum_option(cmd, "--sort", lookup.hbig.sort, toggle_names(), "HBIG Morton sort of the entries");
         add_enum_option(cmd, "--hierarchy", lookup.hbig.hierarchy, toggle_names(), "HBIG sector hierarchy");
     }
@@ -102,10 +102,10 @@ CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, std::st
 nlohmann::json lookup_options_json(const LookupOptions& lookup, const LookupOptionSet& which)
 {
     nlohmann::json j = nlohmann::json::object();
-    if (which.build) j["build"] = backend_name(lookup.backend);
-    if (which.build || which.vk_device) j["vk_device"] = lookup.vk_device;
-    if (which.resolution) j["resolution"] = lookup.hbig.resolution;
-    if (which.toggles) {
+    if (which.has(LookupOptionSet::Build)) j["build"] = backend_name(lookup.backend);
+    if (which.has(LookupOptionSet::Build) || which.has(LookupOptionSet::VkDevice)) j["vk_device"] = lookup.vk_device;
+    if (which.has(LookupOptionSet::Resolution)) j["resolution"] = lookup.hbig.resolution;
+    if (which.has(LookupOptionSet::Toggles)) {
         j["sort"] = toggle_name(lookup.hbig.sort);
         j["hierarchy"] = toggle_name(lookup.hbig.hierarchy);
     }

@@ -7,8 +7,9 @@
 //
 //   hbig::LookupOptions lookup;               // defaults: the command's own
 //   lookup.backend = hbig::Backend::Cpu;
-//   hbig::add_lookup_options(cmd, lookup, {.build = true, .resolution = true, .toggles = true,
-//                                          .threads = "Build and render threads"});
+//   using hbig::LookupOptionSet;
+//   hbig::add_lookup_options(cmd, lookup, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles,
+//                                          "Build and render threads"});
 //   hbig::add_strategy_option(cmd, "--lights", lights, hbig::EntryUse::Lights, "Light lookup strategy");
 //   hbig::add_strategy_option(cmd, "--decals", decals, hbig::EntryUse::Decals, "Decal lookup strategy");
 //
@@ -25,15 +26,23 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace hbig {
 
-/// Which lookup options a command takes.
+/// Which lookup options a command takes: options, an or of the flags, and
+/// threads, the help text of --threads.
 struct LookupOptionSet {
-    bool build = false;       ///< --build cpu|gpu (LookupOptions::backend) and --vk-device
-    bool vk_device = false;   ///< --vk-device alone, for a command that runs both builders itself
-    bool resolution = false;  ///< --resolution (hbig.resolution)
-    bool toggles = false;     ///< --sort and --hierarchy auto|on|off (hbig.sort, hbig.hierarchy)
+    enum Flag : unsigned {
+        Build = 1u << 0,       ///< --build cpu|gpu (LookupOptions::backend) and --vk-device
+        VkDevice = 1u << 1,    ///< --vk-device alone, for a command that runs both builders itself
+        Resolution = 1u << 2,  ///< --resolution (hbig.resolution)
+        Toggles = 1u << 3,     ///< --sort and --hierarchy auto|on|off (hbig.sort, hbig.hierarchy)
+    };
+    LookupOptionSet(unsigned flags = 0, std::string threads_help = {}) : options(flags), threads(std::move(threads_help)) {}
+    bool has(Flag f) const { return (options & f) != 0; }
+
+    unsigned options;
     /// --threads (hbig.threads) with this help text, to which " (0 = all
     /// cores)" is added; empty: no --threads.
     std::string threads;

@@ -15,10 +15,6 @@ int main(int argc, char** argv)
     int status = 0;
     hbig::add_query_command(app, status);
     hbig::add_bench_command(app, status);
-    hbig::add_bench_gpu_command(app, status);
-    hbig::add_bench_build_command(app, status);
-    hbig::add_bench_stress_command(app, status);
-    hbig::add_bench_studies_commands(app, status);
     hbig::add_render_command(app, status);
     hbig::add_scene_command(app, status);
     try {

@@ -111,7 +111,7 @@ void add_query_command(CLI::App& app, int& status)
     q->add_option("--points", o->points, "Points file: one `x y z` per line")->required();
     q->add_option("-o,--output", o->output, "Output file (default: standard output)");
     add_strategy_option(q, "--strategy", o->strategy, std::nullopt, "Lookup strategy");
-    add_lookup_options(q, o->lookup, {.build = true, .resolution = true, .toggles = true, .threads = "Build threads"});
+    add_lookup_options(q, o->lookup, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles, "Build threads"});
     q->add_option("--bounds", o->bounds, "Grid bounds x0,y0,z0,x1,y1,z1 (default: union of the boxes)");
     q->add_flag("--exact", o->exact, "Keep only boxes whose closed box contains the point");
     q->add_flag("--stats", o->stats, "Print build and query figures as JSON on standard error");

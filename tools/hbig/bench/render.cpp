@@ -1,4 +1,4 @@
-#include "bench_render.h"
+#include "bench/render.h"
 
 #include <hbig/stopwatch.h>
 #include "scene/gltf_loader.h"

@@ -1,4 +1,4 @@
-// bench_render.h - what the rendering studies of `hbig bench` (lights,
+// bench/render.h - what the rendering studies of `hbig bench` (lights,
 // decals, ablation, error) share: scenes made once and cached in a work
 // folder, one in-process render of a scene with a given lookup strategy and
 // frame, and image errors against a reference. Everything is measured in

@@ -1,4 +1,4 @@
-// bench_common.h - what every `hbig bench` study shares: the light-like test
+// bench/common.h - what every `hbig bench` study shares: the light-like test
 // data, medians, the machine's name, and results written as a table (CSV,
 // JSON) and a gnuplot PNG. Benchmarks print ratios measured side by side in
 // one run; they never pass or fail on time.
@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,9 +58,12 @@ struct Series {
     std::vector<std::pair<double, double>> points;
 };
 
+/// Curves by title, each (x, y) points.
+using Curves = std::map<std::string, std::vector<std::pair<double, double>>>;
+
 /// Draws the series into a PNG with gnuplot (log scales where asked); a
-/// missing gnuplot gives a warning on standard error, not a failure.
-void plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
+/// missing gnuplot gives a warning on standard error and false, not a failure.
+bool plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool logx, bool logy);
 
 }  // namespace hbig::bench

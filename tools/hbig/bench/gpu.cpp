@@ -3,41 +3,23 @@
 // boxes in a 30 x 13 x 14 m room (DESIGN.md §4, §11). A benchmark, not a
 // test: it prints a table, writes CSV/JSON and reports ratios, never
 // pass/fail; it does check that every build gives the CPU mirror's bytes.
-#include "atomic_file.h"
-#include "bench_common.h"
-#include <hbig/error.h>
-#include "commands.h"
+#include "bench/study.h"
 
+#include <hbig/error.h>
 #include <hbig/gpu.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <random>
 #include <sstream>
-#include <thread>
 
-namespace hbig {
+namespace hbig::bench {
 namespace {
 
-struct BenchGpuOptions {
-    std::vector<std::uint32_t> counts{1024, 16384, 65536, 262144};
-    std::uint32_t resolution = 512;
-    unsigned threads = 0;
-    int repeats = 7;
-    double candidates = 20.0;
-    std::uint64_t seed = 1;
-    std::string vk_device, csv = "bench_gpu.csv", json = "bench_gpu.json";
-    bool quick = false;
+struct GpuStudyOptions : StudyOptions {
+    RoomOptions room{{1024, 16384, 65536, 262144}, 20.0, 7};
 };
-
-using bench::median;
-using bench::room_lights;
 
 /// One builder's medians, in milliseconds.
 struct Row {
@@ -104,26 +86,27 @@ Row time_gpu(GpuBuilder& builder, const std::vector<Box>& boxes, const BuildOpti
     return row;
 }
 
-int run_bench_gpu(BenchGpuOptions o)
+int run_gpu(GpuStudyOptions o)
 {
     if (o.quick) {
-        o.counts = {1024, 4096};
-        o.repeats = 2;
+        o.room.counts = {1024, 4096};
+        o.room.repeats = 2;
     }
+    const RoomOptions& room = o.room;
     const char* lp = std::getenv("LP_NUM_THREADS");
     const std::string lp_threads = lp ? lp : "unset";
-    const unsigned cpu_threads = o.threads ? o.threads : std::thread::hardware_concurrency();
+    const unsigned cpu_threads = o.threads();
 
     GpuContextOptions co;
-    co.device = o.vk_device;
+    co.device = o.lookup.vk_device;
     GpuContext context(co);  // GpuUnavailable: no device, reported by main as an error
     GpuBuilder builder(context);
     const GpuDeviceInfo& d = context.device();
     std::ostringstream head;
-    head << "hbig bench gpu: " << bench::machine_name() << "; device " << d.name << " (subgroup " << d.subgroup_size << ", shared "
+    head << "hbig bench gpu: " << machine_name() << "; device " << d.name << " (subgroup " << d.subgroup_size << ", shared "
          << d.max_shared_memory / 1024 << " KiB, storage range " << d.max_storage_buffer_range / 1048576
          << " MiB); LP_NUM_THREADS=" << lp_threads << "; CPU mirror threads " << cpu_threads << "; R "
-         << o.resolution << "; sort and hierarchy on; medians of " << o.repeats << "\n";
+         << o.lookup.hbig.resolution << "; sort and hierarchy on; medians of " << room.repeats << "\n";
     std::cout << head.str() << "pipelines created once in " << std::fixed << std::setprecision(1)
               << builder.pipeline_ms() << " ms\n\n";
     std::cout << std::left << std::setw(8) << "n" << std::setw(12) << "builder" << std::right << std::setw(9)
@@ -131,19 +114,20 @@ int run_bench_gpu(BenchGpuOptions o)
               << std::setw(10) << "hierarchy" << std::setw(10) << "readback" << std::setw(9) << "device"
               << std::setw(9) << "total" << "  same bytes\n";
 
-    BuildOptions bo;
-    bo.resolution = o.resolution;
+    BuildOptions bo = o.lookup.hbig;
     bo.sort = Toggle::On;
     bo.hierarchy = Toggle::On;
-    bo.threads = o.threads;
-    std::vector<Row> rows;
-    nlohmann::json ratios = nlohmann::json::array();
-    for (std::uint32_t n : o.counts) {
-        const std::vector<Box> boxes = room_lights(n, o.candidates, o.seed + n);
+    Table table({"machine", "device", "lp_num_threads", "threads", "resolution", "entries", "builder", "upload_ms", "sort_ms",
+                 "ranges_ms", "bitmask_ms", "hierarchy_ms", "readback_ms", "device_ms", "total_ms", "identical"});
+    Curves curves;
+    Ratios ratios(46);
+    bool all_identical = true;
+    for (std::uint32_t n : room.counts) {
+        const std::vector<Box> boxes = room_lights(n, room.candidates, room.seed + n);
         Grid cpu_grid;
-        Row cpu = time_cpu(boxes, bo, o.repeats, cpu_grid);
-        Row sweep = time_gpu(builder, boxes, bo, BitmaskKernel::Sweep, o.repeats, cpu_grid);
-        Row paper = time_gpu(builder, boxes, bo, BitmaskKernel::Paper, o.repeats, cpu_grid);
+        Row cpu = time_cpu(boxes, bo, room.repeats, cpu_grid);
+        Row sweep = time_gpu(builder, boxes, bo, BitmaskKernel::Sweep, room.repeats, cpu_grid);
+        Row paper = time_gpu(builder, boxes, bo, BitmaskKernel::Paper, room.repeats, cpu_grid);
         for (Row* r : {&cpu, &sweep, &paper}) {
             r->n = n;
             const bool gpu = r != &cpu;
@@ -165,74 +149,40 @@ int run_bench_gpu(BenchGpuOptions o)
             cell(r->device, 9, gpu);
             cell(r->total, 9, true);
             std::cout << "  " << (gpu ? (r->identical ? "yes" : "NO") : "(reference)") << "\n";
-            rows.push_back(*r);
+            table.add({machine_name(), d.name, lp_threads, cpu_threads, bo.resolution, n, r->builder, r->upload, r->sort, r->ranges,
+                       r->bitmask, r->hierarchy, r->readback, r->device, r->total, r->identical});
+            curves[r->builder].push_back({double(n), r->total});
+            all_identical = all_identical && r->identical;
         }
-        const auto ratio = [&](const std::string& what, double value) {
-            ratios.push_back({{"n", n}, {"ratio", what}, {"value", value}});
-            std::cout << "  " << std::left << std::setw(46) << what << std::right << std::setprecision(2) << value
-                      << "x\n";
-        };
-        ratio("bitmask step: paper kernel / sweep kernel", paper.bitmask / sweep.bitmask);
-        ratio("whole build: gpu (sweep) / cpu mirror", sweep.total / cpu.total);
-        ratio("whole build: gpu (paper) / gpu (sweep)", paper.total / sweep.total);
+        ratios.add(n, "bitmask step: paper kernel / sweep kernel", paper.bitmask / sweep.bitmask);
+        ratios.add(n, "whole build: gpu (sweep) / cpu mirror", sweep.total / cpu.total);
+        ratios.add(n, "whole build: gpu (paper) / gpu (sweep)", paper.total / sweep.total);
         std::cout << "\n";
     }
     std::cout << "times in ms; the CPU mirror's bitmask column includes its hierarchy (one sweep); "
                  "device = first to last GPU timestamp of the four steps\n";
 
-    std::ostringstream csv;
-    csv << "device,lp_num_threads,cpu_threads,resolution,entries,builder,upload_ms,sort_ms,ranges_ms,bitmask_ms,"
-           "hierarchy_ms,readback_ms,device_ms,total_ms,identical\n";
-    nlohmann::json j;
-    j["machine"] = bench::machine_name();
-    j["device"] = d.name;
-    j["lp_num_threads"] = lp_threads;
-    j["cpu_threads"] = cpu_threads;
-    j["resolution"] = o.resolution;
-    j["pipeline_ms"] = builder.pipeline_ms();
-    j["rows"] = nlohmann::json::array();
-    bool all_identical = true;
-    for (const Row& r : rows) {
-        all_identical = all_identical && r.identical;
-        csv << '"' << d.name << "\"," << lp_threads << ',' << cpu_threads << ',' << o.resolution << ',' << r.n << ','
-            << r.builder << ',' << r.upload << ',' << r.sort << ',' << r.ranges << ',' << r.bitmask << ','
-            << r.hierarchy << ',' << r.readback << ',' << r.device << ',' << r.total << ','
-            << (r.identical ? 1 : 0) << '\n';
-        j["rows"].push_back({{"entries", r.n},          {"builder", r.builder},     {"upload_ms", r.upload},
-                             {"sort_ms", r.sort},       {"ranges_ms", r.ranges},    {"bitmask_ms", r.bitmask},
-                             {"hierarchy_ms", r.hierarchy}, {"readback_ms", r.readback}, {"device_ms", r.device},
-                             {"total_ms", r.total},     {"identical", r.identical}});
-    }
-    j["ratios"] = ratios;
-    if (!o.csv.empty()) write_file_atomically(o.csv, csv.str());
-    if (!o.json.empty()) write_file_atomically(o.json, j.dump(2) + "\n");
-    std::cout << "wrote " << o.csv << " and " << o.json << "\n";
+
+    Output out(o);
+    out.plot("total", "GPU build against the CPU mirror, whole build", "entries", "ms", curves, true, true);
+    nlohmann::json run = o.context();
+    run["device"] = d.name;
+    run["lp_num_threads"] = lp_threads;
+    run["pipeline_ms"] = builder.pipeline_ms();
+    run["repeats"] = room.repeats;
+    out.write(table, run, {{"ratios", ratios.json()}});
     if (!all_identical) throw RunError("a GPU build differed from the CPU mirror (see the table)");
     return 0;
 }
 
 }  // namespace
 
-void add_bench_gpu_command(CLI::App& app, int& status)
+void add_gpu_study(CLI::App* cmd, int& status)
 {
-    CLI::App* bench = app.get_subcommand("bench");
-    auto o = std::make_shared<BenchGpuOptions>();
-    CLI::App* g = bench->add_subcommand("gpu", "Per-step GPU build times (both bitmask kernels) against the CPU mirror");
-    g->add_option("--counts", o->counts, "Entry counts")->capture_default_str();
-    g->add_option("--resolution", o->resolution, "HBIG slabs per axis")
-        ->check(CLI::Range(1u, kMaxResolution))
-        ->capture_default_str();
-    g->add_option("--threads", o->threads, "CPU mirror build threads (0 = all cores)")->capture_default_str();
-    g->add_option("--repeats", o->repeats, "Repetitions (medians are reported)")
-        ->check(CLI::Range(1, 100))
-        ->capture_default_str();
-    g->add_option("--candidates", o->candidates, "Target boxes per point")->capture_default_str();
-    g->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-    g->add_option("--vk-device", o->vk_device, "Vulkan device: index or part of its name (default: HBIG_VK_DEVICE)");
-    g->add_option("--csv", o->csv, "CSV output")->capture_default_str();
-    g->add_option("--json", o->json, "JSON output")->capture_default_str();
-    g->add_flag("--quick", o->quick, "Tiny sizes (for the test that keeps the tool working)");
-    g->callback([o, &status] { status = run_bench_gpu(*o); });
+    auto o = std::make_shared<GpuStudyOptions>();
+    add_study_options(cmd, *o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "CPU mirror build threads"});
+    add_room_options(cmd, o->room);
+    cmd->callback([o, &status] { status = run_gpu(*o); });
 }
 
-}  // namespace hbig
+}  // namespace hbig::bench

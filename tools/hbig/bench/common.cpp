@@ -1,5 +1,4 @@
-#include "bench_common.h"
-
+#include "bench/common.h"
 
 #include <algorithm>
 #include <cmath>
@@ -113,7 +112,7 @@ nlohmann::json Table::json(const nlohmann::json& context) const
     return j;
 }
 
-void plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
+bool plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool logx, bool logy)
 {
     const std::filesystem::path dir = png.has_parent_path() ? png.parent_path() : ".";
@@ -135,9 +134,10 @@ void plot_png(const std::filesystem::path& png, const std::string& title, const 
     const std::filesystem::path gp = dir / ("." + stem + ".gp");
     std::ofstream(gp) << script.str();
     const std::string cmd = "gnuplot '" + gp.string() + "' 2>/dev/null";
-    if (std::system(cmd.c_str()) != 0)
-        std::cerr << "hbig bench: gnuplot failed or is missing; " << png.string() << " not drawn\n";
+    const bool drawn = std::system(cmd.c_str()) == 0;
+    if (!drawn) std::cerr << "hbig bench: gnuplot failed or is missing; " << png.string() << " not drawn\n";
     std::filesystem::remove(gp);
+    return drawn;
 }
 
 }  // namespace hbig::bench
