@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Light figure run (issue 4): 65,536 point lights scattered through the
-# atrium; every exact light strategy renders the same frame (480x270, 1 spp,
-# max depth 1, --light-sampling all, the same seed), one after another in
-# one run. Per strategy: lookup build time, render time, candidates and
-# lights in range per shading point, and whether the beauty equals brute's
-# bit for bit. Writes OUT/lights.csv and prints it as a table.
+# atrium; every light strategy the lights study runs (`hbig bench
+# --strategies lights`: each spec and builder, the reference brute first)
+# renders the same frame (480x270, 1 spp, max depth 1, --light-sampling all,
+# the same seed), one after another in one run. Per strategy: lookup build
+# time, render time, candidates and lights in range per shading point, and
+# whether the beauty equals the reference's bit for bit. Writes
+# OUT/lights.csv and prints it as a table.
 #
 #   tools/bench_lights.sh [HBIG] [OUT] [LIGHTS]
 #     HBIG    the hbig program (default build/release/tools/hbig)
@@ -21,17 +23,23 @@ mkdir -p "$OUT"
 SCENE="$OUT/atrium_$LIGHTS.glb"
 [ -f "$SCENE" ] || "$HBIG" scene scatter scenes/atrium/atrium.glb -o "$SCENE" --lights "$LIGHTS" --seed 1
 
-echo "strategy,build,lights_build_ms,render_ms,build_plus_render_ms,candidates_per_point,in_range_per_point,same_image_as_brute" >"$OUT/lights.csv"
-for spec in "brute cpu" "hbig cpu" "hbig gpu" "grid:16 cpu" "grid:32 cpu" "embree cpu"; do
-    set -- $spec
-    name="${1//:/_}_$2"
+# The strategies and builders the lights study runs, the reference (brute) first.
+echo "strategy,build,lights_build_ms,render_ms,build_plus_render_ms,candidates_per_point,in_range_per_point,same_image_as_reference" >"$OUT/lights.csv"
+reference=
+while read -r strategy build <&3; do
+    name="${strategy//:/_}_$build"
     "$HBIG" render "$SCENE" -o "$OUT/$name.exr" --res "$RES" --spp 1 --max-depth 1 --light-sampling all --seed 0 \
-        --threads "$THREADS" --lights "$1" --build "$2" --aov none --stats "$OUT/$name.json" --quiet
-    same=yes
-    [ "$name" = brute_cpu ] || oiiotool "$OUT/$name.exr" --ch R,G,B,A "$OUT/brute_cpu.exr" --ch R,G,B,A --fail 0 --diff >/dev/null 2>&1 || same=no
-    jq -r --arg s "$1" --arg same "$same" \
+        --threads "$THREADS" --lights "$strategy" --build "$build" --aov none --stats "$OUT/$name.json" --quiet
+    same=reference
+    if [ -n "$reference" ]; then
+        same=yes
+        oiiotool "$OUT/$name.exr" --ch R,G,B,A "$OUT/$reference.exr" --ch R,G,B,A --fail 0 --diff >/dev/null 2>&1 || same=no
+    else
+        reference=$name
+    fi
+    jq -r --arg s "$strategy" --arg same "$same" \
         '[$s, .build, .time_ms.lights_build, .time_ms.render, (.time_ms.lights_build + .time_ms.render),
           .candidates_per_shading_point, .in_range_per_shading_point, $same] | @csv' \
         "$OUT/$name.json" | tr -d '"' >>"$OUT/lights.csv"
-done
+done 3< <("$HBIG" bench --strategies lights)
 sed "s/,/\t/g" "$OUT/lights.csv"

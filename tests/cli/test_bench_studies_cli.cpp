@@ -91,7 +91,7 @@ TEST(BenchStudies, ErrorStudiesShowErrorFallingWithCostAndNoneForAnExactLookup)
     ASSERT_EQ(by["sampling"].size(), 4u);
     for (const auto& row : by["sampling"]) EXPECT_GT(row["rmse"].get<double>(), 0.0);
     ASSERT_EQ(by["anyhit"].size(), 5u);
-    EXPECT_EQ(by["anyhit"][0]["rmse"], 0.0);  // embree itself
+    EXPECT_EQ(by["anyhit"][0]["rmse"], 0.0);  // the exact reference itself
     EXPECT_GE(by["anyhit"][1]["decals_dropped"].get<double>(), by["anyhit"][4]["decals_dropped"].get<double>());
     ASSERT_EQ(by["resolution"].size(), 2u);
     for (const auto& row : by["resolution"]) EXPECT_EQ(row["rmse"], 0.0) << "resolution must not change the image";

@@ -43,7 +43,7 @@ int run_ablation(AblationOptions o)
             const RenderRun r = render_with(scene, st, frame);
             const std::string variant = sort && hier ? "sorted + hierarchy" : sort ? "sorted only" : hier ? "hierarchy only" : "plain";
             const BuildTimings& p = r.lights_stats.phases;
-            table.add({machine, o.threads(), context, "hbig", r.lights_stats.backend, o.lights, r.light_entries, st.hbig.resolution, sort,
+            table.add({machine, o.threads(), context, std::string(kSubject), r.lights_stats.backend, o.lights, r.light_entries, st.hbig.resolution, sort,
                        hier, p.sort_ms, p.ranges_ms, p.bitmask_ms, p.hierarchy_ms, r.lights_build_ms, r.render_ms,
                        r.lights_build_ms + r.render_ms, r.candidates_per_point(), points.size(), r.query_ms});
             render[variant] = r.render_ms;

@@ -48,18 +48,25 @@ void add_bench_command(CLI::App& app, int& status)
     CLI::App* bench = app.add_subcommand("bench", "Benchmarks: ratios measured side by side in one run");
     bench->require_subcommand(0, 1);
     const auto list = std::make_shared<bool>(false);
+    const auto strategies = std::make_shared<std::string>();
     bench->add_flag("--list", *list, "Print the studies, one a line: name, then what it measures");
+    bench->add_option("--strategies", *strategies,
+                      "Print the strategies the studies of lights or decals run (lookup/registry.h), one a line: spec and "
+                      "builder, the reference first")
+        ->check(CLI::IsMember({"lights", "decals"}));
     std::string names;
     for (const bench::Study& s : bench::study_table()) {
         s.add(bench->add_subcommand(std::string(s.name), std::string(s.description)), status);
         names += (names.empty() ? "" : ", ") + std::string(s.name);
     }
-    bench->callback([bench, list, names] {
-        if (*list) {
+    bench->callback([bench, list, strategies, names] {
+        if (*list)
             for (const bench::Study& s : bench::study_table()) std::cout << std::left << std::setw(10) << s.name << s.description << "\n";
-        } else if (bench->get_subcommands().empty()) {
+        if (!strategies->empty())
+            for (const bench::StudiedBuild& b : bench::builds_of(bench::studied(*strategies == "lights" ? EntryUse::Lights : EntryUse::Decals)))
+                std::cout << b.spec << " " << backend_name(b.backend) << "\n";
+        if (!*list && strategies->empty() && bench->get_subcommands().empty())
             throw Error("bench: name a study (" + names + "; hbig bench --list)");
-        }
     });
 }
 

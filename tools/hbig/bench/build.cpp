@@ -18,11 +18,6 @@ struct BuildStudyOptions : StudyOptions {
     RoomOptions room{{256, 1024, 4096, 16384, 65536}};
 };
 
-struct Strategy {
-    std::string label, spec;
-    Backend backend;
-};
-
 int run_build(BuildStudyOptions o)
 {
     if (o.quick) {
@@ -34,9 +29,9 @@ int run_build(BuildStudyOptions o)
     const std::uint32_t resolution = o.lookup.hbig.resolution;
     std::cout << "hbig bench build: " << machine << ", build threads " << o.threads() << ", R " << resolution
               << ", median of " << room.repeats << " builds (after one warm-up)\n\n";
-    const std::vector<Strategy> strategies{{"hbig cpu", "hbig", Backend::Cpu}, {"hbig gpu", "hbig", Backend::Gpu},
-                                           {"grid:16", "grid:16", Backend::Cpu},  {"grid:32", "grid:32", Backend::Cpu},
-                                           {"embree", "embree", Backend::Cpu},    {"embree-anyhit:4", "embree-anyhit:4", Backend::Cpu}};
+    // Every studied structure (the subject on both builders); the oracle builds none.
+    std::vector<StudiedBuild> strategies = builds_of(studied(std::nullopt));
+    std::erase_if(strategies, [](const StudiedBuild& s) { return s.spec == kOracle; });
     Table table({"machine", "threads", "resolution", "strategy", "builder", "device", "entries", "build_ms",
                         "sort_ms", "ranges_ms", "bitmask_ms", "hierarchy_ms", "upload_ms", "readback_ms", "bytes"});
     Curves curves;
@@ -47,7 +42,7 @@ int run_build(BuildStudyOptions o)
     bool notified = false;
     for (std::uint32_t n : room.counts) {
         const std::vector<Box> boxes = room_lights(n, room.candidates, room.seed + n);
-        for (const Strategy& s : strategies) {
+        for (const StudiedBuild& s : strategies) {
             LookupOptions lo = o.lookup;
             lo.backend = s.backend;
             if (!notified) lo.notice = &print_notice;
@@ -82,9 +77,10 @@ int run_build(BuildStudyOptions o)
     }
     std::cout << "\nat n = " << room.counts.back() << ":\n";
     Ratios ratios(36);
-    for (const char* other : {"embree", "embree-anyhit:4", "grid:16", "grid:32"})
-        for (const char* hbig : {"hbig cpu", "hbig gpu"})
-            ratios.add(room.counts.back(), "build " + std::string(other) + " / " + hbig, at_max[other] / at_max[hbig]);
+    for (const StudiedBuild& other : strategies)
+        for (const StudiedBuild& subject : strategies)
+            if (other.spec != kSubject && subject.spec == kSubject)
+                ratios.add(room.counts.back(), "build " + other.label + " / " + subject.label, at_max[other.label] / at_max[subject.label]);
 
     Output out(o);
     out.plot("time", "Build time", "entries", "ms", curves, true, true);

@@ -5,6 +5,8 @@
 // PREFIX_render.png, PREFIX_build.png, PREFIX_error.png.
 #include "bench/frames.h"
 
+#include "lookup/registry.h"
+
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -25,7 +27,7 @@ int run_decals(DecalsOptions o)
         o.lights = 64;
     }
     const std::string machine = machine_name();
-    const std::vector<std::string> specs{"brute", "hbig", "grid:16", "grid:32", "embree", "embree-anyhit:4"};
+    const std::vector<std::string> specs = studied(EntryUse::Decals);  // the oracle first: the reference
     const Frame frame = path_frame(o);
     std::cout << "hbig bench decals: " << machine << ", " << o.threads() << " threads, " << frame_name(frame) << ", " << o.lights
               << " lights (hbig)\n\n";
@@ -42,10 +44,10 @@ int run_decals(DecalsOptions o)
         std::optional<RenderRun> reference;
         std::string reference_name;
         for (const std::string& spec : specs) {
-            if (spec == "brute" && n > o.brute_max) continue;
+            if (spec == kOracle && n > o.brute_max) continue;
             Strategies st = strategies(o);
             st.decals = spec;
-            st.build_repeats = spec == "brute" ? 1 : 3;
+            st.build_repeats = spec == kOracle ? 1 : 3;
             RenderRun r = render_with(scene, st, frame);
             const ImageError e = reference ? image_error(r.image, reference->image) : ImageError{0, 0, true};
             table.add({machine, o.threads(), spec, r.decals_stats.backend, n, r.decal_entries, st.hbig.resolution, frame.width,
@@ -54,7 +56,7 @@ int run_decals(DecalsOptions o)
                        100.0 * e.differing_fraction, e.rmse});
             render_curves[spec].push_back({double(n), r.render_ms});
             build_curves[spec].push_back({double(n), r.decals_stats.build_ms});
-            if (spec.starts_with("embree-anyhit")) error_curves[spec + " differing pixels %"].push_back({double(n), 100.0 * e.differing_fraction});
+            if (!parse_strategy(spec).info->exact) error_curves[spec + " differing pixels %"].push_back({double(n), 100.0 * e.differing_fraction});
             std::cout << std::left << std::setw(16) << spec << std::right << std::setw(7) << n << std::fixed << std::setprecision(2)
                       << std::setw(12) << r.decals_stats.build_ms << std::setw(11) << r.decals_build_ms << std::setprecision(1)
                       << std::setw(11) << r.render_ms << std::setw(8) << r.decal_candidates_per_point() << std::setprecision(3)
@@ -68,12 +70,12 @@ int run_decals(DecalsOptions o)
             }
         }
     }
-    const RenderRun& h = last.at("hbig");
+    const RenderRun& h = last.at(std::string(kSubject));
     std::cout << "\nat " << o.counts.back() << " decals:\n";
     nlohmann::json ratios;
     for (const auto& [spec, r] : last) {
-        if (spec == "hbig") continue;
-        std::cout << "  " << std::left << std::setw(16) << spec << " / hbig: lookup build "
+        if (spec == kSubject) continue;
+        std::cout << "  " << std::left << std::setw(16) << spec << " / " << kSubject << ": lookup build "
                   << ratio_text(r.decals_stats.build_ms, h.decals_stats.build_ms) << ", decal build "
                   << ratio_text(r.decals_build_ms, h.decals_build_ms) << ", render " << ratio_text(r.render_ms, h.render_ms) << "\n";
         ratios[spec] = {{"lookup_build", r.decals_stats.build_ms / h.decals_stats.build_ms},
@@ -88,7 +90,7 @@ int run_decals(DecalsOptions o)
     Output out(o);
     out.plot("render", "Decals: render time", "decals", "ms", render_curves, true, true);
     out.plot("build", "Decals: lookup build time", "decals", "ms", build_curves, true, true);
-    out.plot("error", "embree-anyhit:4 against the exact result", "decals", "% of pixels that differ", error_curves, true, false);
+    out.plot("error", "Lossy strategies against the reference", "decals", "% of pixels that differ", error_curves, true, false);
     out.write(table, context);
     return 0;
 }
@@ -101,7 +103,7 @@ void add_decals_study(CLI::App* cmd, int& status)
     add_render_study_options(cmd, *o, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles});
     cmd->add_option("--counts", o->counts, "Decal counts")->capture_default_str();
     cmd->add_option("--lights", o->lights, "Scattered lights (hbig)")->capture_default_str();
-    cmd->add_option("--brute-max", o->brute_max, "Largest count brute renders (above it, the reference is embree)")->capture_default_str();
+    cmd->add_option("--brute-max", o->brute_max, "Largest count brute renders (above it, the reference is hbig)")->capture_default_str();
     cmd->callback([o, &status] { status = run_decals(*o); });
 }
 

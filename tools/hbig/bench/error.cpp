@@ -1,12 +1,13 @@
 // hbig bench error: run time against error, four curves: (a) the light
 // cutoff against a reference with a smaller one, (b) --light-sampling all
-// against one across spp against a high-spp reference, (c) embree-anyhit:K
-// against the exact decals, (d) the HBIG's resolution (build time, memory,
+// against one across spp against a high-spp reference, (c) the lossy decal
+// strategies (embree-anyhit:K) against hbig's exact decals, (d) the HBIG's resolution (build time, memory,
 // candidates, render time). Writes PREFIX.csv, PREFIX.json and
 // PREFIX_cutoff.png, PREFIX_sampling.png, PREFIX_anyhit.png,
 // PREFIX_resolution.png. --resolution is (a)-(c)'s; (d) sweeps it.
 #include "bench/frames.h"
 
+#include "lookup/registry.h"
 #include "scene/light.h"
 
 #include <iomanip>
@@ -34,6 +35,7 @@ int run_error(ErrorOptions o)
     Table table({"machine", "threads", "study", "strategy", "builder", "entries", "resolution", "parameter", "value", "spp", "build_ms",
                  "render_ms", "bytes", "candidates_per_point", "in_range_per_point", "decal_candidates_per_point",
                  "decals_applied_per_point", "decals_dropped", "rmse", "differing_pixels_percent"});
+    const std::string subject(kSubject);  // the light strategy of every part, and (c)'s reference
     Curves cutoff_curve, sampling_curves, anyhit_curve, resolution_curve;
     const LoadedScene lit(scattered_scene(o.work, o.scene, o.lights, 0), o.threads());
     const auto row = [&](const std::string& study, const std::string& spec, const std::string& parameter, double value,
@@ -62,8 +64,8 @@ int run_error(ErrorOptions o)
             st.cutoff = kDefaultLightCutoff * scale;
             const RenderRun r = render_with(lit, st, frame);
             const ImageError e = image_error(r.image, reference.image);
-            row("cutoff", "hbig", "cutoff", st.cutoff, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
-            cutoff_curve["hbig, cutoff x0.5 .. x16 of the default"].push_back({r.render_ms, e.rmse});
+            row("cutoff", subject, "cutoff", st.cutoff, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
+            cutoff_curve[subject + ", cutoff x0.5 .. x16 of the default"].push_back({r.render_ms, e.rmse});
         }
     }
     // (b) Light sampling all against one across spp, against a high-spp reference.
@@ -81,24 +83,31 @@ int run_error(ErrorOptions o)
                 const RenderRun r = render_with(lit, st, f);
                 const ImageError e = image_error(r.image, reference.image);
                 const std::string name = sampling == LightSampling::All ? "all" : "one";
-                row("sampling", "hbig", name, spp, f, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
+                row("sampling", subject, name, spp, f, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
                 sampling_curves["--light-sampling " + name].push_back({r.render_ms, e.rmse});
             }
     }
-    // (c) embree-anyhit:K against the exact decal result.
+    // (c) Every lossy decal strategy of the registry (embree-anyhit:K), its
+    // parameter 1, 2, 4, 8, against the subject's exact decals.
     {
         const LoadedScene decorated(scattered_scene(o.work, o.scene, std::min<std::uint32_t>(o.lights, 1024), o.decals), o.threads());
         Strategies st = strategies(o);
-        st.decals = "embree";
+        st.decals = subject;
         const RenderRun exact = render_with(decorated, st, frame);
-        row("anyhit", "embree", "K", 0, frame, exact, ImageError{0, 0, true}, exact.decal_entries, exact.decals_stats,
+        row("anyhit", st.decals, "K", 0, frame, exact, ImageError{0, 0, true}, exact.decal_entries, exact.decals_stats,
             exact.decals_stats.build_ms, st.hbig.resolution);
-        for (int k : {1, 2, 4, 8}) {
-            st.decals = "embree-anyhit:" + std::to_string(k);
-            const RenderRun r = render_with(decorated, st, frame);
-            const ImageError e = image_error(r.image, exact.image);
-            row("anyhit", st.decals, "K", k, frame, r, e, r.decal_entries, r.decals_stats, r.decals_stats.build_ms, st.hbig.resolution);
-            anyhit_curve["embree-anyhit:K, RMSE against embree"].push_back({double(k), e.rmse});
+        for (const StrategyInfo& lossy : strategy_table()) {
+            if (lossy.exact || !lossy.serves(EntryUse::Decals) || lossy.parameter.empty()) continue;
+            const std::string name(lossy.name), parameter(lossy.parameter);
+            for (std::uint32_t k : {1u, 2u, 4u, 8u}) {
+                if (k > lossy.max_parameter) continue;
+                st.decals = name + ":" + std::to_string(k);
+                const RenderRun r = render_with(decorated, st, frame);
+                const ImageError e = image_error(r.image, exact.image);
+                row("anyhit", st.decals, parameter, k, frame, r, e, r.decal_entries, r.decals_stats, r.decals_stats.build_ms,
+                    st.hbig.resolution);
+                anyhit_curve[name + ":" + parameter + ", RMSE against " + subject].push_back({double(k), e.rmse});
+            }
         }
     }
     // (d) HBIG resolution: build time, memory, candidates and render time.
@@ -112,7 +121,7 @@ int run_error(ErrorOptions o)
             st.hbig.resolution = res;
             RenderRun r = render_with(many, st, frame);
             const ImageError e = reference ? image_error(r.image, reference->image) : ImageError{0, 0, true};
-            row("resolution", "hbig", "R", res, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, res);
+            row("resolution", subject, "R", res, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, res);
             resolution_curve["render ms"].push_back({double(res), r.render_ms});
             resolution_curve["build ms x 10"].push_back({double(res), 10.0 * r.lights_build_ms});
             resolution_curve["candidates per point"].push_back({double(res), r.candidates_per_point()});
@@ -127,7 +136,7 @@ int run_error(ErrorOptions o)
     Output out(o);
     out.plot("cutoff", "Light cutoff: RMSE against a smaller cutoff's image", "render ms", "RMSE", cutoff_curve, false, true);
     out.plot("sampling", "All against one light per shading point", "render ms", "RMSE", sampling_curves, true, true);
-    out.plot("anyhit", "embree-anyhit:K against the exact decals", "K", "RMSE", anyhit_curve, true, false);
+    out.plot("anyhit", "Lossy decal strategies against the exact decals", "K", "RMSE", anyhit_curve, true, false);
     out.plot("resolution", "HBIG resolution", "R (slabs per axis)", "", resolution_curve, true, true);
     out.write(table, context);
     return 0;

@@ -24,8 +24,8 @@ int run_lights(LightsOptions o)
 {
     if (o.quick) o.counts = {256, 1024};
     const std::string machine = machine_name();
-    // brute first: the reference where it runs (else hbig, the next).
-    const std::vector<std::string> specs{"brute", "hbig", "grid:16", "grid:32", "embree"};
+    // The oracle first: the reference where it runs (else the next).
+    const std::vector<std::string> specs = studied(EntryUse::Lights);
     const std::vector<std::pair<std::string, Frame>> contexts{{"path", path_frame(o)}, {"multiview", quilt_frame(o)}};
     std::cout << "hbig bench lights: " << machine << ", " << o.threads() << " threads\n";
     for (const auto& [name, f] : contexts) std::cout << "  " << name << ": " << frame_name(f) << "\n";
@@ -42,10 +42,10 @@ int run_lights(LightsOptions o)
             std::optional<RenderRun> reference;
             std::string reference_name;
             for (const std::string& spec : specs) {
-                if (spec == "brute" && n > o.brute_max) continue;
+                if (spec == kOracle && n > o.brute_max) continue;
                 Strategies st = strategies(o);
                 st.lights = spec;
-                st.build_repeats = spec == "brute" ? 1 : 3;
+                st.build_repeats = spec == kOracle ? 1 : 3;
                 RenderRun r = render_with(scene, st, frame);
                 bool identical = true;
                 if (reference) identical = image_error(r.image, reference->image).identical;
@@ -70,10 +70,10 @@ int run_lights(LightsOptions o)
     std::cout << "\nat " << o.counts.back() << " lights:\n";
     nlohmann::json ratios;
     for (const auto& [context, runs] : last) {
-        const RenderRun& h = runs.at("hbig");
+        const RenderRun& h = runs.at(std::string(kSubject));
         for (const auto& [spec, r] : runs) {
-            if (spec == "hbig") continue;
-            std::cout << "  " << std::left << std::setw(10) << context << std::setw(8) << spec << " / hbig: render "
+            if (spec == kSubject) continue;
+            std::cout << "  " << std::left << std::setw(10) << context << std::setw(8) << spec << " / " << kSubject << ": render "
                       << ratio_text(r.render_ms, h.render_ms) << ", build + render "
                       << ratio_text(r.render_ms + r.lights_build_ms, h.render_ms + h.lights_build_ms) << "\n";
             ratios[context][spec] = {{"render", r.render_ms / h.render_ms},

@@ -91,15 +91,25 @@ int run_lookup(LookupStudyOptions o)
     const std::vector<Vec3> coherent = coherent_points(o.points);
     const std::vector<Vec3> few(uniform.begin(), uniform.begin() + std::ptrdiff_t(std::min<std::size_t>(uniform.size(), 2000)));
 
+    // The subject in its four sort x hierarchy variants, then every other
+    // studied light strategy, in the registry's order.
     struct Variant {
         std::string strategy, label;
         Toggle sort, hierarchy;
+        std::string key() const { return label.empty() ? strategy : strategy + " " + label; }
     };
-    const std::vector<Variant> variants{
-        {"hbig", "sort+hier", Toggle::On, Toggle::On},  {"hbig", "sort", Toggle::On, Toggle::Off},
-        {"hbig", "hier", Toggle::Off, Toggle::On},      {"hbig", "plain", Toggle::Off, Toggle::Off},
-        {"grid:16", "", Toggle::Auto, Toggle::Auto},    {"grid:32", "", Toggle::Auto, Toggle::Auto},
-        {"embree", "", Toggle::Auto, Toggle::Auto},     {"brute", "", Toggle::Auto, Toggle::Auto}};
+    const std::string subject(kSubject), best_variant = subject + " sort+hier";
+    std::vector<Variant> variants;
+    for (const std::string& spec : studied_strategies(EntryUse::Lights)) {
+        if (spec != kSubject) {
+            variants.push_back({spec, "", Toggle::Auto, Toggle::Auto});
+            continue;
+        }
+        variants.insert(variants.end(), {{spec, "sort+hier", Toggle::On, Toggle::On},
+                                         {spec, "sort", Toggle::On, Toggle::Off},
+                                         {spec, "hier", Toggle::Off, Toggle::On},
+                                         {spec, "plain", Toggle::Off, Toggle::Off}});
+    }
 
     Table table({"machine", "threads", "resolution", "strategy", "variant", "entries", "build_ms", "rebuild_ms",
                  "uniform_ns_per_point", "in_range_ns_per_point", "coherent_ns_per_point", "candidates_per_point",
@@ -125,7 +135,7 @@ int run_lookup(LookupStudyOptions o)
                 builds.push_back(clock.ms());
             }
             double rebuild = 0;
-            if (v.strategy == "hbig") {
+            if (v.strategy == kSubject) {
                 // Steady state: rebuild into the grid's own storage (no page faults).
                 Grid g = Grid::build(boxes, lo.hbig);
                 std::vector<double> t;
@@ -136,7 +146,7 @@ int run_lookup(LookupStudyOptions o)
                 }
                 rebuild = median(t);
             }
-            const bool slow = v.strategy == "brute";
+            const bool slow = v.strategy == kOracle;  // it tests every entry
             const QueryFigures qu = time_queries(*lookup, boxes, slow ? few : uniform, room.repeats, false);
             const QueryFigures qr = time_queries(*lookup, boxes, slow ? few : uniform, room.repeats, true);
             const QueryFigures qc = time_queries(*lookup, boxes, slow ? few : coherent, room.repeats, false);
@@ -147,30 +157,32 @@ int run_lookup(LookupStudyOptions o)
                       << std::setw(12) << row.rebuild_ms << std::setprecision(1) << std::setw(13) << row.uniform_ns
                       << std::setw(13) << row.in_range_ns << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setw(9) << row.in_range << std::setprecision(2)
                       << std::setw(12) << double(row.bytes) / 1048576.0 << "\n";
-            by[v.strategy + v.label] = row;
+            by[v.key()] = row;
             table.add({machine, o.threads(), resolution, row.strategy, row.variant, n, row.build_ms, row.rebuild_ms, row.uniform_ns,
                        row.in_range_ns, row.coherent_ns, row.candidates, row.in_range, row.bytes});
-            curves[row.strategy + (row.variant.empty() ? "" : " " + row.variant)].push_back({double(n), row.in_range_ns});
+            curves[v.key()].push_back({double(n), row.in_range_ns});
         }
         // The memory-write limit: memset of as many bytes as the bitmask.
         const GridLayout L = make_layout(n, resolution, true, true);
         const double ms_memset = memset_ms(L.bitmask_words() * 4, room.repeats);
-        const Row& best = by["hbigsort+hier"];
+        const Row& best = by[best_variant];
         const auto ratio = [&](const std::string& what, double value) { ratios.add(n, what, value); };
         std::cout << "  n = " << n << ": memset of the bitmask's " << std::setprecision(2)
                   << double(L.bitmask_words() * 4) / 1048576.0 << " MiB takes " << std::setprecision(3) << ms_memset
                   << " ms\n";
-        ratio("query, uniform: embree / hbig", by["embree"].uniform_ns / best.uniform_ns);
-        ratio("query, uniform: grid:32 / hbig", by["grid:32"].uniform_ns / best.uniform_ns);
-        ratio("query + exact test, uniform: embree / hbig", by["embree"].in_range_ns / best.in_range_ns);
-        ratio("query + exact test, uniform: grid:32 / hbig", by["grid:32"].in_range_ns / best.in_range_ns);
-        ratio("query + exact test, uniform: grid:16 / hbig", by["grid:16"].in_range_ns / best.in_range_ns);
-        ratio("query, uniform: hbig sort only / sort+hier", by["hbigsort"].uniform_ns / best.uniform_ns);
-        ratio("query, uniform: hbig hier only / sort+hier", by["hbighier"].uniform_ns / best.uniform_ns);
-        ratio("query, uniform: hbig plain / sort+hier", by["hbigplain"].uniform_ns / best.uniform_ns);
-        ratio("build: hbig rebuild / memset of the bitmask", best.rebuild_ms / ms_memset);
-        ratio("build: hbig (cold) / memset of the bitmask", best.build_ms / ms_memset);
-        ratio("build: embree / hbig (cold)", by["embree"].build_ms / best.build_ms);
+        for (bool test : {false, true})
+            for (const Variant& v : variants) {
+                const Row& r = by[v.key()];
+                const double ns = test ? r.in_range_ns : r.uniform_ns, best_ns = test ? best.in_range_ns : best.uniform_ns;
+                if (v.strategy != kSubject)
+                    ratio(std::string(test ? "query + exact test" : "query") + ", uniform: " + v.strategy + " / " + subject, ns / best_ns);
+                else if (!test && v.key() != best_variant)
+                    ratio("query, uniform: " + v.key() + " / sort+hier", ns / best_ns);
+            }
+        ratio("build: " + subject + " rebuild / memset of the bitmask", best.rebuild_ms / ms_memset);
+        ratio("build: " + subject + " (cold) / memset of the bitmask", best.build_ms / ms_memset);
+        for (const Variant& v : variants)
+            if (v.strategy != kSubject) ratio("build: " + v.strategy + " / " + subject + " (cold)", by[v.key()].build_ms / best.build_ms);
         std::cout << "\n";
     }
 

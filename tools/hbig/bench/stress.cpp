@@ -86,7 +86,7 @@ nlohmann::json render_stress(const StressStudyOptions& o, const std::string& mac
         const float offset = e < 0 ? 0.0f : float(std::pow(10.0, e));
         const LoadedScene s(translated(origin, offset), frame.threads);
         std::optional<RenderImage> brute;
-        for (const char* spec : {"brute", "hbig", "grid:16", "grid:32", "embree"}) {
+        for (const std::string& spec : studied(EntryUse::Lights, true)) {  // the oracle first: the reference
             Strategies st;
             st.lights = spec;
             st.hbig = o.lookup.hbig;
@@ -125,13 +125,7 @@ int run_stress(StressStudyOptions o)
               << " points (half on box faces and corners), R " << resolution << "\n\n";
     const std::vector<Box> base = room_lights(o.entries, 20.0, o.seed);
     const std::vector<Vec3> base_points = probes(base, o.points, o.seed + 7);
-    struct Strategy {
-        std::string label, spec;
-        Backend backend;
-    };
-    const std::vector<Strategy> strategies{{"hbig cpu", "hbig", Backend::Cpu}, {"hbig gpu", "hbig", Backend::Gpu},
-                                           {"grid:16", "grid:16", Backend::Cpu},  {"grid:32", "grid:32", Backend::Cpu},
-                                           {"embree", "embree", Backend::Cpu},    {"brute", "brute", Backend::Cpu}};
+    const std::vector<StudiedBuild> strategies = builds_of(studied(EntryUse::Lights, true));
     Table table({"machine", "threads", "resolution", "strategy", "builder", "offset", "entries", "points", "false_negatives",
                         "candidates_per_point", "in_range_per_point", "changed_vs_origin"});
     Curves curves;
@@ -156,7 +150,7 @@ int run_stress(StressStudyOptions o)
             if (e >= 0) changed += exact[i] != origin_answers[i];
         }
         if (e < 0) origin_answers = exact;
-        for (const Strategy& s : strategies) {
+        for (const StudiedBuild& s : strategies) {
             LookupOptions lo = o.lookup;
             lo.backend = s.backend;
             if (!notified) lo.notice = &print_notice;

@@ -2,6 +2,7 @@
 
 #include "atomic_file.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -73,6 +74,36 @@ void Ratios::add(std::uint32_t n, const std::string& what, double value)
 {
     rows_.push_back({{"n", n}, {"ratio", what}, {"value", value}});
     std::cout << "  " << std::left << std::setw(width_) << what << std::right << std::fixed << std::setprecision(2) << value << "x\n";
+}
+
+std::vector<std::string> studied(std::optional<EntryUse> use, bool exact_only)
+{
+    std::vector<std::string> specs;
+    for (EntryUse u : {EntryUse::Lights, EntryUse::Decals}) {
+        if (use && u != *use) continue;
+        for (std::string& spec : studied_strategies(u, exact_only))
+            if (std::ranges::find(specs, spec) == specs.end()) specs.push_back(std::move(spec));
+    }
+    // Both lists are in the registry's order; so is their union, with the oracle first.
+    const auto rank = [](const std::string& spec) {
+        const Strategy s = parse_strategy(spec);
+        return std::pair(s.info->name == kOracle ? -1 : int(s.info - strategy_table().data()), s.parameter);
+    };
+    std::ranges::stable_sort(specs, {}, rank);
+    return specs;
+}
+
+std::vector<StudiedBuild> builds_of(const std::vector<std::string>& specs)
+{
+    std::vector<StudiedBuild> builds;
+    for (const std::string& spec : specs) {
+        if (spec != kSubject) {
+            builds.push_back({spec, spec, Backend::Cpu});
+            continue;
+        }
+        for (Backend b : {Backend::Cpu, Backend::Gpu}) builds.push_back({spec + " " + std::string(backend_name(b)), spec, b});
+    }
+    return builds;
 }
 
 std::string ratio_text(double a, double b)

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -99,6 +100,27 @@ private:
     int width_;
     nlohmann::json rows_ = nlohmann::json::array();
 };
+
+/// The strategy under study: the HBIG, the one strategy that
+/// LookupOptions::backend builds on the CPU or the GPU. A study's ratios
+/// are every other strategy's figure over its.
+inline constexpr std::string_view kSubject = "hbig";
+/// The oracle (every entry tested; it builds no structure): the reference
+/// of the studies that compare results, where it runs.
+inline constexpr std::string_view kOracle = "brute";
+
+/// The studied strategies (lookup/registry.h, studied_strategies) for use,
+/// or for either use when use is empty, in the registry's order but the
+/// oracle first; exact_only leaves out the lossy ones.
+std::vector<std::string> studied(std::optional<EntryUse> use, bool exact_only = false);
+
+/// A strategy as a study builds it: the subject once per builder.
+struct StudiedBuild {
+    std::string label;  ///< "hbig cpu", "hbig gpu", "grid:32"
+    std::string spec;   ///< "hbig", "grid:32"
+    Backend backend;
+};
+std::vector<StudiedBuild> builds_of(const std::vector<std::string>& specs);
 
 /// "1.23x": a / b (0 when b is not positive).
 std::string ratio_text(double a, double b);
