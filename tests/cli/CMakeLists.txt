@@ -1,11 +1,13 @@
+# The hbig program end to end, one executable per topic: <topic>_test.cpp
+# builds cli_<topic>_test.
 find_package(nlohmann_json REQUIRED)
-hbig_add_suite(hbig_cli_tests
-  SOURCES test_query_cli.cpp test_bench_cli.cpp
-  LIBS nlohmann_json::nlohmann_json
-  LABELS "cli;badinput")
-add_dependencies(hbig_cli_tests hbig)
-hbig_add_suite(hbig_bench_studies_tests
-  SOURCES test_bench_studies_cli.cpp
-  LIBS nlohmann_json::nlohmann_json
-  LABELS "cli;bench")
-add_dependencies(hbig_bench_studies_tests hbig)
+
+# cli_suite(TOPIC LABELS): the suite of TOPIC, which runs the hbig program.
+function(cli_suite topic labels)
+  hbig_add_suite(cli_${topic}_test SOURCES ${topic}_test.cpp LIBS nlohmann_json::nlohmann_json LABELS "${labels}")
+  add_dependencies(cli_${topic}_test hbig)
+endfunction()
+
+cli_suite(query "cli;badinput")
+cli_suite(bench "cli;badinput")
+cli_suite(bench_studies "cli;bench")

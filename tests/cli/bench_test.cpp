@@ -1,13 +1,17 @@
 // `hbig bench lookup|build|stress --quick` run, write their CSV and JSON, and
 // report the ratios, so the benchmarks cannot rot (they assert nothing about
-// speed).
+// speed); `hbig bench --list` and `--strategies` print the study table and
+// the studied strategies; bad options exit 2.
 #include "run_hbig.h"
 
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
+#include <sstream>
+#include <vector>
 
 namespace hbig::test {
 namespace {
@@ -74,6 +78,64 @@ TEST(BenchCli, StressQuickFindsNoFalseNegativesAtAnyOffset)
     for (const auto& row : j["rows"]) {
         EXPECT_EQ(row["false_negatives"], 0) << row.dump();
         EXPECT_GE(row["candidates_per_point"].get<double>(), row["in_range_per_point"].get<double>()) << row.dump();
+    }
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+std::vector<std::string> lines(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::istringstream s(text);
+    for (std::string line; std::getline(s, line);) out.push_back(line);
+    return out;
+}
+
+TEST(BenchCli, ListPrintsEveryStudyOfTheTable)
+{
+    const auto dir = scratch_dir("bench_list");
+    const RunResult r = run_hbig("bench --list", dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::vector<std::string> studies = lines(r.out);
+    ASSERT_FALSE(studies.empty());
+    for (const std::string& line : studies) {
+        const std::string name = line.substr(0, line.find(' '));
+        const RunResult help = run_hbig("bench " + name + " --help", dir);
+        EXPECT_EQ(help.status, 0) << name << ": " << help.err;
+        EXPECT_NE(help.out.find("--out"), std::string::npos) << name << " has no --out";
+        EXPECT_NE(help.out.find("--quick"), std::string::npos) << name << " has no --quick";
+    }
+}
+
+TEST(BenchCli, StrategiesListsSpecAndBuilderReferenceFirst)
+{
+    const auto dir = scratch_dir("bench_strategies");
+    for (const char* use : {"lights", "decals"}) {
+        const RunResult r = run_hbig(std::string("bench --strategies ") + use, dir);
+        ASSERT_EQ(r.status, 0) << r.err;
+        const std::vector<std::string> specs = lines(r.out);
+        ASSERT_GE(specs.size(), 2u) << r.out;
+        EXPECT_EQ(specs.front(), "brute cpu") << use;
+        EXPECT_NE(std::find(specs.begin(), specs.end(), "hbig gpu"), specs.end()) << r.out;
+        for (const std::string& line : specs) {
+            const std::string build = line.substr(line.find(' ') + 1);
+            EXPECT_TRUE(build == "cpu" || build == "gpu") << line;
+        }
+    }
+}
+
+TEST(BenchCli, BadOptionsExitTwo)
+{
+    const auto dir = scratch_dir("bench_bad_options");
+    for (const char* bad : {"bench", "bench nope", "bench --strategies nope", "bench lights --build tpu", "bench lookup --resolution 0",
+                            "bench decals --sort maybe", "bench build --threads x", "bench gpu --no-such-option"}) {
+        const RunResult r = run_hbig(bad, dir);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+        EXPECT_FALSE(r.err.empty()) << bad;
     }
 }
 
