@@ -75,10 +75,9 @@ int run_ablation(AblationOptions o)
 
 void add_ablation_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<AblationOptions>();
-    add_render_study_options(cmd, *o, {LookupOptionSet::Build | LookupOptionSet::Resolution});
-    cmd->add_option("--lights", o->lights, "Scattered lights")->capture_default_str();
-    cmd->callback([o, &status] { status = run_ablation(*o); });
+    AblationOptions& o = study_options(cmd, status, &run_ablation);
+    add_render_study_options(cmd, o, {LookupOptionSet::Build | LookupOptionSet::Resolution});
+    cmd->add_option("--lights", o.lights, "Scattered lights")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -1,8 +1,9 @@
 // hbig bench build: build time against entry count for every lookup
 // structure (the paper's Figure 4): the HBIG on the CPU and on the GPU (with
-// the GPU's per-step times), grid:16, grid:32, embree and embree-anyhit:4,
-// measured side by side in one run on light-like boxes. Writes CSV, JSON and
-// a PNG; prints a table and the ratios at the largest count.
+// the GPU's per-step times) and every other studied strategy of the registry
+// (grid:16, grid:32, embree, embree-anyhit:4), measured side by side in one
+// run on light-like boxes. Writes PREFIX.csv, PREFIX.json and
+// PREFIX_time.png; prints a table and the ratios at the largest count.
 #include "bench/study.h"
 
 #include "lookup/registry.h"
@@ -32,8 +33,8 @@ int run_build(BuildStudyOptions o)
     // Every studied structure (the subject on both builders); the oracle builds none.
     std::vector<StudiedBuild> strategies = builds_of(studied(std::nullopt));
     std::erase_if(strategies, [](const StudiedBuild& s) { return s.spec == kOracle; });
-    Table table({"machine", "threads", "resolution", "strategy", "builder", "device", "entries", "build_ms",
-                        "sort_ms", "ranges_ms", "bitmask_ms", "hierarchy_ms", "upload_ms", "readback_ms", "bytes"});
+    Table table({"machine", "threads", "resolution", "strategy", "builder", "device", "entries", "build_ms", "sort_ms", "ranges_ms",
+                 "bitmask_ms", "hierarchy_ms", "upload_ms", "readback_ms", "bytes"});
     Curves curves;
     std::map<std::string, double> at_max;
     std::cout << std::left << std::setw(17) << "strategy" << std::setw(6) << "build" << std::right << std::setw(8)
@@ -95,11 +96,10 @@ int run_build(BuildStudyOptions o)
 
 void add_build_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<BuildStudyOptions>();
-    o->lookup.hbig.threads = 2;
-    add_study_options(cmd, *o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "Build threads"});
-    add_room_options(cmd, o->room);
-    cmd->callback([o, &status] { status = run_build(*o); });
+    BuildStudyOptions& o = study_options(cmd, status, &run_build);
+    o.lookup.hbig.threads = 2;
+    add_study_options(cmd, o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "Build threads"});
+    add_room_options(cmd, o.room);
 }
 
 }  // namespace hbig::bench

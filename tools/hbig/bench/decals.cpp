@@ -99,12 +99,11 @@ int run_decals(DecalsOptions o)
 
 void add_decals_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<DecalsOptions>();
-    add_render_study_options(cmd, *o, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles});
-    cmd->add_option("--counts", o->counts, "Decal counts")->capture_default_str();
-    cmd->add_option("--lights", o->lights, "Scattered lights (hbig)")->capture_default_str();
-    cmd->add_option("--brute-max", o->brute_max, "Largest count brute renders (above it, the reference is hbig)")->capture_default_str();
-    cmd->callback([o, &status] { status = run_decals(*o); });
+    DecalsOptions& o = study_options(cmd, status, &run_decals);
+    add_render_study_options(cmd, o);
+    cmd->add_option("--counts", o.counts, "Decal counts")->capture_default_str();
+    cmd->add_option("--lights", o.lights, "Scattered lights (hbig)")->capture_default_str();
+    cmd->add_option("--brute-max", o.brute_max, "Largest count brute renders (above it, the reference is hbig)")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -146,14 +146,13 @@ int run_error(ErrorOptions o)
 
 void add_error_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<ErrorOptions>();
-    add_render_study_options(cmd, *o, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles});
-    cmd->add_option("--lights", o->lights, "Scattered lights")->capture_default_str();
-    cmd->add_option("--decals", o->decals, "Scattered decals (embree-anyhit:K study)")->capture_default_str();
-    cmd->add_option("--reference-cutoff", o->reference_cutoff, "The cutoff study's reference cutoff, as a fraction of the default")
+    ErrorOptions& o = study_options(cmd, status, &run_error);
+    add_render_study_options(cmd, o);
+    cmd->add_option("--lights", o.lights, "Scattered lights")->capture_default_str();
+    cmd->add_option("--decals", o.decals, "Scattered decals (embree-anyhit:K study)")->capture_default_str();
+    cmd->add_option("--reference-cutoff", o.reference_cutoff, "The cutoff study's reference cutoff, as a fraction of the default")
         ->check(CLI::Range(1e-3f, 1.0f))
         ->capture_default_str();
-    cmd->callback([o, &status] { status = run_error(*o); });
 }
 
 }  // namespace hbig::bench

@@ -24,7 +24,9 @@ struct RenderStudyOptions : StudyOptions {
 /// Declares the study options (lookup options `which`; --threads is the
 /// build and render threads, default 2, and --build defaults to cpu), then
 /// --work, --scene and --paper.
-void add_render_study_options(CLI::App* cmd, RenderStudyOptions& o, const LookupOptionSet& which);
+void add_render_study_options(CLI::App* cmd, RenderStudyOptions& o,
+                              const LookupOptionSet& which = {LookupOptionSet::Build | LookupOptionSet::Resolution |
+                                                              LookupOptionSet::Toggles});
 
 /// The lookups as the options ask for them (builder, HBIG options, threads),
 /// light strategy hbig and no decals. --vk-device reaches the GPU build

@@ -179,10 +179,9 @@ int run_gpu(GpuStudyOptions o)
 
 void add_gpu_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<GpuStudyOptions>();
-    add_study_options(cmd, *o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "CPU mirror build threads"});
-    add_room_options(cmd, o->room);
-    cmd->callback([o, &status] { status = run_gpu(*o); });
+    GpuStudyOptions& o = study_options(cmd, status, &run_gpu);
+    add_study_options(cmd, o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "CPU mirror build threads"});
+    add_room_options(cmd, o.room);
 }
 
 }  // namespace hbig::bench

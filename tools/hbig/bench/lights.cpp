@@ -95,11 +95,10 @@ int run_lights(LightsOptions o)
 
 void add_lights_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<LightsOptions>();
-    add_render_study_options(cmd, *o, {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles});
-    cmd->add_option("--counts", o->counts, "Light counts")->capture_default_str();
-    cmd->add_option("--brute-max", o->brute_max, "Largest count brute renders")->capture_default_str();
-    cmd->callback([o, &status] { status = run_lights(*o); });
+    LightsOptions& o = study_options(cmd, status, &run_lights);
+    add_render_study_options(cmd, o);
+    cmd->add_option("--counts", o.counts, "Light counts")->capture_default_str();
+    cmd->add_option("--brute-max", o.brute_max, "Largest count brute renders")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -199,13 +199,12 @@ int run_lookup(LookupStudyOptions o)
 
 void add_lookup_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<LookupStudyOptions>();
-    o->lookup.backend = Backend::Cpu;
-    o->lookup.hbig.threads = 2;
-    add_study_options(cmd, *o, {LookupOptionSet::Resolution, "Build threads"});
-    add_room_options(cmd, o->room);
-    cmd->add_option("--points", o->points, "Query points per set")->capture_default_str();
-    cmd->callback([o, &status] { status = run_lookup(*o); });
+    LookupStudyOptions& o = study_options(cmd, status, &run_lookup);
+    o.lookup.backend = Backend::Cpu;
+    o.lookup.hbig.threads = 2;
+    add_study_options(cmd, o, {LookupOptionSet::Resolution, "Build threads"});
+    add_room_options(cmd, o.room);
+    cmd->add_option("--points", o.points, "Query points per set")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -78,8 +78,8 @@ nlohmann::json render_stress(const StressStudyOptions& o, const std::string& mac
               << ", 1 spp, max depth 1, moved by each offset\n"
               << std::left << std::setw(10) << "strategy" << std::right << std::setw(10) << "offset" << std::setw(14) << "= brute's"
               << std::setw(14) << "RMSE vs 0" << std::setw(14) << "differ vs 0" << "\n";
-    Table table({"machine", "strategy", "builder", "offset", "lights", "resolution", "threads", "same_as_brute",
-                        "rmse_vs_origin", "differing_vs_origin_percent"});
+    Table table({"machine", "strategy", "builder", "offset", "lights", "resolution", "threads", "same_as_brute", "rmse_vs_origin",
+                 "differing_vs_origin_percent"});
     std::optional<RenderImage> at_origin;
     bool all_same = true;
     for (int e = -1; e <= o.max_exponent; ++e) {
@@ -127,7 +127,7 @@ int run_stress(StressStudyOptions o)
     const std::vector<Vec3> base_points = probes(base, o.points, o.seed + 7);
     const std::vector<StudiedBuild> strategies = builds_of(studied(EntryUse::Lights, true));
     Table table({"machine", "threads", "resolution", "strategy", "builder", "offset", "entries", "points", "false_negatives",
-                        "candidates_per_point", "in_range_per_point", "changed_vs_origin"});
+                 "candidates_per_point", "in_range_per_point", "changed_vs_origin"});
     Curves curves;
     std::uint64_t total_false_negatives = 0;
     std::vector<std::vector<std::uint32_t>> origin_answers;
@@ -196,17 +196,16 @@ int run_stress(StressStudyOptions o)
 
 void add_stress_study(CLI::App* cmd, int& status)
 {
-    auto o = std::make_shared<StressStudyOptions>();
-    add_study_options(cmd, *o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "Build and render threads"});
-    cmd->add_option("--entries", o->entries, "Light boxes")->check(CLI::Range(1u, 1u << 22))->capture_default_str();
-    cmd->add_option("--points", o->points, "Probe points")->check(CLI::Range(std::size_t(2), std::size_t(1) << 24))->capture_default_str();
-    cmd->add_option("--max-exponent", o->max_exponent, "Largest offset is 10^this")->check(CLI::Range(0, 30))->capture_default_str();
-    cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-    cmd->add_option("--render-lights", o->render_lights, "Rendered part: lights scattered in the atrium (0: skip it)")
+    StressStudyOptions& o = study_options(cmd, status, &run_stress);
+    add_study_options(cmd, o, {LookupOptionSet::VkDevice | LookupOptionSet::Resolution, "Build and render threads"});
+    cmd->add_option("--entries", o.entries, "Light boxes")->check(CLI::Range(1u, 1u << 22))->capture_default_str();
+    cmd->add_option("--points", o.points, "Probe points")->check(CLI::Range(std::size_t(2), std::size_t(1) << 24))->capture_default_str();
+    cmd->add_option("--max-exponent", o.max_exponent, "Largest offset is 10^this")->check(CLI::Range(0, 30))->capture_default_str();
+    cmd->add_option("--seed", o.seed, "Random seed")->capture_default_str();
+    cmd->add_option("--render-lights", o.render_lights, "Rendered part: lights scattered in the atrium (0: skip it)")
         ->capture_default_str();
-    cmd->add_option("--render-res", o->render_res, "Rendered part: frame WxH")->capture_default_str();
-    cmd->add_option("--work", o->work, "Folder for the scattered scene (made once, reused)")->capture_default_str();
-    cmd->callback([o, &status] { status = run_stress(*o); });
+    cmd->add_option("--render-res", o.render_res, "Rendered part: frame WxH")->capture_default_str();
+    cmd->add_option("--work", o.work, "Folder for the scattered scene (made once, reused)")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -50,6 +51,19 @@ struct StudyOptions {
     /// {"machine", "threads", "quick", "options": the lookup options given}.
     nlohmann::json context() const;
 };
+
+/// The options of a study, made for cmd and kept by its callback, which
+/// runs run with them and stores its exit status; the caller declares them.
+///
+///   LightsOptions& o = study_options(cmd, status, &run_lights);
+///   add_render_study_options(cmd, o);
+template <class Options>
+Options& study_options(CLI::App* cmd, int& status, int (*run)(Options))
+{
+    const auto o = std::make_shared<Options>();
+    cmd->callback([o, run, &status] { status = run(*o); });
+    return *o;
+}
 
 /// Declares --out (default bench_NAME of cmd), --quick and the lookup
 /// options `which` names (add_lookup_options).
