@@ -2,6 +2,7 @@
 // §8). Bad options and scenes exit 2 with one message; an unwritable output
 // exits 1 before any rendering (the temporary output file is made first).
 #include "commands.h"
+#include "lookup_options.h"
 #include "text_input.h"
 
 #include "lookup/registry.h"
@@ -27,17 +28,15 @@ namespace hbig {
 namespace {
 
 struct RenderOptions {
-    std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", build = "gpu", sort = "auto", hierarchy = "auto",
-                                 light_sampling = "all", cropwindow, pixelbounds, aov = "all", stats, views = "1x1", shadows = "on";
+    std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", light_sampling = "all", cropwindow, pixelbounds,
+                                 aov = "all", stats, views = "1x1", shadows = "on";
+    /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
+    LookupOptions lookup;
     int spp = 16, max_depth = 5;
-    unsigned threads = 0;
     std::uint64_t seed = 0;
-    std::uint32_t resolution = kDefaultResolution;
     float cutoff = kDefaultLightCutoff, view_offset = 0.1f;
     bool quiet = false, half = false, shade_candidates = false;
 };
-
-Toggle parse_toggle(const std::string& v) { return v == "on" ? Toggle::On : v == "off" ? Toggle::Off : Toggle::Auto; }
 
 void print_notice(const std::string& s) { std::cerr << "hbig render: " << s << "\n"; }
 
@@ -152,7 +151,7 @@ RenderJob make_job(const RenderOptions& o)
     f.window = parse_window(o, f.full_width(), f.full_height());
     f.spp = o.spp;
     f.seed = o.seed;
-    job.threads = o.threads;
+    job.threads = o.lookup.hbig.threads;
     job.integrator.max_depth = o.max_depth;
     job.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
     job.integrator.shadows = o.shadows == "on";
@@ -160,12 +159,8 @@ RenderJob make_job(const RenderOptions& o)
     job.lookups.lights = o.lights;
     job.lookups.decals = o.decals;
     job.lookups.light_cutoff = o.cutoff;
-    LookupOptions& lo = job.lookups.options;
-    lo.hbig.resolution = o.resolution;
-    lo.hbig.sort = parse_toggle(o.sort);
-    lo.hbig.hierarchy = parse_toggle(o.hierarchy);
-    lo.backend = o.build == "cpu" ? Backend::Cpu : Backend::Gpu;
-    lo.notice = o.quiet ? nullptr : &print_notice;
+    job.lookups.options = o.lookup;
+    job.lookups.options.notice = o.quiet ? nullptr : &print_notice;
     return job;
 }
 
@@ -238,17 +233,12 @@ void add_render_command(CLI::App& app, int& status)
     r->add_flag("--shade-candidates", o->shade_candidates,
                 "Evaluate every candidate the light lookup returns, not only the lights in range (same image; the time shows the "
                 "lookup's false positives)");
-    r->add_option("--threads", o->threads, "Threads (0 = all cores)")->check(CLI::Range(0u, 4096u))->capture_default_str();
     r->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     r->add_option("--camera", o->camera, "Camera name or index (default: the scene's first)");
-    r->add_option("--lights", o->lights, "Light lookup strategy: " + strategy_help(EntryUse::Lights))->capture_default_str();
-    r->add_option("--decals", o->decals, "Decal lookup strategy: " + strategy_help(EntryUse::Decals))->capture_default_str();
-    r->add_option("--build", o->build, "HBIG builder; gpu falls back to cpu with a notice when no Vulkan device exists")
-        ->check(CLI::IsMember({"cpu", "gpu"}))
-        ->capture_default_str();
-    r->add_option("--resolution", o->resolution, "HBIG slabs per axis")->check(CLI::Range(1u, kMaxResolution))->capture_default_str();
-    r->add_option("--sort", o->sort, "HBIG Morton sort")->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
-    r->add_option("--hierarchy", o->hierarchy, "HBIG sector hierarchy")->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
+    add_strategy_option(r, "--lights", o->lights, EntryUse::Lights, "Light lookup strategy");
+    add_strategy_option(r, "--decals", o->decals, EntryUse::Decals, "Decal lookup strategy");
+    add_lookup_options(r, o->lookup,
+                       {LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles, "Build and render threads"});
     r->add_option("--max-depth", o->max_depth, "Bounces (0 = direct light at the first hit only)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();

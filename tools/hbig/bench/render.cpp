@@ -1,4 +1,4 @@
-#include "bench_render.h"
+#include "bench/render.h"
 
 #include <hbig/stopwatch.h>
 #include "scene/gltf_loader.h"
@@ -106,6 +106,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     job.lookups.lights = st.lights;
     job.lookups.decals = st.decals.empty() ? "hbig" : st.decals;
     job.lookups.options.backend = st.backend;
+    job.lookups.options.vk_device = st.vk_device;
     job.lookups.options.hbig = st.hbig;
     job.lookups.light_cutoff = st.cutoff;
     // Builds: the median of build_repeats, then the one the render uses.

@@ -1,4 +1,4 @@
-// bench_render.h - what the rendering studies of `hbig bench` (lights,
+// bench/render.h - what the rendering studies of `hbig bench` (lights,
 // decals, ablation, error) share: scenes made once and cached in a work
 // folder, one in-process render of a scene with a given lookup strategy and
 // frame, and image errors against a reference. Everything is measured in
@@ -52,7 +52,8 @@ Frame multiview_frame(int view_width, int view_height, int cols, int rows, unsig
 struct Strategies {
     std::string lights = "hbig", decals;  ///< decals empty: no decal lookup (none is built)
     Backend backend = Backend::Cpu;
-    BuildOptions hbig;  ///< resolution, sort, hierarchy (bounds are the scene's)
+    std::string vk_device;  ///< Vulkan device of GPU builds (empty: HBIG_VK_DEVICE, else the first)
+    BuildOptions hbig;      ///< resolution, sort, hierarchy (bounds are the scene's)
     float cutoff = 5.0f / 256.0f;
     int build_repeats = 3;  ///< builds timed (median) before the one rendered with
     /// Points whose light lookups (the raw query, one thread) are timed

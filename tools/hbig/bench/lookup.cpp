@@ -1,0 +1,210 @@
+// hbig bench lookup: build and query figures of every lookup strategy on
+// light-like boxes in a 30 x 13 x 14 m room, measured side by side in one
+// run (DESIGN.md §11). A benchmark, not a test: it prints a table, writes
+// CSV/JSON and reports ratios, never pass/fail.
+#include "bench/study.h"
+
+#include "lookup/registry.h"
+#include <hbig/stopwatch.h>
+
+#include <algorithm>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <map>
+
+namespace hbig::bench {
+namespace {
+
+struct LookupStudyOptions : StudyOptions {
+    RoomOptions room{{1024, 4096, 16384, 65536}};
+    std::size_t points = 100000;
+};
+
+struct QueryFigures {
+    double ns_per_point = 0, candidates = 0, in_range = 0;
+};
+
+/// Median time per point of the candidate query alone, or (in_range) of the
+/// query followed by the exact test of every candidate, which is what a
+/// renderer pays before shading (exact strategies need no test).
+QueryFigures time_queries(const Lookup& lookup, const std::vector<Box>& boxes, const std::vector<Vec3>& points,
+                          int repeats, bool in_range)
+{
+    std::vector<std::uint32_t> out;
+    out.reserve(4096);
+    std::vector<double> times;
+    std::size_t total = 0, inside = 0;
+    const bool test = in_range && !lookup.exact();
+    for (int r = 0; r < repeats; ++r) {
+        total = inside = 0;
+        Stopwatch clock;
+        for (const Vec3& p : points) {
+            out.clear();
+            lookup.candidates(p, out);
+            total += out.size();
+            if (test)
+                for (std::uint32_t e : out) inside += boxes[e].contains(p);
+            else
+                inside += out.size();
+        }
+        times.push_back(clock.ms() * 1e6 / double(points.size()));
+    }
+    return {median(times), double(total) / double(points.size()), double(inside) / double(points.size())};
+}
+
+/// Median time to memset `bytes` into an already-faulted buffer: the
+/// memory-write limit of any builder that writes that many bytes.
+double memset_ms(std::size_t bytes, int repeats)
+{
+    std::vector<unsigned char> buf(bytes, 1);
+    std::vector<double> t;
+    for (int r = 0; r < repeats; ++r) {
+        Stopwatch clock;
+        std::memset(buf.data(), r & 0xff, bytes);
+        t.push_back(clock.ms());
+        asm volatile("" ::"r"(buf.data()) : "memory");
+    }
+    return median(t);
+}
+
+struct Row {
+    std::string strategy, variant;
+    std::uint32_t n;
+    double build_ms, rebuild_ms, uniform_ns, in_range_ns, coherent_ns, candidates, in_range;
+    std::size_t bytes;
+};
+
+int run_lookup(LookupStudyOptions o)
+{
+    if (o.quick) {
+        o.room.counts = {1024, 4096};
+        o.points = 5000;
+        o.room.repeats = 2;
+    }
+    const RoomOptions& room = o.room;
+    const std::string machine = machine_name();
+    const std::uint32_t resolution = o.lookup.hbig.resolution;
+    std::cout << "hbig bench lookup: " << machine << ", build threads " << o.threads() << ", query 1 thread, R "
+              << resolution << ", ~" << room.candidates << " boxes per point in a 30 x 13 x 14 m room\n\n";
+    const std::vector<Vec3> uniform = room_points(o.points, room.seed + 100);
+    const std::vector<Vec3> coherent = coherent_points(o.points);
+    const std::vector<Vec3> few(uniform.begin(), uniform.begin() + std::ptrdiff_t(std::min<std::size_t>(uniform.size(), 2000)));
+
+    // The subject in its four sort x hierarchy variants, then every other
+    // studied light strategy, in the registry's order.
+    struct Variant {
+        std::string strategy, label;
+        Toggle sort, hierarchy;
+        std::string key() const { return label.empty() ? strategy : strategy + " " + label; }
+    };
+    const std::string subject(kSubject), best_variant = subject + " sort+hier";
+    std::vector<Variant> variants;
+    for (const std::string& spec : studied_strategies(EntryUse::Lights)) {
+        if (spec != kSubject) {
+            variants.push_back({spec, "", Toggle::Auto, Toggle::Auto});
+            continue;
+        }
+        variants.insert(variants.end(), {{spec, "sort+hier", Toggle::On, Toggle::On},
+                                         {spec, "sort", Toggle::On, Toggle::Off},
+                                         {spec, "hier", Toggle::Off, Toggle::On},
+                                         {spec, "plain", Toggle::Off, Toggle::Off}});
+    }
+
+    Table table({"machine", "threads", "resolution", "strategy", "variant", "entries", "build_ms", "rebuild_ms",
+                 "uniform_ns_per_point", "in_range_ns_per_point", "coherent_ns_per_point", "candidates_per_point",
+                 "in_range_per_point", "bytes"});
+    Curves curves;
+    Ratios ratios(52);
+    std::cout << std::left << std::setw(10) << "strategy" << std::setw(11) << "variant" << std::right << std::setw(7)
+              << "n" << std::setw(11) << "build ms" << std::setw(12) << "rebuild ms" << std::setw(13) << "uniform ns" << std::setw(13) << "+test ns"
+              << std::setw(13) << "coherent ns" << std::setw(9) << "cand." << std::setw(9) << "in rng" << std::setw(12) << "MiB" << "\n";
+    for (std::uint32_t n : room.counts) {
+        const std::vector<Box> boxes = room_lights(n, room.candidates, room.seed + n);
+        std::map<std::string, Row> by;
+        for (const Variant& v : variants) {
+            LookupOptions lo = o.lookup;
+            lo.backend = Backend::Cpu;
+            lo.hbig.sort = v.sort;
+            lo.hbig.hierarchy = v.hierarchy;
+            std::vector<double> builds;
+            std::unique_ptr<Lookup> lookup;
+            for (int r = 0; r < std::max(1, room.repeats / 2); ++r) {
+                Stopwatch clock;
+                lookup = make_lookup(v.strategy, boxes, lo);
+                builds.push_back(clock.ms());
+            }
+            double rebuild = 0;
+            if (v.strategy == kSubject) {
+                // Steady state: rebuild into the grid's own storage (no page faults).
+                Grid g = Grid::build(boxes, lo.hbig);
+                std::vector<double> t;
+                for (int r = 0; r < room.repeats; ++r) {
+                    Stopwatch clock;
+                    g.rebuild(boxes, lo.hbig);
+                    t.push_back(clock.ms());
+                }
+                rebuild = median(t);
+            }
+            const bool slow = v.strategy == kOracle;  // it tests every entry
+            const QueryFigures qu = time_queries(*lookup, boxes, slow ? few : uniform, room.repeats, false);
+            const QueryFigures qr = time_queries(*lookup, boxes, slow ? few : uniform, room.repeats, true);
+            const QueryFigures qc = time_queries(*lookup, boxes, slow ? few : coherent, room.repeats, false);
+            Row row{v.strategy, v.label, n, median(builds), rebuild, qu.ns_per_point, qr.ns_per_point, qc.ns_per_point,
+                    qu.candidates, qr.in_range, lookup->stats().memory_bytes};
+            std::cout << std::left << std::setw(10) << row.strategy << std::setw(11) << row.variant << std::right
+                      << std::setw(7) << n << std::fixed << std::setprecision(3) << std::setw(11) << row.build_ms
+                      << std::setw(12) << row.rebuild_ms << std::setprecision(1) << std::setw(13) << row.uniform_ns
+                      << std::setw(13) << row.in_range_ns << std::setw(13) << row.coherent_ns << std::setw(9) << row.candidates << std::setw(9) << row.in_range << std::setprecision(2)
+                      << std::setw(12) << double(row.bytes) / 1048576.0 << "\n";
+            by[v.key()] = row;
+            table.add({machine, o.threads(), resolution, row.strategy, row.variant, n, row.build_ms, row.rebuild_ms, row.uniform_ns,
+                       row.in_range_ns, row.coherent_ns, row.candidates, row.in_range, row.bytes});
+            curves[v.key()].push_back({double(n), row.in_range_ns});
+        }
+        // The memory-write limit: memset of as many bytes as the bitmask.
+        const GridLayout L = make_layout(n, resolution, true, true);
+        const double ms_memset = memset_ms(L.bitmask_words() * 4, room.repeats);
+        const Row& best = by[best_variant];
+        const auto ratio = [&](const std::string& what, double value) { ratios.add(n, what, value); };
+        std::cout << "  n = " << n << ": memset of the bitmask's " << std::setprecision(2)
+                  << double(L.bitmask_words() * 4) / 1048576.0 << " MiB takes " << std::setprecision(3) << ms_memset
+                  << " ms\n";
+        for (bool test : {false, true})
+            for (const Variant& v : variants) {
+                const Row& r = by[v.key()];
+                const double ns = test ? r.in_range_ns : r.uniform_ns, best_ns = test ? best.in_range_ns : best.uniform_ns;
+                if (v.strategy != kSubject)
+                    ratio(std::string(test ? "query + exact test" : "query") + ", uniform: " + v.strategy + " / " + subject, ns / best_ns);
+                else if (!test && v.key() != best_variant)
+                    ratio("query, uniform: " + v.key() + " / sort+hier", ns / best_ns);
+            }
+        ratio("build: " + subject + " rebuild / memset of the bitmask", best.rebuild_ms / ms_memset);
+        ratio("build: " + subject + " (cold) / memset of the bitmask", best.build_ms / ms_memset);
+        for (const Variant& v : variants)
+            if (v.strategy != kSubject) ratio("build: " + v.strategy + " / " + subject + " (cold)", by[v.key()].build_ms / best.build_ms);
+        std::cout << "\n";
+    }
+
+    Output out(o);
+    out.plot("query", "Query + exact test per point, uniform points", "entries", "ns per point", curves, true, true);
+    nlohmann::json context = o.context();
+    context["points"] = o.points;
+    context["candidates_per_point"] = room.candidates;
+    out.write(table, context, {{"ratios", ratios.json()}});
+    return 0;
+}
+
+}  // namespace
+
+void add_lookup_study(CLI::App* cmd, int& status)
+{
+    LookupStudyOptions& o = study_options(cmd, status, &run_lookup);
+    o.lookup.backend = Backend::Cpu;
+    o.lookup.hbig.threads = 2;
+    add_study_options(cmd, o, {LookupOptionSet::Resolution, "Build threads"});
+    add_room_options(cmd, o.room);
+    cmd->add_option("--points", o.points, "Query points per set")->capture_default_str();
+}
+
+}  // namespace hbig::bench
