@@ -13,9 +13,13 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <new>
 #include <numeric>
 #include <sstream>
+#include <utility>
+#include <vector>
 #include <unistd.h>
 
 namespace hbig {

@@ -3,7 +3,7 @@
 // blank lines are skipped. Every error names the file and line.
 #pragma once
 
-#include <hbig/grid.h>
+#include <hbig/types.h>
 
 #include <filesystem>
 #include <string_view>

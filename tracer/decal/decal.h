@@ -9,7 +9,7 @@
 // image's first row, which therefore lies along local y = -1).
 #pragma once
 
-#include <hbig/grid.h>
+#include <hbig/types.h>
 
 #include <glm/glm.hpp>
 

@@ -1,7 +1,5 @@
 #include "embree/embree.h"
 
-#include <hbig/grid.h>
-
 namespace hbig {
 
 EmbreeDevice::EmbreeDevice(unsigned threads)

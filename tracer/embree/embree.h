@@ -1,7 +1,8 @@
 // embree/embree.h - RAII ownership of Embree 3 handles and one error callback.
 #pragma once
 
-#include <hbig/grid.h>
+#include <hbig/error.h>
+#include <hbig/types.h>
 
 #include <embree3/rtcore.h>
 

@@ -5,7 +5,8 @@
 
 #include "decal/decal.h"
 
-#include <hbig/grid.h>
+#include <hbig/error.h>
+#include <hbig/types.h>
 
 #include <glm/glm.hpp>
 

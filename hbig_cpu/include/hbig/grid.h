@@ -17,70 +17,21 @@
 
 #include <hbig/error.h>
 #include <hbig/layout.h>
+#include <hbig/pod_buffer.h>
+#include <hbig/types.h>
 
 #include <bit>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
-#include <new>
 #include <optional>
 #include <span>
-#include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace hbig {
-
-/// A point or a vector in float32.
-struct Vec3 {
-    float x = 0.0f, y = 0.0f, z = 0.0f;
-    constexpr float operator[](int axis) const { return axis == 0 ? x : axis == 1 ? y : z; }
-    constexpr float& operator[](int axis) { return axis == 0 ? x : axis == 1 ? y : z; }
-};
-
-/// A closed axis-aligned box [lo, hi].
-struct Box {
-    Vec3 lo, hi;
-    /// True when lo <= p <= hi on every axis (NaN is never contained).
-    constexpr bool contains(Vec3 p) const
-    {
-        return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z &&
-               p.z <= hi.z;
-    }
-    /// True when the closed boxes share at least one point.
-    constexpr bool overlaps(const Box& b) const
-    {
-        return lo.x <= b.hi.x && hi.x >= b.lo.x && lo.y <= b.hi.y && hi.y >= b.lo.y &&
-               lo.z <= b.hi.z && hi.z >= b.lo.z;
-    }
-};
-
-/// A switch that can be left to the library (on from kAutoThreshold entries).
-enum class Toggle { Auto, On, Off };
-
-/// Resolves a Toggle for n entries.
-constexpr bool resolve(Toggle t, std::size_t n)
-{
-    return t == Toggle::On || (t == Toggle::Auto && n >= kAutoThreshold);
-}
-
-/// What to build.
-struct BuildOptions {
-    /// Slabs per axis, 1..65536.
-    std::uint32_t resolution = kDefaultResolution;
-    Toggle sort = Toggle::Auto;
-    Toggle hierarchy = Toggle::Auto;
-    /// Grid bounds; default: the union of the entry boxes. Either way a
-    /// degenerate axis is widened (see resolve_bounds).
-    std::optional<Box> bounds;
-    /// Worker threads for the build; 0 = TBB's default.
-    unsigned threads = 0;
-};
 
 /// Sizes and offsets of a grid, derived from n, R and the two switches.
 struct GridLayout {
@@ -142,85 +93,6 @@ Vec3 inverse_extent(const Box& bounds, std::uint32_t resolution);
 
 /// Morton scales of a centroid box: 1024 / extent, or 0 on a degenerate axis.
 Vec3 morton_scale(const Box& centroid_bounds);
-
-/// The centroid (lo + hi) * 0.5 of a box, in float32.
-constexpr Vec3 centroid(const Box& b)
-{
-    return {(b.lo.x + b.hi.x) * 0.5f, (b.lo.y + b.hi.y) * 0.5f, (b.lo.z + b.hi.z) * 0.5f};
-}
-
-/// Per-phase times of the last build, in milliseconds.
-struct BuildTimings {
-    double sort_ms = 0;       ///< centroid bounds, Morton codes, radix sort
-    double ranges_ms = 0;     ///< per-entry slab ranges
-    double bitmask_ms = 0;    ///< bitmask words (and, on the CPU, the hierarchy)
-    double hierarchy_ms = 0;  ///< hierarchy words where built as a step of its own
-    double total_ms = 0;      ///< everything, allocation and validation included
-};
-
-/// Uninitialised storage for `bytes` bytes, 64-byte aligned, from the
-/// process's allocator (aligned operator new), never cleared. In a renderer
-/// that has loaded a scene, the allocator hands back memory the loader has
-/// already touched, so a build pays no page faults. (Private mappings with
-/// transparent huge pages, used before, are faulted in anew by every build:
-/// on the project's virtual machine builds were 2x slower in `hbig bench
-/// build` and up to 10x in a fresh `hbig render`.) Throws std::bad_alloc.
-void* allocate_large(std::size_t bytes);
-/// Frees what allocate_large returned for the same size.
-void free_large(void* p, std::size_t bytes) noexcept;
-
-/// Uninitialised storage of trivially copyable T from allocate_large; every
-/// builder writes every element. Resizing keeps a large enough allocation.
-template <class T>
-class PodBuffer {
-public:
-    PodBuffer() = default;
-    explicit PodBuffer(std::size_t count) { resize(count); }
-    ~PodBuffer() { free_large(data_, capacity_ * sizeof(T)); }
-    PodBuffer(PodBuffer&& o) noexcept
-        : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)),
-          capacity_(std::exchange(o.capacity_, 0))
-    {
-    }
-    PodBuffer& operator=(PodBuffer&& o) noexcept
-    {
-        std::swap(data_, o.data_);
-        std::swap(size_, o.size_);
-        std::swap(capacity_, o.capacity_);
-        return *this;
-    }
-    T* data() { return data_; }
-    const T* data() const { return data_; }
-    T* begin() { return data_; }
-    T* end() { return data_ + size_; }
-    T& operator[](std::size_t i) { return data_[i]; }
-    const T& operator[](std::size_t i) const { return data_[i]; }
-    std::size_t size() const { return size_; }
-    std::size_t capacity() const { return capacity_; }
-    /// Resizes; keeps the allocation when it is large enough (contents undefined).
-    void resize(std::size_t count)
-    {
-        if (count > capacity_) {
-            T* p = static_cast<T*>(allocate_large(count * sizeof(T)));
-            free_large(data_, capacity_ * sizeof(T));
-            data_ = p;
-            capacity_ = count;
-        }
-        size_ = count;
-    }
-    void swap(PodBuffer& o) noexcept
-    {
-        std::swap(data_, o.data_);
-        std::swap(size_, o.size_);
-        std::swap(capacity_, o.capacity_);
-    }
-
-private:
-    T* data_ = nullptr;
-    std::size_t size_ = 0, capacity_ = 0;
-};
-
-using WordBuffer = PodBuffer<std::uint32_t>;
 
 /// The grid: bounds, layout, `order`, bitmask and hierarchy words. Move-only.
 class Grid {
