@@ -144,6 +144,11 @@ public:
     const BuildTimings& timings() const { return timings_; }
 
 private:
+    /// The AND of three groups of four words (a sector, or a hierarchy unit):
+    /// false when it is all zero; otherwise true, with the four words in out.
+    /// The groups are 16-byte aligned (64-byte buffers, rows of 16-byte groups).
+    static bool and_words(const std::uint32_t* a, const std::uint32_t* b, const std::uint32_t* c,
+                          std::uint32_t out[kWordsPerSector]);
     template <class Fn>
     void visit_sector(const std::uint32_t* const rows[3], std::uint32_t sector, Fn& fn) const;
 
@@ -154,24 +159,35 @@ private:
     BuildTimings timings_;
 };
 
+inline bool Grid::and_words(const std::uint32_t* a, const std::uint32_t* b, const std::uint32_t* c,
+                            std::uint32_t out[kWordsPerSector])
+{
+#if defined(__SSE2__)
+    // One 128-bit AND per group.
+    const __m128i v = _mm_and_si128(
+        _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(a)),
+                      _mm_load_si128(reinterpret_cast<const __m128i*>(b))),
+        _mm_load_si128(reinterpret_cast<const __m128i*>(c)));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) return false;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), v);
+    return true;
+#else
+    std::uint32_t any = 0;
+    for (unsigned j = 0; j < kWordsPerSector; ++j) {
+        out[j] = a[j] & b[j] & c[j];
+        any |= out[j];
+    }
+    return any != 0;
+#endif
+}
+
 template <class Fn>
 inline void Grid::visit_sector(const std::uint32_t* const rows[3], std::uint32_t sector,
                                Fn& fn) const
 {
     const std::size_t w = std::size_t(sector) * kWordsPerSector;
     std::uint32_t words[kWordsPerSector];
-#if defined(__SSE2__)
-    // One 128-bit AND per sector; rows are 16-byte aligned (64-byte buffer, 16-byte rows).
-    const __m128i v = _mm_and_si128(
-        _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(rows[0] + w)),
-                      _mm_load_si128(reinterpret_cast<const __m128i*>(rows[1] + w))),
-        _mm_load_si128(reinterpret_cast<const __m128i*>(rows[2] + w)));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) return;
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(words), v);
-#else
-    for (unsigned j = 0; j < kWordsPerSector; ++j)
-        words[j] = rows[0][w + j] & rows[1][w + j] & rows[2][w + j];
-#endif
+    if (!and_words(rows[0] + w, rows[1] + w, rows[2] + w, words)) return;
     const std::uint32_t* order = order_.data();
     for (unsigned j = 0; j < kWordsPerSector; ++j) {
         std::uint32_t m = words[j];
@@ -213,16 +229,7 @@ inline void Grid::for_each_candidate(Vec3 p, Fn&& fn) const
     const std::size_t unit_words = layout_.unit_row_words();
     for (std::size_t u = 0; u < unit_words; u += kWordsPerSector) {
         std::uint32_t m[kWordsPerSector];
-#if defined(__SSE2__)
-        const __m128i v = _mm_and_si128(
-            _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(units[0] + u)),
-                          _mm_load_si128(reinterpret_cast<const __m128i*>(units[1] + u))),
-            _mm_load_si128(reinterpret_cast<const __m128i*>(units[2] + u)));
-        if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) continue;
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(m), v);
-#else
-        for (unsigned j = 0; j < kWordsPerSector; ++j) m[j] = units[0][u + j] & units[1][u + j] & units[2][u + j];
-#endif
+        if (!and_words(units[0] + u, units[1] + u, units[2] + u, m)) continue;
         for (unsigned j = 0; j < kWordsPerSector; ++j) {
             // Hierarchy word u + j covers sectors 32 (u + j) .. 32 (u + j) + 31.
             for (std::uint32_t bits = m[j]; bits != 0; bits &= bits - 1) {
