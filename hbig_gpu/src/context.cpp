@@ -219,15 +219,16 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     std::vector<VkPhysicalDevice> devices(count);
     HBIG_VK_CHECK(vkEnumeratePhysicalDevices(c.vk.handle, &count, devices.data()));
     devices.resize(count);
+    std::vector<std::string> names;
     for (VkPhysicalDevice d : devices) {
         VkPhysicalDeviceProperties p;
         vkGetPhysicalDeviceProperties(d, &p);
-        c.names.emplace_back(p.deviceName);
+        names.emplace_back(p.deviceName);
     }
     std::string selector = options.device;
     if (selector.empty())
         if (const char* env = std::getenv("HBIG_VK_DEVICE")) selector = env;
-    const std::uint32_t index = choose_device(devices, c.names, selector);
+    const std::uint32_t index = choose_device(devices, names, selector);
     c.physical = devices[index];
 
     // Limits, queried, never assumed.
@@ -238,10 +239,10 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     props.pNext = &subgroup;
     vkGetPhysicalDeviceProperties2(c.physical, &props);
     if (VK_API_VERSION_MAJOR(props.properties.apiVersion) == 1 && VK_API_VERSION_MINOR(props.properties.apiVersion) < 1)
-        throw GpuError("Vulkan device " + c.names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
+        throw GpuError("Vulkan device " + names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
     const VkPhysicalDeviceLimits& lim = props.properties.limits;
     GpuDeviceInfo& info = c.info;
-    info.name = c.names[index];
+    info.name = names[index];
     info.index = index;
     info.subgroup_size = subgroup.subgroupSize;
     info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;
@@ -299,6 +300,4 @@ GpuContext::~GpuContext() = default;
 
 const GpuDeviceInfo& GpuContext::device() const { return impl_->info; }
 std::size_t GpuContext::validation_messages() const { return impl_->messages.load(); }
-std::vector<std::string> GpuContext::device_names() const { return impl_->names; }
-
 }  // namespace hbig

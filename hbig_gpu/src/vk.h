@@ -100,7 +100,6 @@ struct GpuContext::Impl {
     VkPhysicalDeviceMemoryProperties memory{};
     std::uint64_t min_storage_offset_alignment = 1;
     GpuDeviceInfo info;
-    std::vector<std::string> names;
     std::function<void(const std::string&)> on_message;
     std::atomic<std::size_t> messages{0};
 };

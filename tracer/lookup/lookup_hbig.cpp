@@ -71,7 +71,6 @@ public:
     }
     bool exact() const override { return false; }
     const LookupStats& stats() const override { return stats_; }
-    const Grid& grid() const { return grid_; }
 
 private:
     /// Builds on the GPU; false (after one notice) when no Vulkan device exists.

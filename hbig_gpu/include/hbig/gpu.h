@@ -83,8 +83,6 @@ public:
     const GpuDeviceInfo& device() const;
     /// Validation messages seen so far (always 0 without validation).
     std::size_t validation_messages() const;
-    /// Names of every physical device, in index order (for --help and errors).
-    std::vector<std::string> device_names() const;
 
     struct Impl;
     Impl& impl() { return *impl_; }
