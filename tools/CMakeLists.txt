@@ -15,5 +15,5 @@ add_executable(hbig
   hbig/scene_cmd.cpp
   hbig/text_input.cpp)
 target_compile_definitions(hbig PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hbig PRIVATE hbig_tracer CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
+target_link_libraries(hbig PRIVATE hbig_tracer hbig_test_support CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
 install(TARGETS hbig RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -12,7 +12,7 @@ target_include_directories(hbig_gpu_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/hbi
 
 hbig_add_suite(hbig_gpu_tests
   SOURCES gpu_fixture.cpp gpu_build_test.cpp gpu_cli_test.cpp
-  LIBS hbig::gpu
+  LIBS hbig::gpu hbig_test_support
   LABELS gpu)
 target_include_directories(hbig_gpu_tests PRIVATE ${PROJECT_SOURCE_DIR}/hbig_gpu/src)
 target_link_libraries(hbig_gpu_tests PRIVATE nlohmann_json::nlohmann_json)

@@ -1,10 +1,8 @@
 #include "gpu_fixture.h"
 
-#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <sstream>
 
 namespace hbig::test {
@@ -114,20 +112,6 @@ std::string first_difference(const Grid& cpu, const Grid& gpu)
             return s.str();
         }
     return "";
-}
-
-std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, double per_point)
-{
-    const double side = std::cbrt(per_point * 30.0 * 13.0 * 14.0 / std::max(1u, n));
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14), jitter(0.5f, 1.5f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes) {
-        const Vec3 c{ux(rng), uy(rng), uz(rng)};
-        const float h = float(side * 0.5) * jitter(rng);
-        b = {{c.x - h, c.y - h, c.z - h}, {c.x + h, c.y + h, c.z + h}};
-    }
-    return boxes;
 }
 
 }  // namespace hbig::test

@@ -1,9 +1,11 @@
 // gpu_fixture.h - one validated Vulkan context and builder per test process,
-// the CPU-mirror comparison that names the first differing word, and entry
-// generators shared by the GPU suites.
+// and the CPU-mirror comparison that names the first differing word, shared
+// by the GPU suites.
 #pragma once
 
 #include <hbig/gpu.h>
+
+#include "support/room_util.h"
 
 #include <gtest/gtest.h>
 
@@ -42,7 +44,7 @@ private:
 /// difference, with its axis, slab, sector and word.
 std::string first_difference(const Grid& cpu, const Grid& gpu);
 
-/// n light-like cubes in a 30 x 13 x 14 room (about `per_point` per point).
-std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, double per_point = 20.0);
+/// n light-like cubes in the 30 x 13 x 14 room (tests/support).
+using support::room_boxes;
 
 }  // namespace hbig::test

@@ -1,7 +1,8 @@
 // embree-anyhit:K keeps at most K of the boxes that contain a point (a
 // subset, never a false positive), counts the ones it dropped exactly, and
 // equals brute wherever no more than K boxes overlap, faces and corners included.
-#include "test_support.h"
+#include "support/candidates_util.h"
+#include "support/room_util.h"
 
 #include "lookup/registry.h"
 
@@ -10,12 +11,12 @@
 namespace hbig::test {
 namespace {
 
-const Box kScene{{0, 0, 0}, {30, 13, 14}};
+using namespace support;
 
 TEST(EmbreeAnyHit, KeepsAtMostKContainingBoxesAndCountsTheRest)
 {
     // Stacks of many overlapping boxes: large cubes, so most points lie in several.
-    const std::vector<Box> boxes = cubes(3000, kScene, 1.5f, 21);
+    const std::vector<Box> boxes = room_boxes(3000, 21, {.per_point = 15.0});
     const Box B = resolve_bounds(boxes, std::nullopt, 512);
     const std::vector<Vec3> pts = probe_points(boxes, B, 512, 3000, 22);
     for (std::uint32_t k : {1u, 2u, 4u, 8u}) {
@@ -55,7 +56,7 @@ TEST(EmbreeAnyHit, EqualsBruteWhenKIsLargeEnough)
 
 TEST(EmbreeAnyHit, OtherStrategiesDropNothing)
 {
-    const std::vector<Box> boxes = cubes(500, kScene, 2.0f, 25);
+    const std::vector<Box> boxes = room_boxes(500, 25, {.per_point = 6.0});
     LookupOptions o;
     o.backend = Backend::Cpu;
     for (const char* name : {"hbig", "grid:16", "embree", "brute"}) {
@@ -67,7 +68,7 @@ TEST(EmbreeAnyHit, OtherStrategiesDropNothing)
 
 TEST(EmbreeAnyHit, BadLimitsAreRefused)
 {
-    const std::vector<Box> boxes = cubes(5, kScene, 1.0f, 26);
+    const std::vector<Box> boxes = room_boxes(5, 26);
     for (const char* bad : {"embree-anyhit:", "embree-anyhit:0", "embree-anyhit:1025", "embree-anyhit:4x", "embree-anyhit"})
         EXPECT_THROW(make_lookup(bad, boxes), Error) << bad;
 }

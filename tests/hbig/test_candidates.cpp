@@ -1,7 +1,8 @@
 // The HBIG's candidates equal, set for set, the DESIGN.md §3 predicate
 // (written independently in test_support.h) and contain every box that
 // contains the point; every strategy agrees exactly after the exact test.
-#include "test_support.h"
+#include "support/candidates_util.h"
+#include "support/room_util.h"
 
 #include "lookup/registry.h"
 
@@ -12,13 +13,7 @@
 namespace hbig::test {
 namespace {
 
-const Box kScene{{-5.0f, 0.0f, 2.0f}, {25.0f, 13.0f, 16.0f}};
-
-std::size_t point_budget(std::size_t n)
-{
-    // Keep n * points (the predicate's cost) near 2e7.
-    return std::clamp<std::size_t>(20'000'000 / std::max<std::size_t>(n, 1), 150, 3000);
-}
+using namespace support;
 
 /// Checks every probe point of a built grid against the predicate; reports the first mismatch.
 void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, const std::vector<Vec3>& pts,
@@ -83,7 +78,7 @@ TEST(CandidatesAuto, SortAndHierarchySwitchOnAtTheThreshold)
 TEST(CandidatesAuto, LightLikeBoxesMatchPredicate)
 {
     // Many small boxes (the renderer's case) with sorting and the hierarchy on.
-    const std::vector<Box> boxes = cubes(20000, kScene, 0.7f, 3);
+    const std::vector<Box> boxes = room_boxes(20000, 3, {.per_point = 10.0});
     const Grid g = Grid::build(boxes);
     ASSERT_TRUE(g.layout().sorted && g.layout().hierarchy);
     expect_matches_predicate(g, boxes, probe_points(boxes, g.bounds(), 512, 2000, 4), "light-like n=20000");

@@ -1,6 +1,6 @@
 // Hand-worked layouts: the exact words, order and hierarchy bits of small
 // grids (DESIGN.md §3), and the edge cases of the slab and Morton formulas.
-#include "test_support.h"
+#include "support/candidates_util.h"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +8,8 @@
 
 namespace hbig::test {
 namespace {
+
+using namespace support;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();

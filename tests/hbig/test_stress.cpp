@@ -1,7 +1,8 @@
 // Numerical stress (DESIGN.md §3, §9): scenes far from the origin, tiny and
 // huge extents, zero-size and identical boxes, identical centroids, boxes far
 // larger than the bounds, extreme finite values; NaN and Inf are refused.
-#include "test_support.h"
+#include "support/candidates_util.h"
+#include "support/room_util.h"
 
 #include "lookup/registry.h"
 
@@ -11,6 +12,8 @@
 
 namespace hbig::test {
 namespace {
+
+using namespace support;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -62,10 +65,10 @@ void check_all(const std::vector<Box>& boxes, const std::vector<Vec3>& extra_poi
     }
 }
 
-std::vector<Box> room_lights(std::size_t n, float offset, float scale, std::uint64_t seed)
+/// Room lights of one size, about two per point.
+std::vector<Box> room_lights(std::uint32_t n, float offset, float scale, std::uint64_t seed)
 {
-    const Box room{{offset, offset, offset}, {offset + 30 * scale, offset + 13 * scale, offset + 14 * scale}};
-    return cubes(n, room, 0.8f * scale, seed);
+    return room_boxes(n, seed, {.per_point = 2.0, .jitter = 0.0f, .offset = offset, .scale = scale});
 }
 
 TEST(Stress, ScenesFarFromTheOrigin)

@@ -14,26 +14,7 @@ namespace hbig::bench {
 
 std::vector<Box> room_lights(std::uint32_t n, double candidates, std::uint64_t seed)
 {
-    const double volume = 30.0 * 13.0 * 14.0;
-    const double side = std::cbrt(candidates * volume / std::max<std::uint32_t>(n, 1));
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14), jitter(0.5f, 1.5f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes) {
-        const Vec3 c{ux(rng), uy(rng), uz(rng)};
-        const float h = float(side * 0.5) * jitter(rng);
-        b = {{c.x - h, c.y - h, c.z - h}, {c.x + h, c.y + h, c.z + h}};
-    }
-    return boxes;
-}
-
-std::vector<Vec3> room_points(std::size_t m, std::uint64_t seed)
-{
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14);
-    std::vector<Vec3> p(m);
-    for (Vec3& v : p) v = {ux(rng), uy(rng), uz(rng)};
-    return p;
+    return support::room_boxes(n, seed, {.per_point = candidates});
 }
 
 std::vector<Vec3> coherent_points(std::size_t m)

@@ -6,6 +6,8 @@
 
 #include <hbig/grid.h>
 
+#include "support/room_util.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -15,15 +17,13 @@
 
 namespace hbig::bench {
 
-/// The benchmark room, 30 x 13 x 14 m.
-inline constexpr Box kRoom{{0, 0, 0}, {30, 13, 14}};
+/// The benchmark room, 30 x 13 x 14 m, and m points uniform in it (tests/support).
+using support::kRoom;
+using support::room_points;
 
 /// n cubes with centres uniform in the room and sides jittered by +-50%
 /// around the side that gives about `candidates` containing boxes per point.
 std::vector<Box> room_lights(std::uint32_t n, double candidates, std::uint64_t seed);
-
-/// m points uniform in the room.
-std::vector<Vec3> room_points(std::size_t m, std::uint64_t seed);
 
 /// A camera-like sweep: a pinhole at one end of the room looking down its
 /// length; each pixel (scanline order) gives the point where its ray leaves

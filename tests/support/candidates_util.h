@@ -1,5 +1,7 @@
-// test_support.h - generators of boxes and points, and an independent
-// implementation of the DESIGN.md §3 candidate predicate, for the HBIG tests.
+// support/candidates_util.h - an independent implementation of the
+// DESIGN.md §3 candidate predicate, boxes and points that probe its edge
+// cases, and candidate sets printed for failure messages: what the HBIG and
+// lookup suites compare grids and strategies with.
 #pragma once
 
 #include <hbig/grid.h>
@@ -12,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace hbig::test {
+namespace hbig::support {
 
 /// The slab of x written from the DESIGN.md text, independently of
 /// layout.h: int(clamp(floor((x - lo) * inv), 0, R - 1)) in float32.
@@ -95,6 +97,16 @@ inline std::string first_difference(const std::vector<std::uint32_t>& want, cons
     return "missing " + str(missing) + ", extra " + str(extra) + "; want " + str(want) + ", got " + str(got);
 }
 
+/// The scene box of the predicate suites, a 30 x 13 x 14 box off the origin.
+inline constexpr Box kScene{{-5.0f, 0.0f, 2.0f}, {25.0f, 13.0f, 16.0f}};
+
+/// Probe points for a suite over n entries: n * points (the predicate's
+/// cost) stays near 2e7.
+inline std::size_t point_budget(std::size_t n)
+{
+    return std::clamp<std::size_t>(20'000'000 / std::max<std::size_t>(n, 1), 150, 3000);
+}
+
 /// Boxes in a scene box, sizes log-uniform from far below a slab to the
 /// whole scene, some of zero size; fixed seed.
 inline std::vector<Box> mixed_boxes(std::size_t n, const Box& scene, std::uint64_t seed)
@@ -118,21 +130,6 @@ inline std::vector<Box> mixed_boxes(std::size_t n, const Box& scene, std::uint64
             b.hi[a] = c + h;
         }
     }
-    return boxes;
-}
-
-/// Light-like cubes: centres uniform in the scene, one size.
-inline std::vector<Box> cubes(std::size_t n, const Box& scene, float half, std::uint64_t seed)
-{
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes)
-        for (int a = 0; a < 3; ++a) {
-            const float c = scene.lo[a] + u01(rng) * (scene.hi[a] - scene.lo[a]);
-            b.lo[a] = c - half;
-            b.hi[a] = c + half;
-        }
     return boxes;
 }
 
@@ -201,4 +198,4 @@ inline std::vector<Vec3> probe_points(const std::vector<Box>& boxes, const Box& 
     return pts;
 }
 
-}  // namespace hbig::test
+}  // namespace hbig::support
