@@ -24,6 +24,7 @@ function(hbig_add_suite name)
 endfunction()
 
 add_subdirectory(hbig)
+add_subdirectory(lookup)
 add_subdirectory(cli)
 add_subdirectory(install)
 add_subdirectory(gpu)

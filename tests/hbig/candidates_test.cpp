@@ -1,10 +1,8 @@
 // The HBIG's candidates equal, set for set, the DESIGN.md §3 predicate
-// (written independently in test_support.h) and contain every box that
-// contains the point; every strategy agrees exactly after the exact test.
+// (written independently in support/candidates_util.h) and contain every box
+// that contains the point.
 #include "support/candidates_util.h"
 #include "support/room_util.h"
-
-#include "lookup/registry.h"
 
 #include <gtest/gtest.h>
 
@@ -32,9 +30,9 @@ void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, cons
     }
 }
 
-class CandidatesTest : public ::testing::TestWithParam<std::tuple<std::size_t, std::uint32_t>> {};
+class Candidates : public ::testing::TestWithParam<std::tuple<std::size_t, std::uint32_t>> {};
 
-TEST_P(CandidatesTest, EqualPredicateForEverySortAndHierarchyVariant)
+TEST_P(Candidates, EqualPredicateForEverySortAndHierarchyVariant)
 {
     const auto [n, R] = GetParam();
     const std::vector<Box> boxes = mixed_boxes(n, kScene, 1000 + n);
@@ -57,7 +55,7 @@ TEST_P(CandidatesTest, EqualPredicateForEverySortAndHierarchyVariant)
         }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, CandidatesTest,
+INSTANTIATE_TEST_SUITE_P(Sizes, Candidates,
                          ::testing::Combine(::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
                                             ::testing::Values(1u, 2u, 511u, 512u, 65536u)),
                          [](const auto& info) {
@@ -131,47 +129,6 @@ TEST(CandidatesAuto, ThreadCountDoesNotChangeTheWords)
     EXPECT_TRUE(std::equal(a.bitmask().begin(), a.bitmask().end(), b.bitmask().begin(), b.bitmask().end()));
     EXPECT_TRUE(std::equal(a.hierarchy().begin(), a.hierarchy().end(), b.hierarchy().begin(), b.hierarchy().end()));
     EXPECT_TRUE(std::equal(a.order().begin(), a.order().end(), b.order().begin(), b.order().end()));
-}
-
-/// Every strategy, after keeping only containing boxes, equals brute; the
-/// exact ones (embree, brute) need no filtering.
-class StrategiesTest : public ::testing::TestWithParam<std::size_t> {};
-
-TEST_P(StrategiesTest, AllAgreeExactlyAfterTheExactTest)
-{
-    const std::size_t n = GetParam();
-    const std::vector<Box> boxes = mixed_boxes(n, kScene, 77 + n);
-    LookupOptions lo;
-    lo.backend = Backend::Cpu;
-    const std::unique_ptr<Lookup> brute = make_lookup("brute", boxes, lo);
-    const Box B = resolve_bounds(boxes, std::nullopt, kDefaultResolution);
-    const std::vector<Vec3> pts = probe_points(boxes, B, kDefaultResolution, point_budget(n), 13 + n);
-    for (const char* name : {"hbig", "grid:16", "grid:32", "embree"}) {
-        const std::unique_ptr<Lookup> lookup = make_lookup(name, boxes, lo);
-        std::vector<std::uint32_t> got, want;
-        for (const Vec3& p : pts) {
-            got.clear();
-            want.clear();
-            lookup->candidates(p, got);
-            brute->candidates(p, want);
-            std::sort(got.begin(), got.end());
-            ASSERT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << name << ": duplicate at " << str(p);
-            ASSERT_TRUE(std::includes(got.begin(), got.end(), want.begin(), want.end()))
-                << name << " n=" << n << ": false negative at " << str(p) << ": " << first_difference(want, got);
-            if (!lookup->exact()) std::erase_if(got, [&](std::uint32_t e) { return !boxes[e].contains(p); });
-            ASSERT_EQ(want, got) << name << " n=" << n << " at " << str(p) << ": " << first_difference(want, got);
-        }
-    }
-}
-
-INSTANTIATE_TEST_SUITE_P(Sizes, StrategiesTest, ::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
-                         [](const auto& info) { return "n" + std::to_string(info.param); });
-
-TEST(Strategies, UnknownNamesAndBadParametersAreRefused)
-{
-    const std::vector<Box> boxes = mixed_boxes(10, kScene, 1);
-    for (const char* bad : {"nope", "grid:", "grid:0", "grid:x", "grid:513", "grid:16x", "HBIG"})
-        EXPECT_THROW(make_lookup(bad, boxes), Error) << bad;
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ TEST(EmbreeAnyHit, OtherStrategiesDropNothing)
     const std::vector<Box> boxes = room_boxes(500, 25, {.per_point = 6.0});
     LookupOptions o;
     o.backend = Backend::Cpu;
-    for (const char* name : {"hbig", "grid:16", "embree", "brute"}) {
+    for (const std::string& name : studied_strategies(EntryUse::Decals, /*exact_only=*/true)) {
         const std::unique_ptr<Lookup> l = make_lookup(name, boxes, o);
         std::vector<std::uint32_t> out;
         EXPECT_EQ(l->candidates_counting_drops({15, 6, 7}, out), 0u) << name;
