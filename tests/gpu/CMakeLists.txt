@@ -1,19 +1,29 @@
-# GPU builder suites. hbig_gpu_unit_tests needs no device (the integer-exact
-# Morton scale against the CPU's division). hbig_gpu_tests runs on a Vulkan
-# device with the Khronos validation layer on and fails on any message; it
-# skips only with HBIG_ALLOW_NO_VULKAN=1.
+# GPU builder suites, one executable per source. gpu_morton_scale_test
+# (label unit) needs no device: the integer-exact Morton scale against the
+# CPU's division. gpu_build_test and gpu_cli_test (label gpu) run on a Vulkan
+# device with the Khronos validation layer on and fail on any message; they
+# skip only with HBIG_ALLOW_NO_VULKAN=1.
 find_package(nlohmann_json REQUIRED)
 
-hbig_add_suite(hbig_gpu_unit_tests
+hbig_add_suite(gpu_morton_scale_test
   SOURCES morton_scale_test.cpp
   LIBS hbig::gpu
   LABELS unit)
-target_include_directories(hbig_gpu_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/hbig_gpu/shaders)
+target_include_directories(gpu_morton_scale_test PRIVATE ${PROJECT_SOURCE_DIR}/hbig_gpu/shaders)
 
-hbig_add_suite(hbig_gpu_tests
-  SOURCES gpu_fixture.cpp gpu_build_test.cpp gpu_cli_test.cpp
-  LIBS hbig::gpu hbig_test_support
+# The shared validated context and the CPU-mirror comparison.
+add_library(gpu_fixture STATIC gpu_fixture.cpp gpu_fixture.h)
+target_link_libraries(gpu_fixture PUBLIC hbig::gpu hbig_test_support GTest::gtest PRIVATE hbig_options)
+
+hbig_add_suite(gpu_build_test
+  SOURCES build_test.cpp
+  LIBS gpu_fixture
   LABELS gpu)
-target_include_directories(hbig_gpu_tests PRIVATE ${PROJECT_SOURCE_DIR}/hbig_gpu/src)
-target_link_libraries(hbig_gpu_tests PRIVATE nlohmann_json::nlohmann_json)
-add_dependencies(hbig_gpu_tests hbig)
+# White box: the context's Vulkan device.
+target_include_directories(gpu_build_test PRIVATE ${PROJECT_SOURCE_DIR}/hbig_gpu/src)
+
+hbig_add_suite(gpu_cli_test
+  SOURCES cli_test.cpp
+  LIBS gpu_fixture nlohmann_json::nlohmann_json
+  LABELS gpu)
+add_dependencies(gpu_cli_test hbig)

@@ -44,7 +44,7 @@ GpuBuilder* shared_builder() { return shared().builder.get(); }
 const std::string& no_device_reason() { return shared().reason; }
 const std::vector<std::string>& validation_log() { return shared_log(); }
 
-void GpuTest::SetUp()
+void Gpu::SetUp()
 {
     builder_ = shared_builder();
     if (!builder_) {
@@ -57,15 +57,15 @@ void GpuTest::SetUp()
     messages_before_ = validation_log().size();
 }
 
-void GpuTest::TearDown()
+void Gpu::TearDown()
 {
     if (!builder_) return;
     const auto& log = validation_log();
     for (std::size_t i = messages_before_; i < log.size(); ++i) ADD_FAILURE() << log[i];
 }
 
-void GpuTest::expect_same(const std::vector<Box>& entries, const BuildOptions& options, const GpuBuildOptions& gpu,
-                          const std::string& what)
+void Gpu::expect_same(const std::vector<Box>& entries, const BuildOptions& options, const GpuBuildOptions& gpu,
+                      const std::string& what)
 {
     const Grid cpu = Grid::build(entries, options);
     Grid g;

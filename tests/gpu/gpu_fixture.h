@@ -25,7 +25,7 @@ const std::vector<std::string>& validation_log();
 /// Base of every GPU test: fails without a device unless
 /// HBIG_ALLOW_NO_VULKAN=1 (then skips, saying so), and fails any test during
 /// which the validation layer said anything.
-class GpuTest : public ::testing::Test {
+class Gpu : public ::testing::Test {
 protected:
     void SetUp() override;
     void TearDown() override;

@@ -24,7 +24,7 @@ std::string first_line_difference(const std::string& a, const std::string& b)
     }
 }
 
-TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
+TEST_F(Gpu, QueryBuildGpuPrintsWhatBuildCpuPrints)
 {
     const auto dir = scratch_dir("gpu_query");
     std::ostringstream boxes, points;
@@ -61,7 +61,7 @@ TEST_F(GpuTest, QueryBuildGpuPrintsWhatBuildCpuPrints)
     EXPECT_NE(missing.err.find("no-such-gpu"), std::string::npos) << missing.err;
 }
 
-TEST_F(GpuTest, ADeviceLimitIsARunFailureNotBadInput)
+TEST_F(Gpu, ADeviceLimitIsARunFailureNotBadInput)
 {
     // Valid boxes whose R = 65536 bitmask exceeds the device's storage range
     // (as RefusesBuffersBeyondTheStorageRangeNamingTheSizes): exit 1, naming
@@ -83,7 +83,7 @@ TEST_F(GpuTest, ADeviceLimitIsARunFailureNotBadInput)
     EXPECT_FALSE(std::filesystem::exists(dir / "out.txt"));
 }
 
-TEST_F(GpuTest, BenchGpuQuickRunsAndFindsTheSameBytes)
+TEST_F(Gpu, BenchGpuQuickRunsAndFindsTheSameBytes)
 {
     const auto dir = scratch_dir("bench_gpu");
     const RunResult r = run_hbig("bench gpu --quick --csv '" + (dir / "b.csv").string() + "' --json '" +

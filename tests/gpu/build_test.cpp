@@ -37,7 +37,7 @@ std::vector<Box> mixed_boxes(std::uint32_t n, std::uint64_t seed, float offset, 
     return boxes;
 }
 
-TEST_F(GpuTest, ReportsTheDeviceAndItsLimits)
+TEST_F(Gpu, ReportsTheDeviceAndItsLimits)
 {
     const GpuDeviceInfo& d = builder().context().device();
     EXPECT_FALSE(d.name.empty());
@@ -48,7 +48,7 @@ TEST_F(GpuTest, ReportsTheDeviceAndItsLimits)
     EXPECT_GT(builder().pipeline_ms(), 0.0);
 }
 
-TEST_F(GpuTest, SelectsDevicesByIndexAndName)
+TEST_F(Gpu, SelectsDevicesByIndexAndName)
 {
     const GpuDeviceInfo& d = builder().context().device();
     GpuContextOptions by_index;
@@ -71,7 +71,7 @@ TEST_F(GpuTest, SelectsDevicesByIndexAndName)
     EXPECT_THROW(GpuContext{bad_index}, Error);
 }
 
-TEST_F(GpuTest, EmptyInputGivesAnEmptyGrid)
+TEST_F(Gpu, EmptyInputGivesAnEmptyGrid)
 {
     expect_same({}, options(512));
     Grid g = builder().build({}, options(512));
@@ -79,19 +79,19 @@ TEST_F(GpuTest, EmptyInputGivesAnEmptyGrid)
     EXPECT_TRUE(g.bitmask().empty());
 }
 
-TEST_F(GpuTest, MatchesTheCpuForEverySizeUpTo65536)
+TEST_F(Gpu, MatchesTheCpuForEverySizeUpTo65536)
 {
     for (std::uint32_t n : {1u, 2u, 3u, 31u, 32u, 33u, 127u, 128u, 129u, 255u, 257u, 1000u, 1023u, 1024u, 1025u,
                             2047u, 2049u, 4097u, 10000u, 16383u, 16385u, 32769u, 65535u, 65536u})
         expect_same(room_boxes(n, n), options(512), {}, "room boxes");
 }
 
-TEST_F(GpuTest, MatchesTheCpuFor262144Entries)
+TEST_F(Gpu, MatchesTheCpuFor262144Entries)
 {
     expect_same(room_boxes(262144, 7), options(512), {}, "room boxes");
 }
 
-TEST_F(GpuTest, MatchesTheCpuAtEveryResolutionClass)
+TEST_F(Gpu, MatchesTheCpuAtEveryResolutionClass)
 {
     for (std::uint32_t r : {1u, 2u, 511u, 512u})
         for (std::uint32_t n : {1u, 200u, 3000u}) expect_same(room_boxes(n, n + r), options(r), {}, "room boxes");
@@ -100,7 +100,7 @@ TEST_F(GpuTest, MatchesTheCpuAtEveryResolutionClass)
     expect_same(mixed_boxes(700, 3, 0.0f, 1.0f), options(65536, Toggle::On, Toggle::On), {}, "mixed boxes");
 }
 
-TEST_F(GpuTest, MatchesTheCpuForEverySortAndHierarchyVariant)
+TEST_F(Gpu, MatchesTheCpuForEverySortAndHierarchyVariant)
 {
     for (Toggle sort : {Toggle::Auto, Toggle::On, Toggle::Off})
         for (Toggle hierarchy : {Toggle::Auto, Toggle::On, Toggle::Off})
@@ -109,7 +109,7 @@ TEST_F(GpuTest, MatchesTheCpuForEverySortAndHierarchyVariant)
                             "sort " + std::to_string(int(sort)) + " hierarchy " + std::to_string(int(hierarchy)));
 }
 
-TEST_F(GpuTest, MatchesTheCpuUnderNumericalStress)
+TEST_F(Gpu, MatchesTheCpuUnderNumericalStress)
 {
     for (float offset : {1e4f, 1e6f, 1e7f, -1e7f})
         expect_same(mixed_boxes(3000, 11, offset, 10.0f), options(512), {}, "offset " + std::to_string(offset));
@@ -158,7 +158,7 @@ TEST_F(GpuTest, MatchesTheCpuUnderNumericalStress)
     expect_same(huge, options(512), {}, "coordinates near FLT_MAX");
 }
 
-TEST_F(GpuTest, RepeatedBuildsOnOneContextAreIdentical)
+TEST_F(Gpu, RepeatedBuildsOnOneContextAreIdentical)
 {
     const std::vector<Box> big = room_boxes(65536, 21), small = room_boxes(100, 22);
     const Grid cpu_big = Grid::build(big, options(512)), cpu_small = Grid::build(small, options(512));
@@ -176,7 +176,7 @@ TEST_F(GpuTest, RepeatedBuildsOnOneContextAreIdentical)
     EXPECT_EQ(first_difference(cpu_big, g), "") << "sorted again";
 }
 
-TEST_F(GpuTest, EveryBitmaskKernelGivesTheSameBytes)
+TEST_F(Gpu, EveryBitmaskKernelGivesTheSameBytes)
 {
     GpuBuildOptions paper, separate;
     paper.bitmask = BitmaskKernel::Paper;
@@ -190,7 +190,7 @@ TEST_F(GpuTest, EveryBitmaskKernelGivesTheSameBytes)
     }
 }
 
-TEST_F(GpuTest, SweepSegmentsJoinExactlyAtLargeResolution)
+TEST_F(Gpu, SweepSegmentsJoinExactlyAtLargeResolution)
 {
     // Bounds [0, 65536] at R = 65536: slab(x) = floor(x). Entries start, end
     // and cross the sweep's segment boundaries (multiples of 1024) exactly.
@@ -212,7 +212,7 @@ TEST_F(GpuTest, SweepSegmentsJoinExactlyAtLargeResolution)
     expect_same(boxes, o, separate, "segment boundaries, separate hierarchy");
 }
 
-TEST_F(GpuTest, ValidationMessagesReachTheTests)
+TEST_F(Gpu, ValidationMessagesReachTheTests)
 {
     // A deliberately invalid call on a context of its own proves that the
     // layer and the messenger are live (so a silent suite means no messages).
@@ -232,7 +232,7 @@ TEST_F(GpuTest, ValidationMessagesReachTheTests)
     EXPECT_EQ(c.validation_messages(), seen);
 }
 
-TEST_F(GpuTest, StagingPathGivesTheSameBytes)
+TEST_F(Gpu, StagingPathGivesTheSameBytes)
 {
     GpuBuildOptions staging;
     staging.force_staging = true;
@@ -241,7 +241,7 @@ TEST_F(GpuTest, StagingPathGivesTheSameBytes)
     expect_same(room_boxes(20000, 41), options(512), {}, "mapped after staging");
 }
 
-TEST_F(GpuTest, ReportsStepTimings)
+TEST_F(Gpu, ReportsStepTimings)
 {
     // The hierarchy as a step of its own, so that every step has a time.
     GpuBuildOptions separate;
@@ -261,7 +261,7 @@ TEST_F(GpuTest, ReportsStepTimings)
     EXPECT_GE(t.total_ms, t.submit_ms + t.readback_ms);
 }
 
-TEST_F(GpuTest, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)
+TEST_F(Gpu, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)
 {
     // R = 65536 with 70,000 entries: 573 MiB of bitmask per axis.
     const std::uint64_t range = builder().context().device().max_storage_buffer_range;
@@ -279,7 +279,7 @@ TEST_F(GpuTest, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)
     expect_same(room_boxes(1000, 62), options(512), {}, "after a refusal");
 }
 
-TEST_F(GpuTest, RejectsInvalidEntriesLikeTheCpu)
+TEST_F(Gpu, RejectsInvalidEntriesLikeTheCpu)
 {
     std::vector<Box> bad = room_boxes(10, 71);
     bad[3].lo.x = std::numeric_limits<float>::quiet_NaN();
