@@ -55,7 +55,8 @@ std::vector<StressScene> stress_scenes()
     s.push_back({"huge_boxes", huge, {}, {}});
 
     const float big = std::numeric_limits<float>::max();
-    StressScene extreme{"values_near_flt_max", stress_room(1100, 8), {{big, big, big}, {-big, 0.5f, 0.5f}, {1, 1, 1}}, {}};
+    StressScene extreme{"values_near_flt_max", stress_room(1100, 8),
+                        {{big, big, big}, {-big, 0.5f, 0.5f}, {1, 1, 1}}, {}};
     extreme.boxes.push_back({{-big, -big, -big}, {big, big, big}});
     extreme.boxes.push_back({{big, big, big}, {big, big, big}});
     extreme.boxes.push_back({{-big, 0, 0}, {-big, 1, 1}});
