@@ -1,10 +1,8 @@
 #include "gpu_fixture.h"
 
-#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <sstream>
 
 namespace hbig::test {
@@ -46,7 +44,7 @@ GpuBuilder* shared_builder() { return shared().builder.get(); }
 const std::string& no_device_reason() { return shared().reason; }
 const std::vector<std::string>& validation_log() { return shared_log(); }
 
-void GpuTest::SetUp()
+void Gpu::SetUp()
 {
     builder_ = shared_builder();
     if (!builder_) {
@@ -59,15 +57,15 @@ void GpuTest::SetUp()
     messages_before_ = validation_log().size();
 }
 
-void GpuTest::TearDown()
+void Gpu::TearDown()
 {
     if (!builder_) return;
     const auto& log = validation_log();
     for (std::size_t i = messages_before_; i < log.size(); ++i) ADD_FAILURE() << log[i];
 }
 
-void GpuTest::expect_same(const std::vector<Box>& entries, const BuildOptions& options, const GpuBuildOptions& gpu,
-                          const std::string& what)
+void Gpu::expect_same(const std::vector<Box>& entries, const BuildOptions& options, const GpuBuildOptions& gpu,
+                      const std::string& what)
 {
     const Grid cpu = Grid::build(entries, options);
     Grid g;
@@ -114,20 +112,6 @@ std::string first_difference(const Grid& cpu, const Grid& gpu)
             return s.str();
         }
     return "";
-}
-
-std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, double per_point)
-{
-    const double side = std::cbrt(per_point * 30.0 * 13.0 * 14.0 / std::max(1u, n));
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<float> ux(0, 30), uy(0, 13), uz(0, 14), jitter(0.5f, 1.5f);
-    std::vector<Box> boxes(n);
-    for (Box& b : boxes) {
-        const Vec3 c{ux(rng), uy(rng), uz(rng)};
-        const float h = float(side * 0.5) * jitter(rng);
-        b = {{c.x - h, c.y - h, c.z - h}, {c.x + h, c.y + h, c.z + h}};
-    }
-    return boxes;
 }
 
 }  // namespace hbig::test

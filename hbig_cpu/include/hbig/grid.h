@@ -17,70 +17,21 @@
 
 #include <hbig/error.h>
 #include <hbig/layout.h>
+#include <hbig/pod_buffer.h>
+#include <hbig/types.h>
 
 #include <bit>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
-#include <new>
 #include <optional>
 #include <span>
-#include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace hbig {
-
-/// A point or a vector in float32.
-struct Vec3 {
-    float x = 0.0f, y = 0.0f, z = 0.0f;
-    constexpr float operator[](int axis) const { return axis == 0 ? x : axis == 1 ? y : z; }
-    constexpr float& operator[](int axis) { return axis == 0 ? x : axis == 1 ? y : z; }
-};
-
-/// A closed axis-aligned box [lo, hi].
-struct Box {
-    Vec3 lo, hi;
-    /// True when lo <= p <= hi on every axis (NaN is never contained).
-    constexpr bool contains(Vec3 p) const
-    {
-        return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z &&
-               p.z <= hi.z;
-    }
-    /// True when the closed boxes share at least one point.
-    constexpr bool overlaps(const Box& b) const
-    {
-        return lo.x <= b.hi.x && hi.x >= b.lo.x && lo.y <= b.hi.y && hi.y >= b.lo.y &&
-               lo.z <= b.hi.z && hi.z >= b.lo.z;
-    }
-};
-
-/// A switch that can be left to the library (on from kAutoThreshold entries).
-enum class Toggle { Auto, On, Off };
-
-/// Resolves a Toggle for n entries.
-constexpr bool resolve(Toggle t, std::size_t n)
-{
-    return t == Toggle::On || (t == Toggle::Auto && n >= kAutoThreshold);
-}
-
-/// What to build.
-struct BuildOptions {
-    /// Slabs per axis, 1..65536.
-    std::uint32_t resolution = kDefaultResolution;
-    Toggle sort = Toggle::Auto;
-    Toggle hierarchy = Toggle::Auto;
-    /// Grid bounds; default: the union of the entry boxes. Either way a
-    /// degenerate axis is widened (see resolve_bounds).
-    std::optional<Box> bounds;
-    /// Worker threads for the build; 0 = TBB's default.
-    unsigned threads = 0;
-};
 
 /// Sizes and offsets of a grid, derived from n, R and the two switches.
 struct GridLayout {
@@ -143,85 +94,6 @@ Vec3 inverse_extent(const Box& bounds, std::uint32_t resolution);
 /// Morton scales of a centroid box: 1024 / extent, or 0 on a degenerate axis.
 Vec3 morton_scale(const Box& centroid_bounds);
 
-/// The centroid (lo + hi) * 0.5 of a box, in float32.
-constexpr Vec3 centroid(const Box& b)
-{
-    return {(b.lo.x + b.hi.x) * 0.5f, (b.lo.y + b.hi.y) * 0.5f, (b.lo.z + b.hi.z) * 0.5f};
-}
-
-/// Per-phase times of the last build, in milliseconds.
-struct BuildTimings {
-    double sort_ms = 0;       ///< centroid bounds, Morton codes, radix sort
-    double ranges_ms = 0;     ///< per-entry slab ranges
-    double bitmask_ms = 0;    ///< bitmask words (and, on the CPU, the hierarchy)
-    double hierarchy_ms = 0;  ///< hierarchy words where built as a step of its own
-    double total_ms = 0;      ///< everything, allocation and validation included
-};
-
-/// Uninitialised storage for `bytes` bytes, 64-byte aligned, from the
-/// process's allocator (aligned operator new), never cleared. In a renderer
-/// that has loaded a scene, the allocator hands back memory the loader has
-/// already touched, so a build pays no page faults. (Private mappings with
-/// transparent huge pages, used before, are faulted in anew by every build:
-/// on the project's virtual machine builds were 2x slower in `hbig bench
-/// build` and up to 10x in a fresh `hbig render`.) Throws std::bad_alloc.
-void* allocate_large(std::size_t bytes);
-/// Frees what allocate_large returned for the same size.
-void free_large(void* p, std::size_t bytes) noexcept;
-
-/// Uninitialised storage of trivially copyable T from allocate_large; every
-/// builder writes every element. Resizing keeps a large enough allocation.
-template <class T>
-class PodBuffer {
-public:
-    PodBuffer() = default;
-    explicit PodBuffer(std::size_t count) { resize(count); }
-    ~PodBuffer() { free_large(data_, capacity_ * sizeof(T)); }
-    PodBuffer(PodBuffer&& o) noexcept
-        : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)),
-          capacity_(std::exchange(o.capacity_, 0))
-    {
-    }
-    PodBuffer& operator=(PodBuffer&& o) noexcept
-    {
-        std::swap(data_, o.data_);
-        std::swap(size_, o.size_);
-        std::swap(capacity_, o.capacity_);
-        return *this;
-    }
-    T* data() { return data_; }
-    const T* data() const { return data_; }
-    T* begin() { return data_; }
-    T* end() { return data_ + size_; }
-    T& operator[](std::size_t i) { return data_[i]; }
-    const T& operator[](std::size_t i) const { return data_[i]; }
-    std::size_t size() const { return size_; }
-    std::size_t capacity() const { return capacity_; }
-    /// Resizes; keeps the allocation when it is large enough (contents undefined).
-    void resize(std::size_t count)
-    {
-        if (count > capacity_) {
-            T* p = static_cast<T*>(allocate_large(count * sizeof(T)));
-            free_large(data_, capacity_ * sizeof(T));
-            data_ = p;
-            capacity_ = count;
-        }
-        size_ = count;
-    }
-    void swap(PodBuffer& o) noexcept
-    {
-        std::swap(data_, o.data_);
-        std::swap(size_, o.size_);
-        std::swap(capacity_, o.capacity_);
-    }
-
-private:
-    T* data_ = nullptr;
-    std::size_t size_ = 0, capacity_ = 0;
-};
-
-using WordBuffer = PodBuffer<std::uint32_t>;
-
 /// The grid: bounds, layout, `order`, bitmask and hierarchy words. Move-only.
 class Grid {
 public:
@@ -272,6 +144,11 @@ public:
     const BuildTimings& timings() const { return timings_; }
 
 private:
+    /// The AND of three groups of four words (a sector, or a hierarchy unit):
+    /// false when it is all zero; otherwise true, with the four words in out.
+    /// The groups are 16-byte aligned (64-byte buffers, rows of 16-byte groups).
+    static bool and_words(const std::uint32_t* a, const std::uint32_t* b, const std::uint32_t* c,
+                          std::uint32_t out[kWordsPerSector]);
     template <class Fn>
     void visit_sector(const std::uint32_t* const rows[3], std::uint32_t sector, Fn& fn) const;
 
@@ -282,24 +159,35 @@ private:
     BuildTimings timings_;
 };
 
+inline bool Grid::and_words(const std::uint32_t* a, const std::uint32_t* b, const std::uint32_t* c,
+                            std::uint32_t out[kWordsPerSector])
+{
+#if defined(__SSE2__)
+    // One 128-bit AND per group.
+    const __m128i v = _mm_and_si128(
+        _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(a)),
+                      _mm_load_si128(reinterpret_cast<const __m128i*>(b))),
+        _mm_load_si128(reinterpret_cast<const __m128i*>(c)));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) return false;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), v);
+    return true;
+#else
+    std::uint32_t any = 0;
+    for (unsigned j = 0; j < kWordsPerSector; ++j) {
+        out[j] = a[j] & b[j] & c[j];
+        any |= out[j];
+    }
+    return any != 0;
+#endif
+}
+
 template <class Fn>
 inline void Grid::visit_sector(const std::uint32_t* const rows[3], std::uint32_t sector,
                                Fn& fn) const
 {
     const std::size_t w = std::size_t(sector) * kWordsPerSector;
     std::uint32_t words[kWordsPerSector];
-#if defined(__SSE2__)
-    // One 128-bit AND per sector; rows are 16-byte aligned (64-byte buffer, 16-byte rows).
-    const __m128i v = _mm_and_si128(
-        _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(rows[0] + w)),
-                      _mm_load_si128(reinterpret_cast<const __m128i*>(rows[1] + w))),
-        _mm_load_si128(reinterpret_cast<const __m128i*>(rows[2] + w)));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) return;
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(words), v);
-#else
-    for (unsigned j = 0; j < kWordsPerSector; ++j)
-        words[j] = rows[0][w + j] & rows[1][w + j] & rows[2][w + j];
-#endif
+    if (!and_words(rows[0] + w, rows[1] + w, rows[2] + w, words)) return;
     const std::uint32_t* order = order_.data();
     for (unsigned j = 0; j < kWordsPerSector; ++j) {
         std::uint32_t m = words[j];
@@ -341,16 +229,7 @@ inline void Grid::for_each_candidate(Vec3 p, Fn&& fn) const
     const std::size_t unit_words = layout_.unit_row_words();
     for (std::size_t u = 0; u < unit_words; u += kWordsPerSector) {
         std::uint32_t m[kWordsPerSector];
-#if defined(__SSE2__)
-        const __m128i v = _mm_and_si128(
-            _mm_and_si128(_mm_load_si128(reinterpret_cast<const __m128i*>(units[0] + u)),
-                          _mm_load_si128(reinterpret_cast<const __m128i*>(units[1] + u))),
-            _mm_load_si128(reinterpret_cast<const __m128i*>(units[2] + u)));
-        if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, _mm_setzero_si128())) == 0xFFFF) continue;
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(m), v);
-#else
-        for (unsigned j = 0; j < kWordsPerSector; ++j) m[j] = units[0][u + j] & units[1][u + j] & units[2][u + j];
-#endif
+        if (!and_words(units[0] + u, units[1] + u, units[2] + u, m)) continue;
         for (unsigned j = 0; j < kWordsPerSector; ++j) {
             // Hierarchy word u + j covers sectors 32 (u + j) .. 32 (u + j) + 31.
             for (std::uint32_t bits = m[j]; bits != 0; bits &= bits - 1) {

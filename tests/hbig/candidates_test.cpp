@@ -1,9 +1,8 @@
 // The HBIG's candidates equal, set for set, the DESIGN.md §3 predicate
-// (written independently in test_support.h) and contain every box that
-// contains the point; every strategy agrees exactly after the exact test.
-#include "test_support.h"
-
-#include "lookup/registry.h"
+// (written independently in support/candidates_util.h) and contain every box
+// that contains the point.
+#include "support/candidates_util.h"
+#include "support/room_util.h"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +11,7 @@
 namespace hbig::test {
 namespace {
 
-const Box kScene{{-5.0f, 0.0f, 2.0f}, {25.0f, 13.0f, 16.0f}};
-
-std::size_t point_budget(std::size_t n)
-{
-    // Keep n * points (the predicate's cost) near 2e7.
-    return std::clamp<std::size_t>(20'000'000 / std::max<std::size_t>(n, 1), 150, 3000);
-}
+using namespace support;
 
 /// Checks every probe point of a built grid against the predicate; reports the first mismatch.
 void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, const std::vector<Vec3>& pts,
@@ -37,9 +30,9 @@ void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, cons
     }
 }
 
-class CandidatesTest : public ::testing::TestWithParam<std::tuple<std::size_t, std::uint32_t>> {};
+class Candidates : public ::testing::TestWithParam<std::tuple<std::size_t, std::uint32_t>> {};
 
-TEST_P(CandidatesTest, EqualPredicateForEverySortAndHierarchyVariant)
+TEST_P(Candidates, EqualPredicateForEverySortAndHierarchyVariant)
 {
     const auto [n, R] = GetParam();
     const std::vector<Box> boxes = mixed_boxes(n, kScene, 1000 + n);
@@ -62,7 +55,7 @@ TEST_P(CandidatesTest, EqualPredicateForEverySortAndHierarchyVariant)
         }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, CandidatesTest,
+INSTANTIATE_TEST_SUITE_P(Sizes, Candidates,
                          ::testing::Combine(::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
                                             ::testing::Values(1u, 2u, 511u, 512u, 65536u)),
                          [](const auto& info) {
@@ -83,7 +76,7 @@ TEST(CandidatesAuto, SortAndHierarchySwitchOnAtTheThreshold)
 TEST(CandidatesAuto, LightLikeBoxesMatchPredicate)
 {
     // Many small boxes (the renderer's case) with sorting and the hierarchy on.
-    const std::vector<Box> boxes = cubes(20000, kScene, 0.7f, 3);
+    const std::vector<Box> boxes = room_boxes(20000, 3, {.per_point = 10.0});
     const Grid g = Grid::build(boxes);
     ASSERT_TRUE(g.layout().sorted && g.layout().hierarchy);
     expect_matches_predicate(g, boxes, probe_points(boxes, g.bounds(), 512, 2000, 4), "light-like n=20000");
@@ -136,47 +129,6 @@ TEST(CandidatesAuto, ThreadCountDoesNotChangeTheWords)
     EXPECT_TRUE(std::equal(a.bitmask().begin(), a.bitmask().end(), b.bitmask().begin(), b.bitmask().end()));
     EXPECT_TRUE(std::equal(a.hierarchy().begin(), a.hierarchy().end(), b.hierarchy().begin(), b.hierarchy().end()));
     EXPECT_TRUE(std::equal(a.order().begin(), a.order().end(), b.order().begin(), b.order().end()));
-}
-
-/// Every strategy, after keeping only containing boxes, equals brute; the
-/// exact ones (embree, brute) need no filtering.
-class StrategiesTest : public ::testing::TestWithParam<std::size_t> {};
-
-TEST_P(StrategiesTest, AllAgreeExactlyAfterTheExactTest)
-{
-    const std::size_t n = GetParam();
-    const std::vector<Box> boxes = mixed_boxes(n, kScene, 77 + n);
-    LookupOptions lo;
-    lo.backend = Backend::Cpu;
-    const std::unique_ptr<Lookup> brute = make_lookup("brute", boxes, lo);
-    const Box B = resolve_bounds(boxes, std::nullopt, kDefaultResolution);
-    const std::vector<Vec3> pts = probe_points(boxes, B, kDefaultResolution, point_budget(n), 13 + n);
-    for (const char* name : {"hbig", "grid:16", "grid:32", "embree"}) {
-        const std::unique_ptr<Lookup> lookup = make_lookup(name, boxes, lo);
-        std::vector<std::uint32_t> got, want;
-        for (const Vec3& p : pts) {
-            got.clear();
-            want.clear();
-            lookup->candidates(p, got);
-            brute->candidates(p, want);
-            std::sort(got.begin(), got.end());
-            ASSERT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << name << ": duplicate at " << str(p);
-            ASSERT_TRUE(std::includes(got.begin(), got.end(), want.begin(), want.end()))
-                << name << " n=" << n << ": false negative at " << str(p) << ": " << first_difference(want, got);
-            if (!lookup->exact()) std::erase_if(got, [&](std::uint32_t e) { return !boxes[e].contains(p); });
-            ASSERT_EQ(want, got) << name << " n=" << n << " at " << str(p) << ": " << first_difference(want, got);
-        }
-    }
-}
-
-INSTANTIATE_TEST_SUITE_P(Sizes, StrategiesTest, ::testing::Values(0, 1, 127, 128, 129, 1023, 1024, 1025, 65536),
-                         [](const auto& info) { return "n" + std::to_string(info.param); });
-
-TEST(Strategies, UnknownNamesAndBadParametersAreRefused)
-{
-    const std::vector<Box> boxes = mixed_boxes(10, kScene, 1);
-    for (const char* bad : {"nope", "grid:", "grid:0", "grid:x", "grid:513", "grid:16x", "HBIG"})
-        EXPECT_THROW(make_lookup(bad, boxes), Error) << bad;
 }
 
 }  // namespace
