@@ -2,6 +2,8 @@
 #include <hbig/error.h>
 #include "commands.h"
 
+#include "lookup/registry.h"
+
 #include <hbig/gpu.h>
 #include <hbig/grid.h>
 
@@ -12,6 +14,7 @@ int main(int argc, char** argv)
     CLI::App app{"hbig: many-light, many-decal path tracing with Hierarchical Bitmask Implicit Grids"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("hbig ") + HBIG_VERSION);
+    app.footer(hbig::strategy_table_text());
     int status = 0;
     hbig::add_query_command(app, status);
     hbig::add_bench_command(app, status);

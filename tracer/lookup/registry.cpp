@@ -3,6 +3,7 @@
 // row below.
 #include "lookup/registry.h"
 
+#include <algorithm>
 #include <charconv>
 
 namespace hbig {
@@ -19,9 +20,9 @@ std::span<const StrategyInfo> strategy_table()
     // name, parameter, max, summary, exact, lights, decals, studied parameters, factory
     static const std::vector<StrategyInfo> table{
         {"hbig", "", 0, "the HBIG (--build, --resolution, --sort, --hierarchy)", true, true, true, {}, &make_hbig_lookup},
-        {"grid", "N", 512, "dense N^3 grid, each cell a list of entries", true, true, true, {16, 32}, &make_dense_grid_lookup},
+        {"grid", "N", 512, "dense N^3 grid, N = 1..512, each cell a list of entries", true, true, true, {16, 32}, &make_dense_grid_lookup},
         {"embree", "", 0, "Embree BVH over the boxes, rtcPointQuery", true, true, true, {}, &make_embree_lookup},
-        {"embree-anyhit", "K", 1024, "decals: a short ray keeping at most K boxes (lossy)", false, false, true, {4},
+        {"embree-anyhit", "K", 1024, "a short ray keeping at most K = 1..1024 boxes (the paper's TLAS method; lossy)", false, false, true, {4},
          &make_embree_anyhit_lookup},
         {"brute", "", 0, "every entry tested; the oracle", true, true, true, {}, &make_brute_lookup},
     };
@@ -90,6 +91,19 @@ std::string help(bool any, EntryUse use)
 
 std::string strategy_help(EntryUse use) { return help(false, use); }
 std::string strategy_help() { return help(true, EntryUse::Lights); }
+
+std::string strategy_table_text()
+{
+    std::string out = "Lookup strategies (--lights, --decals, --strategy):\n";
+    for (const StrategyInfo& row : strategy_table()) {
+        std::string spec = std::string(row.name) + (row.parameter.empty() ? "" : ":" + std::string(row.parameter));
+        std::string serves = row.lights && row.decals ? "lights, decals" : row.lights ? "lights" : "decals";
+        spec.resize(std::max<std::size_t>(spec.size(), 17), ' ');
+        serves.resize(std::max<std::size_t>(serves.size(), 16), ' ');
+        out += "  " + spec + serves + std::string(row.summary) + "\n";
+    }
+    return out;
+}
 
 std::vector<std::string> studied_strategies(EntryUse use, bool exact_only)
 {

@@ -65,6 +65,9 @@ std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> 
 std::string strategy_help(EntryUse use);
 /// Every strategy, as strategy_help lists them (lossy ones marked).
 std::string strategy_help();
+/// A table of every strategy, one line each: spec, what it serves, summary
+/// (the end of `hbig --help`).
+std::string strategy_table_text();
 
 /// The specs to study for use: every row that serves it, each with its
 /// studied parameters ("hbig", "grid:16", "grid:32", ...), in table order;
