@@ -307,5 +307,54 @@ TEST_F(SceneBadInput, FrameTooLargeForTheMachine)
     EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST_F(SceneBadInput, RequiredExtensionThatIsNotImplementedIsRefusedByName)
+{
+    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_texture_transform", "KHR_technique_webgl"}) {
+        json j = triangle_gltf(data_uri(triangle_bin()));
+        j["extensionsUsed"] = {ext};
+        j["extensionsRequired"] = {ext};
+        expect_failure(write_gltf(j, std::string(ext) + ".gltf"), 2, {std::string(ext) + ".gltf", "extensionsRequired[0]", ext});
+    }
+    // Before anything else is read: a Draco primitive has no buffer view, which
+    // would otherwise be the message.
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["accessors"][0].erase("bufferView");
+    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_draco_mesh_compression"};
+    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_draco_mesh_compression"};
+    expect_failure(write_gltf(j, "draco.gltf"), 2, {"extensionsRequired[1]", "KHR_draco_mesh_compression"});
+}
+
+TEST_F(SceneBadInput, ExtensionListsOfTheWrongTypeAreRefused)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensionsRequired"] = "KHR_lights_punctual";
+    expect_failure(write_gltf(j, "a.gltf"), 2, {"a.gltf", "extensionsRequired", "array"});
+    j.erase("extensionsRequired");
+    j["extensionsUsed"] = {"KHR_lights_punctual", 7};
+    expect_failure(write_gltf(j, "b.gltf"), 2, {"b.gltf", "extensionsUsed[1]", "string"});
+}
+
+TEST_F(SceneBadInput, ImplementedRequiredExtensionsRenderAndUnknownUsedOnesWarnOnceEach)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_materials_clearcoat", "KHR_materials_specular", "KHR_materials_clearcoat",
+                           "KHR_materials_sheen"};
+    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_materials_specular"};
+    const auto scene = write_gltf(j);
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + scene.string() + " -o " + (dir_ / "ok.exr").string() + " --res 8x8 --spp 1 --build cpu", &err), 0)
+        << err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "ok.exr"));
+    const auto count = [&](const std::string& what) {
+        std::size_t n = 0;
+        for (std::size_t at = err.find(what); at != std::string::npos; at = err.find(what, at + 1)) ++n;
+        return n;
+    };
+    EXPECT_EQ(count("warning: " + scene.string() + ": extensionsUsed: KHR_materials_clearcoat is not implemented"), 1u) << err;
+    EXPECT_EQ(count("extensionsUsed: KHR_materials_sheen is not implemented"), 1u) << err;
+    EXPECT_EQ(count("KHR_lights_punctual is not"), 0u) << err;
+    EXPECT_EQ(count("KHR_materials_specular is not"), 0u) << err;
+}
+
 }  // namespace
 }  // namespace hbig::test

@@ -1,12 +1,14 @@
 // The file side of glTF loading: the GLB container, URIs and tinygltf's
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
+#include "scene/decal.h"
 #include "scene/gltf_validate.h"
 
 #include "util/atomic_file.h"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -131,6 +133,43 @@ std::uint64_t json_uint(const nlohmann::json& o, const char* key, std::uint64_t 
 
 /// What tinygltf reads before our validation can run: buffer and image URIs,
 /// and the buffer views that images decode from.
+/// extensionsRequired and extensionsUsed (DESIGN.md §6): a required
+/// extension the renderer does not implement is refused naming it (before
+/// tinygltf or the validation trip over data it cannot read, e.g. Draco); an
+/// unknown used one gets one warning. Both must be arrays of unique strings.
+void check_extensions(const nlohmann::json& j, const std::string& name, std::vector<std::string>* warnings)
+{
+    const auto names = [&](const char* key) {
+        std::vector<std::string> out;
+        if (!j.contains(key)) return out;
+        const nlohmann::json& list = j[key];
+        if (!list.is_array()) throw SceneError(name + ": " + key + ": must be an array of strings");
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            if (!list[i].is_string())
+                throw SceneError(name + ": " + key + "[" + std::to_string(i) + "]: must be a string");
+            out.push_back(list[i].get<std::string>());
+        }
+        return out;
+    };
+    const std::vector<std::string> required = names("extensionsRequired");
+    const std::vector<std::string> used = names("extensionsUsed");
+    const auto supported = [](const std::string& ext) {
+        for (std::string_view s : supported_extensions())
+            if (s == ext) return true;
+        return false;
+    };
+    for (std::size_t i = 0; i < required.size(); ++i)
+        if (!supported(required[i]))
+            throw SceneError(name + ": extensionsRequired[" + std::to_string(i) + "]: the file requires " + required[i] +
+                             ", which hbig does not implement");
+    std::vector<std::string> warned;
+    for (const std::string& ext : used) {
+        if (supported(ext) || std::find(warned.begin(), warned.end(), ext) != warned.end()) continue;
+        warned.push_back(ext);
+        if (warnings) warnings->push_back(name + ": extensionsUsed: " + ext + " is not implemented; what it adds is ignored");
+    }
+}
+
 void precheck_json(const nlohmann::json& j, const fs::path& base, const GlbChunks* glb, const std::string& name)
 {
     if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
@@ -233,6 +272,13 @@ std::string one_line(std::string s)
 
 }  // namespace
 
+std::span<const std::string_view> supported_extensions()
+{
+    static constexpr std::string_view kSupported[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
+                                                      "KHR_materials_specular", kDecalExtension};
+    return kSupported;
+}
+
 tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* warnings)
 {
     const std::string name = file.string();
@@ -244,6 +290,8 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     const nlohmann::json j = nlohmann::json::parse(binary ? glb.json : bytes, nullptr, false);
     if (j.is_discarded()) throw SceneError(name + ": invalid JSON");
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
+    if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
+    check_extensions(j, name, warnings);
     precheck_json(j, base, binary ? &glb : nullptr, name);
 
     Sandbox sandbox{base};

@@ -15,11 +15,20 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <span>
 #include <string>
+#include <string_view>
 
 namespace hbig {
 
+/// The glTF extensions the loader implements: a file may require them.
+std::span<const std::string_view> supported_extensions();
+
 /// Loads and validates; throws SceneError naming the file and glTF path.
+/// A file that requires an extension not in supported_extensions() is
+/// refused naming it; each unknown extension in extensionsUsed adds one
+/// warning.
+
 tinygltf::Model load_gltf_model(const std::filesystem::path& file, std::vector<std::string>* warnings = nullptr);
 
 /// Byte size of one element of an accessor (component size x components).
