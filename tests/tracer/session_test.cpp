@@ -9,6 +9,7 @@
 #include "output/exr_output.h"
 #include "output/render_stats.h"
 #include "render/session.h"
+#include "scene/gltf_loader.h"
 
 #include <gtest/gtest.h>
 
@@ -133,6 +134,26 @@ TEST(Session, MetadataAndStatsComeFromTheResult)
     EXPECT_EQ(j["shading_points"], r.counters.paths.shading_points);
     EXPECT_EQ(j["width"], 48);
     EXPECT_DOUBLE_EQ(j["in_range_per_shading_point"].get<double>(), r.per_shading_point(r.counters.paths.in_range));
+}
+
+TEST(Session, ASceneWithNothingThatEmitsLightRendersWithAWarning)
+{
+    const auto dir = fresh_dir();
+    const auto file = many_lights_scene(dir);
+    RenderJob job = small_job(file, "hbig");
+    const RenderResult lit = render(job);
+    for (const std::string& w : lit.warnings) EXPECT_EQ(w.find("nothing emits light"), std::string::npos) << w;
+
+    Scene dark = load_scene(file);
+    dark.lights.clear();
+    for (Material& m : dark.materials) m.emissive = glm::vec3(0.0f);
+    job.scene = std::make_shared<const PreparedScene>(std::move(dark), 2);
+    const RenderResult r = render(job);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_NE(r.warnings.back().find("nothing emits light"), std::string::npos) << r.warnings.back();
+    EXPECT_EQ(r.lights.entries, 0u);
+    EXPECT_FALSE(r.lights.stats.has_value()) << "no light: no lookup built";
+    for (std::size_t i = 0; i < r.image.rgba.size(); i += 4) ASSERT_EQ(r.image.rgba[i], 0.0f);
 }
 
 }  // namespace

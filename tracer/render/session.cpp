@@ -33,6 +33,19 @@ PixelBounds window_of(const Frame& f)
     return f.window.width() > 0 ? f.window : PixelBounds{0, f.full_width(), 0, f.full_height()};
 }
 
+/// True when something in scene gives light: a punctual light with some
+/// intensity, or a mesh whose material emits.
+bool emits_light(const Scene& scene)
+{
+    for (const PunctualLight& l : scene.lights)
+        if (l.intensity.r > 0.0f || l.intensity.g > 0.0f || l.intensity.b > 0.0f) return true;
+    for (const TriangleMesh& m : scene.meshes) {
+        const glm::vec3 e = scene.materials[m.material].emissive;
+        if (e.r > 0.0f || e.g > 0.0f || e.b > 0.0f) return true;
+    }
+    return false;
+}
+
 EntryReport report(const EntrySet& set, const std::string& spec, std::size_t items, double build_ms, double prepare_ms)
 {
     EntryReport r;
@@ -151,6 +164,8 @@ RenderResult render(const RenderJob& job, const EntrySets& sets)
     r.lights_in_scene = scene.lights.size();
     r.decals_in_scene = scene.decals.size();
     r.warnings = scene.warnings;
+    if (!emits_light(scene))
+        r.warnings.push_back(scene.source + ": nothing emits light (no light with intensity, no emissive material): the image is black");
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
     if (sets.lights)

@@ -118,7 +118,8 @@ struct RenderResult {
     /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).
     glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};
     std::size_t triangles = 0, lights_in_scene = 0, decals_in_scene = 0;
-    std::vector<std::string> warnings;  ///< the scene loader's
+    /// The scene loader's, and one when nothing in the scene emits light.
+    std::vector<std::string> warnings;
     /// n per shading point (0 without shading points).
     double per_shading_point(std::uint64_t n) const;
 };
