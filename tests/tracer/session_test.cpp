@@ -33,6 +33,17 @@ RenderJob small_job(const std::filesystem::path& file, const std::string& lights
     return job;
 }
 
+/// The message of the Error that render(job) throws ("(none)" when none is).
+std::string render_error(const RenderJob& job)
+{
+    try {
+        render(job);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(none)";
+}
+
 TEST(Session, LoadedPreparedAndPrebuiltRendersAreTheSameImage)
 {
     const auto dir = fresh_dir();
@@ -88,12 +99,8 @@ TEST(Session, JobsThatCannotRenderAreRefusedBeforeLoading)
     job.frame.view_offset = 0.1f;
     EXPECT_NO_THROW(validate(job));
     // The file is only opened by render().
-    try {
-        render(job);
-        FAIL() << "a missing scene";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("never-loaded.glb"), std::string::npos) << e.what();
-    }
+    const std::string missing = render_error(job);
+    EXPECT_NE(missing.find("never-loaded.glb"), std::string::npos) << missing;
 }
 
 TEST(Session, UnknownCameraNamesTheScenesCameras)
@@ -101,12 +108,8 @@ TEST(Session, UnknownCameraNamesTheScenesCameras)
     const auto dir = fresh_dir();
     RenderJob job = small_job(many_lights_scene(dir), "brute");
     job.camera = "nope";
-    try {
-        render(job);
-        FAIL() << "an unknown camera";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("no camera 'nope'"), std::string::npos) << e.what();
-    }
+    const std::string unknown = render_error(job);
+    EXPECT_NE(unknown.find("no camera 'nope'"), std::string::npos) << unknown;
 }
 
 TEST(Session, MetadataAndStatsComeFromTheResult)
