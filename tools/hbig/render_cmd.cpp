@@ -143,10 +143,6 @@ RenderJob make_job(const RenderOptions& o)
     Frame& f = job.frame;
     std::tie(f.width, f.height) = parse_size(o.res, "--res", 32768);
     std::tie(f.view_cols, f.view_rows) = parse_size(o.views, "--views", 256);
-    if (f.full_width() > 65536 || f.full_height() > 65536)
-        throw Error("--views " + o.views + " of --res " + o.res + ": the quilt (" + std::to_string(f.full_width()) + "x" +
-                    std::to_string(f.full_height()) + ") may be at most 65536 pixels wide and high");
-    if (!std::isfinite(o.view_offset)) throw Error("--view-offset: expected a finite number");
     f.view_offset = o.view_offset;
     f.window = parse_window(o, f.full_width(), f.full_height());
     f.spp = o.spp;

@@ -6,7 +6,7 @@
 
 namespace hbig {
 
-LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, const LookupOptions& options) : lights_(&scene.lights)
+LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, const LookupOptions& options)
 {
     shading_.resize(scene.lights.size());
     std::vector<Box> boxes(scene.lights.size());

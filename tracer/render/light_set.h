@@ -45,14 +45,11 @@ public:
     /// light indices, untested (--shade-candidates). Returns their count.
     std::size_t candidates(glm::vec3 p, std::vector<std::uint32_t>& out) const;
 
-    const PunctualLight& light(std::uint32_t i) const { return (*lights_)[i]; }
-    float radius(std::uint32_t i) const { return shading_[i].radius; }
     const ShadingLight& shading(std::uint32_t i) const { return shading_[i]; }
     /// The lights as entries: counts, bounds, the strategy and its build time.
     const EntrySet& entries() const { return entries_; }
 
 private:
-    const std::vector<PunctualLight>* lights_;
     std::vector<ShadingLight> shading_;  ///< per light
     EntrySet entries_;
 };

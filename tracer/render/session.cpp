@@ -46,14 +46,12 @@ bool emits_light(const Scene& scene)
     return false;
 }
 
-EntryReport report(const EntrySet& set, const std::string& spec, std::size_t items, double build_ms, double prepare_ms)
+EntryReport report(const EntrySet& set, const std::string& spec, double prepare_ms)
 {
     EntryReport r;
     r.strategy = spec;
-    r.items = items;
     r.entries = set.size();
     r.culled = set.culled();
-    r.build_ms = build_ms;
     r.prepare_ms = prepare_ms;
     r.structure_ms = set.build_ms();
     if (set.lookup()) r.stats = set.lookup()->stats();
@@ -86,13 +84,13 @@ double RenderResult::per_shading_point(std::uint64_t n) const
 void validate(const RenderJob& job)
 {
     parse_strategy(job.lookups.lights, EntryUse::Lights, "--lights");
-    parse_strategy(job.lookups.decals, EntryUse::Decals, "--decals");
+    if (!job.lookups.decals.empty()) parse_strategy(job.lookups.decals, EntryUse::Decals, "--decals");
     const Frame& f = job.frame;
     if (f.width < 1 || f.height < 1 || f.view_cols < 1 || f.view_rows < 1 || f.full_width() > kMaxFrame || f.full_height() > kMaxFrame)
-        throw Error("frame of " + std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows) + " views of " +
-                    std::to_string(f.width) + "x" + std::to_string(f.height) + ": the whole frame must be 1.." +
-                    std::to_string(kMaxFrame) + " pixels each way");
-    if (!std::isfinite(f.view_offset)) throw Error("view offset: expected a finite number");
+        throw Error("--views " + std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows) + " of --res " + std::to_string(f.width) +
+                    "x" + std::to_string(f.height) + ": the quilt (" + std::to_string(f.full_width()) + "x" +
+                    std::to_string(f.full_height()) + ") must be 1.." + std::to_string(kMaxFrame) + " pixels wide and high");
+    if (!std::isfinite(f.view_offset)) throw Error("--view-offset: expected a finite number");
     if (f.spp < 1) throw Error("samples per pixel: expected at least 1");
     const PixelBounds w = window_of(f);
     if (!(w.x0 >= 0 && w.x0 < w.x1 && w.x1 <= f.full_width() && w.y0 >= 0 && w.y0 < w.y1 && w.y1 <= f.full_height()))
@@ -127,10 +125,17 @@ EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsig
     sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
     sets.lights_ms = clock.ms();
     clock.restart();
-    sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
+    if (!choice.decals.empty()) sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
     sets.decals_ms = clock.ms();
     return sets;
 }
+
+namespace {
+
+/// render(job, sets) after validation.
+RenderResult render_validated(const RenderJob& job, const EntrySets& sets);
+
+}  // namespace
 
 RenderResult render(const RenderJob& job)
 {
@@ -139,7 +144,7 @@ RenderResult render(const RenderJob& job)
     RenderJob loaded = job;
     if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads);
     const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads);
-    RenderResult r = render(loaded, sets);
+    RenderResult r = render_validated(loaded, sets);
     if (!job.scene) {
         r.times.load = loaded.scene->load_ms();
         r.times.bvh = loaded.scene->bvh_ms();
@@ -150,9 +155,16 @@ RenderResult render(const RenderJob& job)
 
 RenderResult render(const RenderJob& job, const EntrySets& sets)
 {
-    Stopwatch total;
     validate(job);
     if (!job.scene) throw Error("render: the job has no loaded scene for its prebuilt entry sets");
+    return render_validated(job, sets);
+}
+
+namespace {
+
+RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
+{
+    Stopwatch total;
     const Scene& scene = job.scene->scene();
     const Frame& f = job.frame;
     const Camera camera = choose_camera(scene, job.camera);
@@ -168,11 +180,8 @@ RenderResult render(const RenderJob& job, const EntrySets& sets)
         r.warnings.push_back(scene.source + ": nothing emits light (no light with intensity, no emissive material): the image is black");
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
-    if (sets.lights)
-        r.lights = report(sets.lights->entries(), job.lookups.lights, scene.lights.size(), sets.lights_ms,
-                          sets.lights->entries().prepare_ms());
-    if (sets.decals)
-        r.decals = report(sets.decals->entries(), job.lookups.decals, scene.decals.size(), sets.decals_ms, sets.decals->prepare_ms());
+    if (sets.lights) r.lights = report(sets.lights->entries(), job.lookups.lights, sets.lights->entries().prepare_ms());
+    if (sets.decals) r.decals = report(sets.decals->entries(), job.lookups.decals, sets.decals->prepare_ms());
 
     RenderSettings settings;
     settings.width = f.full_width();
@@ -197,5 +206,7 @@ RenderResult render(const RenderJob& job, const EntrySets& sets)
     r.times.total = total.ms();
     return r;
 }
+
+}  // namespace
 
 }  // namespace hbig

@@ -60,7 +60,9 @@ private:
 /// The lookup strategies of a render and how to build them.
 struct LookupChoice {
     std::string lights = "hbig";  ///< a registry spec (lookup/registry.h) that serves lights
-    std::string decals = "hbig";  ///< one that serves decals (not built for a scene without decals)
+    /// One that serves decals (not built for a scene without decals); empty:
+    /// no decal structure at all, decals are not applied.
+    std::string decals = "hbig";
     /// Builder, HBIG resolution, sort and hierarchy, Vulkan device, notices;
     /// the bounds and threads are set by the session.
     LookupOptions options;
@@ -96,14 +98,14 @@ struct RenderJob {
 /// What one entry set (lights or decals) cost and holds.
 struct EntryReport {
     std::string strategy = "none";  ///< the spec, "none" when the scene has none of these items
-    std::size_t items = 0, entries = 0, culled = 0;
-    double build_ms = 0;      ///< the whole set: preparation and structure
-    double prepare_ms = 0;    ///< culling, cutting, ordering: the same for every strategy
+    std::size_t entries = 0, culled = 0;
+    double prepare_ms = 0;    ///< culling, cutting, ordering: the same for every strategy (the whole set: PhaseTimes)
     double structure_ms = 0;  ///< the lookup structure alone
     std::optional<LookupStats> stats;  ///< the structure's; none when nothing was built
 };
 
-/// Wall times of a render's phases, in milliseconds.
+/// Wall times of a render's phases, in milliseconds (lights, decals: the
+/// whole entry set, preparation and structure).
 struct PhaseTimes {
     double load = 0, bvh = 0, lights = 0, decals = 0, render = 0, total = 0;
 };
@@ -134,7 +136,8 @@ struct EntrySets {
 };
 
 /// Throws Error for a job that cannot render: a strategy that is unknown
-/// or does not serve its items, a frame or window out of range; RunError
+/// or does not serve its items, a frame or window out of range (messages
+/// name the hbig render options: --views, --res, --view-offset); RunError
 /// when the window's image would not fit in this machine's memory. Runs
 /// before anything is loaded.
 void validate(const RenderJob& job);

@@ -104,7 +104,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     job.integrator = frame.integrator;
     job.threads = frame.threads;
     job.lookups.lights = st.lights;
-    job.lookups.decals = st.decals.empty() ? "hbig" : st.decals;
+    job.lookups.decals = st.decals;  // empty: no decal structure
     job.lookups.options.backend = st.backend;
     job.lookups.options.vk_device = st.vk_device;
     job.lookups.options.hbig = st.hbig;
@@ -114,7 +114,6 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     EntrySets sets;
     for (int r = 0; r < std::max(1, st.build_repeats); ++r) {
         sets = build_entry_sets(s.scene, job.lookups, frame.threads);
-        if (st.decals.empty()) sets.decals.reset();  // no decal lookup asked for
         light_ms.push_back(sets.lights_ms);
         if (sets.decals) decal_ms.push_back(sets.decals_ms);
     }
