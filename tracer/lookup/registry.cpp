@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <optional>
 
 namespace hbig {
 
@@ -73,11 +74,12 @@ std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> 
 
 namespace {
 
-std::string help(bool any, EntryUse use)
+/// The strategies that serve use (every one without a use), for help texts.
+std::string help(std::optional<EntryUse> use)
 {
     std::string out;
     for (const StrategyInfo& row : strategy_table()) {
-        if (!any && !row.serves(use)) continue;
+        if (use && !row.serves(*use)) continue;
         out += out.empty() ? "" : ", ";
         out += row.name;
         if (!row.parameter.empty())
@@ -89,8 +91,8 @@ std::string help(bool any, EntryUse use)
 
 }  // namespace
 
-std::string strategy_help(EntryUse use) { return help(false, use); }
-std::string strategy_help() { return help(true, EntryUse::Lights); }
+std::string strategy_help(EntryUse use) { return help(use); }
+std::string strategy_help() { return help(std::nullopt); }
 
 std::string strategy_table_text()
 {
