@@ -104,6 +104,8 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
         if (sl > 0.0f && std::isfinite(sl)) hit.ns = s / sl;
     }
     if (!mesh.uvs.empty()) hit.uv = b0 * mesh.uvs[tri.x] + b1 * mesh.uvs[tri.y] + b2 * mesh.uvs[tri.z];
+    if (!mesh.uvs1.empty()) hit.uv1 = b0 * mesh.uvs1[tri.x] + b1 * mesh.uvs1[tri.y] + b2 * mesh.uvs1[tri.z];
+    if (!mesh.colors.empty()) hit.color = b0 * mesh.colors[tri.x] + b1 * mesh.colors[tri.y] + b2 * mesh.colors[tri.z];
     // The loader gives tangents only to meshes whose material has a normal map.
     if (const Material& m = scene_.materials[mesh.material]; !mesh.tangents.empty() && m.normal_texture >= 0) {
         const glm::vec4 t = b0 * mesh.tangents[tri.x] + b1 * mesh.tangents[tri.y] + b2 * mesh.tangents[tri.z];

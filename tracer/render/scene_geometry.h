@@ -16,7 +16,9 @@ struct SurfaceHit {
     glm::vec3 p_error;  ///< bound on |p - exact| per axis
     glm::vec3 ng;       ///< unit geometric normal
     glm::vec3 ns;       ///< unit shading normal (interpolated, or ng; normal map applied)
-    glm::vec2 uv{0.0f};
+    glm::vec2 uv{0.0f};   ///< TEXCOORD_0
+    glm::vec2 uv1{0.0f};  ///< TEXCOORD_1
+    glm::vec4 color{1.0f};  ///< COLOR_0 (white without one)
     std::uint32_t material = 0;
     float t = 0;
 };

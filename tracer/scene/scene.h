@@ -54,7 +54,11 @@ struct Material {
 struct TriangleMesh {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  ///< empty: flat shading
-    std::vector<glm::vec2> uvs;      ///< empty: uv = 0
+    std::vector<glm::vec2> uvs;      ///< TEXCOORD_0; empty: uv = 0
+    std::vector<glm::vec2> uvs1;     ///< TEXCOORD_1; empty: uv1 = 0
+    /// COLOR_0 as linear RGBA (RGB gets alpha 1); empty: white. Multiplies
+    /// the base colour and its alpha.
+    std::vector<glm::vec4> colors;
     /// Unit world-space tangent (along +u) and handedness w = +-1, the
     /// bitangent being w * cross(normal, tangent) (along -v, the image's up);
     /// from TANGENT or generated (scene/tangents.h). Empty unless the
