@@ -30,6 +30,7 @@ add_library(hbig_tracer STATIC
   decal/decal_set.cpp
   render/bsdf.cpp
   render/camera.cpp
+  render/environment.cpp
   render/integrator.cpp
   render/light_set.cpp
   render/renderer.cpp

@@ -29,12 +29,12 @@ namespace {
 
 struct RenderOptions {
     std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", light_sampling = "all", cropwindow, pixelbounds,
-                                 aov = "all", stats, views = "1x1", shadows = "on";
+                                 aov = "all", stats, views = "1x1", shadows = "on", env, env_color;
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
     int spp = 16, max_depth = 5;
     std::uint64_t seed = 0;
-    float cutoff = kDefaultLightCutoff, view_offset = 0.1f;
+    float cutoff = kDefaultLightCutoff, view_offset = 0.1f, env_intensity = 1.0f;
     bool quiet = false, half = false, shade_candidates = false;
 };
 
@@ -54,6 +54,25 @@ std::pair<int, int> parse_size(const std::string& s, const char* what, int limit
         throw Error(std::string(what) + " '" + s + "': expected " + (std::string(what) == "--views" ? "CxR" : "WxH") +
                          " with 1 <= each <= " + std::to_string(limit));
     return {w, h};
+}
+
+/// "R,G,B": three finite non-negative numbers.
+glm::vec3 parse_color(const std::string& s, const char* what)
+{
+    glm::vec3 c(0.0f);
+    std::size_t start = 0;
+    for (int k = 0; k < 3; ++k) {
+        const std::size_t end = k < 2 ? s.find(',', start) : s.size();
+        float v = 0;
+        const char* b = s.data() + start;
+        const char* e = end == std::string::npos ? s.data() + s.size() : s.data() + end;
+        const auto [p, ec] = std::from_chars(b, e, v);
+        if (end == std::string::npos || ec != std::errc() || p != e || !std::isfinite(v) || v < 0)
+            throw Error(std::string(what) + " '" + s + "': expected R,G,B (three finite non-negative numbers)");
+        c[k] = v;
+        start = end + 1;
+    }
+    return c;
 }
 
 /// The pixel window from --cropwindow (fractions, pbrt's rounding) or --pixelbounds.
@@ -157,6 +176,9 @@ RenderJob make_job(const RenderOptions& o)
     job.lookups.light_cutoff = o.cutoff;
     job.lookups.options = o.lookup;
     job.lookups.options.notice = o.quiet ? nullptr : &print_notice;
+    job.environment.file = o.env;
+    if (!o.env_color.empty()) job.environment.color = parse_color(o.env_color, "--env-color");
+    job.environment.intensity = o.env_intensity;
     return job;
 }
 
@@ -167,7 +189,9 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
     const PixelBounds& w = r.image.bounds;
     std::cerr << std::fixed << std::setprecision(3) << "hbig render: wrote " << o.output << " (" << w.width() << "x" << w.height()
               << (job.frame.view_cols * job.frame.view_rows > 1 ? ", quilt of " + o.views + " views" : std::string()) << ", " << o.spp
-              << " spp, " << r.lights.entries << " of " << r.lights_in_scene << " lights, " << o.lights << ")\n"
+              << " spp, " << r.lights.entries << " of " << r.lights_in_scene << " lights, " << o.lights
+              << (r.directional_lights ? ", " + std::to_string(r.directional_lights) + " directional" : std::string())
+              << (r.environment.empty() ? std::string() : ", environment " + r.environment) << ")\n"
               << "hbig render: time load " << r.times.load / 1000 << "s, bvh " << r.times.bvh / 1000 << "s, lights "
               << r.times.lights / 1000 << "s, render " << r.times.render / 1000 << "s, write " << write_ms / 1000 << "s, total "
               << total_ms / 1000 << "s; " << std::setprecision(2) << r.per_shading_point(c.candidates) << " candidates, "
@@ -240,6 +264,13 @@ void add_render_command(CLI::App& app, int& status)
         ->capture_default_str();
     r->add_option("--light-sampling", o->light_sampling, "NEE to every light in range, or to one chosen by its estimated contribution")
         ->check(CLI::IsMember({"all", "one"}))
+        ->capture_default_str();
+    r->add_option("--env", o->env,
+                  "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "
+                  "down -Z), importance-sampled");
+    r->add_option("--env-color", o->env_color, "Environment light of one colour R,G,B (instead of --env)");
+    r->add_option("--env-intensity", o->env_intensity, "Scale of the environment's radiance")
+        ->check(CLI::Range(0.0f, 1e30f))
         ->capture_default_str();
     r->add_option("--light-cutoff", o->cutoff, "Radius of a light without range: sqrt(max(color * intensity) / cutoff)")
         ->check(CLI::Range(1e-9f, 1e9f))

@@ -40,7 +40,9 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
     meta.ints = {{"samplesPerPixel", job.frame.spp},
                  {"hbig:maxDepth", job.integrator.max_depth},
                  {"hbig:lightCount", int(r.lights_in_scene)},
-                 {"hbig:lightEntries", int(r.lights.entries)}};
+                 {"hbig:lightEntries", int(r.lights.entries)},
+                 {"hbig:directionalLights", int(r.directional_lights)}};
+    if (!r.environment.empty()) meta.floats.push_back({"hbig:environmentIntensity", job.environment.intensity});
     if (decals)
         meta.ints.insert(meta.ints.end(), {{"hbig:decalCount", int(r.decals_in_scene)},
                                            {"hbig:decalEntries", int(r.decals.entries)},
@@ -50,6 +52,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                     {"hbig:camera", r.camera},
                     {"hbig:lights", job.lookups.lights},
                     {"hbig:lightSampling", light_sampling_name(job.integrator.light_sampling)},
+                    {"hbig:environment", r.environment.empty() ? std::string("none") : r.environment},
                     {"hbig:views", views_name(job.frame)},
                     {"hbig:shadows", job.integrator.shadows ? "on" : "off"},
                     {"hbig:shadeCandidates", job.integrator.shade_candidates ? "on" : "off"},
@@ -82,6 +85,8 @@ std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLaye
     if (layers.lights) {
         add(image.candidates, {"LightCandidates"});
         add(image.in_range, {"LightsInRange"});
+        if (!image.sun.empty()) add(image.sun, {"Sun.R", "Sun.G", "Sun.B"});
+        if (!image.environment.empty()) add(image.environment, {"Environment.R", "Environment.G", "Environment.B"});
     }
     if (layers.decals && !image.decals.empty()) {
         add(image.decals, {"Decals"});

@@ -19,6 +19,8 @@ namespace hbig {
 
 /// Which data layers to write next to the beauty.
 struct ExrLayers {
+    /// lights: LightCandidates, LightsInRange, and Sun.RGB / Environment.RGB
+    /// when the image has them.
     bool albedo = true, normal = true, depth = true, lights = true;
     bool decals = true;  ///< Decals, DecalsDropped (written only when the image has them)
     /// Beauty as half floats, values clamped to +-65504 (data layers stay float).

@@ -39,6 +39,8 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["max_depth"] = job.integrator.max_depth;
     j["triangles"] = r.triangles;
     j["lights"] = r.lights_in_scene;
+    j["directional_lights"] = r.directional_lights;
+    j["environment"] = r.environment.empty() ? "none" : r.environment;
     j["light_entries"] = r.lights.entries;
     j["lights_culled"] = r.lights.culled;
     j["lookup_bytes"] = ls ? ls->memory_bytes : 0;

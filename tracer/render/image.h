@@ -24,6 +24,11 @@ struct RenderImage {
     /// Decals applied / dropped by a lossy lookup at the first hit, averaged
     /// over samples; empty when the scene has no decals.
     std::vector<float> decals, decals_dropped;
+    /// Direct light at the first hit from the directional lights, and from
+    /// the environment (the environment itself where a sample missed), 3 per
+    /// pixel averaged over samples; empty when the scene has no directional
+    /// light / the render no environment.
+    std::vector<float> sun, environment;
 };
 
 }  // namespace hbig

@@ -4,6 +4,7 @@
 #include "scene/light.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace hbig {
 namespace {
@@ -12,6 +13,13 @@ constexpr int kRouletteDepth = 2;        // bounces before Russian roulette star
 constexpr float kShadowEnd = 1.0f - 1e-4f;  // shadow rays stop just short of the light
 
 float weight(glm::vec3 c) { return c.r + c.g + c.b; }
+
+/// Veach's power heuristic (beta = 2) for the strategy with density a against b.
+float power_heuristic(float a, float b)
+{
+    const float a2 = a * a, b2 = b * b;
+    return a2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
 
 /// The material's values at a hit, textures applied.
 struct ShadingValues {
@@ -53,6 +61,43 @@ bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
 {
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
     return !geometry_.occluded(o, target - o, kShadowEnd);
+}
+
+bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w) const
+{
+    return !geometry_.occluded(offset_ray_origin(hit, w), w, std::numeric_limits<float>::infinity());
+}
+
+void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
+                                 PathCounters& counters, glm::vec3& sun, glm::vec3& env) const
+{
+    for (const DirectionalLight& l : scene_.directional_lights) {
+        const glm::vec3 wi = -l.direction;
+        const float cos_s = glm::dot(hit.ns, wi);
+        if (!(glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f)) continue;
+        const glm::vec3 c = bsdf.f(wo, wi) * l.irradiance * cos_s;
+        if (!(weight(c) > 0.0f)) continue;
+        if (settings_.shadows) {
+            ++counters.shadow_rays;
+            if (!escapes(hit, wi)) continue;
+        }
+        sun += c;
+    }
+    const Environment* e = lookups_.environment;
+    if (!e || e->black()) return;
+    const float u0 = rng.uniform(), u1 = rng.uniform();
+    const EnvironmentSample s = e->sample(u0, u1);
+    if (!(s.pdf > 0.0f)) return;
+    const float cos_s = glm::dot(hit.ns, s.wi);
+    if (!(glm::dot(hit.ng, s.wi) > 0.0f && cos_s > 0.0f)) return;
+    const glm::vec3 c = bsdf.f(wo, s.wi) * s.radiance * cos_s;
+    if (!(weight(c) > 0.0f)) return;
+    if (settings_.shadows) {
+        ++counters.shadow_rays;
+        if (!escapes(hit, s.wi)) return;
+    }
+    const float w = mis ? power_heuristic(s.pdf, bsdf.pdf(wo, s.wi)) : 1.0f;
+    env += c * (w / s.pdf);
 }
 
 glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
@@ -120,9 +165,18 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     PathSample out;
     Ray ray = camera_ray;
     glm::vec3 beta(1.0f);
+    float bsdf_pdf = 0.0f;  // density of the BSDF sample that made ray; 0 for the camera ray
     for (int depth = 0;; ++depth) {
         SurfaceHit hit;
-        if (!geometry_.intersect(ray, hit)) break;
+        if (!geometry_.intersect(ray, hit)) {
+            if (const Environment* e = lookups_.environment) {
+                const glm::vec3 L = e->radiance(ray.direction);
+                const float w = bsdf_pdf > 0.0f ? power_heuristic(bsdf_pdf, e->pdf(ray.direction)) : 1.0f;
+                out.radiance += beta * L * w;
+                if (depth == 0) out.environment = L;
+            }
+            break;
+        }
         const glm::vec3 wo = -ray.direction;
         // Shade the side the ray arrived from.
         if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
@@ -137,7 +191,11 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
                                                                     : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
-        const glm::vec3 direct = direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
+        glm::vec3 direct = direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
+        glm::vec3 sun(0.0f), env(0.0f);
+        if (!scene_.directional_lights.empty() || lookups_.environment)
+            infinite_lights(hit, wo, bsdf, rng, depth < settings_.max_depth, counters, sun, env);
+        direct += sun + env;
         ++counters.shading_points;
         counters.candidates += candidates;
         counters.in_range += in_range;
@@ -150,6 +208,8 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             out.in_range = in_range;
             out.decals = decals.applied;
             out.decals_dropped = decals.dropped;
+            out.sun = sun;
+            out.environment = env;
         }
         out.radiance += beta * v.emission;
         out.radiance += beta * direct;
@@ -159,6 +219,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         const std::optional<BsdfSample> s = bsdf.sample(wo, u0, u1, u2);
         if (!s || glm::dot(s->wi, hit.ng) <= 0.0f) break;
         beta *= s->f * (glm::dot(s->wi, hit.ns) / s->pdf);
+        bsdf_pdf = s->pdf;
         if (depth >= kRouletteDepth) {
             const float q = std::min(1.0f, std::max({beta.r, beta.g, beta.b}));
             if (!(rng.uniform() < q)) break;

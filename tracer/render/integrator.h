@@ -8,9 +8,18 @@
 // in range with a non-zero contribution. Attenuation clamp(1-(d/r)^4,0,1)/d^2
 // times the spot falloff. max_depth 0 is direct light at the first hit only.
 // Russian roulette from the third bounce on.
+//
+// Directional lights and the environment are never lookup entries: at every
+// hit, in both light-sampling modes, each directional light gets one shadow
+// ray and the environment one importance-sampled direction, weighted by the
+// power heuristic against BSDF sampling; a BSDF-sampled ray that leaves the
+// scene adds the environment with the matching weight (a camera ray that
+// misses sees it unweighted). At the last bounce (depth = max_depth) no BSDF
+// ray follows, so the environment's sample has weight 1 there.
 #pragma once
 
 #include "decal/decal_set.h"
+#include "render/environment.h"
 #include "render/camera.h"
 #include "render/light_set.h"
 #include "render/rng.h"
@@ -28,6 +37,9 @@ enum class LightSampling { All, One };
 struct SceneLookups {
     const LightSet* lights = nullptr;
     const DecalSet* decals = nullptr;
+    /// The environment light, sampled at every hit (not a lookup structure,
+    /// carried with them); nullptr: black.
+    const Environment* environment = nullptr;
 };
 
 struct IntegratorSettings {
@@ -51,6 +63,9 @@ struct PathSample {
     float depth = 0;                       ///< first hit's camera depth
     std::uint32_t candidates = 0, in_range = 0;  ///< at the first hit
     std::uint32_t decals = 0, decals_dropped = 0;  ///< at the first hit: decals applied, dropped by a lossy lookup
+    /// The first hit's direct light from directional lights, and from the
+    /// environment (or the environment itself when the camera ray misses).
+    glm::vec3 sun{0.0f}, environment{0.0f};
 };
 
 /// Counters summed over samples (order-independent integers).
@@ -83,7 +98,13 @@ private:
     /// the list holds every candidate).
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
                            PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
+    /// NEE at a hit to the directional lights (into sun) and the environment
+    /// (into env); mis: weight the environment's sample against BSDF sampling.
+    void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
+                         PathCounters& counters, glm::vec3& sun, glm::vec3& env) const;
     bool visible(const SurfaceHit& hit, glm::vec3 target) const;
+    /// True when a ray from the hit along the unit direction w leaves the scene.
+    bool escapes(const SurfaceHit& hit, glm::vec3 w) const;
 
     const Scene& scene_;
     const SceneGeometry& geometry_;

@@ -15,7 +15,7 @@ namespace {
 constexpr int kTile = 16;
 
 struct Accumulator {
-    glm::vec3 radiance{0.0f}, albedo{0.0f}, normal{0.0f};
+    glm::vec3 radiance{0.0f}, albedo{0.0f}, normal{0.0f}, sun{0.0f}, environment{0.0f};
     double depth = 0;
     std::uint32_t hits = 0;
     std::uint64_t candidates = 0, in_range = 0;
@@ -54,6 +54,8 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         img.decals.assign(pixels, 0.0f);
         img.decals_dropped.assign(pixels, 0.0f);
     }
+    if (!scene.directional_lights.empty()) img.sun.assign(pixels * 3, 0.0f);
+    if (lookups.environment) img.environment.assign(pixels * 3, 0.0f);
 
     const Integrator integrator(scene, geometry, lookups, settings.integrator);
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
@@ -85,6 +87,8 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                     acc.in_range += ps.in_range;
                     acc.decals += ps.decals;
                     acc.decals_dropped += ps.decals_dropped;
+                    acc.sun += ps.sun;
+                    acc.environment += ps.environment;
                     if (ps.hit) {
                         ++acc.hits;
                         acc.albedo += ps.albedo;
@@ -99,6 +103,8 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                     img.rgba[i * 4 + std::size_t(c)] = acc.radiance[c] * inv;
                     img.albedo[i * 3 + std::size_t(c)] = acc.albedo[c] * inv_hits;
                     img.normal[i * 3 + std::size_t(c)] = acc.normal[c] * inv_hits;
+                    if (!img.sun.empty()) img.sun[i * 3 + std::size_t(c)] = acc.sun[c] * inv;
+                    if (!img.environment.empty()) img.environment[i * 3 + std::size_t(c)] = acc.environment[c] * inv;
                 }
                 img.rgba[i * 4 + 3] = float(acc.hits) * inv;
                 img.depth[i] = acc.hits ? float(acc.depth / double(acc.hits)) : std::numeric_limits<float>::infinity();

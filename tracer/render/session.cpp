@@ -33,15 +33,18 @@ PixelBounds window_of(const Frame& f)
     return f.window.width() > 0 ? f.window : PixelBounds{0, f.full_width(), 0, f.full_height()};
 }
 
-/// True when something in scene gives light: a punctual light with some
-/// intensity, or a mesh whose material emits.
+bool positive(glm::vec3 c) { return c.r > 0.0f || c.g > 0.0f || c.b > 0.0f; }
+
+/// True when something in scene gives light: a punctual or directional
+/// light with some intensity, or a mesh whose material emits.
 bool emits_light(const Scene& scene)
 {
     for (const PunctualLight& l : scene.lights)
-        if (l.intensity.r > 0.0f || l.intensity.g > 0.0f || l.intensity.b > 0.0f) return true;
+        if (positive(l.intensity)) return true;
+    for (const DirectionalLight& l : scene.directional_lights)
+        if (positive(l.irradiance)) return true;
     for (const TriangleMesh& m : scene.meshes) {
-        const glm::vec3 e = scene.materials[m.material].emissive;
-        if (e.r > 0.0f || e.g > 0.0f || e.b > 0.0f) return true;
+        if (positive(scene.materials[m.material].emissive)) return true;
     }
     return false;
 }
@@ -100,6 +103,12 @@ void validate(const RenderJob& job)
     if (!(job.lookups.light_cutoff > 0.0f) || !std::isfinite(job.lookups.light_cutoff))
         throw Error("light cutoff: expected a positive finite number");
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
+    const EnvironmentChoice& env = job.environment;
+    if (!env.file.empty() && env.color) throw Error("--env and --env-color: give one environment, not both");
+    if (env.color && !(std::isfinite(env.color->r) && std::isfinite(env.color->g) && std::isfinite(env.color->b) &&
+                       env.color->r >= 0 && env.color->g >= 0 && env.color->b >= 0))
+        throw Error("--env-color: expected three finite non-negative numbers");
+    if (!std::isfinite(env.intensity) || env.intensity < 0) throw Error("--env-intensity: expected a finite non-negative number");
     check_image_memory(w);
 }
 
@@ -114,6 +123,14 @@ Camera choose_camera(const Scene& scene, const std::string& wanted)
     std::string names;
     for (const Camera& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
     throw Error(scene.source + ": no camera '" + wanted + "' (cameras: " + (names.empty() ? "none" : names) + ")");
+}
+
+std::shared_ptr<const Environment> make_environment(const EnvironmentChoice& choice, std::vector<std::string>* warnings)
+{
+    if (choice.loaded) return choice.loaded;
+    if (!choice.file.empty()) return Environment::load(choice.file, choice.intensity, warnings);
+    if (choice.color) return Environment::constant(*choice.color * choice.intensity);
+    return nullptr;
 }
 
 EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads)
@@ -146,7 +163,7 @@ RenderResult render(const RenderJob& job)
     const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads);
     RenderResult r = render_validated(loaded, sets);
     if (!job.scene) {
-        r.times.load = loaded.scene->load_ms();
+        r.times.load += loaded.scene->load_ms();
         r.times.bvh = loaded.scene->bvh_ms();
     }
     r.times.total = total.ms();
@@ -176,8 +193,14 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.lights_in_scene = scene.lights.size();
     r.decals_in_scene = scene.decals.size();
     r.warnings = scene.warnings;
-    if (!emits_light(scene))
-        r.warnings.push_back(scene.source + ": nothing emits light (no light with intensity, no emissive material): the image is black");
+    r.directional_lights = scene.directional_lights.size();
+    Stopwatch env_clock;
+    const std::shared_ptr<const Environment> env = make_environment(job.environment, &r.warnings);
+    r.times.load += env_clock.ms();
+    if (env) r.environment = env->description();
+    if (!emits_light(scene) && (!env || env->black()))
+        r.warnings.push_back(scene.source +
+                             ": nothing emits light (no light with intensity, no emissive material, no environment): the image is black");
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
     if (sets.lights) r.lights = report(sets.lights->entries(), job.lookups.lights, sets.lights->entries().prepare_ms());
@@ -201,7 +224,9 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.world_to_camera = unshifted.world_to_camera();
     r.world_to_ndc = unshifted.world_to_ndc();
     Stopwatch clock;
-    r.image = render_image(scene, job.scene->geometry(), sets.lookups(), views, settings, r.counters);
+    SceneLookups lookups = sets.lookups();
+    lookups.environment = env.get();
+    r.image = render_image(scene, job.scene->geometry(), lookups, views, settings, r.counters);
     r.times.render = clock.ms();
     r.times.total = total.ms();
     return r;

@@ -12,6 +12,7 @@
 #include "decal/decal_set.h"
 #include "embree/embree.h"
 #include "render/camera.h"
+#include "render/environment.h"
 #include "render/image.h"
 #include "render/integrator.h"
 #include "render/light_set.h"
@@ -83,12 +84,24 @@ struct Frame {
     int full_height() const { return height * view_rows; }
 };
 
+/// The environment light (DESIGN.md §6): a lat-long image or a constant
+/// colour, times intensity; neither: none (black).
+struct EnvironmentChoice {
+    std::filesystem::path file;      ///< --env: OpenEXR or Radiance .hdr
+    std::optional<glm::vec3> color;  ///< --env-color
+    float intensity = 1.0f;          ///< --env-intensity
+    /// One loaded before (renders many times over); wins over file and color.
+    std::shared_ptr<const Environment> loaded;
+    bool empty() const { return file.empty() && !color && !loaded; }
+};
+
 struct RenderJob {
     std::filesystem::path scene_file;            ///< loaded when scene is null
     std::shared_ptr<const PreparedScene> scene;  ///< a scene loaded before (rendered many times)
     std::string camera;  ///< a camera's name or index; empty: the first, or one framing the scene
     Frame frame;
     LookupChoice lookups;
+    EnvironmentChoice environment;
     IntegratorSettings integrator;
     unsigned threads = 0;  ///< for the BVH, the lookup builds and the render; 0: all cores
     /// Called now and then with the fraction done (never concurrently).
@@ -107,7 +120,8 @@ struct EntryReport {
 /// Wall times of a render's phases, in milliseconds (lights, decals: the
 /// whole entry set, preparation and structure).
 struct PhaseTimes {
-    double load = 0, bvh = 0, lights = 0, decals = 0, render = 0, total = 0;
+    double load = 0;  ///< the scene, and the environment image
+    double bvh = 0, lights = 0, decals = 0, render = 0, total = 0;
 };
 
 struct RenderResult {
@@ -120,6 +134,8 @@ struct RenderResult {
     /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).
     glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};
     std::size_t triangles = 0, lights_in_scene = 0, decals_in_scene = 0;
+    std::size_t directional_lights = 0;
+    std::string environment;  ///< Environment::description(); empty: none
     /// The scene loader's, and one when nothing in the scene emits light.
     std::vector<std::string> warnings;
     /// n per shading point (0 without shading points).
@@ -148,6 +164,10 @@ Camera choose_camera(const Scene& scene, const std::string& wanted);
 
 /// Builds the job's entry sets over scene with threads.
 EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads);
+
+/// The job's environment: choice.loaded, or loaded from its file (throws
+/// Error naming it), or the constant colour; nullptr for none.
+std::shared_ptr<const Environment> make_environment(const EnvironmentChoice& choice, std::vector<std::string>* warnings);
 
 /// Validates, loads (or takes job.scene), builds the entry sets and renders.
 /// Throws Error for bad input, RunError when the run fails.

@@ -404,21 +404,33 @@ private:
         if (index < 0 || std::size_t(index) >= m_.lights.size())
             fail(path + ".light", "index " + std::to_string(index) + " out of range (" + std::to_string(m_.lights.size()) + " defined)");
         const tinygltf::Light& l = m_.lights[std::size_t(index)];
-        if (l.type != "point" && l.type != "spot") {
-            warn(path, "light type '" + l.type + "' skipped (only point and spot lights have a range)");
+        if (l.type != "point" && l.type != "spot" && l.type != "directional") {
+            warn(path, "light type '" + l.type + "' skipped (point, spot and directional lights only)");
+            return;
+        }
+        glm::vec3 color(1.0f);
+        if (l.color.size() == 3) color = glm::vec3(float(l.color[0]), float(l.color[1]), float(l.color[2]));
+        const glm::dvec3 dir = -glm::dvec3(world[2]);
+        const double len = glm::length(dir);
+        if (l.type == "directional") {
+            DirectionalLight sun;
+            sun.name = l.name;
+            sun.path = at("nodes", node);
+            sun.irradiance = color * float(l.intensity);
+            if (!finite(sun.irradiance) || !(len > 0) || !std::isfinite(len))
+                fail(at("nodes", node), "light direction or intensity is not finite");
+            sun.direction = glm::vec3(dir / len);
+            if (l.range > 0) warn(path, "a directional light's range is ignored");
+            s_.directional_lights.push_back(sun);
             return;
         }
         PunctualLight out;
         out.name = l.name;
         out.path = at("nodes", node);
         out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
-        glm::vec3 color(1.0f);
-        if (l.color.size() == 3) color = glm::vec3(float(l.color[0]), float(l.color[1]), float(l.color[2]));
         out.intensity = color * float(l.intensity);
         out.range = float(l.range);
         out.position = glm::vec3(world[3]);
-        const glm::dvec3 dir = -glm::dvec3(world[2]);
-        const double len = glm::length(dir);
         if (!finite(out.position) || !finite(out.intensity) || !(len > 0) || !std::isfinite(len))
             fail(at("nodes", node), "light position, direction or intensity is not finite");
         out.direction = glm::vec3(dir / len);

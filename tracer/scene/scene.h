@@ -91,13 +91,23 @@ struct PunctualLight {
     std::string path;                          ///< e.g. "nodes[7]"
 };
 
+/// A KHR_lights_punctual directional light (a sun) in world space: infinite,
+/// never a lookup entry; every shading point samples it (one shadow ray).
+struct DirectionalLight {
+    std::string name;
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  ///< unit, the way the light travels (the node's -Z)
+    glm::vec3 irradiance{1.0f};              ///< color * intensity (lux) on a surface facing it
+    std::string path;                        ///< e.g. "nodes[7]"
+};
+
 struct Scene {
     std::string source;  ///< the file it came from
     std::vector<TriangleMesh> meshes;
     std::vector<Material> materials;  ///< at least one (the glTF default material last)
     std::vector<Texture> textures;
     std::vector<Camera> cameras;
-    std::vector<PunctualLight> lights;
+    std::vector<PunctualLight> lights;  ///< point and spot: the lookup's entries
+    std::vector<DirectionalLight> directional_lights;
     std::vector<Decal> decals;  ///< valid HBIG_decal nodes, in visit order (decal/decal.h)
     std::vector<std::string> warnings;  ///< things skipped, one line each
     /// Box of all vertices; empty scene: the unit cube.
