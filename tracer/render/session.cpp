@@ -196,7 +196,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.directional_lights = scene.directional_lights.size();
     Stopwatch env_clock;
     const std::shared_ptr<const Environment> env = make_environment(job.environment, &r.warnings);
-    r.times.load += env_clock.ms();
+    if (!job.environment.loaded && !job.environment.file.empty()) r.times.load += env_clock.ms();  // an image read now
     if (env) r.environment = env->description();
     if (!emits_light(scene) && (!env || env->black()))
         r.warnings.push_back(scene.source +
