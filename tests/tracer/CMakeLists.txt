@@ -13,3 +13,4 @@ hbig_add_suite(tracer_normal_map_test SOURCES normal_map_test.cpp LIBS tracer_te
 hbig_add_suite(tracer_quilt_test SOURCES quilt_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_session_test SOURCES session_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_infinite_lights_test SOURCES infinite_lights_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_output_test SOURCES output_test.cpp LIBS tracer_test_support LABELS badinput)

@@ -210,8 +210,9 @@ int run_render(const RenderOptions& o)
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
     validate(job);
-    if (std::filesystem::path(o.output).extension() != ".exr") throw Error(o.output + ": the output must end in .exr");
     AtomicOutput out(o.output);  // an unwritable output fails now, before any work
+    if (!out.direct() && std::filesystem::path(o.output).extension() != ".exr")
+        throw Error(o.output + ": the output must end in .exr (or be -, a device or a pipe)");
 
     Progress progress(o.quiet);
     job.progress = [&progress](double f) { progress(f); };

@@ -135,7 +135,7 @@ std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLaye
     for (const auto& [k, m] : metadata.matrices) spec.attribute(k, OIIO::TypeMatrix44, glm::value_ptr(m));
 
     const std::string& path = out.temp_path();
-    auto file = OIIO::ImageOutput::create(path);
+    auto file = OIIO::ImageOutput::create("openexr");  // by name: the temporary of `-` has no extension
     if (!file) throw OutputError(out.target().string() + ": cannot write EXR (" + OIIO::geterror() + ")");
     if (!file->open(path, spec) || !file->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !file->close())
         throw OutputError(out.target().string() + ": cannot write EXR (" + file->geterror() + ")");

@@ -1,7 +1,11 @@
 // util/atomic_file.h - an output file is written whole or not at all
-// (DESIGN.md §9): the writer fills a temporary file beside the target, which
-// is renamed onto the target on commit() and removed otherwise. The one
-// writer of every file the project makes (images, scenes, tables, JSON).
+// (DESIGN.md §9). The writer fills a temporary file; commit() flushes it to
+// disk (fsync) and renames it onto the target, or, for a target that is not
+// a regular file (a device such as /dev/null, a pipe, `-` for standard
+// output), copies it there, never replacing the node. Any failure leaves the
+// old target intact and removes the temporary file, as does SIGINT, SIGTERM,
+// SIGHUP or a crash signal while it exists. The one writer of every file the
+// project makes (images, scenes, tables, JSON).
 #pragma once
 
 #include <filesystem>
@@ -22,8 +26,9 @@ public:
 class AtomicOutput {
 public:
     /// Creates the temporary file now, so an unwritable target fails before
-    /// any work; its name keeps target's extension (writers that pick the
-    /// format by extension still work). Throws OutputError naming target.
+    /// any work: beside the target (its symlink resolved), or in the
+    /// temporary folder for a non-regular target. Its name keeps target's
+    /// extension. Throws OutputError naming target.
     explicit AtomicOutput(std::filesystem::path target);
     ~AtomicOutput();
     AtomicOutput(const AtomicOutput&) = delete;
@@ -32,15 +37,22 @@ public:
     /// The temporary file to write.
     const std::string& temp_path() const { return temp_; }
     const std::filesystem::path& target() const { return target_; }
+    /// True for `-` and for a target that is a character device, a pipe or a
+    /// socket (a block device is refused).
+    bool direct() const { return direct_; }
     /// Writes data into the temporary file (replacing what was there).
     void write(std::string_view data);
-    /// Renames the temporary file onto the target; throws OutputError.
+    /// Syncs the temporary file and renames it onto the target (or copies it
+    /// to a non-regular target); throws OutputError, the target unchanged.
     void commit();
 
 private:
-    std::filesystem::path target_;
+    void copy_to_target();
+
+    std::filesystem::path target_, final_;  ///< as given; the file renamed onto (symlink resolved)
     std::string temp_;
-    bool committed_ = false;
+    bool direct_ = false, committed_ = false;
+    int slot_ = -1;  ///< in the signal-cleanup table
 };
 
 /// Writes data to path whole or not at all (an AtomicOutput written and
