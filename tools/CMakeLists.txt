@@ -5,6 +5,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hbig/bench
 add_executable(hbig
   hbig/main.cpp
   hbig/lookup_options.cpp
+  hbig/option_checks.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp
   hbig/scene_cmd.cpp

@@ -1,6 +1,7 @@
 // hbig - the command-line program: render, scene, query, bench (DESIGN.md §8).
 #include <hbig/error.h>
 #include "commands.h"
+#include "option_checks.h"
 
 #include "lookup/registry.h"
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv)
     hbig::add_bench_command(app, status);
     hbig::add_render_command(app, status);
     hbig::add_scene_command(app, status);
+    hbig::add_number_checks(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
