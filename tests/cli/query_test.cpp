@@ -189,6 +189,24 @@ TEST(QueryOptions, BadOptionsExitTwo)
     EXPECT_EQ(run_hbig("frobnicate", dir).status, 2);
 }
 
+TEST(QueryOptions, ADenseGridTooLargeIsRefusedBeforeAllocating)
+{
+    // 64 boxes each over the whole grid: 64 * 512^3 cell entries, more
+    // than 2^32 (and than this machine's memory); refused up front, like
+    // the HBIG's sizes, not an out-of-memory crash.
+    const fs::path dir = scratch_dir("grid_size");
+    std::string boxes;
+    for (int i = 0; i < 64; ++i) boxes += "0 0 0 1 1 1\n";
+    write_text(dir / "b.txt", boxes);
+    write_text(dir / "p.txt", "0.5 0.5 0.5\n");
+    const RunResult r = run_hbig("query --boxes '" + (dir / "b.txt").string() + "' --points '" + (dir / "p.txt").string() +
+                                     "' --strategy grid:512",
+                                 dir);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("grid:512"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "");
+}
+
 TEST(QueryOptions, HelpListsEveryOption)
 {
     const fs::path dir = scratch_dir("help");

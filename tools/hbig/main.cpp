@@ -9,6 +9,7 @@
 #include <hbig/grid.h>
 
 #include <iostream>
+#include <new>
 
 int main(int argc, char** argv)
 {
@@ -33,6 +34,9 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         std::cerr << "hbig: " << e.what() << " (see hbig --help)\n";
         return hbig::kExitInput;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "hbig: out of memory (an allocation this machine could not give; try a smaller --res, resolution or scene)\n";
+        return hbig::kExitFailure;
     } catch (const std::exception& e) {  // the exit status is decided here only (hbig/error.h)
         std::cerr << "hbig: " << e.what() << "\n";
         return hbig::exit_status(e);

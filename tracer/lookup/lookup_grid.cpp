@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <unistd.h>
 #include <utility>
 
 namespace hbig {
@@ -77,8 +78,21 @@ private:
                 r.hi[a] = slab_of(b.hi[a], bounds_.lo[a], inv_[a], n_);
             }
         });
-        // Count per cell, slice-parallel (each slice owns its cells), then prefix sums.
+        // The size is known before anything large is allocated: refused,
+        // like the HBIG's, beyond this machine's memory.
         const std::size_t cells = std::size_t(n_) * n_ * n_;
+        double listed = 0;
+        for (const CellRange& r : ranges)
+            if (!r.culled)
+                listed += double(r.hi[0] - r.lo[0] + 1) * double(r.hi[1] - r.lo[1] + 1) * double(r.hi[2] - r.lo[2] + 1);
+        const double need = double(cells + 1) * double(sizeof(std::uint64_t) + sizeof(std::uint32_t)) + listed * sizeof(std::uint32_t);
+        const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+        if (have > 0 && need > have)
+            throw Error(name_ + " of " + std::to_string(entries.size()) + " entries needs " + mib_string(need) + ", more than the " +
+                        mib_string(have) + " of memory this machine has");
+        if (listed > double(0xFFFFFFFFull))
+            throw Error(name_ + " would hold " + std::to_string(std::uint64_t(listed)) + " cell entries, more than 2^32 - 1");
+        // Count per cell, slice-parallel (each slice owns its cells), then prefix sums.
         std::vector<std::uint64_t> count(cells + 1, 0);
         tbb::parallel_for(std::uint32_t(0), n_, [&](std::uint32_t z) {
             for_each_in_slice(ranges, z, [&](std::size_t c, std::uint32_t) { ++count[c]; });
