@@ -19,6 +19,7 @@ add_library(hbig_tracer STATIC
   embree/embree.cpp
   scene/decal.cpp
   scene/decal_gltf.cpp
+  scene/gltf_accessor.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
   scene/gltf_validate.cpp

@@ -10,9 +10,12 @@ namespace hbig {
 PerspectiveCamera::PerspectiveCamera(const Camera& camera, int width, int height)
     : camera_to_world_(camera.camera_to_world),
       world_to_camera_(glm::inverse(camera.camera_to_world)),
+      ortho_(camera.projection == Projection::Orthographic),
       tan_half_(std::tan(0.5f * camera.yfov)),
       aspect_(float(width) / float(height)),
-      znear_(camera.znear > 0 ? camera.znear : 0.01f),
+      znear_(ortho_ ? camera.znear : camera.znear > 0 ? camera.znear : 0.01f),
+      ymag_(camera.ymag),
+      zfar_(camera.zfar > camera.znear ? camera.zfar : camera.znear + 1.0f),
       width_(width),
       height_(height)
 {
@@ -20,6 +23,12 @@ PerspectiveCamera::PerspectiveCamera(const Camera& camera, int width, int height
 
 Ray PerspectiveCamera::generate(float x, float y) const
 {
+    if (ortho_) {
+        const float sx = (2.0f * x / float(width_) - 1.0f) * ymag_ * aspect_;
+        const float sy = (1.0f - 2.0f * y / float(height_)) * ymag_;
+        const glm::vec3 d = glm::normalize(glm::vec3(camera_to_world_ * glm::vec4(0.0f, 0.0f, -1.0f, 0.0f)));
+        return {glm::vec3(camera_to_world_ * glm::vec4(sx, sy, 0.0f, 1.0f)), d};
+    }
     const float sx = (2.0f * x / float(width_) - 1.0f) * tan_half_ * aspect_;
     const float sy = (1.0f - 2.0f * y / float(height_)) * tan_half_;
     const glm::vec3 d = glm::normalize(glm::vec3(camera_to_world_ * glm::vec4(sx, sy, -1.0f, 0.0f)));
@@ -30,6 +39,19 @@ float PerspectiveCamera::depth(glm::vec3 p) const { return -(world_to_camera_ * 
 
 glm::mat4 PerspectiveCamera::world_to_ndc() const
 {
+    if (ortho_) {
+        // x' = 0.5 + 0.5 x / (ymag aspect), y' = 0.5 - 0.5 y / ymag,
+        // z' = (-z - znear) / (zfar - znear), w = 1.
+        glm::mat4 p(0.0f);
+        p[0][0] = 0.5f / (ymag_ * aspect_);
+        p[3][0] = 0.5f;
+        p[1][1] = -0.5f / ymag_;
+        p[3][1] = 0.5f;
+        p[2][2] = -1.0f / (zfar_ - znear_);
+        p[3][2] = -znear_ / (zfar_ - znear_);
+        p[3][3] = 1.0f;
+        return p * world_to_camera_;
+    }
     // Camera (x, y, z) -> (x', y', z', w) with w = -z: x' / w = 0.5 + 0.5 x / (-z tan aspect).
     glm::mat4 p(0.0f);
     p[0][0] = 0.5f / (tan_half_ * aspect_);

@@ -1,4 +1,5 @@
-// render/camera.h - a pinhole camera on a full frame of width x height pixels.
+// render/camera.h - a pinhole or orthographic camera on a full frame of
+// width x height pixels.
 #pragma once
 
 #include "scene/scene.h"
@@ -13,9 +14,13 @@ struct Ray {
     glm::vec3 origin, direction;  ///< direction unit length
 };
 
+/// A Camera on a frame: perspective (rays from the eye) or, despite the
+/// name, orthographic (Camera::projection; parallel rays along -Z from the
+/// camera's z = 0 plane, the frame ymag high and ymag * width / height wide).
 class PerspectiveCamera {
 public:
-    /// The frame's aspect ratio is width / height (the glTF aspectRatio is ignored).
+    /// The frame's aspect ratio is width / height (glTF's aspectRatio and
+    /// orthographic xmag are ignored).
     PerspectiveCamera(const Camera& camera, int width, int height);
     /// The ray through film position (x, y) in pixels, (0, 0) the top-left corner.
     Ray generate(float x, float y) const;
@@ -24,12 +29,15 @@ public:
     /// World to camera space (camera looking down -Z, as glTF).
     glm::mat4 world_to_camera() const { return world_to_camera_; }
     /// World to NDC: x, y in [0, 1] across the full frame (y down, like
-    /// pixels), z = znear / depth, after the division by w.
+    /// pixels) after the division by w; z = znear / depth (perspective) or
+    /// (depth - znear) / (zfar - znear) with w = 1 (orthographic).
     glm::mat4 world_to_ndc() const;
 
 private:
     glm::mat4 camera_to_world_, world_to_camera_;
+    bool ortho_ = false;
     float tan_half_ = 1, aspect_ = 1, znear_ = 0.01f;
+    float ymag_ = 1, zfar_ = 1;  ///< orthographic
     int width_, height_;
 };
 

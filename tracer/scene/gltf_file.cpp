@@ -275,7 +275,7 @@ std::string one_line(std::string s)
 std::span<const std::string_view> supported_extensions()
 {
     static constexpr std::string_view kSupported[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                      "KHR_materials_specular", kDecalExtension};
+                                                      "KHR_materials_specular", "KHR_mesh_quantization", kDecalExtension};
     return kSupported;
 }
 

@@ -1,5 +1,6 @@
 #include "scene/gltf_loader.h"
 
+#include "scene/gltf_accessor.h"
 #include "scene/gltf_model.h"
 #include "scene/tangents.h"
 
@@ -61,21 +62,40 @@ public:
             for (std::size_t i = 0; i < m_.nodes.size(); ++i)
                 if (!child[i]) roots.push_back(int(i));
         }
+        world_transforms();
         // Iterative walk: node trees were validated (no cycles, one parent).
-        std::vector<std::pair<int, glm::dmat4>> stack;
-        for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::dmat4(1.0));
+        std::vector<int> stack(roots.rbegin(), roots.rend());
         while (!stack.empty()) {
-            auto [index, parent] = stack.back();
+            const int index = stack.back();
             stack.pop_back();
             const tinygltf::Node& n = m_.nodes[std::size_t(index)];
-            const glm::dmat4 world = parent * local_transform(n);
-            visit(std::size_t(index), n, world);
-            for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.emplace_back(*it, world);
+            visit(std::size_t(index), n, world_[std::size_t(index)]);
+            for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(*it);
         }
         bounds();
     }
 
 private:
+    /// world_[i]: node i's default-pose world transform, for every node
+    /// (skins need their joints' whether or not the scene draws them).
+    void world_transforms()
+    {
+        std::vector<bool> child(m_.nodes.size(), false);
+        for (const auto& n : m_.nodes)
+            for (int c : n.children) child[std::size_t(c)] = true;
+        world_.assign(m_.nodes.size(), glm::dmat4(1.0));
+        std::vector<std::pair<std::size_t, glm::dmat4>> stack;
+        for (std::size_t i = 0; i < m_.nodes.size(); ++i)
+            if (!child[i]) stack.emplace_back(i, glm::dmat4(1.0));
+        while (!stack.empty()) {
+            const auto [index, parent] = stack.back();
+            stack.pop_back();
+            const tinygltf::Node& n = m_.nodes[index];
+            world_[index] = parent * local_transform(n);
+            for (int c : n.children) stack.emplace_back(std::size_t(c), world_[index]);
+        }
+    }
+
     [[noreturn]] void fail(const std::string& path, const std::string& what) const
     {
         throw SceneError(s_.source + ": " + path + ": " + what);
@@ -84,7 +104,7 @@ private:
 
     void visit(std::size_t index, const tinygltf::Node& n, const glm::dmat4& world)
     {
-        if (n.mesh >= 0) mesh(index, std::size_t(n.mesh), world);
+        if (n.mesh >= 0) mesh(index, n, world);
         if (n.camera >= 0) camera(index, n, world);
         const auto ext = n.extensions.find("KHR_lights_punctual");
         if (ext != n.extensions.end()) light(index, ext->second, world);
@@ -104,38 +124,75 @@ private:
 
     // --- accessors -------------------------------------------------------
 
-    const tinygltf::Accessor& accessor(int i, const std::string& path) const
+    /// Component types an attribute may have (KHR_mesh_quantization's table;
+    /// the N kinds are normalized).
+    enum Kind : unsigned {
+        kFloat = 1, kByte = 2, kByteN = 4, kUbyte = 8, kUbyteN = 16, kShort = 32, kShortN = 64, kUshort = 128, kUshortN = 256,
+    };
+    static constexpr unsigned kQuantized = kFloat | kByte | kByteN | kUbyte | kUbyteN | kShort | kShortN | kUshort | kUshortN;
+    static constexpr unsigned kUnitVector = kFloat | kByteN | kShortN;
+
+    static unsigned kind(const tinygltf::Accessor& a)
     {
-        const tinygltf::Accessor& a = m_.accessors[std::size_t(i)];
-        if (a.bufferView < 0) fail(path + " (" + at("accessors", std::size_t(i)) + ")", "accessors without a bufferView are not supported");
-        return a;
+        const bool n = a.normalized;
+        switch (a.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: return kFloat;
+            case TINYGLTF_COMPONENT_TYPE_BYTE: return n ? kByteN : kByte;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return n ? kUbyteN : kUbyte;
+            case TINYGLTF_COMPONENT_TYPE_SHORT: return n ? kShortN : kShort;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return n ? kUshortN : kUshort;
+            default: return 0;
+        }
     }
 
-    /// A VEC3 or VEC4 of FLOAT accessor whose every component is finite.
-    template <class V>
-    std::vector<V> read_finite_floats(int i, const std::string& path) const
+    static std::string kind_names(unsigned kinds)
     {
-        constexpr int n = V::length();
-        const tinygltf::Accessor& a = accessor(i, path);
-        if (a.type != (n == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4) || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-            fail(path, n == 3 ? "must be VEC3 of FLOAT" : "must be VEC4 of FLOAT");
-        std::vector<V> out(a.count);
-        const unsigned char* p = accessor_data(m_, a);
-        const std::size_t stride = accessor_stride(m_, a);
-        for (std::size_t k = 0; k < a.count; ++k) {
-            std::memcpy(&out[k], p + k * stride, sizeof(V));
-            for (int c = 0; c < n; ++c)
-                if (!std::isfinite(out[k][c])) fail(path, "element " + std::to_string(k) + " is not finite");
-        }
+        static const char* names[] = {"FLOAT",          "BYTE", "normalized BYTE", "UNSIGNED_BYTE", "normalized UNSIGNED_BYTE",
+                                      "SHORT",          "normalized SHORT",        "UNSIGNED_SHORT",
+                                      "normalized UNSIGNED_SHORT"};
+        std::string out;
+        for (unsigned b = 0; b < 9; ++b)
+            if (kinds & (1u << b)) out += (out.empty() ? "" : ", ") + std::string(names[b]);
         return out;
     }
 
-    std::vector<glm::vec3> read_vec3(int i, const std::string& path) const { return read_finite_floats<glm::vec3>(i, path); }
+    /// Refuses accessor i unless it is of type (components per element) n
+    /// (or n2, where n2 != 0) and one of kinds.
+    const tinygltf::Accessor& check(int i, int n, unsigned kinds, const std::string& path, int n2 = 0) const
+    {
+        const tinygltf::Accessor& a = m_.accessors[std::size_t(i)];
+        const int c = accessor_components(a);
+        const bool vec = a.type == TINYGLTF_TYPE_SCALAR || a.type == TINYGLTF_TYPE_VEC2 || a.type == TINYGLTF_TYPE_VEC3 ||
+                         a.type == TINYGLTF_TYPE_VEC4;
+        const auto name = [](int k) { return k == 1 ? std::string("SCALAR") : "VEC" + std::to_string(k); };
+        if (!vec || (c != n && c != n2) || !(kind(a) & kinds))
+            fail(path, "must be " + name(n) + (n2 ? " or " + name(n2) : "") + " of " + kind_names(kinds) +
+                           (kinds & ~(kFloat | kUbyteN | kUshortN) ? " (KHR_mesh_quantization)" : ""));
+        return a;
+    }
 
-    /// TANGENT: VEC4 of FLOAT, finite, w = +-1 (stored exactly as +-1).
+    /// Accessor i, checked as check() does, as vectors of N floats (an
+    /// accessor of fewer components fills the rest with fill's); every
+    /// component finite.
+    template <int N>
+    std::vector<glm::vec<N, float>> read_vecs(int i, unsigned kinds, const std::string& path, int n = N, glm::vec<N, float> fill = {}) const
+    {
+        const tinygltf::Accessor& a = check(i, N, kinds, path, n == N ? 0 : n);
+        const std::vector<float> v = read_accessor_floats(m_, a);
+        const std::size_t c = std::size_t(accessor_components(a));
+        std::vector<glm::vec<N, float>> out(a.count, fill);
+        for (std::size_t k = 0; k < a.count; ++k)
+            for (std::size_t j = 0; j < c; ++j) {
+                out[k][int(j)] = v[k * c + j];
+                if (!std::isfinite(v[k * c + j])) fail(path, "element " + std::to_string(k) + " is not finite");
+            }
+        return out;
+    }
+
+    /// TANGENT: VEC4, finite, w = +-1 (stored exactly as +-1).
     std::vector<glm::vec4> read_tangents(int i, const std::string& path) const
     {
-        std::vector<glm::vec4> out = read_finite_floats<glm::vec4>(i, path);
+        std::vector<glm::vec4> out = read_vecs<4>(i, kUnitVector, path);
         for (std::size_t k = 0; k < out.size(); ++k) {
             // Exporters write w exactly; 1e-3 forgives a float round trip.
             if (!(std::fabs(std::fabs(out[k].w) - 1.0f) <= 1e-3f))
@@ -145,140 +202,239 @@ private:
         return out;
     }
 
-    std::vector<glm::vec2> read_uv(int i, const std::string& path) const
+    /// Indices (SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT) or
+    /// JOINTS_n (VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT), each below limit.
+    std::vector<std::uint32_t> read_uints(int i, std::size_t limit, bool joints, const std::string& path) const
     {
-        const tinygltf::Accessor& a = accessor(i, path);
-        if (a.type != TINYGLTF_TYPE_VEC2) fail(path, "must be VEC2");
-        std::vector<glm::vec2> out(a.count);
-        const unsigned char* p = accessor_data(m_, a);
-        const std::size_t stride = accessor_stride(m_, a);
-        for (std::size_t k = 0; k < a.count; ++k) {
-            const unsigned char* e = p + k * stride;
-            if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
-                std::memcpy(&out[k], e, sizeof(glm::vec2));
-            } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && a.normalized) {
-                out[k] = glm::vec2(e[0], e[1]) / 255.0f;
-            } else if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && a.normalized) {
-                std::uint16_t v[2];
-                std::memcpy(v, e, sizeof(v));
-                out[k] = glm::vec2(v[0], v[1]) / 65535.0f;
-            } else {
-                fail(path, "must be FLOAT or normalized UNSIGNED_BYTE/UNSIGNED_SHORT");
-            }
-            if (!std::isfinite(out[k].x) || !std::isfinite(out[k].y)) fail(path, "element " + std::to_string(k) + " is not finite");
-        }
-        return out;
-    }
-
-    std::vector<std::uint32_t> read_indices(int i, std::size_t vertices, const std::string& path) const
-    {
-        const tinygltf::Accessor& a = accessor(i, path);
-        if (a.type != TINYGLTF_TYPE_SCALAR) fail(path, "must be SCALAR");
-        std::vector<std::uint32_t> out(a.count);
-        const unsigned char* p = accessor_data(m_, a);
-        const std::size_t stride = accessor_stride(m_, a);
-        for (std::size_t k = 0; k < a.count; ++k) {
-            const unsigned char* e = p + k * stride;
-            switch (a.componentType) {
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[k] = e[0]; break;
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                    std::uint16_t v;
-                    std::memcpy(&v, e, 2);
-                    out[k] = v;
-                    break;
-                }
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[k], e, 4); break;
-                default: fail(path, "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-            }
-            if (out[k] >= vertices)
-                fail(path, "index " + std::to_string(out[k]) + " at element " + std::to_string(k) + " is out of range (" +
-                               std::to_string(vertices) + " vertices)");
-        }
+        const tinygltf::Accessor& a = m_.accessors[std::size_t(i)];
+        const int ct = a.componentType;
+        if (a.type != (joints ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_SCALAR)) fail(path, joints ? "must be VEC4" : "must be SCALAR");
+        if (!(ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+              (!joints && ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) ||
+            (joints && a.normalized))
+            fail(path, joints ? "must be UNSIGNED_BYTE or UNSIGNED_SHORT, not normalized" : "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+        std::vector<std::uint32_t> out = read_accessor_uints(m_, a);
+        for (std::size_t k = 0; k < out.size(); ++k)
+            if (out[k] >= limit)
+                fail(path, (joints ? "joint " : "index ") + std::to_string(out[k]) + " at element " + std::to_string(joints ? k / 4 : k) +
+                               " is out of range (" + std::to_string(limit) + (joints ? " joints)" : " vertices)"));
         return out;
     }
 
     // --- meshes ----------------------------------------------------------
 
-    void mesh(std::size_t node, std::size_t mesh_index, const glm::dmat4& world)
+    /// Triangles of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN index list,
+    /// with glTF 3.7.2.1's winding; strips and fans drop degenerate ones.
+    std::vector<glm::uvec3> triangles_of(const std::vector<std::uint32_t>& idx, int mode, const std::string& path) const
     {
+        std::vector<glm::uvec3> out;
+        if (mode == TINYGLTF_MODE_TRIANGLES) {
+            if (idx.size() % 3 != 0) fail(path, std::to_string(idx.size()) + " indices is not a whole number of triangles");
+            for (std::size_t k = 0; k < idx.size(); k += 3) out.emplace_back(idx[k], idx[k + 1], idx[k + 2]);
+            return out;
+        }
+        for (std::size_t i = 0; i + 2 < idx.size(); ++i) {
+            const glm::uvec3 t = mode == TINYGLTF_MODE_TRIANGLE_FAN ? glm::uvec3(idx[i + 1], idx[i + 2], idx[0])
+                                 : i % 2 == 0                        ? glm::uvec3(idx[i], idx[i + 1], idx[i + 2])
+                                                                     : glm::uvec3(idx[i], idx[i + 2], idx[i + 1]);
+            if (t.x != t.y && t.y != t.z && t.z != t.x) out.push_back(t);
+        }
+        return out;
+    }
+
+    /// Adds the morph targets' POSITION, NORMAL and TANGENT deltas times
+    /// weights (validated: one per target) to the primitive's attributes.
+    void morph(const tinygltf::Primitive& prim, const std::vector<double>& weights, TriangleMesh& out, std::vector<glm::vec4>& tangents,
+               const std::string& path)
+    {
+        for (std::size_t t = 0; t < prim.targets.size(); ++t) {
+            const float w = t < weights.size() ? float(weights[t]) : 0.0f;
+            for (const auto& [attr, acc] : prim.targets[t]) {
+                const std::string where = path + "." + at("targets", t) + "." + attr;
+                const bool position = attr == "POSITION", normal = attr == "NORMAL", tangent = attr == "TANGENT";
+                if (!position && !normal && !tangent) {
+                    if (w != 0.0f) warn(where, "morph target attribute ignored (only POSITION, NORMAL and TANGENT)");
+                    continue;
+                }
+                check(acc, 3, position ? kFloat | kByte | kByteN | kShort | kShortN : kUnitVector, where);
+                if (m_.accessors[std::size_t(acc)].count != out.positions.size()) fail(where, "count differs from POSITION");
+                if (w == 0.0f) continue;
+                const std::vector<glm::vec3> d = read_vecs<3>(acc, kQuantized, where);
+                for (std::size_t k = 0; k < d.size(); ++k) {
+                    if (position) out.positions[k] += w * d[k];
+                    if (normal && !out.normals.empty()) out.normals[k] += w * d[k];
+                    if (tangent && !tangents.empty()) tangents[k] += glm::vec4(w * d[k], 0.0f);
+                }
+            }
+        }
+        for (const glm::vec3& v : out.positions)
+            if (!finite(v)) fail(path + ".targets", "morphed vertex is not finite");
+    }
+
+    /// Per-vertex skinning matrices of a primitive drawn by a node with a
+    /// skin: sum of weight * world(joint) * inverseBindMatrix over JOINTS_n
+    /// and WEIGHTS_n (n = 0, and 1 where present).
+    std::vector<glm::dmat4> skin_matrices(std::size_t skin_index, const tinygltf::Primitive& prim, std::size_t vertices,
+                                          const std::string& path) const
+    {
+        const tinygltf::Skin& skin = m_.skins[skin_index];
+        const std::string skin_path = at("skins", skin_index);
+        std::vector<glm::dmat4> joint(skin.joints.size());
+        std::vector<float> ibm;
+        if (skin.inverseBindMatrices >= 0) {
+            ibm = read_accessor_floats(m_, m_.accessors[std::size_t(skin.inverseBindMatrices)]);  // MAT4 of FLOAT, validated
+            for (float f : ibm)
+                if (!std::isfinite(f)) fail(skin_path + ".inverseBindMatrices", "not finite");
+        }
+        for (std::size_t j = 0; j < joint.size(); ++j)
+            joint[j] = world_[std::size_t(skin.joints[j])] * (ibm.empty() ? glm::dmat4(1.0) : glm::dmat4(glm::make_mat4(&ibm[16 * j])));
+        std::vector<glm::dmat4> out(vertices, glm::dmat4(0.0));
+        bool any = false;
+        for (const char* set : {"0", "1"}) {
+            const auto js = prim.attributes.find(std::string("JOINTS_") + set);
+            const auto ws = prim.attributes.find(std::string("WEIGHTS_") + set);
+            if (js == prim.attributes.end() && ws == prim.attributes.end()) continue;
+            const std::string jp = path + ".attributes.JOINTS_" + set, wp = path + ".attributes.WEIGHTS_" + set;
+            if (js == prim.attributes.end() || ws == prim.attributes.end())
+                fail(path + ".attributes", std::string("JOINTS_") + set + " and WEIGHTS_" + set + " come together");
+            const std::vector<std::uint32_t> j = read_uints(js->second, joint.size(), true, jp);
+            const std::vector<glm::vec4> w = read_vecs<4>(ws->second, kFloat | kUbyteN | kUshortN, wp);
+            if (j.size() != 4 * vertices) fail(jp, "count differs from POSITION");
+            if (w.size() != vertices) fail(wp, "count differs from POSITION");
+            for (std::size_t k = 0; k < vertices; ++k)
+                for (int c = 0; c < 4; ++c)
+                    if (w[k][c] != 0.0f) out[k] += double(w[k][c]) * joint[j[4 * k + std::size_t(c)]];
+            any = true;
+        }
+        if (!any) fail(path, "drawn with a skin but has no JOINTS_0 and WEIGHTS_0");
+        return out;
+    }
+
+    void mesh(std::size_t node, const tinygltf::Node& n, const glm::dmat4& world)
+    {
+        const std::size_t mesh_index = std::size_t(n.mesh);
         const tinygltf::Mesh& mesh = m_.meshes[mesh_index];
+        // Validated: as many weights as targets, or none.
+        const std::vector<double>& weights = !n.weights.empty() ? n.weights : mesh.weights;
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
         for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
             const tinygltf::Primitive& prim = mesh.primitives[p];
             const std::string path = at("meshes", mesh_index) + "." + at("primitives", p);
-            if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-                warn(path, "mode " + std::to_string(prim.mode) + " skipped (only triangles are rendered)");
+            const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+                warn(path, "mode " + std::to_string(prim.mode) + " skipped (only triangles, strips and fans are rendered)");
                 continue;
             }
             const auto pos = prim.attributes.find("POSITION");
             if (pos == prim.attributes.end()) fail(path, "no POSITION attribute");
             const std::uint64_t count = prim.indices >= 0 ? m_.accessors[std::size_t(prim.indices)].count
                                                           : m_.accessors[std::size_t(pos->second)].count;
-            triangles_ += count / 3;
+            triangles_ += mode == TINYGLTF_MODE_TRIANGLES ? count / 3 : count > 2 ? count - 2 : 0;
             if (triangles_ > kMaxTriangles)
                 fail(at("nodes", node), "the scene would flatten to more than " + std::to_string(kMaxTriangles) + " triangles");
             TriangleMesh out;
             out.path = at("nodes", node) + " " + path;
-            out.positions = read_vec3(pos->second, path + ".attributes.POSITION");
-            if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-                out.normals = read_vec3(it->second, path + ".attributes.NORMAL");
-                if (out.normals.size() != out.positions.size()) fail(path + ".attributes.NORMAL", "count differs from POSITION");
+            out.positions = read_vecs<3>(pos->second, kQuantized, path + ".attributes.POSITION");
+            const auto attribute = [&](const char* name) {
+                const auto it = prim.attributes.find(name);
+                return it == prim.attributes.end() ? -1 : it->second;
+            };
+            const auto same_count = [&](std::size_t size, const char* name) {
+                if (size != out.positions.size()) fail(path + ".attributes." + name, "count differs from POSITION");
+            };
+            if (int a = attribute("NORMAL"); a >= 0) {
+                out.normals = read_vecs<3>(a, kUnitVector, path + ".attributes.NORMAL");
+                same_count(out.normals.size(), "NORMAL");
             }
-            if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-                out.uvs = read_uv(it->second, path + ".attributes.TEXCOORD_0");
-                if (out.uvs.size() != out.positions.size()) fail(path + ".attributes.TEXCOORD_0", "count differs from POSITION");
+            if (int a = attribute("TEXCOORD_0"); a >= 0) {
+                out.uvs = read_vecs<2>(a, kQuantized, path + ".attributes.TEXCOORD_0");
+                same_count(out.uvs.size(), "TEXCOORD_0");
+            }
+            if (int a = attribute("TEXCOORD_1"); a >= 0) {
+                out.uvs1 = read_vecs<2>(a, kQuantized, path + ".attributes.TEXCOORD_1");
+                same_count(out.uvs1.size(), "TEXCOORD_1");
+            }
+            if (int a = attribute("COLOR_0"); a >= 0) {
+                out.colors = read_vecs<4>(a, kFloat | kUbyteN | kUshortN, path + ".attributes.COLOR_0", 3, glm::vec4(1.0f));
+                same_count(out.colors.size(), "COLOR_0");
             }
             std::vector<glm::vec4> tangents;
-            if (auto it = prim.attributes.find("TANGENT"); it != prim.attributes.end()) {
-                tangents = read_tangents(it->second, path + ".attributes.TANGENT");
-                if (tangents.size() != out.positions.size()) fail(path + ".attributes.TANGENT", "count differs from POSITION");
+            if (int a = attribute("TANGENT"); a >= 0) {
+                tangents = read_tangents(a, path + ".attributes.TANGENT");
+                same_count(tangents.size(), "TANGENT");
             }
+            morph(prim, weights, out, tangents, path);
             std::vector<std::uint32_t> idx;
             if (prim.indices >= 0) {
-                idx = read_indices(prim.indices, out.positions.size(), path + ".indices");
+                idx = read_uints(prim.indices, out.positions.size(), false, path + ".indices");
             } else {
                 idx.resize(out.positions.size());
                 for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = std::uint32_t(k);
             }
-            if (idx.size() % 3 != 0) fail(path, std::to_string(idx.size()) + " indices is not a whole number of triangles");
-            for (std::size_t k = 0; k < idx.size(); k += 3) out.triangles.emplace_back(idx[k], idx[k + 1], idx[k + 2]);
-            for (glm::vec3& v : out.positions) {
-                v = glm::vec3(world * glm::dvec4(v, 1.0));
-                if (!finite(v)) fail(at("nodes", node), "transformed vertex of " + path + " is not finite");
-            }
-            for (glm::vec3& n : out.normals) {
-                const glm::dvec3 t = normal_matrix * glm::dvec3(n);
-                const double len = glm::length(t);
-                n = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
+            out.triangles = triangles_of(idx, mode, path);
+            if (n.skin >= 0) {
+                apply_skin(out, tangents, skin_matrices(std::size_t(n.skin), prim, out.positions.size(), path), path);
+            } else {
+                for (glm::vec3& v : out.positions) {
+                    v = glm::vec3(world * glm::dvec4(v, 1.0));
+                    if (!finite(v)) fail(at("nodes", node), "transformed vertex of " + path + " is not finite");
+                }
+                for (glm::vec3& nv : out.normals) {
+                    const glm::dvec3 t = normal_matrix * glm::dvec3(nv);
+                    const double len = glm::length(t);
+                    nv = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
+                }
+                // Tangents transform like positions (the upper 3x3); a
+                // mirroring transform flips the handedness, as it flips
+                // cross(n, t) against the transformed bitangent.
+                const glm::dmat3 m(world);
+                const float flip = glm::determinant(m) < 0.0 ? -1.0f : 1.0f;
+                for (glm::vec4& t : tangents) t = glm::vec4(glm::vec3(m * glm::dvec3(glm::vec3(t))), t.w * flip);
             }
             out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
-            if (s_.materials[out.material].normal_texture >= 0) tangent_frames(out, std::move(tangents), world, path);
+            if (s_.materials[out.material].normal_texture >= 0) tangent_frames(out, std::move(tangents), path);
             if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
         }
     }
 
-    /// World-space tangents of a normal-mapped mesh (positions and normals
-    /// already in world space): TANGENT's, else generated from the UVs.
-    void tangent_frames(TriangleMesh& out, std::vector<glm::vec4> tangents, const glm::dmat4& world, const std::string& path)
+    /// Moves a primitive's vertices by their skinning matrices (the node's
+    /// own transform is ignored, as glTF says): normals by the inverse
+    /// transpose, tangents by the matrix.
+    void apply_skin(TriangleMesh& out, std::vector<glm::vec4>& tangents, const std::vector<glm::dmat4>& m, const std::string& path) const
+    {
+        for (std::size_t k = 0; k < out.positions.size(); ++k) {
+            glm::vec3& v = out.positions[k];
+            v = glm::vec3(m[k] * glm::dvec4(v, 1.0));
+            if (!finite(v)) fail(path, "skinned vertex " + std::to_string(k) + " is not finite");
+            const glm::dmat3 a(m[k]);
+            if (!out.normals.empty()) {
+                const glm::dvec3 t = glm::transpose(glm::inverse(a)) * glm::dvec3(out.normals[k]);
+                const double len = glm::length(t);
+                out.normals[k] = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
+            }
+            if (!tangents.empty())
+                tangents[k] = glm::vec4(glm::vec3(a * glm::dvec3(glm::vec3(tangents[k]))), glm::determinant(a) < 0.0 ? -tangents[k].w : tangents[k].w);
+        }
+    }
+
+    /// World-space tangents of a normal-mapped mesh (positions, normals and
+    /// TANGENT's tangents already in world space): TANGENT's, else generated
+    /// from the UVs.
+    void tangent_frames(TriangleMesh& out, std::vector<glm::vec4> tangents, const std::string& path)
     {
         if (out.uvs.empty()) return warn(path, "normal-mapped material but no TEXCOORD_0: normal map ignored");
         if (tangents.empty()) {
             out.tangents = generate_tangents(out.positions, out.normals, out.uvs, out.triangles);
             return;
         }
-        // Tangents transform like positions (the upper 3x3); a mirroring
-        // transform flips the handedness, as it flips cross(n, t) against
-        // the transformed bitangent.
-        const glm::dmat3 m(world);
-        const float flip = glm::determinant(m) < 0.0 ? -1.0f : 1.0f;
         for (std::size_t k = 0; k < tangents.size(); ++k) {
-            const glm::vec3 t(m * glm::dvec3(glm::vec3(tangents[k])));
+            const glm::vec3 t(tangents[k]);
             const glm::vec3 n = out.normals.empty() ? glm::vec3(0.0f) : out.normals[k];
             // Without vertex normals the frame is re-orthogonalized at the hit
             // against the face normal; only the length is fixed here.
             const glm::vec3 u = glm::dot(n, n) > 0.0f ? orthogonal_tangent(n, t)
                                                        : glm::length(t) > 0.0f && finite(t) ? glm::normalize(t) : glm::vec3(1, 0, 0);
-            tangents[k] = glm::vec4(u, tangents[k].w * flip);
+            tangents[k] = glm::vec4(u, tangents[k].w);
         }
         out.tangents = std::move(tangents);
     }
@@ -360,13 +516,29 @@ private:
     {
         const tinygltf::Camera& c = m_.cameras[std::size_t(n.camera)];
         const std::string path = at("cameras", std::size_t(n.camera));
-        if (c.type != "perspective") {
-            warn(path, "camera type '" + c.type + "' skipped (only perspective cameras)");
+        Camera cam;
+        if (c.type == "perspective") {
+            if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14) || !(c.perspective.znear >= 0))
+                fail(path + ".perspective", "yfov must be in (0, pi) and znear non-negative");
+            cam.yfov = float(c.perspective.yfov);
+            cam.znear = float(c.perspective.znear);
+        } else if (c.type == "orthographic") {
+            const tinygltf::OrthographicCamera& o = c.orthographic;
+            const auto usable = [](double v) { return std::isfinite(float(v)) && float(v) != 0.0f; };
+            if (!usable(o.xmag)) fail(path + ".orthographic.xmag", "must be finite and nonzero");
+            if (!usable(o.ymag)) fail(path + ".orthographic.ymag", "must be finite and nonzero");
+            if (!(o.znear >= 0 && std::isfinite(float(o.znear)) && float(o.zfar) > float(o.znear) && std::isfinite(float(o.zfar))))
+                fail(path + ".orthographic", "need 0 <= znear < zfar, both finite");
+            // xmag is ignored, like a perspective camera's aspectRatio: the
+            // frame's width is ymag times its aspect ratio.
+            cam.projection = Projection::Orthographic;
+            cam.ymag = float(o.ymag);
+            cam.znear = float(o.znear);
+            cam.zfar = float(o.zfar);
+        } else {
+            warn(path, "camera type '" + c.type + "' skipped (only perspective and orthographic cameras)");
             return;
         }
-        if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14) || !(c.perspective.znear >= 0))
-            fail(path + ".perspective", "yfov must be in (0, pi) and znear non-negative");
-        Camera cam;
         cam.name = !c.name.empty() ? c.name : !n.name.empty() ? n.name : at("nodes", node);
         glm::dmat4 m = world;
         for (int k = 0; k < 3; ++k) {
@@ -375,8 +547,6 @@ private:
             m[k] /= len;
         }
         cam.camera_to_world = glm::mat4(m);
-        cam.yfov = float(c.perspective.yfov);
-        cam.znear = float(c.perspective.znear);
         s_.cameras.push_back(cam);
     }
 
@@ -447,6 +617,7 @@ private:
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
+    std::vector<glm::dmat4> world_;  ///< every node's world transform
 };
 
 }  // namespace

@@ -1,14 +1,16 @@
 // scene/gltf_loader.h - glTF 2.0 (.gltf, .glb) to Scene (DESIGN.md §6).
 //
-// Reads the default scene's node trees: triangle primitives (POSITION,
-// NORMAL, TANGENT, TEXCOORD_0, indices), metallic-roughness materials (factors,
-// base-colour, metallic-roughness, emissive and normal textures,
+// Reads the default scene's node trees: triangle, strip and fan primitives
+// (POSITION, NORMAL, TANGENT, TEXCOORD_0/1, COLOR_0, indices; the component
+// types of KHR_mesh_quantization; sparse accessors and accessors without a
+// bufferView), morph targets weighted by the node's or mesh's weights, skins
+// in the pose of the default node transforms, metallic-roughness materials
+// (factors, base-colour, metallic-roughness, emissive and normal textures,
 // KHR_materials_emissive_strength, KHR_materials_specular's factor),
 // tangents generated where a normal-mapped primitive has no TANGENT,
-// perspective cameras and KHR_lights_punctual point and spot lights.
-// Skipped with a warning: other primitive modes, orthographic cameras,
-// directional lights (they have no range). Non-finite geometry or light
-// values are rejected.
+// perspective and orthographic cameras and KHR_lights_punctual point and
+// spot lights. Skipped with a warning: points and lines, directional lights
+// (they have no range). Non-finite geometry or light values are rejected.
 #pragma once
 
 #include "scene/scene.h"

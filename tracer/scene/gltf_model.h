@@ -37,7 +37,9 @@ std::size_t accessor_element_size(const tinygltf::Accessor& accessor);
 /// Bytes between elements: the view's stride, or the element size.
 std::size_t accessor_stride(const tinygltf::Model& model, const tinygltf::Accessor& accessor);
 
-/// Pointer to element 0 of a validated accessor (never sparse, never viewless).
+/// Pointer to element 0 of a validated accessor with a bufferView (its
+/// stored elements, before sparse substitution: scene/gltf_accessor.h reads
+/// them all).
 const unsigned char* accessor_data(const tinygltf::Model& model, const tinygltf::Accessor& accessor);
 
 /// Writes model as .glb (binary, buffers embedded) or .gltf (JSON, buffers

@@ -5,12 +5,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace hbig {
 namespace {
 
 using Size = std::uint64_t;
+
+/// An accessor without a bufferView is all zeros (plus its sparse values):
+/// nothing in the file bounds its size, so this does (1 GiB of floats).
+constexpr Size kMaxViewlessComponents = Size(1) << 28;
+
+bool valid_component_type(int t)
+{
+    return t == TINYGLTF_COMPONENT_TYPE_BYTE || t == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || t == TINYGLTF_COMPONENT_TYPE_SHORT ||
+           t == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT || t == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || t == TINYGLTF_COMPONENT_TYPE_FLOAT;
+}
 
 std::string at(const char* array, std::size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
 
@@ -26,6 +37,7 @@ public:
         for (std::size_t i = 0; i < m_.textures.size(); ++i) texture(i);
         for (std::size_t i = 0; i < m_.materials.size(); ++i) material(i);
         for (std::size_t i = 0; i < m_.meshes.size(); ++i) mesh(i);
+        for (std::size_t i = 0; i < m_.skins.size(); ++i) skin(i);
         for (std::size_t i = 0; i < m_.nodes.size(); ++i) node(i);
         for (std::size_t i = 0; i < m_.scenes.size(); ++i)
             for (int n : m_.scenes[i].nodes) index(n, m_.nodes.size(), at("scenes", i) + ".nodes");
@@ -64,23 +76,75 @@ private:
     {
         const tinygltf::Accessor& a = m_.accessors[i];
         const std::string path = at("accessors", i);
-        if (tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)) <= 0) fail(path + ".componentType", "invalid");
+        if (!valid_component_type(a.componentType)) fail(path + ".componentType", "invalid");
         if (tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) <= 0) fail(path + ".type", "invalid");
-        if (a.sparse.isSparse) fail(path, "sparse accessors are not supported");
-        if (a.bufferView == -1) return;  // refused where used (no data to read)
-        index(a.bufferView, m_.bufferViews.size(), path + ".bufferView");
-        const tinygltf::BufferView& v = m_.bufferViews[std::size_t(a.bufferView)];
         const Size element = accessor_element_size(a);
-        const Size stride = v.byteStride ? v.byteStride : element;
-        if (stride < element) fail(path, "byteStride " + std::to_string(stride) + " is smaller than an element");
-        if (a.count == 0) return;
-        // end = byteOffset + stride * (count - 1) + element, checked for overflow.
-        Size span = 0, end = 0;
-        if (__builtin_mul_overflow(Size(stride), Size(a.count - 1), &span) || __builtin_add_overflow(span, element, &end) ||
-            __builtin_add_overflow(end, Size(a.byteOffset), &end) || end > v.byteLength)
-            fail(path, "byteOffset " + std::to_string(a.byteOffset) + " + " + std::to_string(a.count) + " elements of stride " +
-                           std::to_string(stride) + " exceeds bufferViews[" + std::to_string(a.bufferView) + "] (" +
-                           std::to_string(v.byteLength) + " bytes)");
+        if (a.bufferView == -1) {
+            // All zeros but for sparse values (glTF 3.6.2.3).
+            Size components = 0;
+            if (__builtin_mul_overflow(Size(a.count), Size(tinygltf::GetNumComponentsInType(std::uint32_t(a.type))), &components) ||
+                components > kMaxViewlessComponents)
+                fail(path, std::to_string(a.count) + " elements without a bufferView is more than " +
+                               std::to_string(kMaxViewlessComponents) + " components");
+        } else {
+            index(a.bufferView, m_.bufferViews.size(), path + ".bufferView");
+            const tinygltf::BufferView& v = m_.bufferViews[std::size_t(a.bufferView)];
+            const Size stride = v.byteStride ? v.byteStride : element;
+            if (stride < element) fail(path, "byteStride " + std::to_string(stride) + " is smaller than an element");
+            // end = byteOffset + stride * (count - 1) + element, checked for overflow.
+            Size span = 0, end = 0;
+            if (a.count > 0 &&
+                (__builtin_mul_overflow(Size(stride), Size(a.count - 1), &span) || __builtin_add_overflow(span, element, &end) ||
+                 __builtin_add_overflow(end, Size(a.byteOffset), &end) || end > v.byteLength))
+                fail(path, "byteOffset " + std::to_string(a.byteOffset) + " + " + std::to_string(a.count) + " elements of stride " +
+                               std::to_string(stride) + " exceeds bufferViews[" + std::to_string(a.bufferView) + "] (" +
+                               std::to_string(v.byteLength) + " bytes)");
+        }
+        if (a.sparse.isSparse) sparse(a, path + ".sparse");
+    }
+
+    /// A tightly packed block of count elements of size bytes at offset in a
+    /// view without byteStride (sparse indices and values).
+    void sparse_block(int view, int offset, Size count, Size size, const std::string& path) const
+    {
+        index(view, m_.bufferViews.size(), path + ".bufferView");
+        const tinygltf::BufferView& v = m_.bufferViews[std::size_t(view)];
+        if (v.byteStride != 0) fail(at("bufferViews", std::size_t(view)), "has a byteStride but holds sparse " + path.substr(path.rfind('.') + 1));
+        if (offset < 0) fail(path + ".byteOffset", "must not be negative");
+        Size end = 0;
+        if (__builtin_mul_overflow(count, size, &end) || __builtin_add_overflow(end, Size(offset), &end) || end > v.byteLength)
+            fail(path, "byteOffset " + std::to_string(offset) + " + " + std::to_string(count) + " elements of " + std::to_string(size) +
+                           " bytes exceeds bufferViews[" + std::to_string(view) + "] (" + std::to_string(v.byteLength) + " bytes)");
+    }
+
+    /// glTF 3.6.2.3: count in [1, accessor count]; indices UNSIGNED_BYTE,
+    /// UNSIGNED_SHORT or UNSIGNED_INT, strictly increasing, below the count.
+    void sparse(const tinygltf::Accessor& a, const std::string& path) const
+    {
+        const auto& s = a.sparse;
+        if (s.count < 1 || Size(s.count) > a.count)
+            fail(path + ".count", std::to_string(s.count) + " must be in [1, " + std::to_string(a.count) + "] (the accessor's count)");
+        const int type = s.indices.componentType;
+        if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            fail(path + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+        const Size isize = Size(tinygltf::GetComponentSizeInBytes(std::uint32_t(type)));
+        sparse_block(s.indices.bufferView, s.indices.byteOffset, Size(s.count), isize, path + ".indices");
+        sparse_block(s.values.bufferView, s.values.byteOffset, Size(s.count), accessor_element_size(a), path + ".values");
+        const tinygltf::BufferView& v = m_.bufferViews[std::size_t(s.indices.bufferView)];
+        const unsigned char* p = m_.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + std::size_t(s.indices.byteOffset);
+        Size previous = 0;
+        for (std::size_t j = 0; j < std::size_t(s.count); ++j) {
+            std::uint32_t k = 0;
+            std::memcpy(&k, p + j * isize, std::size_t(isize));  // little-endian
+            if (k >= a.count)
+                fail(path + ".indices", "index " + std::to_string(k) + " at element " + std::to_string(j) + " is out of range (" +
+                                            std::to_string(a.count) + " elements)");
+            if (j > 0 && k <= previous)
+                fail(path + ".indices", "index " + std::to_string(k) + " at element " + std::to_string(j) +
+                                            " does not increase (indices must be strictly increasing)");
+            previous = k;
+        }
     }
 
     void image(std::size_t i) const
@@ -131,6 +195,38 @@ private:
             for (const auto& [attr, acc] : prim.attributes) index(acc, m_.accessors.size(), path + ".attributes." + attr);
             index(prim.indices, m_.accessors.size(), path + ".indices", true);
             index(prim.material, m_.materials.size(), path + ".material", true);
+            for (std::size_t t = 0; t < prim.targets.size(); ++t)
+                for (const auto& [attr, acc] : prim.targets[t]) index(acc, m_.accessors.size(), path + "." + at("targets", t) + "." + attr);
+            if (prim.targets.size() != mesh.primitives[0].targets.size())
+                fail(path + ".targets", "has " + std::to_string(prim.targets.size()) + " morph targets, primitives[0] " +
+                                            std::to_string(mesh.primitives[0].targets.size()) + " (all primitives must have as many)");
+        }
+        weights(mesh.weights, mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size(), at("meshes", i) + ".weights");
+    }
+
+    /// Morph weights: one finite number per target, or none.
+    void weights(const std::vector<double>& w, std::size_t targets, const std::string& path) const
+    {
+        if (!w.empty() && w.size() != targets)
+            fail(path, std::to_string(w.size()) + " weights for " + std::to_string(targets) + " morph targets");
+        for (double x : w)
+            if (!std::isfinite(x)) fail(path, "not finite");
+    }
+
+    void skin(std::size_t i) const
+    {
+        const tinygltf::Skin& s = m_.skins[i];
+        const std::string path = at("skins", i);
+        if (s.joints.empty()) fail(path + ".joints", "must name at least one node");
+        for (std::size_t j = 0; j < s.joints.size(); ++j) index(s.joints[j], m_.nodes.size(), path + "." + at("joints", j));
+        index(s.skeleton, m_.nodes.size(), path + ".skeleton", true);
+        index(s.inverseBindMatrices, m_.accessors.size(), path + ".inverseBindMatrices", true);
+        if (s.inverseBindMatrices >= 0) {
+            const tinygltf::Accessor& a = m_.accessors[std::size_t(s.inverseBindMatrices)];
+            if (a.type != TINYGLTF_TYPE_MAT4 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+                fail(path + ".inverseBindMatrices", "must be MAT4 of FLOAT");
+            if (a.count < s.joints.size())
+                fail(path + ".inverseBindMatrices", std::to_string(a.count) + " matrices for " + std::to_string(s.joints.size()) + " joints");
         }
     }
 
@@ -140,6 +236,9 @@ private:
         const std::string path = at("nodes", i);
         index(n.mesh, m_.meshes.size(), path + ".mesh", true);
         index(n.camera, m_.cameras.size(), path + ".camera", true);
+        index(n.skin, m_.skins.size(), path + ".skin", true);
+        if (n.mesh >= 0 && !m_.meshes[std::size_t(n.mesh)].primitives.empty())
+            weights(n.weights, m_.meshes[std::size_t(n.mesh)].primitives[0].targets.size(), path + ".weights");
         for (int c : n.children) index(c, m_.nodes.size(), path + ".children");
         const auto check = [&](const std::vector<double>& v, std::size_t size, const char* field) {
             if (!v.empty() && v.size() != size) fail(path + "." + field, "must have " + std::to_string(size) + " numbers");
@@ -188,8 +287,11 @@ private:
 
 std::size_t accessor_element_size(const tinygltf::Accessor& a)
 {
-    return std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType))) *
-           std::size_t(tinygltf::GetNumComponentsInType(std::uint32_t(a.type)));
+    const std::size_t size = std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)));
+    const std::size_t n = std::size_t(tinygltf::GetNumComponentsInType(std::uint32_t(a.type)));
+    // Matrix columns start on 4-byte boundaries (MAT2 and MAT3 of bytes, MAT3 of shorts).
+    const std::size_t columns = a.type == TINYGLTF_TYPE_MAT2 ? 2 : a.type == TINYGLTF_TYPE_MAT3 ? 3 : a.type == TINYGLTF_TYPE_MAT4 ? 4 : 1;
+    return columns == 1 ? size * n : columns * ((n / columns * size + 3) & ~std::size_t(3));
 }
 
 std::size_t accessor_stride(const tinygltf::Model& model, const tinygltf::Accessor& a)

@@ -1,6 +1,6 @@
 // scene/scene.h - a scene ready to render (DESIGN.md §6): world-space
-// triangle meshes, metallic-roughness materials, textures, perspective
-// cameras and punctual lights, as the glTF loader flattens them.
+// triangle meshes, metallic-roughness materials, textures, perspective and
+// orthographic cameras and punctual lights, as the glTF loader flattens them.
 #pragma once
 
 #include "scene/decal.h"
@@ -69,12 +69,18 @@ struct TriangleMesh {
     std::string path;            ///< e.g. "nodes[2] meshes[0].primitives[1]"
 };
 
-/// A perspective camera looking down its local -Z axis.
+enum class Projection { Perspective, Orthographic };
+
+/// A glTF camera looking down its local -Z axis. The frame's aspect ratio
+/// is the image's: glTF's aspectRatio and orthographic xmag are ignored.
 struct Camera {
     std::string name;
     glm::mat4 camera_to_world{1.0f};  ///< rigid (scale removed)
-    float yfov = 0.8f;                ///< radians
+    Projection projection = Projection::Perspective;
+    float yfov = 0.8f;                ///< perspective: vertical field of view, radians
+    float ymag = 1.0f;                ///< orthographic: half the frame's height (world units)
     float znear = 0.01f;
+    float zfar = 0.0f;  ///< orthographic: far plane, > znear (only NDC z uses it)
 };
 
 enum class LightType { Point, Spot };
