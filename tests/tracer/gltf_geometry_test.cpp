@@ -111,6 +111,7 @@ public:
     Scene load(const std::string& name = "g.gltf")
     {
         const auto file = fresh_dir() / name;
+        if (m.buffers[0].data.empty()) m.buffers.clear();  // no data: no buffer (an empty data: URI is refused)
         write_gltf_model(m, file);
         return load_scene(file);
     }
@@ -213,6 +214,13 @@ TEST(Sparse, SubstitutesExactlyTheGivenElements)
 
 TEST(Sparse, BadIndicesAreRefused)
 {
+    {
+        Model g;  // no bufferView: nothing bounds the count but the loader's limit
+        const int pos = g.accessor(-1, kFloat, TINYGLTF_TYPE_VEC3, std::size_t(1) << 30);
+        g.mesh({{"POSITION", pos}});
+        g.mesh_node(0);
+        expect_refused(g, {"accessors[0]", "without a bufferView"});
+    }
     for (const auto& [indices, what] : {std::pair<std::vector<std::uint16_t>, std::string>{{0, 3}, "out of range"},
                                         {{2, 1}, "does not increase"},
                                         {{1, 1}, "does not increase"}}) {
@@ -433,6 +441,32 @@ TEST(Orthographic, QuadCoversExactlyItsPixels)
     EXPECT_NEAR(c.y / c.w * 8.0f, 2.0f, 1e-5f);
     EXPECT_NEAR(c.z / c.w, (4.0f - 0.5f) / 10.0f, 1e-6f);
     EXPECT_NEAR(cam.depth({0, 0, -3}), 8.0f, 1e-6f);
+}
+
+TEST(Orthographic, QuiltViewsAreParallelShiftedCopies)
+{
+    Camera c;
+    c.projection = Projection::Orthographic;
+    c.ymag = 2.0f;
+    c.znear = 0.5f;
+    c.zfar = 10.5f;
+    c.camera_to_world[3] = glm::vec4(0, 0, 5, 1);
+    // Three views 0.5 apart (one pixel of a 16 x 8 view): view 0 sits one
+    // pixel to the left, so its pixel x + 1 is the centre view's pixel x.
+    const std::vector<PerspectiveCamera> views = quilt_cameras(c, 16, 8, 3, 1, 0.5f);
+    ASSERT_EQ(views.size(), 3u);
+    for (float x : {0.5f, 7.5f, 14.5f}) {
+        const Ray a = views[0].generate(x + 1.0f, 2.5f), b = views[1].generate(x, 2.5f);
+        EXPECT_EQ(a.direction, glm::vec3(0, 0, -1));
+        EXPECT_EQ(b.direction, glm::vec3(0, 0, -1));
+        EXPECT_NEAR(a.origin.x, b.origin.x, 1e-6f);
+        EXPECT_NEAR(a.origin.y, b.origin.y, 1e-6f);
+        EXPECT_NEAR(a.origin.z, 5.0f, 1e-6f);
+    }
+    // The same point lands one pixel further right in view 0's NDC.
+    const glm::vec4 p0 = views[0].world_to_ndc() * glm::vec4(1, 1, 0, 1), p1 = views[1].world_to_ndc() * glm::vec4(1, 1, 0, 1);
+    EXPECT_NEAR((p0.x - p1.x) * 16.0f, 1.0f, 1e-5f);
+    EXPECT_NEAR(p0.z, p1.z, 1e-7f);
 }
 
 TEST(Orthographic, BadProjectionsAreRefused)
