@@ -371,6 +371,25 @@ TEST(Skin, DefaultPoseMatchesTheClosedForm)
     EXPECT_NEAR(m.normals[2].y, std::sqrt(0.5f), 1e-6f);
 }
 
+TEST(Skin, SecondInfluenceSetAndQuantizedWeights)
+{
+    // WEIGHTS_0 as normalized UNSIGNED_BYTE; vertex 2's only influence is in
+    // JOINTS_1 / WEIGHTS_1: joint 1 takes (2, 1, 0) to (0, 3, 0).
+    Model g = skinned_model({0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0});
+    tinygltf::Primitive& p = g.m.meshes[0].primitives[0];
+    p.attributes["WEIGHTS_0"] = g.data(std::vector<std::uint8_t>{255, 0, 0, 0, 255, 0, 0, 0, 0, 0, 0, 0}, kUbyte, TINYGLTF_TYPE_VEC4, 4, true);
+    p.attributes["JOINTS_1"] = g.data(std::vector<std::uint16_t>{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0}, kUshort, TINYGLTF_TYPE_VEC4, 4);
+    p.attributes["WEIGHTS_1"] = g.data(std::vector<float>{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0}, kFloat, TINYGLTF_TYPE_VEC4, 4);
+    const Scene s = g.load();
+    ASSERT_EQ(s.meshes.size(), 1u);
+    const glm::vec3 expect[3] = {{1, 0, 0}, {0, 2, 0}, {0, 3, 0}};
+    for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) EXPECT_NEAR(s.meshes[0].positions[std::size_t(k)][a], expect[k][a], 1e-6f) << "vertex " << k;
+    // Half a set is refused.
+    p.attributes.erase("WEIGHTS_1");
+    expect_refused(g, {"meshes[0].primitives[0].attributes", "JOINTS_1 and WEIGHTS_1"});
+}
+
 TEST(Skin, BadJointsAreRefused)
 {
     Model g = skinned_model({0, 0, 0, 0, 2, 0, 0, 0, 0, 1, 0, 0});  // joint 2 of 2

@@ -147,9 +147,8 @@ private:
 
     static std::string kind_names(unsigned kinds)
     {
-        static const char* names[] = {"FLOAT",          "BYTE", "normalized BYTE", "UNSIGNED_BYTE", "normalized UNSIGNED_BYTE",
-                                      "SHORT",          "normalized SHORT",        "UNSIGNED_SHORT",
-                                      "normalized UNSIGNED_SHORT"};
+        static const char* names[] = {"FLOAT", "BYTE", "normalized BYTE", "UNSIGNED_BYTE", "normalized UNSIGNED_BYTE", "SHORT",
+                                      "normalized SHORT", "UNSIGNED_SHORT", "normalized UNSIGNED_SHORT"};  // Kind's bits in order
         std::string out;
         for (unsigned b = 0; b < 9; ++b)
             if (kinds & (1u << b)) out += (out.empty() ? "" : ", ") + std::string(names[b]);
