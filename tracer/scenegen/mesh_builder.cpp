@@ -123,7 +123,9 @@ void MeshBuilder::add_cloth(glm::vec3 top, float w, float h, float a, int nx, in
         for (int i = 0; i <= nx; ++i) {
             const float u = float(i) / float(nx), v = float(j) / float(ny), e = 1e-3f;
             const glm::vec3 du = point(u + e, v) - point(u - e, v), dv = point(u, v + e) - point(u, v - e);
-            vertex(point(u, v), glm::normalize(glm::cross(du, dv)));
+            // The triangles below wind (u, v+1), (u+1, v+1) after (u, v), so
+            // they face cross(dv, du); the normal must agree.
+            vertex(point(u, v), glm::normalize(glm::cross(dv, du)));
         }
     const std::uint32_t row = std::uint32_t(nx + 1);
     for (int j = 0; j < ny; ++j)
