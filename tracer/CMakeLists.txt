@@ -21,6 +21,7 @@ add_library(hbig_tracer STATIC
   scene/decal_gltf.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
+  scene/gltf_schema.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
   scene/tangents.cpp

@@ -12,4 +12,5 @@ hbig_add_suite(tracer_golden_test SOURCES golden_test.cpp LIBS tracer_test_suppo
 hbig_add_suite(tracer_normal_map_test SOURCES normal_map_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_quilt_test SOURCES quilt_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_session_test SOURCES session_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
 hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)

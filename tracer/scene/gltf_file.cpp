@@ -2,6 +2,7 @@
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
 #include "scene/decal.h"
+#include "scene/gltf_schema.h"
 #include "scene/gltf_validate.h"
 
 #include "util/atomic_file.h"
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -131,6 +133,10 @@ std::uint64_t json_uint(const nlohmann::json& o, const char* key, std::uint64_t 
     return v.get<std::uint64_t>();
 }
 
+/// The image extensions whose images hbig cannot decode: not implemented, but
+/// when only used, a texture falls back to its own source.
+constexpr std::array<std::string_view, 3> kImageExtensions = {"EXT_texture_webp", "KHR_texture_basisu", "MSFT_texture_dds"};
+
 /// What tinygltf reads before our validation can run: buffer and image URIs,
 /// and the buffer views that images decode from.
 /// extensionsRequired and extensionsUsed (DESIGN.md §6): a required
@@ -166,7 +172,52 @@ void check_extensions(const nlohmann::json& j, const std::string& name, std::vec
     for (const std::string& ext : used) {
         if (supported(ext) || std::find(warned.begin(), warned.end(), ext) != warned.end()) continue;
         warned.push_back(ext);
-        if (warnings) warnings->push_back(name + ": extensionsUsed: " + ext + " is not implemented; what it adds is ignored");
+        if (!warnings) continue;
+        const bool image = std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) != kImageExtensions.end();
+        warnings->push_back(name + ": extensionsUsed: " + ext + " is not implemented; " +
+                            (image ? "textures use their fallback source (texture.source)" : "what it adds is ignored"));
+    }
+}
+
+/// KHR_draco_mesh_compression used but not required: a primitive it
+/// compresses must carry its uncompressed data too (the extension's fallback),
+/// else it is refused naming the extension rather than the empty accessor.
+void check_draco_fallback(const nlohmann::json& j, const std::string& name)
+{
+    if (!j.contains("meshes") || !j.contains("accessors")) return;
+    const nlohmann::json& accessors = j["accessors"];
+    for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
+        const nlohmann::json& mesh = j["meshes"][m];
+        for (std::size_t p = 0; p < mesh["primitives"].size(); ++p) {
+            const nlohmann::json& prim = mesh["primitives"][p];
+            if (!prim.contains("extensions") || !prim["extensions"].contains("KHR_draco_mesh_compression")) continue;
+            const std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+            const auto check = [&](const nlohmann::json& index, const std::string& what) {
+                const std::uint64_t a = index.get<std::uint64_t>();
+                if (a < accessors.size() && !accessors[a].contains("bufferView") && !accessors[a].contains("sparse"))
+                    throw SceneError(name + ": " + where + ": compressed with KHR_draco_mesh_compression, which hbig does not "
+                                     "implement, and " + what + " (accessors[" + std::to_string(a) + "]) has no uncompressed data");
+            };
+            for (const auto& [key, index] : prim["attributes"].items()) check(index, "attributes." + key);
+            if (prim.contains("indices")) check(prim["indices"], "indices");
+        }
+    }
+}
+
+/// Data URIs tinygltf can decode (others make it fail with a vague message).
+void check_image_data_uris(const nlohmann::json& j, const std::string& name)
+{
+    if (!j.contains("images")) return;
+    for (std::size_t i = 0; i < j["images"].size(); ++i) {
+        const nlohmann::json& im = j["images"][i];
+        if (!im.contains("uri")) continue;
+        const std::string uri = im["uri"].get<std::string>();
+        if (uri.rfind("data:", 0) != 0) continue;
+        const std::string type = uri.substr(5, uri.find_first_of(";,") - 5);
+        const auto readable = {"image/png", "image/jpeg", "image/bmp", "image/gif", "application/octet-stream"};
+        if (std::find(readable.begin(), readable.end(), type) == readable.end())
+            throw SceneError(name + ": images[" + std::to_string(i) + "].uri: a data: URI of type '" + type +
+                         "' cannot be read (image/png or image/jpeg can; put other images in a file or a bufferView)");
     }
 }
 
@@ -262,6 +313,42 @@ bool sandbox_write(std::string* err, const std::string&, const std::vector<unsig
     return false;
 }
 
+/// The format of image bytes stb cannot decode but a glTF extension brings
+/// (EXT_texture_webp, KHR_texture_basisu, MSFT_texture_dds), by signature,
+/// mime type or file name; empty for anything else.
+std::string extension_image_format(const tinygltf::Image& im, const unsigned char* bytes, int size)
+{
+    const auto starts = [&](std::string_view magic, std::size_t at = 0) {
+        return std::size_t(size) >= at + magic.size() && std::memcmp(bytes + at, magic.data(), magic.size()) == 0;
+    };
+    const auto ends = [&](std::string_view suffix) {
+        return im.uri.size() >= suffix.size() && im.uri.compare(im.uri.size() - suffix.size(), suffix.size(), suffix) == 0;
+    };
+    if ((starts("RIFF") && starts("WEBP", 8)) || im.mimeType == "image/webp" || ends(".webp")) return "image/webp";
+    if (starts("\xABKTX 20\xBB\r\n\x1A\n") || im.mimeType == "image/ktx2" || ends(".ktx2")) return "image/ktx2";
+    if (starts("DDS ") || im.mimeType == "image/vnd-ms.dds" || ends(".dds")) return "image/vnd-ms.dds";
+    return {};
+}
+
+/// tinygltf's image callback: stb decodes, as in tinygltf's own loader; an
+/// image of a format only an image extension brings stays empty, its
+/// mimeType saying which (gltf_image_undecoded), and the texture falls back.
+bool load_image(tinygltf::Image* image, int index, std::string* err, std::string* warn, int width, int height,
+                const unsigned char* bytes, int size, void*)
+{
+    std::string why;
+    if (tinygltf::LoadImageData(image, index, &why, warn, width, height, bytes, size, nullptr)) return true;
+    const std::string format = extension_image_format(*image, bytes, size);
+    if (format.empty()) {
+        if (err) *err += why;
+        return false;
+    }
+    image->mimeType = format;
+    image->width = image->height = image->component = image->bits = 0;
+    image->image.clear();
+    return true;
+}
+
 std::string one_line(std::string s)
 {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
@@ -271,6 +358,11 @@ std::string one_line(std::string s)
 }
 
 }  // namespace
+
+bool gltf_image_undecoded(const tinygltf::Image& image)
+{
+    return image.image.empty() && (image.mimeType == "image/webp" || image.mimeType == "image/ktx2" || image.mimeType == "image/vnd-ms.dds");
+}
 
 std::span<const std::string_view> supported_extensions()
 {
@@ -292,11 +384,15 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
     if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
     check_extensions(j, name, warnings);
+    check_gltf_schema(j, name);
+    check_draco_fallback(j, name);
+    check_image_data_uris(j, name);
     precheck_json(j, base, binary ? &glb : nullptr, name);
 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;
     loader.SetFsCallbacks({&sandbox_exists, &sandbox_expand, &sandbox_read, &sandbox_write, &sandbox});
+    loader.SetImageLoader(&load_image, nullptr);
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;

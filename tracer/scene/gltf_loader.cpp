@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 
 namespace hbig {
 namespace {
@@ -323,7 +324,7 @@ private:
         if (index < 0) return -1;
         if (texcoord != 0) warn(path, "texCoord " + std::to_string(texcoord) + " read as TEXCOORD_0");
         const tinygltf::Texture& t = m_.textures[std::size_t(index)];
-        if (t.source < 0) return -1;
+        if (t.source < 0 || gltf_image_undecoded(m_.images[std::size_t(t.source)])) return untextured(index, t);
         const auto key = std::make_pair(index, srgb);
         if (auto it = textures_.find(key); it != textures_.end()) return it->second;
         const tinygltf::Image& im = m_.images[std::size_t(t.source)];
@@ -352,6 +353,19 @@ private:
         }
         s_.textures.push_back(std::move(tex));
         return textures_[key] = int(s_.textures.size() - 1);
+    }
+
+    /// A texture without an image stb decodes (only an image extension's
+    /// source, or its source a WebP/KTX2/DDS image): one warning, no texture.
+    int untextured(int index, const tinygltf::Texture& t)
+    {
+        if (!untextured_.insert(index).second) return -1;
+        std::string why = t.source < 0 ? "no source"
+                                       : "source " + at("images", std::size_t(t.source)) + " is " + m_.images[std::size_t(t.source)].mimeType;
+        for (const auto& [ext, value] : t.extensions)
+            if (value.IsObject() && value.Has("source")) why += "; " + ext + " is not implemented";
+        warn(at("textures", std::size_t(index)), "no image hbig can decode (" + why + "); rendered without this texture");
+        return -1;
     }
 
     // --- cameras and lights ----------------------------------------------
@@ -447,6 +461,7 @@ private:
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
+    std::set<int> untextured_;  ///< textures warned about by untextured()
 };
 
 }  // namespace

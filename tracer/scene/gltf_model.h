@@ -31,6 +31,11 @@ std::span<const std::string_view> supported_extensions();
 
 tinygltf::Model load_gltf_model(const std::filesystem::path& file, std::vector<std::string>* warnings = nullptr);
 
+/// An image of a format stb cannot decode that a glTF image extension brings
+/// (WebP, KTX2, DDS): left without pixels, its mimeType naming the format;
+/// a texture showing it falls back to its source or goes untextured.
+bool gltf_image_undecoded(const tinygltf::Image& image);
+
 /// Byte size of one element of an accessor (component size x components).
 std::size_t accessor_element_size(const tinygltf::Accessor& accessor);
 

@@ -87,6 +87,7 @@ private:
     {
         const tinygltf::Image& im = m_.images[i];
         const std::string path = at("images", i);
+        if (gltf_image_undecoded(im)) return;  // a texture showing it falls back (Converter::texture)
         if (im.width <= 0 || im.height <= 0) fail(path, "zero-size image");
         if (im.component < 1 || im.component > 4 || (im.bits != 8 && im.bits != 16))
             fail(path, "unsupported pixel format (" + std::to_string(im.component) + " channels of " + std::to_string(im.bits) + " bits)");

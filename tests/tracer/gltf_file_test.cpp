@@ -1,0 +1,319 @@
+// The glTF file layer (scene/gltf_file.cpp, scene/gltf_schema.cpp): the
+// validator-verdict set in gltf_schema/ (what the glTF 2.0 schema forbids is
+// refused with exit 2 and one message naming the file and glTF path, valid
+// files render), and the image extensions' fallbacks (EXT_texture_webp,
+// KHR_texture_basisu, MSFT_texture_dds when only used).
+#include "tracer_util.h"
+
+#include "scene/gltf_loader.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace hbig::test {
+namespace {
+
+using nlohmann::json;
+
+const std::filesystem::path kCaseDir = std::filesystem::path(HBIG_SOURCE_DIR) / "tests" / "tracer" / "gltf_schema";
+
+struct Case {
+    std::string file;
+    int status = 0;
+    std::string message;  ///< what the message must contain after "file: "
+};
+
+std::vector<Case> read_cases()
+{
+    std::vector<Case> cases;
+    std::ifstream in(kCaseDir / "cases.txt");
+    for (std::string line; std::getline(in, line);) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream row(line);
+        Case c;
+        row >> c.file >> c.status;
+        std::getline(row >> std::ws, c.message);
+        cases.push_back(c);
+    }
+    return cases;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what)
+{
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+}
+
+// Through the program: the exit status, one message naming the file and the
+// glTF path, and no output (not even a temporary file) on refusal. Every
+// valid case and every third refused one (each run starts the program: the
+// loader test below gives every case its verdict in-process).
+TEST(SchemaSet, RenderGivesTheValidatorsVerdict)
+{
+    const auto dir = fresh_dir();
+    std::size_t refused = 0;
+    for (const Case& c : read_cases()) {
+        if (c.status != 0 && refused++ % 3 != 0) continue;
+        SCOPED_TRACE(c.file);
+        const std::filesystem::path scene = dir / c.file, out = dir / "out.exr";
+        std::filesystem::copy_file(kCaseDir / c.file, scene);
+        std::string err;
+        const int rc = run_hbig("render " + scene.string() + " -o " + out.string() + " --res 8x8 --spp 1 --build cpu --quiet", &err);
+        EXPECT_EQ(rc, c.status) << err;
+        if (c.status == 0) {
+            EXPECT_TRUE(std::filesystem::exists(out));
+        } else {
+            EXPECT_NE(err.find(scene.string() + ": " + c.message), std::string::npos) << "the message lacks '" << c.message << "': " << err;
+            EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one message expected: " << err;
+            EXPECT_FALSE(std::filesystem::exists(out));
+            EXPECT_EQ(file_count(dir), 1u) << "a file was left behind";
+        }
+        std::filesystem::remove(out);
+        std::filesystem::remove(scene);
+    }
+}
+
+// In-process, each file and the same JSON as a GLB's JSON chunk.
+TEST(SchemaSet, LoaderGivesTheSameVerdictForGltfAndGlb)
+{
+    const auto dir = fresh_dir();
+    for (const Case& c : read_cases()) {
+        std::ifstream in(kCaseDir / c.file);
+        std::stringstream text;
+        text << in.rdbuf();
+        const std::filesystem::path glb = dir / (std::filesystem::path(c.file).stem().string() + ".glb");
+        write_bytes(glb, make_glb(text.str(), {}));
+        for (const std::filesystem::path& file : {kCaseDir / c.file, glb}) {
+            SCOPED_TRACE(file.string());
+            if (c.status == 0) {
+                EXPECT_NO_THROW(load_scene(file));
+                continue;
+            }
+            try {
+                load_scene(file);
+                ADD_FAILURE() << "loaded; expected '" << c.message << "'";
+            } catch (const SceneError& e) {
+                EXPECT_NE(std::string(e.what()).find(file.string() + ": " + c.message), std::string::npos) << e.what();
+            }
+        }
+    }
+}
+
+TEST(SchemaSet, ManifestListsEveryFileAndBothVerdicts)
+{
+    const std::vector<Case> cases = read_cases();
+    std::set<std::string> listed;
+    std::size_t valid = 0;
+    for (const Case& c : cases) {
+        EXPECT_TRUE(listed.insert(c.file).second) << c.file << " is listed twice";
+        EXPECT_TRUE(std::filesystem::is_regular_file(kCaseDir / c.file)) << c.file;
+        EXPECT_TRUE(c.status == 0 || c.status == 2) << c.file;
+        EXPECT_EQ(c.status == 0, c.message.empty()) << c.file << ": a refusal names its message, a valid file none";
+        valid += c.status == 0;
+    }
+    for (const auto& entry : std::filesystem::directory_iterator(kCaseDir))
+        if (entry.path().extension() == ".gltf") {
+            EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " is not in cases.txt";
+        }
+    EXPECT_GE(valid, 3u);
+    EXPECT_GE(cases.size() - valid, 60u);
+}
+
+// --- image extensions ----------------------------------------------------------
+
+/// A 2x2 PNG of one colour, written by OpenImageIO.
+void write_png(const std::filesystem::path& file, unsigned char r, unsigned char g, unsigned char b)
+{
+    const unsigned char pixels[12] = {r, g, b, r, g, b, r, g, b, r, g, b};
+    auto out = OIIO::ImageOutput::create(file.string());
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open(file.string(), OIIO::ImageSpec(2, 2, 3, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels));
+    ASSERT_TRUE(out->close());
+}
+
+/// A triangle with UVs and a base-colour texture; the texture's JSON is given.
+json textured_triangle(const json& texture, const json& images)
+{
+    const float v[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1};  // positions, then uvs
+    std::vector<unsigned char> bin(60);
+    std::memcpy(bin.data(), v, 60);
+    json j = json::parse(R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}],
+      "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0.3, 0.3, 2]}],
+      "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.01}}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+      "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+      "buffers": [{"byteLength": 60}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                    {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]
+    })");
+    j["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    j["textures"] = {texture};
+    j["images"] = images;
+    return j;
+}
+
+struct ImageExtension {
+    const char* name;
+    const char* file;
+    std::vector<unsigned char> bytes;  ///< a few bytes with the format's signature, not a decodable image
+};
+
+std::vector<ImageExtension> image_extensions()
+{
+    const auto bytes = [](std::string_view s) { return std::vector<unsigned char>(s.begin(), s.end()); };
+    return {{"EXT_texture_webp", "t.webp", bytes(std::string_view("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0", 24))},
+            {"KHR_texture_basisu", "t.ktx2", bytes("\xABKTX 20\xBB\r\n\x1A\n\x01\x02\x03\x04")},
+            {"MSFT_texture_dds", "t.dds", bytes("DDS |\0\0\0")}};
+}
+
+class ImageFallback : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir_ = fresh_dir();
+        write_png(dir_ / "fallback.png", 255, 0, 0);
+    }
+    std::filesystem::path write(const json& j, const std::string& name)
+    {
+        write_text(dir_ / name, j.dump());
+        return dir_ / name;
+    }
+    std::filesystem::path dir_;
+};
+
+TEST_F(ImageFallback, UsedImageExtensionFallsBackToTheTexturesSource)
+{
+    for (const ImageExtension& ext : image_extensions()) {
+        write_bytes(dir_ / ext.file, ext.bytes);
+        json j = textured_triangle({{"source", 1}, {"extensions", {{ext.name, {{"source", 0}}}}}},
+                                   {{{"uri", ext.file}}, {{"uri", "fallback.png"}}});
+        j["extensionsUsed"] = {ext.name};
+        for (const std::string& name : {std::string(ext.name) + ".gltf", std::string(ext.name) + ".glb"}) {
+            const std::filesystem::path file = name.ends_with(".glb") ? dir_ / name : write(j, name);
+            if (name.ends_with(".glb")) write_bytes(file, make_glb(j.dump(), {}));
+            const Scene s = load_scene(file);
+            ASSERT_EQ(s.textures.size(), 1u) << name;
+            EXPECT_EQ(s.materials[0].base_color_texture, 0) << name;
+            EXPECT_NEAR(s.textures[0].texels[0].r, 1.0f, 1e-6f) << name << ": the fallback PNG's red";
+            EXPECT_NEAR(s.textures[0].texels[0].g, 0.0f, 1e-6f) << name;
+            std::string all;
+            for (const std::string& w : s.warnings) all += w + "\n";
+            EXPECT_EQ(s.warnings.size(), 1u) << all;
+            EXPECT_EQ(count_of(all, std::string(ext.name) + " is not implemented; textures use their fallback source"), 1u) << all;
+            EXPECT_EQ(count_of(all, "what it adds is ignored"), 0u) << all;
+        }
+    }
+}
+
+TEST_F(ImageFallback, TextureWithOnlyTheExtensionsImageRendersUntexturedWithOneWarning)
+{
+    for (const ImageExtension& ext : image_extensions()) {
+        write_bytes(dir_ / ext.file, ext.bytes);
+        // Two materials share the texture: still one warning.
+        json j = textured_triangle({{"extensions", {{ext.name, {{"source", 0}}}}}}, {{{"uri", ext.file}}});
+        j["materials"].push_back(j["materials"][0]);
+        j["extensionsUsed"] = {ext.name};
+        const auto file = write(j, std::string(ext.name) + ".gltf");
+        const Scene s = load_scene(file);
+        EXPECT_TRUE(s.textures.empty());
+        EXPECT_EQ(s.materials[0].base_color_texture, -1);
+        std::string all;
+        for (const std::string& w : s.warnings) all += w + "\n";
+        EXPECT_EQ(count_of(all, file.string() + ": textures[0]: no image hbig can decode"), 1u) << all;
+        EXPECT_EQ(count_of(all, std::string(ext.name) + " is not implemented"), 2u) << all;  // the list's and the texture's
+        std::string err;
+        const auto out = dir_ / (std::string(ext.name) + ".exr");
+        EXPECT_EQ(run_hbig("render " + file.string() + " -o " + out.string() + " --res 8x8 --spp 1 --build cpu", &err), 0) << err;
+        EXPECT_TRUE(std::filesystem::exists(out));
+        EXPECT_EQ(count_of(err, "textures[0]: no image hbig can decode"), 1u) << err;
+    }
+}
+
+TEST_F(ImageFallback, TextureSourceOfAnUndecodableFormatRendersUntextured)
+{
+    const ImageExtension webp = image_extensions()[0];
+    write_bytes(dir_ / "photo.bin", webp.bytes);  // no telling name: the signature says WebP
+    const Scene s = load_scene(write(textured_triangle({{"source", 0}}, {{{"uri", "photo.bin"}}}), "t.gltf"));
+    EXPECT_EQ(s.materials[0].base_color_texture, -1);
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_NE(s.warnings[0].find("textures[0]: no image hbig can decode (source images[0] is image/webp)"), std::string::npos) << s.warnings[0];
+}
+
+TEST_F(ImageFallback, RequiredImageExtensionIsRefusedByName)
+{
+    for (const ImageExtension& ext : image_extensions()) {
+        write_bytes(dir_ / ext.file, ext.bytes);
+        json j = textured_triangle({{"source", 1}, {"extensions", {{ext.name, {{"source", 0}}}}}},
+                                   {{{"uri", ext.file}}, {{"uri", "fallback.png"}}});
+        j["extensionsUsed"] = {ext.name};
+        j["extensionsRequired"] = {ext.name};
+        const auto file = write(j, std::string(ext.name) + ".gltf");
+        try {
+            load_scene(file);
+            ADD_FAILURE() << ext.name << " required but loaded";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("extensionsRequired[0]: the file requires " + std::string(ext.name)), std::string::npos)
+                << e.what();
+        }
+    }
+}
+
+TEST_F(ImageFallback, UndecodablePngIsStillRefused)
+{
+    write_text(dir_ / "broken.png", "\x89PNG\r\n\x1a\n but nothing after");
+    std::string err;
+    const auto file = write(textured_triangle({{"source", 0}}, {{{"uri", "broken.png"}}}), "t.gltf");
+    EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 2);
+    EXPECT_NE(err.find(file.string() + ": "), std::string::npos) << err;
+    EXPECT_NE(err.find("image[0]"), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "o.exr"));
+}
+
+TEST_F(ImageFallback, WebpDataUriIsRefusedClearly)
+{
+    const ImageExtension webp = image_extensions()[0];
+    json j = textured_triangle({{"source", 0}}, {{{"uri", "data:image/webp;base64," + base64(webp.bytes)}}});
+    try {
+        load_scene(write(j, "t.gltf"));
+        ADD_FAILURE() << "loaded";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("images[0].uri: a data: URI of type 'image/webp' cannot be read"), std::string::npos) << e.what();
+    }
+}
+
+// --- Draco --------------------------------------------------------------------------
+
+TEST_F(ImageFallback, DracoOnlyUsedNeedsTheUncompressedFallback)
+{
+    json j = textured_triangle({{"source", 0}}, {{{"uri", "fallback.png"}}});
+    j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    j["meshes"][0]["primitives"][0]["extensions"] = {
+        {"KHR_draco_mesh_compression", {{"bufferView", 0}, {"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}}}};
+    // With the uncompressed data alongside: rendered from it, one warning.
+    const Scene s = load_scene(write(j, "fallback.gltf"));
+    EXPECT_EQ(s.triangle_count(), 1u);
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_NE(s.warnings[0].find("KHR_draco_mesh_compression is not implemented"), std::string::npos) << s.warnings[0];
+    // Without it: refused naming the extension.
+    j["accessors"][0].erase("bufferView");
+    const auto file = write(j, "draco.gltf");
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 2);
+    EXPECT_NE(err.find(file.string() + ": meshes[0].primitives[0]: compressed with KHR_draco_mesh_compression"), std::string::npos) << err;
+    EXPECT_NE(err.find("attributes.POSITION (accessors[0]) has no uncompressed data"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+}  // namespace
+}  // namespace hbig::test

@@ -1,0 +1,21 @@
+// scene/gltf_schema.h - the glTF 2.0 JSON schema, for the properties hbig
+// reads (DESIGN.md §6, §9): what the schema forbids is refused, as the
+// Khronos glTF validator does, before tinygltf reads the document (tinygltf
+// silently replaces a value of the wrong type with its default).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace hbig {
+
+/// Checks doc (the .gltf file, or a GLB's JSON chunk) against a table of the
+/// glTF 2.0 core schema and of the extensions hbig implements: JSON types,
+/// required properties, enums, numeric ranges, array lengths, unique ids.
+/// Unknown properties are allowed (the validator only warns about them), an
+/// unknown extension's object is not looked into, and index ranges are left
+/// to validate_gltf_model. Throws SceneError "name: glTF path: what".
+void check_gltf_schema(const nlohmann::json& doc, const std::string& name);
+
+}  // namespace hbig
