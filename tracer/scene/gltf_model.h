@@ -2,7 +2,8 @@
 // tinygltf::Model that is safe to use (DESIGN.md §9).
 //
 // Before tinygltf sees the file: the GLB container is checked (magic,
-// version, lengths, chunk types), every URI is checked (no absolute paths,
+// version, lengths, chunk types), the JSON against the glTF schema
+// (scene/gltf_schema.h), every URI is checked (no absolute paths,
 // no `..`, no scheme other than data:, the file must exist in the scene's
 // folder) and tinygltf's file system callbacks refuse anything else. After
 // loading: every buffer view, accessor, index reference and image is checked
