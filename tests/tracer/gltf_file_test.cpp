@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -214,6 +215,33 @@ TEST_F(ImageFallback, UsedImageExtensionFallsBackToTheTexturesSource)
             EXPECT_EQ(count_of(all, "what it adds is ignored"), 0u) << all;
         }
     }
+}
+
+TEST_F(ImageFallback, GlbWithBothImagesInBufferViewsFallsBack)
+{
+    // buffers[0] is the BIN chunk: the WebP bytes, then the PNG; the geometry
+    // moves to buffers[1].
+    const std::vector<unsigned char> webp = image_extensions()[0].bytes;
+    std::ifstream in(dir_ / "fallback.png", std::ios::binary);
+    const std::vector<unsigned char> png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<unsigned char> bin = webp;
+    bin.resize((bin.size() + 3) / 4 * 4, 0);
+    const std::size_t png_at = bin.size();
+    bin.insert(bin.end(), png.begin(), png.end());
+    json j = textured_triangle({{"source", 1}, {"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}},
+                               {{{"bufferView", 2}, {"mimeType", "image/webp"}}, {{"bufferView", 3}, {"mimeType", "image/png"}}});
+    j["extensionsUsed"] = {"EXT_texture_webp"};
+    j["buffers"] = {{{"byteLength", bin.size()}}, j["buffers"][0]};
+    for (json& v : j["bufferViews"]) v["buffer"] = 1;
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", webp.size()}});
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", png_at}, {"byteLength", png.size()}});
+    write_bytes(dir_ / "t.glb", make_glb(j.dump(), bin));
+    const Scene s = load_scene(dir_ / "t.glb");
+    ASSERT_EQ(s.textures.size(), 1u);
+    EXPECT_NEAR(s.textures[0].texels[3].r, 1.0f, 1e-6f);
+    EXPECT_NEAR(s.textures[0].texels[3].b, 0.0f, 1e-6f);
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_NE(s.warnings[0].find("EXT_texture_webp is not implemented; textures use their fallback source"), std::string::npos);
 }
 
 TEST_F(ImageFallback, TextureWithOnlyTheExtensionsImageRendersUntexturedWithOneWarning)
