@@ -22,6 +22,7 @@ add_library(hbig_tracer STATIC
   scene/gltf_accessor.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
+  scene/gltf_schema.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
   scene/tangents.cpp

@@ -15,3 +15,5 @@ hbig_add_suite(tracer_session_test SOURCES session_test.cpp LIBS tracer_test_sup
 hbig_add_suite(tracer_infinite_lights_test SOURCES infinite_lights_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_output_test SOURCES output_test.cpp LIBS tracer_test_support LABELS badinput)
 hbig_add_suite(tracer_gltf_geometry_test SOURCES gltf_geometry_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
+hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)

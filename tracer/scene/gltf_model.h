@@ -2,7 +2,8 @@
 // tinygltf::Model that is safe to use (DESIGN.md §9).
 //
 // Before tinygltf sees the file: the GLB container is checked (magic,
-// version, lengths, chunk types), every URI is checked (no absolute paths,
+// version, lengths, chunk types), the JSON against the glTF schema
+// (scene/gltf_schema.h), every URI is checked (no absolute paths,
 // no `..`, no scheme other than data:, the file must exist in the scene's
 // folder) and tinygltf's file system callbacks refuse anything else. After
 // loading: every buffer view, accessor, index reference and image is checked
@@ -30,6 +31,11 @@ std::span<const std::string_view> supported_extensions();
 /// warning.
 
 tinygltf::Model load_gltf_model(const std::filesystem::path& file, std::vector<std::string>* warnings = nullptr);
+
+/// An image of a format stb cannot decode that a glTF image extension brings
+/// (WebP, KTX2, DDS): left without pixels, its mimeType naming the format;
+/// a texture showing it falls back to its source or goes untextured.
+bool gltf_image_undecoded(const tinygltf::Image& image);
 
 /// Byte size of one element of an accessor (component size x components).
 std::size_t accessor_element_size(const tinygltf::Accessor& accessor);
