@@ -313,7 +313,7 @@ TEST(Environment, CameraLookingDownMinusZSeesTheImageCentre)
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) texels[std::size_t(y) * W + std::size_t(x)] = glm::vec3(float(x), float(y), 1.0f);
     write_env_exr(dir / "grid.exr", W, H, texels);
-    write_text(dir / "empty.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[]}],"scene":0})");
+    write_text(dir / "empty.gltf", R"({"asset":{"version":"2.0"},"scenes":[{}],"scene":0})");
     RenderRequest r = exact_request(1, 0);
     RenderJob job = render_job(dir / "empty.gltf", r);
     job.environment.file = dir / "grid.exr";
