@@ -21,9 +21,11 @@ add_library(hbig_tracer STATIC
   scene/decal_gltf.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
+  scene/gltf_material_json.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
   scene/tangents.cpp
+  scene/texture_transform.cpp
   lookup/entry_set.cpp
   lookup/registry.cpp
   ${strategy_sources}

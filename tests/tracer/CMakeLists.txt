@@ -12,3 +12,8 @@ hbig_add_suite(tracer_golden_test SOURCES golden_test.cpp LIBS tracer_test_suppo
 hbig_add_suite(tracer_normal_map_test SOURCES normal_map_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_quilt_test SOURCES quilt_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_session_test SOURCES session_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_gltf_material_test SOURCES gltf_material_test.cpp LIBS tracer_test_support LABELS unit)
+# Not a test: what alpha testing costs a render (run it by hand; README-free,
+# see the file's head).
+add_executable(tracer_alpha_bench alpha_bench.cpp)
+target_link_libraries(tracer_alpha_bench PRIVATE hbig_tracer hbig_options)

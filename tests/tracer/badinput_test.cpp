@@ -309,7 +309,7 @@ TEST_F(SceneBadInput, FrameTooLargeForTheMachine)
 
 TEST_F(SceneBadInput, RequiredExtensionThatIsNotImplementedIsRefusedByName)
 {
-    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_texture_transform", "KHR_technique_webgl"}) {
+    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_materials_transmission", "KHR_technique_webgl"}) {
         json j = triangle_gltf(data_uri(triangle_bin()));
         j["extensionsUsed"] = {ext};
         j["extensionsRequired"] = {ext};

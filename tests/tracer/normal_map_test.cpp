@@ -101,10 +101,10 @@ TEST(NormalMap, TangentAttributeAndMapLoad)
     const Scene scene = load_scene(dir / "bumpy.gltf");
     ASSERT_EQ(scene.meshes.size(), 2u);
     const Material& mat = scene.materials[scene.meshes[0].material];
-    ASSERT_GE(mat.normal_texture, 0);
+    ASSERT_TRUE(mat.normal_texture.valid());
     EXPECT_FLOAT_EQ(mat.normal_scale, 0.25f);
     // Linear, not sRGB decoded: 0.75 stays 0.75 (sRGB would give ~0.52).
-    const glm::vec4 t = scene.textures[std::size_t(mat.normal_texture)].sample({0.5f, 0.5f});
+    const glm::vec4 t = scene.textures[std::size_t(mat.normal_texture.texture)].sample({0.5f, 0.5f});
     EXPECT_NEAR(t.r, 0.75f, 1e-4f);
     EXPECT_NEAR(t.g, 0.5f, 1e-4f);
     EXPECT_NEAR(t.b, 1.0f, 1e-6f);
@@ -164,30 +164,37 @@ TEST(NormalMap, MissingTangentsAreGeneratedAlongTheUvs)
 
 TEST(NormalMap, WithoutUvsOrOnTexCoord1TheLoaderWarns)
 {
-    // No TEXCOORD_0: nothing to orient the map by, so it is not applied;
-    // texCoord 1 is read as TEXCOORD_0, as for the other textures.
+    // No UVs: nothing to orient the map by, so it is not applied. Tangents
+    // come from the set the map reads: texCoord 1 needs TEXCOORD_1, and
+    // texCoord 2 is read as TEXCOORD_0, as for the other textures.
     const auto dir = fresh_dir();
-    GltfBuilder g;
-    MeshBuilder quad;
-    quad.add_quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});
-    g.add_mesh("quad", quad, g.add_material({"bumpy", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}}));
-    tinygltf::Model& m = g.model();
-    const std::uint16_t flat[3] = {to_u16(0.5f), to_u16(0.5f), to_u16(1.0f)};
-    write_constant_png(dir / "normal.png", flat);
-    add_normal_map(m, "normal.png", 1.0);
-    m.materials[0].normalTexture.texCoord = 1;
-    write_gltf_model(m, dir / "no_uv.gltf");
+    for (int tex_coord : {1, 2}) {
+        GltfBuilder g;
+        MeshBuilder quad;
+        quad.add_quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});
+        g.add_mesh("quad", quad, g.add_material({"bumpy", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}}));
+        tinygltf::Model& m = g.model();
+        const std::uint16_t flat[3] = {to_u16(0.5f), to_u16(0.5f), to_u16(1.0f)};
+        write_constant_png(dir / "normal.png", flat);
+        add_normal_map(m, "normal.png", 1.0);
+        m.materials[0].normalTexture.texCoord = tex_coord;
+        write_gltf_model(m, dir / "no_uv.gltf");
 
-    const Scene scene = load_scene(dir / "no_uv.gltf");
-    ASSERT_EQ(scene.meshes.size(), 1u);
-    EXPECT_TRUE(scene.meshes[0].tangents.empty());
-    const auto warned = [&](const std::string& what) {
-        return std::any_of(scene.warnings.begin(), scene.warnings.end(), [&](const std::string& w) {
-            return w.find("no_uv.gltf") != std::string::npos && w.find(what) != std::string::npos;
-        });
-    };
-    EXPECT_TRUE(warned("materials[0]: texCoord 1 read as TEXCOORD_0"));
-    EXPECT_TRUE(warned("meshes[0].primitives[0]: normal-mapped material but no TEXCOORD_0"));
+        const Scene scene = load_scene(dir / "no_uv.gltf");
+        ASSERT_EQ(scene.meshes.size(), 1u);
+        EXPECT_TRUE(scene.meshes[0].tangents.empty());
+        const auto warned = [&](const std::string& what) {
+            return std::any_of(scene.warnings.begin(), scene.warnings.end(), [&](const std::string& w) {
+                return w.find("no_uv.gltf") != std::string::npos && w.find(what) != std::string::npos;
+            });
+        };
+        if (tex_coord == 2) {
+            EXPECT_TRUE(warned("materials[0].normalTexture: texCoord 2 read as TEXCOORD_0"));
+            EXPECT_TRUE(warned("meshes[0].primitives[0]: normal-mapped material but no TEXCOORD_0"));
+        } else {
+            EXPECT_TRUE(warned("meshes[0].primitives[0]: normal-mapped material but no TEXCOORD_1"));
+        }
+    }
 }
 
 TEST(NormalMap, GeneratedTangentsAreOrthogonalUnitVectors)

@@ -106,7 +106,10 @@ DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>&
 void DecalSet::blend(const Decal& d, glm::vec3 local, DecalSurface& s) const
 {
     glm::vec4 c = d.base_color;
-    if (d.base_color_texture >= 0) c *= scene_->textures[std::size_t(d.base_color_texture)].sample(Decal::uv(local));
+    if (d.base_color_texture >= 0) {
+        const glm::vec2 uv = Decal::uv(local);
+        c *= scene_->textures[std::size_t(d.base_color_texture)].sample(d.has_uv_transform ? glm::vec2(d.uv_transform * glm::vec3(uv, 1.0f)) : uv);
+    }
     const float alpha = std::clamp(c.a, 0.0f, 1.0f);
     s.base_color = glm::mix(s.base_color, glm::vec3(c), alpha);
     if (d.roughness) s.roughness = glm::mix(s.roughness, *d.roughness, alpha);

@@ -13,23 +13,39 @@ constexpr float kShadowEnd = 1.0f - 1e-4f;  // shadow rays stop just short of th
 
 float weight(glm::vec3 c) { return c.r + c.g + c.b; }
 
+/// Ray keys of a bounce's stream (Rng::ray_key) for alpha decisions: the
+/// ray that finds the bounce's hit, then one per shadow ray by the light's
+/// index in the light set plus 1 (the same light gets the same key whatever
+/// the strategy or the list's order; other shadow rays can take indices
+/// past the light set's).
+constexpr std::uint64_t kPathRay = 0;
+RayKey shadow_key(const Rng& rng, std::uint32_t light) { return rng.ray_key(std::uint64_t(light) + 1); }
+
 /// The material's values at a hit, textures applied.
 struct ShadingValues {
     glm::vec3 base_color, emission;
     float metallic, roughness, specular;
 };
 
+/// Texture ref sampled at the hit (its UV set and transform).
+glm::vec4 sample(const Scene& scene, const TextureRef& ref, const SurfaceHit& hit)
+{
+    return scene.textures[std::size_t(ref.texture)].sample(ref.uv(hit.uv, hit.uv1));
+}
+
+/// The material at the hit. COLOR_0 multiplies the base colour; alpha was
+/// the ray's business (an alpha-tested hit that got here is opaque).
 ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
 {
     const Material& m = scene.materials[hit.material];
-    ShadingValues v{glm::vec3(m.base_color), m.emissive, m.metallic, m.roughness, m.specular};
-    if (m.base_color_texture >= 0) v.base_color *= glm::vec3(scene.textures[std::size_t(m.base_color_texture)].sample(hit.uv));
-    if (m.metallic_roughness_texture >= 0) {
-        const glm::vec4 t = scene.textures[std::size_t(m.metallic_roughness_texture)].sample(hit.uv);
+    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, m.specular};
+    if (m.base_color_texture.valid()) v.base_color *= glm::vec3(sample(scene, m.base_color_texture, hit));
+    if (m.metallic_roughness_texture.valid()) {
+        const glm::vec4 t = sample(scene, m.metallic_roughness_texture, hit);
         v.roughness *= t.g;
         v.metallic *= t.b;
     }
-    if (m.emissive_texture >= 0) v.emission *= glm::vec3(scene.textures[std::size_t(m.emissive_texture)].sample(hit.uv));
+    if (m.emissive_texture.valid()) v.emission *= glm::vec3(sample(scene, m.emissive_texture, hit));
     return v;
 }
 
@@ -49,10 +65,10 @@ DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingVa
 
 }  // namespace
 
-bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
+bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const
 {
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
-    return !geometry_.occluded(o, target - o, kShadowEnd);
+    return !geometry_.occluded(o, target - o, kShadowEnd, key);
 }
 
 glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
@@ -92,7 +108,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
                 continue;
             }
             ++counters.shadow_rays;
-            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position)) sum += s.contributions[k];
+            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position, shadow_key(rng, s.in_range[k]))) sum += s.contributions[k];
         }
         return sum;
     }
@@ -110,7 +126,8 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     if (chosen == s.in_range.size()) return sum;
     const float pmf = weight(s.contributions[chosen]) / total;
     if (settings_.shadows) ++counters.shadow_rays;
-    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen])))
+        sum = s.contributions[chosen] / pmf;
     return sum;
 }
 
@@ -121,15 +138,15 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     Ray ray = camera_ray;
     glm::vec3 beta(1.0f);
     for (int depth = 0;; ++depth) {
+        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
         SurfaceHit hit;
-        if (!geometry_.intersect(ray, hit)) break;
+        if (!geometry_.intersect(ray, hit, rng.ray_key(kPathRay))) break;
         const glm::vec3 wo = -ray.direction;
         // Shade the side the ray arrived from.
         if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
         ShadingValues v = shade(scene_, hit);
         const DecalQuery decals = lookups_.decals ? apply_decals(*lookups_.decals, hit, v, scratch, counters) : DecalQuery{};
-        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
 
         scratch.in_range.clear();
         const std::size_t candidates = !lookups_.lights          ? 0

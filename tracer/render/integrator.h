@@ -83,7 +83,8 @@ private:
     /// the list holds every candidate).
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
                            PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
-    bool visible(const SurfaceHit& hit, glm::vec3 target) const;
+    /// No occluder between the hit and target; alpha decisions keyed by key.
+    bool visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const;
 
     const Scene& scene_;
     const SceneGeometry& geometry_;

@@ -32,6 +32,11 @@ public:
         return float(x >> 40) * 0x1p-24f;
     }
 
+    /// The key of ray index of this stream for alpha decisions
+    /// (render/scene_geometry.h); a pure function of the stream and index
+    /// that draws nothing, so it changes none of uniform()'s numbers.
+    std::uint64_t ray_key(std::uint64_t index) const { return mix64(key_ ^ mix64(index + 0x632BE59BD9B4E019ull)); }
+
 private:
     std::uint64_t key_;
     std::uint64_t dimension_ = 0;

@@ -1,5 +1,6 @@
 #include "render/scene_geometry.h"
 
+#include "render/rng.h"
 #include "scene/tangents.h"
 
 #include <bit>
@@ -18,7 +19,76 @@ constexpr float gamma(int n)
     return float(n) * u / (1.0f - float(n) * u);
 }
 
+/// The intersect context of a keyed ray, as Embree's docs extend it: the
+/// filters get this pointer back.
+struct KeyedContext {
+    RTCIntersectContext context;  // first: Embree sees only this part
+    RayKey key;
+};
+
+KeyedContext keyed_context(RayKey key)
+{
+    KeyedContext c;
+    rtcInitIntersectContext(&c.context);
+    c.key = key;
+    return c;
+}
+
+/// The intersect and occluded filter of an alpha-tested mesh (see the header).
+void alpha_filter(const RTCFilterFunctionNArguments* args)
+{
+    const auto& g = *static_cast<const SceneGeometry::AlphaGeometry*>(args->geometryUserPtr);
+    const TriangleMesh& mesh = g.scene->meshes[g.mesh];
+    const Material& m = g.scene->materials[mesh.material];
+    const RayKey key = reinterpret_cast<const KeyedContext*>(args->context)->key;
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] == 0) continue;
+        const std::uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+        if (!m.double_sided) {
+            const glm::uvec3 t = mesh.triangles[prim];
+            const glm::vec3 p0 = mesh.positions[t.x];
+            const glm::vec3 front = glm::cross(mesh.positions[t.y] - p0, mesh.positions[t.z] - p0);
+            const glm::vec3 d(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                              RTCRayN_dir_z(args->ray, args->N, i));
+            if (glm::dot(front, d) > 0.0f) {  // the ray meets the back
+                args->valid[i] = 0;
+                continue;
+            }
+        }
+        const float alpha = surface_alpha(*g.scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
+        const bool keep = m.alpha_mode == AlphaMode::Mask ? alpha >= m.alpha_cutoff : blend_keeps(key, g.mesh, prim, alpha);
+        if (!keep) args->valid[i] = 0;
+    }
+}
+
 }  // namespace
+
+float surface_alpha(const Scene& scene, const TriangleMesh& mesh, std::uint32_t prim, float b1, float b2)
+{
+    const Material& m = scene.materials[mesh.material];
+    const glm::uvec3 tri = mesh.triangles[prim];
+    const float b0 = 1.0f - b1 - b2;
+    float alpha = m.base_color.a;
+    if (m.base_color_texture.valid()) {
+        glm::vec2 uv(0.0f), uv1(0.0f);
+        if (!mesh.uvs.empty()) uv = b0 * mesh.uvs[tri.x] + b1 * mesh.uvs[tri.y] + b2 * mesh.uvs[tri.z];
+        if (!mesh.uvs1.empty()) uv1 = b0 * mesh.uvs1[tri.x] + b1 * mesh.uvs1[tri.y] + b2 * mesh.uvs1[tri.z];
+        alpha *= scene.textures[std::size_t(m.base_color_texture.texture)].sample(m.base_color_texture.uv(uv, uv1)).a;
+    }
+    // As differences from the first corner: a constant COLOR_0 alpha stays
+    // exact (b0 + b1 + b2 may round below 1, which would flip alpha == cutoff).
+    if (!mesh.colors.empty()) {
+        const float a0 = mesh.colors[tri.x].a;
+        alpha *= a0 + b1 * (mesh.colors[tri.y].a - a0) + b2 * (mesh.colors[tri.z].a - a0);
+    }
+    return alpha;
+}
+
+bool blend_keeps(RayKey key, std::uint32_t geom, std::uint32_t prim, float alpha)
+{
+    const std::uint64_t h = mix64(key ^ mix64(((std::uint64_t(geom) << 32) | prim) + 0xA24BAED4963EE407ull));
+    return float(h >> 40) * 0x1p-24f < alpha;
+}
 
 glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w)
 {
@@ -53,6 +123,11 @@ SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : s
     rtc_ = EmbreeScene(rtcNewScene(device.get()));
     rtcSetSceneFlags(rtc_.get(), RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(rtc_.get(), RTC_BUILD_QUALITY_HIGH);
+    std::size_t alpha_meshes = 0;
+    for (const TriangleMesh& mesh : scene.meshes) alpha_meshes += scene.materials[mesh.material].alpha_tested() ? 1 : 0;
+    if (alpha_meshes && !rtcGetDeviceProperty(device.get(), RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
+        throw EmbreeError("this Embree was built without filter functions, which alphaMode MASK and BLEND need");
+    alpha_.reserve(alpha_meshes);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
         const TriangleMesh& mesh = scene.meshes[m];
         EmbreeGeometry g(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
@@ -63,6 +138,12 @@ SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : s
         device.check("Embree geometry");
         std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
         std::memcpy(i, mesh.triangles.data(), mesh.triangles.size() * sizeof(glm::uvec3));
+        if (scene.materials[mesh.material].alpha_tested()) {
+            alpha_.push_back({&scene_, std::uint32_t(m)});
+            rtcSetGeometryUserData(g.get(), &alpha_.back());
+            rtcSetGeometryIntersectFilterFunction(g.get(), alpha_filter);
+            rtcSetGeometryOccludedFilterFunction(g.get(), alpha_filter);
+        }
         rtcCommitGeometry(g.get());
         rtcAttachGeometryByID(rtc_.get(), g.get(), unsigned(m));  // geomID = mesh index
     }
@@ -70,10 +151,9 @@ SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : s
     device.check("Embree scene build");
 }
 
-bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
+bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
 {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    KeyedContext context = keyed_context(key);
     RTCRayHit rh{};
     rh.ray.org_x = ray.origin.x;
     rh.ray.org_y = ray.origin.y;
@@ -85,7 +165,7 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
     rh.ray.tfar = std::numeric_limits<float>::infinity();
     rh.ray.mask = ~0u;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_.get(), &context, &rh);
+    rtcIntersect1(rtc_.get(), &context.context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 
     const TriangleMesh& mesh = scene_.meshes[rh.hit.geomID];
@@ -107,9 +187,9 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
     if (!mesh.uvs1.empty()) hit.uv1 = b0 * mesh.uvs1[tri.x] + b1 * mesh.uvs1[tri.y] + b2 * mesh.uvs1[tri.z];
     if (!mesh.colors.empty()) hit.color = b0 * mesh.colors[tri.x] + b1 * mesh.colors[tri.y] + b2 * mesh.colors[tri.z];
     // The loader gives tangents only to meshes whose material has a normal map.
-    if (const Material& m = scene_.materials[mesh.material]; !mesh.tangents.empty() && m.normal_texture >= 0) {
+    if (const Material& m = scene_.materials[mesh.material]; !mesh.tangents.empty() && m.normal_texture.valid()) {
         const glm::vec4 t = b0 * mesh.tangents[tri.x] + b1 * mesh.tangents[tri.y] + b2 * mesh.tangents[tri.z];
-        const glm::vec3 texel(scene_.textures[std::size_t(m.normal_texture)].sample(hit.uv));
+        const glm::vec3 texel(scene_.textures[std::size_t(m.normal_texture.texture)].sample(m.normal_texture.uv(hit.uv, hit.uv1)));
         hit.ns = normal_mapped(hit.ns, t, texel, m.normal_scale);
     }
     hit.material = mesh.material;
@@ -117,10 +197,9 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit) const
     return true;
 }
 
-bool SceneGeometry::occluded(glm::vec3 origin, glm::vec3 d, float tfar) const
+bool SceneGeometry::occluded(glm::vec3 origin, glm::vec3 d, float tfar, RayKey key) const
 {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    KeyedContext context = keyed_context(key);
     RTCRay r{};
     r.org_x = origin.x;
     r.org_y = origin.y;
@@ -131,7 +210,7 @@ bool SceneGeometry::occluded(glm::vec3 origin, glm::vec3 d, float tfar) const
     r.tnear = 0.0f;
     r.tfar = tfar;
     r.mask = ~0u;
-    rtcOccluded1(rtc_.get(), &context, &r);
+    rtcOccluded1(rtc_.get(), &context.context, &r);
     return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 

@@ -1,6 +1,19 @@
 // render/scene_geometry.h - the scene's triangles in one Embree scene, and
 // the surface a ray hits, with the float error bound of the hit point used
 // to spawn rays robustly (pbrt's offset along the normal).
+//
+// Alpha (glTF alphaMode, DESIGN.md §6): meshes whose material is Mask or
+// Blend get an Embree intersect and occluded filter; no other geometry has
+// one, so an opaque scene traces exactly as without alpha support. The
+// filter computes alpha = baseColorFactor.a * baseColorTexture.a * COLOR_0.a
+// at the candidate hit and drops it when alpha < alphaCutoff (Mask), or
+// when a hash of (ray key, geomID, primID) read as u in [0, 1) is >= alpha
+// (Blend: kept with probability alpha). The ray key is the caller's (the
+// integrator's: seed, pixel, sample, bounce and shadow ray), so every
+// decision, and the image, is a pure function of the scene, options and
+// seed, whatever the thread count. A kept Blend hit is shaded as opaque.
+// A one-sided (doubleSided false) alpha-tested triangle is also dropped
+// when the ray meets its back (counter-clockwise winding is the front).
 #pragma once
 
 #include "embree/embree.h"
@@ -8,6 +21,9 @@
 #include "scene/scene.h"
 
 #include <glm/glm.hpp>
+
+#include <cstdint>
+#include <vector>
 
 namespace hbig {
 
@@ -35,18 +51,41 @@ glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w);
 /// A zero or non-finite result gives n back.
 glm::vec3 normal_mapped(glm::vec3 n, glm::vec4 tangent, glm::vec3 texel, float scale);
 
+/// A ray's alpha decisions are keyed by this (see above); rays that must
+/// agree with nothing else (tools, scene generation) may pass 0.
+using RayKey = std::uint64_t;
+
+/// The alpha of a surface point of mesh (its material's factor, base colour
+/// texture and COLOR_0) at barycentrics (b1, b2) of triangle prim.
+float surface_alpha(const Scene& scene, const TriangleMesh& mesh, std::uint32_t prim, float b1, float b2);
+
+/// Whether a Blend surface of alpha alpha stops the ray keyed key at
+/// triangle (geom, prim): true with probability alpha over keys.
+bool blend_keeps(RayKey key, std::uint32_t geom, std::uint32_t prim, float alpha);
+
 class SceneGeometry {
 public:
     /// Builds the BVH (robust, high quality); throws Error from Embree.
     SceneGeometry(const Scene& scene, const EmbreeDevice& device);
     /// The closest hit along ray in (0, inf), if any; its shading normal has
     /// the material's normal map applied (not yet turned to the ray's side).
-    bool intersect(const Ray& ray, SurfaceHit& hit) const;
-    /// True when anything lies along origin + t * d for t in (0, tfar).
-    bool occluded(glm::vec3 origin, glm::vec3 d, float tfar) const;
+    /// Alpha-tested surfaces decide by key (see above).
+    bool intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const;
+    /// True when anything lies along origin + t * d for t in (0, tfar);
+    /// alpha-tested surfaces decide by key.
+    bool occluded(glm::vec3 origin, glm::vec3 d, float tfar, RayKey key) const;
+    /// Geometries with an alpha filter attached (0 for an opaque scene).
+    std::size_t alpha_tested_geometries() const { return alpha_.size(); }
+
+    /// What an alpha filter reads: one per alpha-tested mesh.
+    struct AlphaGeometry {
+        const Scene* scene;
+        std::uint32_t mesh;
+    };
 
 private:
     const Scene& scene_;
+    std::vector<AlphaGeometry> alpha_;  ///< reserved up front: the filters hold pointers into it
     EmbreeScene rtc_;
 };
 

@@ -31,6 +31,9 @@ struct Decal {
     glm::vec3 projector_axis{0, 0, 1};     ///< unit world direction of local +Z
     glm::vec4 base_color{1.0f};            ///< baseColorFactor (linear RGBA)
     int base_color_texture = -1;           ///< index into Scene::textures (sRGB decoded), -1: none
+    /// The texture's KHR_texture_transform (T * R * S on (u, v, 1)), applied to the decal UV.
+    bool has_uv_transform = false;
+    glm::mat3 uv_transform{1.0f};
     std::optional<float> roughness, metallic;  ///< replace the surface's value where set
     /// World box of the oriented box, rounded outwards to float: computed
     /// once at load time, the lookup's entry.

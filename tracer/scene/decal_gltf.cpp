@@ -1,5 +1,7 @@
 #include "scene/decal_gltf.h"
 
+#include "scene/texture_transform.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,6 +82,17 @@ bool read_texture(const tinygltf::Model& model, const tinygltf::Value& ext, Deca
         return false;
     }
     if (info.Has("texCoord") && info.Get("texCoord").IsInt()) d.tex_coord = info.Get("texCoord").GetNumberAsInt();
+    if (info.Has("extensions") && info.Get("extensions").IsObject() && info.Get("extensions").Has(kTextureTransformExtension)) {
+        TextureTransformError error;
+        const std::optional<TextureTransform> t = read_texture_transform(info.Get("extensions").Get(kTextureTransformExtension), &error);
+        if (!t) {
+            *why = std::string("baseColorTexture.extensions.") + kTextureTransformExtension + (error.field.empty() ? "" : ".") +
+                   error.field + " " + error.what;
+            return false;
+        }
+        d.decal.has_uv_transform = true;
+        d.decal.uv_transform = t->matrix();
+    }
     d.texture = index;
     return true;
 }

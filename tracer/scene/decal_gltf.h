@@ -1,7 +1,8 @@
 // scene/decal_gltf.h - reading a node's HBIG_decal extension (DESIGN.md §6).
 //
 // Fields: baseColorFactor (4 finite numbers, default 1,1,1,1),
-// baseColorTexture (textureInfo: index, texCoord), roughnessFactor and
+// baseColorTexture (textureInfo: index, texCoord, KHR_texture_transform
+// applied to the decal UV; texCoord is ignored), roughnessFactor and
 // metallicFactor (finite, clamped to [0, 1]; absent: the surface keeps its
 // own), order (an integer, default 0). Anything malformed, and a singular
 // or non-finite transform, makes the decal invalid: the loader skips it

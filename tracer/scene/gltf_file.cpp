@@ -2,6 +2,7 @@
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
 #include "scene/decal.h"
+#include "scene/gltf_material_json.h"
 #include "scene/gltf_validate.h"
 
 #include "util/atomic_file.h"
@@ -275,7 +276,8 @@ std::string one_line(std::string s)
 std::span<const std::string_view> supported_extensions()
 {
     static constexpr std::string_view kSupported[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                      "KHR_materials_specular", kDecalExtension};
+                                                      "KHR_materials_specular", kDecalExtension,
+                                                      "KHR_texture_transform"};
     return kSupported;
 }
 
@@ -293,6 +295,7 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
     check_extensions(j, name, warnings);
     precheck_json(j, base, binary ? &glb : nullptr, name);
+    check_material_json(j, name);
 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;

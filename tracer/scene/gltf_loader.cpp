@@ -2,6 +2,7 @@
 
 #include "scene/gltf_model.h"
 #include "scene/tangents.h"
+#include "scene/texture_transform.h"
 
 #include "scene/decal_gltf.h"
 
@@ -98,7 +99,9 @@ private:
         std::string why;
         std::optional<DecalDesc> d = read_decal(m_, ext, node, world, &why);
         if (!d) return warn(path, why + "; decal '" + (m_.nodes[node].name.empty() ? at("nodes", node) : m_.nodes[node].name) + "' skipped");
-        d->decal.base_color_texture = texture(d->texture, d->tex_coord, true, path);
+        if (d->texture >= 0 && d->tex_coord != 0)
+            warn(path + ".baseColorTexture", "texCoord " + std::to_string(d->tex_coord) + " ignored (a decal projects its own UV)");
+        d->decal.base_color_texture = d->texture >= 0 ? texture(d->texture, true) : -1;
         s_.decals.push_back(std::move(d->decal));
     }
 
@@ -252,20 +255,36 @@ private:
                 n = len > 0 && std::isfinite(len) ? glm::vec3(t / len) : glm::vec3(0.0f);
             }
             out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
-            if (s_.materials[out.material].normal_texture >= 0) tangent_frames(out, std::move(tangents), world, path);
+            if (s_.materials[out.material].normal_texture.valid()) tangent_frames(out, std::move(tangents), world, path);
             if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
         }
     }
 
     /// World-space tangents of a normal-mapped mesh (positions and normals
-    /// already in world space): TANGENT's, else generated from the UVs.
+    /// already in world space): TANGENT's, else generated from the UV set
+    /// the normal map reads, its texture transform applied (so the frame
+    /// follows the map as it lies on the surface). TANGENT is taken as it is;
+    /// with a transform that rotates or mirrors the map it no longer matches,
+    /// which gets a warning.
     void tangent_frames(TriangleMesh& out, std::vector<glm::vec4> tangents, const glm::dmat4& world, const std::string& path)
     {
-        if (out.uvs.empty()) return warn(path, "normal-mapped material but no TEXCOORD_0: normal map ignored");
+        const TextureRef& map = s_.materials[out.material].normal_texture;
+        const std::vector<glm::vec2>& uvs = map.tex_coord == 1 ? out.uvs1 : out.uvs;
+        const char* set = map.tex_coord == 1 ? "TEXCOORD_1" : "TEXCOORD_0";
+        if (uvs.empty()) return warn(path, std::string("normal-mapped material but no ") + set + ": normal map ignored");
         if (tangents.empty()) {
-            out.tangents = generate_tangents(out.positions, out.normals, out.uvs, out.triangles);
+            if (!map.has_transform) {
+                out.tangents = generate_tangents(out.positions, out.normals, uvs, out.triangles);
+                return;
+            }
+            std::vector<glm::vec2> moved(uvs.size());
+            for (std::size_t k = 0; k < uvs.size(); ++k) moved[k] = map.uv(uvs[k], uvs[k]);
+            out.tangents = generate_tangents(out.positions, out.normals, moved, out.triangles);
             return;
         }
+        if (map.tex_coord != 0 || (map.has_transform && (map.transform[0][1] != 0.0f || map.transform[1][0] != 0.0f ||
+                                                         map.transform[0][0] < 0.0f || map.transform[1][1] < 0.0f)))
+            warn(path, "TANGENT is used as given although the normal map reads another UV set or is rotated or mirrored");
         // Tangents transform like positions (the upper 3x3); a mirroring
         // transform flips the handedness, as it flips cross(n, t) against
         // the transformed bitangent.
@@ -299,12 +318,19 @@ private:
             mat.emissive *= number(it->second, "emissiveStrength", 1.0, path + ".extensions.KHR_materials_emissive_strength");
         if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end())
             mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, path + ".extensions.KHR_materials_specular"), 0.0f, 1.0f);
-        mat.base_color_texture = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, true, path);
-        mat.metallic_roughness_texture =
-            texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord, false, path);
-        mat.emissive_texture = texture(g.emissiveTexture.index, g.emissiveTexture.texCoord, true, path);
-        mat.normal_texture = texture(g.normalTexture.index, g.normalTexture.texCoord, false, path);  // data, not colour
+        const std::string pbr_path = path + ".pbrMetallicRoughness";
+        mat.base_color_texture = texture_ref(pbr.baseColorTexture, true, pbr_path + ".baseColorTexture");
+        mat.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, pbr_path + ".metallicRoughnessTexture");
+        mat.emissive_texture = texture_ref(g.emissiveTexture, true, path + ".emissiveTexture");
+        mat.normal_texture = texture_ref(g.normalTexture, false, path + ".normalTexture");  // data, not colour
         mat.normal_scale = float(g.normalTexture.scale);
+        // Types were checked on the JSON (gltf_material_json.h); values here.
+        if (g.alphaMode == "MASK") mat.alpha_mode = AlphaMode::Mask;
+        else if (g.alphaMode == "BLEND") mat.alpha_mode = AlphaMode::Blend;
+        else if (g.alphaMode != "OPAQUE") fail(path + ".alphaMode", "must be OPAQUE, MASK or BLEND (is '" + g.alphaMode + "')");
+        if (!(g.alphaCutoff >= 0.0) || !std::isfinite(float(g.alphaCutoff))) fail(path + ".alphaCutoff", "must be a finite number >= 0");
+        mat.alpha_cutoff = float(g.alphaCutoff);
+        mat.double_sided = g.doubleSided;
         return mat;
     }
 
@@ -318,10 +344,36 @@ private:
         return f;
     }
 
-    int texture(int index, int texcoord, bool srgb, const std::string& path)
+    /// A material's textureInfo (TextureInfo or NormalTextureInfo) at path:
+    /// the texture, texCoord 0 or 1 (2 and up read TEXCOORD_0, with a
+    /// warning) and KHR_texture_transform, whose texCoord overrides.
+    template <class Info>
+    TextureRef texture_ref(const Info& info, bool srgb, const std::string& path)
     {
-        if (index < 0) return -1;
-        if (texcoord != 0) warn(path, "texCoord " + std::to_string(texcoord) + " read as TEXCOORD_0");
+        TextureRef ref;
+        if (info.index < 0) return ref;
+        ref.texture = texture(info.index, srgb);
+        if (ref.texture < 0) return ref;
+        int tex_coord = info.texCoord;
+        if (auto it = info.extensions.find(kTextureTransformExtension); it != info.extensions.end()) {
+            TextureTransformError error;
+            const std::optional<TextureTransform> t = read_texture_transform(it->second, &error);
+            const std::string ext = path + ".extensions." + kTextureTransformExtension;
+            if (!t) fail(error.field.empty() ? ext : ext + "." + error.field, error.what);
+            if (t->tex_coord >= 0) tex_coord = t->tex_coord;
+            ref.has_transform = true;
+            ref.transform = t->matrix();
+        }
+        if (tex_coord < 0) fail(path + ".texCoord", "must be a non-negative integer");
+        if (tex_coord > 1) warn(path, "texCoord " + std::to_string(tex_coord) + " read as TEXCOORD_0 (only 0 and 1 are read)");
+        ref.tex_coord = tex_coord == 1 ? 1 : 0;
+        return ref;
+    }
+
+    /// Scene::textures index of glTF texture index decoded as sRGB or
+    /// linear (shared by every use); -1 for a texture without an image.
+    int texture(int index, bool srgb)
+    {
         const tinygltf::Texture& t = m_.textures[std::size_t(index)];
         if (t.source < 0) return -1;
         const auto key = std::make_pair(index, srgb);
@@ -346,12 +398,20 @@ private:
         }
         if (t.sampler >= 0) {
             const tinygltf::Sampler& s = m_.samplers[std::size_t(t.sampler)];
-            tex.repeat_s = s.wrapS != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-            tex.repeat_t = s.wrapT != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+            tex.wrap_s = wrap(s.wrapS);
+            tex.wrap_t = wrap(s.wrapT);
             tex.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
         }
         s_.textures.push_back(std::move(tex));
         return textures_[key] = int(s_.textures.size() - 1);
+    }
+
+    /// glTF's wrap enum; anything else is REPEAT, the default.
+    static Wrap wrap(int mode)
+    {
+        return mode == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? Wrap::ClampToEdge
+               : mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Wrap::MirroredRepeat
+                                                              : Wrap::Repeat;
     }
 
     // --- cameras and lights ----------------------------------------------
@@ -458,19 +518,45 @@ std::size_t Scene::triangle_count() const
     return n;
 }
 
+namespace {
+
+/// A floored texel coordinate f reduced to an integer that names the same
+/// texel under mode (and f + 1 the same as the result + 1): clamped to
+/// [-1, n] for CLAMP_TO_EDGE, else taken modulo a multiple of both periods
+/// (n and 2n), exactly in float, so huge and negative uvs stay integer-safe.
+std::int64_t reduce_texel(float f, int n, Wrap mode)
+{
+    if (mode == Wrap::ClampToEdge) return std::int64_t(std::clamp(f, -1.0f, float(n)));
+    return std::int64_t(std::fmod(f, float(n) * 2048.0f));
+}
+
+/// The texel index in [0, n) of a reduced coordinate i.
+std::size_t wrap_texel(std::int64_t i, std::int64_t n, Wrap mode)
+{
+    switch (mode) {
+        case Wrap::ClampToEdge: return std::size_t(std::clamp<std::int64_t>(i, 0, n - 1));
+        case Wrap::MirroredRepeat: {
+            const std::int64_t m = ((i % (2 * n)) + 2 * n) % (2 * n);  // [n, 2n) runs backwards
+            return std::size_t(m < n ? m : 2 * n - 1 - m);
+        }
+        case Wrap::Repeat: break;
+    }
+    return std::size_t(((i % n) + n) % n);
+}
+
+}  // namespace
+
 glm::vec4 Texture::sample(glm::vec2 uv) const
 {
-    const auto wrap = [](int i, int n, bool repeat) { return repeat ? ((i % n) + n) % n : std::clamp(i, 0, n - 1); };
     const float x = uv.x * float(width) - 0.5f, y = uv.y * float(height) - 0.5f;
     if (!std::isfinite(x) || !std::isfinite(y)) return texels[0];
-    const float fx = std::floor(x), fy = std::floor(y);
-    // Wrap in double-free integer space; huge uvs are reduced first.
-    const int ix = int(std::fmod(fx, float(width) * 1024.0f)), iy = int(std::fmod(fy, float(height) * 1024.0f));
-    const auto texel = [&](int i, int j) {
-        return texels[std::size_t(wrap(j, height, repeat_t)) * std::size_t(width) + std::size_t(wrap(i, width, repeat_s))];
+    const auto texel = [&](std::int64_t i, std::int64_t j) {
+        return texels[wrap_texel(j, height, wrap_t) * std::size_t(width) + wrap_texel(i, width, wrap_s)];
     };
-    if (nearest) return texel(int(std::fmod(std::floor(uv.x * float(width)), float(width) * 1024.0f)),
-                              int(std::fmod(std::floor(uv.y * float(height)), float(height) * 1024.0f)));
+    if (nearest)
+        return texel(reduce_texel(std::floor(uv.x * float(width)), width, wrap_s), reduce_texel(std::floor(uv.y * float(height)), height, wrap_t));
+    const float fx = std::floor(x), fy = std::floor(y);
+    const std::int64_t ix = reduce_texel(fx, width, wrap_s), iy = reduce_texel(fy, height, wrap_t);
     const float tx = x - fx, ty = y - fy;
     return glm::mix(glm::mix(texel(ix, iy), texel(ix + 1, iy), tx), glm::mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), tx), ty);
 }

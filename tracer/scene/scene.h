@@ -1,5 +1,6 @@
 // scene/scene.h - a scene ready to render (DESIGN.md §6): world-space
-// triangle meshes, metallic-roughness materials, textures, perspective
+// triangle meshes, metallic-roughness materials (texCoord, texture
+// transforms, alpha modes), textures, perspective
 // cameras and punctual lights, as the glTF loader flattens them.
 #pragma once
 
@@ -23,31 +24,68 @@ public:
     using Error::Error;
 };
 
+/// A sampler's wrap mode along one axis (glTF wrapS / wrapT).
+enum class Wrap : std::uint8_t { Repeat, MirroredRepeat, ClampToEdge };
+
 /// Texels converted to linear float RGBA at load time.
 struct Texture {
     int width = 0, height = 0;
     std::vector<glm::vec4> texels;  ///< row-major, top row first
-    bool repeat_s = true, repeat_t = true;
+    Wrap wrap_s = Wrap::Repeat, wrap_t = Wrap::Repeat;
     bool nearest = false;
-    /// Bilinear (or nearest) lookup with the texture's wrap modes.
+    /// Bilinear (or nearest) lookup with the texture's wrap modes; any
+    /// finite uv, however large or negative, wraps exactly (a non-finite
+    /// one gives the first texel).
     glm::vec4 sample(glm::vec2 uv) const;
 };
 
-/// glTF metallic-roughness material, factors and texture indices.
+/// A glTF textureInfo: the texture, the UV set it reads and its
+/// KHR_texture_transform.
+struct TextureRef {
+    int texture = -1;   ///< index into Scene::textures; -1: none
+    int tex_coord = 0;  ///< 0: TEXCOORD_0, 1: TEXCOORD_1 (the transform's texCoord applied)
+    bool has_transform = false;
+    /// KHR_texture_transform's T * R * S acting on (u, v, 1); identity when has_transform is false.
+    glm::mat3 transform{1.0f};
+
+    bool valid() const { return texture >= 0; }
+    /// The texture coordinate this ref reads from a point's two UV sets.
+    glm::vec2 uv(glm::vec2 uv0, glm::vec2 uv1) const
+    {
+        const glm::vec2 uv = tex_coord == 1 ? uv1 : uv0;
+        return has_transform ? glm::vec2(transform * glm::vec3(uv, 1.0f)) : uv;
+    }
+};
+
+/// glTF alphaMode. Opaque ignores alpha; Mask drops surface points whose
+/// alpha is below alpha_cutoff; Blend drops them with probability 1 - alpha
+/// (stochastic transparency, the same decision for the same ray every run).
+enum class AlphaMode : std::uint8_t { Opaque, Mask, Blend };
+
+/// glTF metallic-roughness material, factors and textures.
 struct Material {
-    glm::vec4 base_color{1.0f};
+    glm::vec4 base_color{1.0f};  ///< baseColorFactor; its alpha is the factor of the material's alpha
     float metallic = 1.0f;
     float roughness = 1.0f;
     /// KHR_materials_specular specularFactor (1 = plain glTF).
     float specular = 1.0f;
     glm::vec3 emissive{0.0f};  ///< emissiveFactor times KHR_materials_emissive_strength
-    int base_color_texture = -1;          ///< index into Scene::textures (sRGB decoded)
-    int metallic_roughness_texture = -1;  ///< index into Scene::textures (linear)
-    int emissive_texture = -1;            ///< index into Scene::textures (sRGB decoded)
+    TextureRef base_color_texture;          ///< sRGB decoded; its alpha multiplies base_color.a
+    TextureRef metallic_roughness_texture;  ///< linear
+    TextureRef emissive_texture;            ///< sRGB decoded
     /// Tangent-space normal map (linear, glTF's +X right, +Y up in the
     /// image); needs TriangleMesh::tangents to apply.
-    int normal_texture = -1;  ///< index into Scene::textures (linear)
+    TextureRef normal_texture;
     float normal_scale = 1.0f;  ///< normalTexture.scale: x and y of the map times this
+    AlphaMode alpha_mode = AlphaMode::Opaque;
+    float alpha_cutoff = 0.5f;  ///< Mask: alpha below this is a hole
+    /// false: an alpha-tested (Mask or Blend) surface is seen from its front
+    /// side only (counter-clockwise winding), as glTF says. Opaque surfaces
+    /// are shaded on both sides whatever this says (closed meshes look the
+    /// same, and scenes with one-sided walls keep rendering as before).
+    bool double_sided = false;
+    /// Rays test its alpha (render/scene_geometry.h): Mask or Blend.
+    bool alpha_tested() const { return alpha_mode != AlphaMode::Opaque; }
 };
 
 /// One glTF primitive instance in world space.

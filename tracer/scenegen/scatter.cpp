@@ -25,8 +25,9 @@ bool open_space(const SceneGeometry& geometry, glm::vec3 p, float extent, float 
         for (float s : {1.0f, -1.0f}) {
             glm::vec3 d(0.0f);
             d[a] = s;
-            if (geometry.occluded(p, d, clearance)) return false;
-            hits += geometry.occluded(p, d, extent) ? 1 : 0;
+            // Key 0: placement is no render, any fixed key keeps it deterministic.
+            if (geometry.occluded(p, d, clearance, 0)) return false;
+            hits += geometry.occluded(p, d, extent, 0) ? 1 : 0;
         }
     return hits >= 5;
 }

@@ -157,7 +157,8 @@ std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame)
             for (int c = 0; c < frame.cols; ++c)
                 for (int x = 0; x < frame.width; ++x) {
                     SurfaceHit hit;
-                    if (s.prepared->geometry().intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit))
+                    // Key 0: the query points need not match any render's alpha decisions.
+                    if (s.prepared->geometry().intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit, 0))
                         points.push_back(hit.p);
                 }
     return points;
