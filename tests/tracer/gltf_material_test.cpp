@@ -541,7 +541,7 @@ TEST(MaterialLoading, AlphaTexCoordTransformAndWrapModesAreRead)
          "normalTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"texCoord": 1}}},
          "emissiveTexture": {"index": 0, "texCoord": 3}},
         {"alphaMode": "BLEND"},
-        {}])"));
+        {}])", R"(, "extensionsRequired": ["KHR_texture_transform"])"));  // a file may require it
     const Scene s = load_scene(dir / "m.gltf");
     ASSERT_GE(s.materials.size(), 3u);
     const Material& m = s.materials[0];
