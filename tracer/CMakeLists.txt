@@ -22,10 +22,12 @@ add_library(hbig_tracer STATIC
   scene/gltf_accessor.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
+  scene/gltf_material_json.cpp
   scene/gltf_schema.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
   scene/tangents.cpp
+  scene/texture_transform.cpp
   lookup/entry_set.cpp
   lookup/registry.cpp
   ${strategy_sources}

@@ -21,23 +21,41 @@ float power_heuristic(float a, float b)
     return a2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
+/// Ray keys of a bounce's stream (Rng::ray_key) for alpha decisions: the
+/// ray that finds the bounce's hit, then one per shadow ray by the light's
+/// index in the light set plus 1 (the same light gets the same key whatever
+/// the strategy or the list's order; other shadow rays can take indices
+/// past the light set's).
+constexpr std::uint64_t kPathRay = 0;
+RayKey shadow_key(const Rng& rng, std::uint32_t light) { return rng.ray_key(std::uint64_t(light) + 1); }
+/// Keys past any light set's: directional light k's shadow ray, the environment's.
+constexpr std::uint64_t kSunRays = std::uint64_t(1) << 32, kEnvironmentRay = std::uint64_t(1) << 33;
+
 /// The material's values at a hit, textures applied.
 struct ShadingValues {
     glm::vec3 base_color, emission;
     float metallic, roughness, specular;
 };
 
+/// Texture ref sampled at the hit (its UV set and transform).
+glm::vec4 sample(const Scene& scene, const TextureRef& ref, const SurfaceHit& hit)
+{
+    return scene.textures[std::size_t(ref.texture)].sample(ref.uv(hit.uv, hit.uv1));
+}
+
+/// The material at the hit. COLOR_0 multiplies the base colour; alpha was
+/// the ray's business (an alpha-tested hit that got here is opaque).
 ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
 {
     const Material& m = scene.materials[hit.material];
-    ShadingValues v{glm::vec3(m.base_color), m.emissive, m.metallic, m.roughness, m.specular};
-    if (m.base_color_texture >= 0) v.base_color *= glm::vec3(scene.textures[std::size_t(m.base_color_texture)].sample(hit.uv));
-    if (m.metallic_roughness_texture >= 0) {
-        const glm::vec4 t = scene.textures[std::size_t(m.metallic_roughness_texture)].sample(hit.uv);
+    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, m.specular};
+    if (m.base_color_texture.valid()) v.base_color *= glm::vec3(sample(scene, m.base_color_texture, hit));
+    if (m.metallic_roughness_texture.valid()) {
+        const glm::vec4 t = sample(scene, m.metallic_roughness_texture, hit);
         v.roughness *= t.g;
         v.metallic *= t.b;
     }
-    if (m.emissive_texture >= 0) v.emission *= glm::vec3(scene.textures[std::size_t(m.emissive_texture)].sample(hit.uv));
+    if (m.emissive_texture.valid()) v.emission *= glm::vec3(sample(scene, m.emissive_texture, hit));
     return v;
 }
 
@@ -57,21 +75,22 @@ DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingVa
 
 }  // namespace
 
-bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target) const
+bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const
 {
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
-    return !geometry_.occluded(o, target - o, kShadowEnd);
+    return !geometry_.occluded(o, target - o, kShadowEnd, key);
 }
 
-bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w) const
+bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key) const
 {
-    return !geometry_.occluded(offset_ray_origin(hit, w), w, std::numeric_limits<float>::infinity());
+    return !geometry_.occluded(offset_ray_origin(hit, w), w, std::numeric_limits<float>::infinity(), key);
 }
 
 void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
                                  PathCounters& counters, glm::vec3& sun, glm::vec3& env) const
 {
-    for (const DirectionalLight& l : scene_.directional_lights) {
+    for (std::size_t k = 0; k < scene_.directional_lights.size(); ++k) {
+        const DirectionalLight& l = scene_.directional_lights[k];
         const glm::vec3 wi = -l.direction;
         const float cos_s = glm::dot(hit.ns, wi);
         if (!(glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f)) continue;
@@ -79,7 +98,7 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
         if (!(weight(c) > 0.0f)) continue;
         if (settings_.shadows) {
             ++counters.shadow_rays;
-            if (!escapes(hit, wi)) continue;
+            if (!escapes(hit, wi, rng.ray_key(kSunRays + k))) continue;
         }
         sun += c;
     }
@@ -94,7 +113,7 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
     if (!(weight(c) > 0.0f)) return;
     if (settings_.shadows) {
         ++counters.shadow_rays;
-        if (!escapes(hit, s.wi)) return;
+        if (!escapes(hit, s.wi, rng.ray_key(kEnvironmentRay))) return;
     }
     const float w = mis ? power_heuristic(s.pdf, bsdf.pdf(wo, s.wi)) : 1.0f;
     env += c * (w / s.pdf);
@@ -137,7 +156,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
                 continue;
             }
             ++counters.shadow_rays;
-            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position)) sum += s.contributions[k];
+            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position, shadow_key(rng, s.in_range[k]))) sum += s.contributions[k];
         }
         return sum;
     }
@@ -155,7 +174,8 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     if (chosen == s.in_range.size()) return sum;
     const float pmf = weight(s.contributions[chosen]) / total;
     if (settings_.shadows) ++counters.shadow_rays;
-    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position)) sum = s.contributions[chosen] / pmf;
+    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen])))
+        sum = s.contributions[chosen] / pmf;
     return sum;
 }
 
@@ -167,8 +187,9 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     glm::vec3 beta(1.0f);
     float bsdf_pdf = 0.0f;  // density of the BSDF sample that made ray; 0 for the camera ray
     for (int depth = 0;; ++depth) {
+        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
         SurfaceHit hit;
-        if (!geometry_.intersect(ray, hit)) {
+        if (!geometry_.intersect(ray, hit, rng.ray_key(kPathRay))) {
             if (const Environment* e = lookups_.environment) {
                 const glm::vec3 L = e->radiance(ray.direction);
                 const float w = bsdf_pdf > 0.0f ? power_heuristic(bsdf_pdf, e->pdf(ray.direction)) : 1.0f;
@@ -183,7 +204,6 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
         ShadingValues v = shade(scene_, hit);
         const DecalQuery decals = lookups_.decals ? apply_decals(*lookups_.decals, hit, v, scratch, counters) : DecalQuery{};
-        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
 
         scratch.in_range.clear();
         const std::size_t candidates = !lookups_.lights          ? 0

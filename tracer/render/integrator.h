@@ -102,9 +102,10 @@ private:
     /// (into env); mis: weight the environment's sample against BSDF sampling.
     void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
                          PathCounters& counters, glm::vec3& sun, glm::vec3& env) const;
-    bool visible(const SurfaceHit& hit, glm::vec3 target) const;
+    /// No occluder between the hit and target; alpha decisions keyed by key.
+    bool visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const;
     /// True when a ray from the hit along the unit direction w leaves the scene.
-    bool escapes(const SurfaceHit& hit, glm::vec3 w) const;
+    bool escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key) const;
 
     const Scene& scene_;
     const SceneGeometry& geometry_;

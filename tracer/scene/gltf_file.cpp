@@ -2,6 +2,7 @@
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
 #include "scene/decal.h"
+#include "scene/gltf_material_json.h"
 #include "scene/gltf_schema.h"
 #include "scene/gltf_validate.h"
 
@@ -367,7 +368,8 @@ bool gltf_image_undecoded(const tinygltf::Image& image)
 std::span<const std::string_view> supported_extensions()
 {
     static constexpr std::string_view kSupported[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                      "KHR_materials_specular", "KHR_mesh_quantization", kDecalExtension};
+                                                      "KHR_materials_specular", "KHR_mesh_quantization", "KHR_texture_transform",
+                                                      kDecalExtension};
     return kSupported;
 }
 
@@ -388,6 +390,7 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     check_draco_fallback(j, name);
     check_image_data_uris(j, name);
     precheck_json(j, base, binary ? &glb : nullptr, name);
+    check_material_json(j, name);
 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;
