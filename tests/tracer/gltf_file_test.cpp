@@ -205,7 +205,7 @@ TEST_F(ImageFallback, UsedImageExtensionFallsBackToTheTexturesSource)
             if (name.ends_with(".glb")) write_bytes(file, make_glb(j.dump(), {}));
             const Scene s = load_scene(file);
             ASSERT_EQ(s.textures.size(), 1u) << name;
-            EXPECT_EQ(s.materials[0].base_color_texture, 0) << name;
+            EXPECT_EQ(s.materials[0].base_color_texture.texture, 0) << name;
             EXPECT_NEAR(s.textures[0].texels[0].r, 1.0f, 1e-6f) << name << ": the fallback PNG's red";
             EXPECT_NEAR(s.textures[0].texels[0].g, 0.0f, 1e-6f) << name;
             std::string all;
@@ -255,7 +255,7 @@ TEST_F(ImageFallback, TextureWithOnlyTheExtensionsImageRendersUntexturedWithOneW
         const auto file = write(j, std::string(ext.name) + ".gltf");
         const Scene s = load_scene(file);
         EXPECT_TRUE(s.textures.empty());
-        EXPECT_EQ(s.materials[0].base_color_texture, -1);
+        EXPECT_EQ(s.materials[0].base_color_texture.texture, -1);
         std::string all;
         for (const std::string& w : s.warnings) all += w + "\n";
         EXPECT_EQ(count_of(all, file.string() + ": textures[0]: no image hbig can decode"), 1u) << all;
@@ -273,7 +273,7 @@ TEST_F(ImageFallback, TextureSourceOfAnUndecodableFormatRendersUntextured)
     const ImageExtension webp = image_extensions()[0];
     write_bytes(dir_ / "photo.bin", webp.bytes);  // no telling name: the signature says WebP
     const Scene s = load_scene(write(textured_triangle({{"source", 0}}, {{{"uri", "photo.bin"}}}), "t.gltf"));
-    EXPECT_EQ(s.materials[0].base_color_texture, -1);
+    EXPECT_EQ(s.materials[0].base_color_texture.texture, -1);
     ASSERT_EQ(s.warnings.size(), 1u);
     EXPECT_NE(s.warnings[0].find("textures[0]: no image hbig can decode (source images[0] is image/webp)"), std::string::npos) << s.warnings[0];
 }
