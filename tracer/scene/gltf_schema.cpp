@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace hbig {
@@ -143,13 +144,18 @@ private:
         if (s.min_items == s.max_items && n != s.min_items) fail(path, "must have " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n < s.min_items) fail(path, "must have at least " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n > s.max_items) fail(path, "must have at most " + items(s.max_items) + " (has " + std::to_string(n) + ")");
+        // Uniqueness by a hash of each item's JSON text: linear, as a
+        // scene's node list can hold every one of 65,536 lights.
+        std::unordered_map<std::string, std::size_t> seen;
+        if (s.unique) seen.reserve(n);
         for (std::size_t i = 0; i < n; ++i) {
             if (s.items) check(v[i], *s.items, path + "[" + std::to_string(i) + "]");
-            if (s.unique)
-                for (std::size_t k = 0; k < i; ++k)
-                    if (v[k] == v[i])
-                        fail(path, "items must be unique (" + v[i].dump() + " is at [" + std::to_string(k) + "] and [" +
-                                       std::to_string(i) + "])");
+            if (s.unique) {
+                const auto [it, fresh] = seen.emplace(v[i].dump(), i);
+                if (!fresh)
+                    fail(path, "items must be unique (" + it->first + " is at [" + std::to_string(it->second) + "] and [" +
+                                   std::to_string(i) + "])");
+            }
         }
     }
 
