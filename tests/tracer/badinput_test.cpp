@@ -3,6 +3,8 @@
 // output exits 1; no case leaves a partial or temporary file behind.
 #include "tracer_util.h"
 
+#include "output/exr_output.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -354,6 +356,96 @@ TEST_F(SceneBadInput, ImplementedRequiredExtensionsRenderAndUnknownUsedOnesWarnO
     EXPECT_EQ(count("extensionsUsed: KHR_materials_sheen is not implemented"), 1u) << err;
     EXPECT_EQ(count("KHR_lights_punctual is not"), 0u) << err;
     EXPECT_EQ(count("KHR_materials_specular is not"), 0u) << err;
+}
+
+
+// --- numeric admission (README "Numeric bounds"): what Embree cannot trace
+// is refused naming the glTF path; radiance that would overflow is clamped.
+
+TEST_F(SceneBadInput, CameraBeyondTheAdmittedCoordinates)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["nodes"][1]["translation"] = {0.0, 1e19, 2.0};
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[1]", "camera position", "beyond"});
+    j["nodes"][1]["translation"] = {0.0, 1e300, 2.0};  // infinite as a float
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[1]", "camera position", "not finite"});
+}
+
+TEST_F(SceneBadInput, VertexBeyondTheAdmittedCoordinates)
+{
+    // -3.4e38 is a finite float; a mesh node scaled by 1e30 moves 1 to 1e30.
+    expect_failure(write_gltf(triangle_gltf(data_uri(triangle_bin(-3.4e38f)))), 2, {"scene.gltf", "nodes[0]", "vertex", "beyond"});
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["nodes"][0]["scale"] = {1e30, 1e30, 1e30};
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[0]", "vertex", "beyond"});
+}
+
+TEST_F(SceneBadInput, LightBeyondTheAdmittedCoordinates)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensionsUsed"] = {"KHR_lights_punctual"};
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 1.0}, {"range", 2e19}}};
+    j["nodes"].push_back({{"translation", {1e19, 0, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["scenes"][0]["nodes"].push_back(2);
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "nodes[2]", "light position", "beyond"});
+}
+
+TEST_F(SceneBadInput, QuiltOffsetBeyondWhatRaysCanStartFrom)
+{
+    expect_failure(write_gltf(triangle_gltf(data_uri(triangle_bin()))), 2, {"--view-offset"}, "--views 2x2 --view-offset 1e20");
+}
+
+TEST_F(SceneBadInput, SceneTooLargeForTheDefaultCamera)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["nodes"][0]["translation"] = {-9e17, -9e17, 0.0};  // vertices within +-9e17: admitted, but
+    j["nodes"][0]["scale"] = {1.8e18, 1.8e18, 1.0};        // the framing camera stands 2.5e18 away
+    j["nodes"].erase(1);
+    j["scenes"][0]["nodes"] = {0};
+    j.erase("cameras");
+    expect_failure(write_gltf(j), 2, {"scene.gltf", "default camera"});
+}
+
+TEST_F(SceneBadInput, HugeRadianceIsClampedWithAWarningNotInfinite)
+{
+    // Emission 3e38 x strength 10 and a light of intensity 1e38 without a
+    // range: finite in the file, infinite once multiplied or summed.
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_materials_emissive_strength"};
+    j["materials"] = {{{"emissiveFactor", {1.0, 1.0, 1.0}},
+                       {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 3e38}}}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    j["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 1e38}}};
+    j["nodes"].push_back({{"translation", {0.3, 0.3, 1.0}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+    j["scenes"][0]["nodes"].push_back(2);
+    const auto scene = write_gltf(j);
+    std::string err;
+    const auto out = dir_ / "hot.exr";
+    ASSERT_EQ(run_hbig("render " + scene.string() + " -o " + out.string() + " --res 8x8 --spp 4 --build cpu", &err), 0) << err;
+    EXPECT_NE(err.find("materials[0].emissiveFactor: radiance"), std::string::npos) << err;
+    EXPECT_NE(err.find("nodes[2].extensions.KHR_lights_punctual.intensity: radiance"), std::string::npos) << err;
+    const ExrImage img = read_exr(out.string());
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x)
+            for (const char* c : {"R", "G", "B", "A"}) EXPECT_TRUE(std::isfinite(img.at(x, y, c))) << c << " at " << x << "," << y;
+}
+
+TEST_F(SceneBadInput, JsonNestedTooDeepIsRefusedNotACrash)
+{
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    std::string text = j.dump();
+    text.pop_back();  // the closing brace
+    text += R"(,"extras":)" + std::string(20000, '[') + std::string(20000, ']') + "}";
+    write_text(dir_ / "deep.gltf", text);
+    expect_failure(dir_ / "deep.gltf", 2, {"deep.gltf", "nested deeper than 512"});
+    // Brackets inside strings do not count.
+    j["extras"] = {{"note", std::string(2000, '[')}};
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + write_gltf(j, "strings.gltf").string() + " -o " + (dir_ / "s.exr").string() +
+                           " --res 8x8 --spp 1 --build cpu --quiet",
+                       &err),
+              0)
+        << err;
 }
 
 }  // namespace

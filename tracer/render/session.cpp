@@ -5,6 +5,7 @@
 
 #include <hbig/stopwatch.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <unistd.h>
@@ -14,6 +15,9 @@ namespace hbig {
 namespace {
 
 constexpr int kMaxFrame = 65536;  ///< pixels across a whole quilt, each way
+/// Cameras within kMaxCoordinate (the loader's bound) plus a quilt of at most
+/// this extent start every ray inside the +-1.8e18 Embree traces.
+constexpr float kMaxQuiltExtent = 5e17f, kMaxRayOrigin = 1.5e18f;
 
 /// Refuses a window whose image layers (about 64 bytes a pixel, twice over
 /// while the EXR is written) the machine cannot hold, before any work.
@@ -94,6 +98,9 @@ void validate(const RenderJob& job)
                     "x" + std::to_string(f.height) + ": the quilt (" + std::to_string(f.full_width()) + "x" +
                     std::to_string(f.full_height()) + ") must be 1.." + std::to_string(kMaxFrame) + " pixels wide and high");
     if (!std::isfinite(f.view_offset)) throw Error("--view-offset: expected a finite number");
+    if (std::fabs(f.view_offset) * float(std::max(f.view_cols, f.view_rows)) > kMaxQuiltExtent)
+        throw Error("--view-offset " + std::to_string(f.view_offset) + ": the quilt's cameras would spread beyond +-" +
+                    std::to_string(kMaxQuiltExtent) + " around the camera (rays must start within Embree's +-1.8e18)");
     if (f.spp < 1) throw Error("samples per pixel: expected at least 1");
     const PixelBounds w = window_of(f);
     if (!(w.x0 >= 0 && w.x0 < w.x1 && w.x1 <= f.full_width() && w.y0 >= 0 && w.y0 < w.y1 && w.y1 <= f.full_height()))
@@ -185,6 +192,12 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     const Scene& scene = job.scene->scene();
     const Frame& f = job.frame;
     const Camera camera = choose_camera(scene, job.camera);
+    const glm::vec3 eye(camera.camera_to_world[3]);
+    const float spread = std::fabs(f.view_offset) * float(std::max(f.view_cols, f.view_rows));
+    for (int a = 0; a < 3; ++a)
+        if (!(std::fabs(eye[a]) + spread <= kMaxRayOrigin))
+            throw Error(scene.source + ": camera '" + camera.name + "' would trace rays from beyond +-" + std::to_string(kMaxRayOrigin) +
+                        (camera.name == "default" ? " (the scene is too large for the default camera; give the file a camera)" : ""));
 
     RenderResult r;
     r.scene = scene.source;

@@ -358,6 +358,30 @@ std::string one_line(std::string s)
     return s;
 }
 
+/// Refuses JSON nested deeper than kMaxJsonDepth arrays and objects, before
+/// any parser sees it: tinygltf turns `extras` into its Value recursively,
+/// so 20,000 levels overflow the stack. One linear pass that skips strings.
+void check_json_depth(std::string_view json, const std::string& name)
+{
+    constexpr int kMaxJsonDepth = 512;
+    int depth = 0;
+    bool in_string = false;
+    for (std::size_t i = 0; i < json.size(); ++i) {
+        const char c = json[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = false;
+            continue;
+        }
+        if (c == '"') in_string = true;
+        else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth)
+                throw SceneError(name + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                                 std::to_string(i) + ")");
+        } else if (c == ']' || c == '}') --depth;
+    }
+}
+
 }  // namespace
 
 bool gltf_image_undecoded(const tinygltf::Image& image)
@@ -381,6 +405,7 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     if (!binary && file.extension() == ".glb") parse_glb(bytes, name);  // throws the precise reason
     GlbChunks glb;
     if (binary) glb = parse_glb(bytes, name);
+    check_json_depth(binary ? std::string_view(glb.json) : std::string_view(bytes), name);
     const nlohmann::json j = nlohmann::json::parse(binary ? glb.json : bytes, nullptr, false);
     if (j.is_discarded()) throw SceneError(name + ": invalid JSON");
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");

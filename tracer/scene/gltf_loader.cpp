@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
@@ -27,6 +28,16 @@ std::string at(const char* array, std::size_t i) { return std::string(array) + "
 constexpr std::uint64_t kMaxTriangles = std::uint64_t(1) << 28;
 
 bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+/// " is not finite" or " is beyond +-1e18 (...)" for a vector admissible() refused.
+std::string beyond(glm::vec3 v)
+{
+    if (!finite(v)) return " is not finite";
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " (%g, %g, %g) is beyond +-%g, the coordinates hbig admits (Embree traces within +-1.8e18)",
+                  double(v.x), double(v.y), double(v.z), double(kMaxCoordinate));
+    return buf;
+}
 
 glm::dmat4 local_transform(const tinygltf::Node& n)
 {
@@ -380,7 +391,7 @@ private:
             } else {
                 for (glm::vec3& v : out.positions) {
                     v = glm::vec3(world * glm::dvec4(v, 1.0));
-                    if (!finite(v)) fail(at("nodes", node), "transformed vertex of " + path + " is not finite");
+                    if (!admissible(v)) fail(at("nodes", node), "transformed vertex of " + path + beyond(v));
                 }
                 for (glm::vec3& nv : out.normals) {
                     const glm::dvec3 t = normal_matrix * glm::dvec3(nv);
@@ -408,7 +419,7 @@ private:
         for (std::size_t k = 0; k < out.positions.size(); ++k) {
             glm::vec3& v = out.positions[k];
             v = glm::vec3(m[k] * glm::dvec4(v, 1.0));
-            if (!finite(v)) fail(path, "skinned vertex " + std::to_string(k) + " is not finite");
+            if (!admissible(v)) fail(path, "skinned vertex " + std::to_string(k) + beyond(v));
             const glm::dmat3 a(m[k]);
             if (!out.normals.empty()) {
                 const glm::dvec3 t = glm::transpose(glm::inverse(a)) * glm::dvec3(out.normals[k]);
@@ -471,6 +482,7 @@ private:
         const std::string path = at("materials", i);
         if (auto it = g.extensions.find("KHR_materials_emissive_strength"); it != g.extensions.end())
             mat.emissive *= number(it->second, "emissiveStrength", 1.0, path + ".extensions.KHR_materials_emissive_strength");
+        mat.emissive = clamp_radiance(mat.emissive, path + ".emissiveFactor");
         if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end())
             mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, path + ".extensions.KHR_materials_specular"), 0.0f, 1.0f);
         const std::string pbr_path = path + ".pbrMetallicRoughness";
@@ -619,6 +631,7 @@ private:
             m[k] /= len;
         }
         cam.camera_to_world = glm::mat4(m);
+        if (!admissible(glm::vec3(cam.camera_to_world[3]))) fail(at("nodes", node), "camera position" + beyond(glm::vec3(cam.camera_to_world[3])));
         s_.cameras.push_back(cam);
     }
 
@@ -658,9 +671,8 @@ private:
             DirectionalLight sun;
             sun.name = l.name;
             sun.path = at("nodes", node);
-            sun.irradiance = color * float(l.intensity);
-            if (!finite(sun.irradiance) || !(len > 0) || !std::isfinite(len))
-                fail(at("nodes", node), "light direction or intensity is not finite");
+            sun.irradiance = clamp_radiance(color * float(std::min(l.intensity, 1e38)), path + ".intensity");
+            if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
             sun.direction = glm::vec3(dir / len);
             if (l.range > 0) warn(path, "a directional light's range is ignored");
             s_.directional_lights.push_back(sun);
@@ -670,17 +682,29 @@ private:
         out.name = l.name;
         out.path = at("nodes", node);
         out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
-        out.intensity = color * float(l.intensity);
-        out.range = float(l.range);
+        out.intensity = clamp_radiance(color * float(std::min(l.intensity, 1e38)), path + ".intensity");
+        // A range past the admitted world reaches all of it: kept finite
+        // with room for the box's outward rounding.
+        out.range = float(std::min(l.range, 4.0 * double(kMaxCoordinate)));
         out.position = glm::vec3(world[3]);
-        if (!finite(out.position) || !finite(out.intensity) || !(len > 0) || !std::isfinite(len))
-            fail(at("nodes", node), "light position, direction or intensity is not finite");
+        if (!admissible(out.position)) fail(at("nodes", node), "light position" + beyond(out.position));
+        if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
         out.direction = glm::vec3(dir / len);
         if (out.type == LightType::Spot) {
             out.cos_inner = float(std::cos(l.spot.innerConeAngle));
             out.cos_outer = float(std::cos(l.spot.outerConeAngle));
         }
         s_.lights.push_back(out);
+    }
+
+    /// c clamped to kMaxRadiance per channel, with one warning at path when it was above.
+    glm::vec3 clamp_radiance(glm::vec3 c, const std::string& path)
+    {
+        const float peak = std::max({c.r, c.g, c.b});
+        if (!(peak > kMaxRadiance)) return c;
+        warn(path, "radiance " + std::to_string(peak) + " clamped to " + std::to_string(kMaxRadiance) +
+                       " (larger values overflow sums of samples)");
+        return glm::min(c, glm::vec3(kMaxRadiance));
     }
 
     void bounds()

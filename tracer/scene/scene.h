@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +27,21 @@ public:
 
 /// A sampler's wrap mode along one axis (glTF wrapS / wrapT).
 enum class Wrap : std::uint8_t { Repeat, MirroredRepeat, ClampToEdge };
+
+/// The numeric admission bounds (DESIGN.md §9, README "Numeric bounds"):
+/// every world-space coordinate (vertices after all transforms, cameras,
+/// light positions, decal boxes) must lie within +-kMaxCoordinate, inside
+/// the +-1.8e18 Embree can trace (its rays assert beyond); light intensities
+/// and emission above kMaxRadiance are clamped to it with a warning, so no
+/// sum of samples overflows to infinity.
+inline constexpr float kMaxCoordinate = 1e18f;
+inline constexpr float kMaxRadiance = 1e30f;
+
+/// True when every component is finite and within +-kMaxCoordinate.
+inline bool admissible(glm::vec3 v)
+{
+    return std::fabs(v.x) <= kMaxCoordinate && std::fabs(v.y) <= kMaxCoordinate && std::fabs(v.z) <= kMaxCoordinate;
+}
 
 /// Texels converted to linear float RGBA at load time.
 struct Texture {
