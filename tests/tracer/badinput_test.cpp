@@ -448,5 +448,25 @@ TEST_F(SceneBadInput, JsonNestedTooDeepIsRefusedNotACrash)
         << err;
 }
 
+
+TEST_F(SceneBadInput, SymlinkLeavingTheSceneFolder)
+{
+    // The link is inside the folder; what it names is not.
+    const auto outside = dir_.parent_path() / (dir_.filename().string() + "_outside.bin");
+    write_bytes(outside, triangle_bin());
+    std::filesystem::create_symlink(outside, dir_ / "link.bin");
+    expect_failure(write_gltf(triangle_gltf("link.bin")), 2, {"scene.gltf", "buffers[0].uri", "outside the scene's folder"});
+    std::filesystem::remove(outside);
+    // A link that stays inside is fine.
+    write_bytes(dir_ / "real.bin", triangle_bin());
+    std::filesystem::create_symlink("real.bin", dir_ / "inside.bin");
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + write_gltf(triangle_gltf("inside.bin"), "in.gltf").string() + " -o " + (dir_ / "in.exr").string() +
+                           " --res 8x8 --spp 1 --build cpu --quiet",
+                       &err),
+              0)
+        << err;
+}
+
 }  // namespace
 }  // namespace hbig::test

@@ -123,6 +123,14 @@ void check_uri(const std::string& uri, const fs::path& base, const std::string& 
         start = end + 1;
     }
     std::error_code ec;
+    // Symbolic links resolved first: a link inside the folder may not lead out of it.
+    const fs::path real = fs::canonical(base / path, ec);
+    if (!ec) {
+        const fs::path real_base = fs::canonical(base, ec);
+        const auto [bi, pi] = std::mismatch(real_base.begin(), real_base.end(), real.begin(), real.end());
+        if (!ec && bi != real_base.end())
+            throw SceneError(quoted + ": resolves to " + real.string() + ", outside the scene's folder (URIs must stay in it)");
+    }
     if (!fs::is_regular_file(base / path, ec)) throw SceneError(quoted + ": file not found");
 }
 
