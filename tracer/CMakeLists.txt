@@ -12,6 +12,7 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
 add_library(hbig_tracer STATIC
@@ -52,4 +53,4 @@ target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/i
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer
   PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json
-  PRIVATE hbig_options)
+  PRIVATE hbig_options ${STB_LIBRARY})

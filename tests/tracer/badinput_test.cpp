@@ -468,5 +468,39 @@ TEST_F(SceneBadInput, SymlinkLeavingTheSceneFolder)
         << err;
 }
 
+
+/// A PNG header declaring w x h pixels of a colour type (6 RGBA, 0 grey) and
+/// no pixel data: enough for stb's size query, a bomb for a decoder.
+std::vector<unsigned char> png_header(std::uint32_t w, std::uint32_t h, unsigned char color_type = 6)
+{
+    std::vector<unsigned char> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+    for (std::uint32_t v : {w, h})
+        for (int k = 3; k >= 0; --k) b.push_back(static_cast<unsigned char>(v >> (8 * k)));
+    b.insert(b.end(), {8, color_type, 0, 0, 0, 0, 0, 0, 0});  // 8 bits, then the CRC (stb does not check it)
+    return b;
+}
+
+TEST_F(SceneBadInput, ImagesPastThePixelBudgetAreRefusedAndUnusedOnesNotDecoded)
+{
+    write_bytes(dir_ / "bomb.png", png_header(20000, 20000, 0));  // grey: stb itself would try (under 2^30 bytes)
+    json j = triangle_gltf(data_uri(triangle_bin()));
+    // 16 declared 8192^2 images that no material reads: not decoded, so the
+    // file loads at once (decoding them would take 4 GiB and fail).
+    write_bytes(dir_ / "big.png", png_header(8192, 8192));
+    for (int k = 0; k < 16; ++k) j["images"].push_back({{"uri", "big.png"}});
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + write_gltf(j, "unused.gltf").string() + " -o " + (dir_ / "u.exr").string() +
+                           " --res 8x8 --spp 1 --build cpu --quiet",
+                       &err),
+              0)
+        << err;
+    // One that a material reads, past 2^28 pixels: refused before decoding.
+    j["images"] = {{{"uri", "bomb.png"}}};
+    j["textures"] = {{{"source", 0}}};
+    j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    expect_failure(write_gltf(j, "bomb.gltf"), 2, {"bomb.gltf", "images[0]", "20000x20000", "pixels"});
+}
+
 }  // namespace
 }  // namespace hbig::test

@@ -9,6 +9,8 @@
 #include "util/atomic_file.h"
 
 #include <nlohmann/json.hpp>
+#include <stb_image.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -342,9 +344,89 @@ std::string extension_image_format(const tinygltf::Image& im, const unsigned cha
 /// tinygltf's image callback: stb decodes, as in tinygltf's own loader; an
 /// image of a format only an image extension brings stays empty, its
 /// mimeType saying which (gltf_image_undecoded), and the texture falls back.
-bool load_image(tinygltf::Image* image, int index, std::string* err, std::string* warn, int width, int height,
-                const unsigned char* bytes, int size, void*)
+/// What images may cost (DESIGN.md §9): an image no material or decal
+/// reaches is not decoded; one is refused past kMaxImagePixels, and the
+/// file past a total that this machine's memory holds (decoded texels are
+/// converted to float RGBA, 16 bytes a pixel, beside the 4 of the decode).
+struct ImageBudget {
+    static constexpr std::uint64_t kMaxImagePixels = std::uint64_t(1) << 28;  // 16384 x 16384
+    static constexpr double kBytesPerPixel = 20;
+    std::string file;
+    std::vector<bool> used;  ///< per image: a texture of a material or a decal reads it
+    std::uint64_t total_pixels = 0, max_total_pixels = 0;
+};
+
+/// Every integer under an "index" key inside v (the textureInfos of a
+/// material, or of an HBIG_decal extension, whatever extension holds them).
+void collect_texture_indices(const nlohmann::json& v, std::vector<std::int64_t>& out)
 {
+    if (v.is_object()) {
+        for (auto it = v.begin(); it != v.end(); ++it) {
+            if (it.key() == "index" && it.value().is_number_integer()) out.push_back(it.value().get<std::int64_t>());
+            else collect_texture_indices(it.value(), out);
+        }
+    } else if (v.is_array()) {
+        for (const auto& e : v) collect_texture_indices(e, out);
+    }
+}
+
+/// The images some material or decal reads, through their textures' source
+/// or an image extension's source.
+std::vector<bool> used_images(const nlohmann::json& j)
+{
+    const auto array = [&](const char* key) { return j.contains(key) && j[key].is_array() ? j[key] : nlohmann::json::array(); };
+    const nlohmann::json images = array("images"), textures = array("textures");
+    std::vector<std::int64_t> refs;
+    for (const auto& m : array("materials")) collect_texture_indices(m, refs);
+    for (const auto& n : array("nodes"))
+        if (n.is_object() && n.contains("extensions") && n["extensions"].is_object() && n["extensions"].contains(kDecalExtension))
+            collect_texture_indices(n["extensions"][kDecalExtension], refs);
+    std::vector<bool> used(images.size(), false);
+    const auto mark = [&](const nlohmann::json& t, const char* key) {
+        if (t.is_object() && t.contains(key) && t[key].is_number_integer()) {
+            const std::int64_t i = t[key].get<std::int64_t>();
+            if (i >= 0 && std::size_t(i) < used.size()) used[std::size_t(i)] = true;
+        }
+    };
+    for (std::int64_t r : refs) {
+        if (r < 0 || std::size_t(r) >= textures.size()) continue;  // refused later, by index
+        const nlohmann::json& t = textures[std::size_t(r)];
+        mark(t, "source");
+        if (t.is_object() && t.contains("extensions") && t["extensions"].is_object())
+            for (const auto& [name, ext] : t["extensions"].items()) mark(ext, "source");
+    }
+    return used;
+}
+
+bool load_image(tinygltf::Image* image, int index, std::string* err, std::string* warn, int width, int height,
+                const unsigned char* bytes, int size, void* user)
+{
+    ImageBudget& budget = *static_cast<ImageBudget*>(user);
+    if (index >= 0 && std::size_t(index) < budget.used.size() && !budget.used[std::size_t(index)]) {
+        // Read by nothing: a 1 x 1 stand-in, never decoded.
+        image->width = image->height = 1;
+        image->component = 4;
+        image->bits = 8;
+        image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+        image->image.assign(4, 0);
+        return true;
+    }
+    int w = 0, h = 0, comp = 0;
+    if (stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
+        const std::uint64_t pixels = std::uint64_t(std::max(w, 0)) * std::uint64_t(std::max(h, 0));
+        const std::string which = "images[" + std::to_string(index) + "]";
+        if (pixels > ImageBudget::kMaxImagePixels) {
+            if (err) *err += which + ": " + std::to_string(w) + "x" + std::to_string(h) + " is more than " +
+                             std::to_string(ImageBudget::kMaxImagePixels) + " pixels, hbig's limit for one image";
+            return false;
+        }
+        budget.total_pixels += pixels;
+        if (budget.max_total_pixels && budget.total_pixels > budget.max_total_pixels) {
+            if (err) *err += which + ": the images would decode to " + std::to_string(budget.total_pixels) +
+                             " pixels, more than this machine's memory holds (" + std::to_string(budget.max_total_pixels) + ")";
+            return false;
+        }
+    }
     std::string why;
     if (tinygltf::LoadImageData(image, index, &why, warn, width, height, bytes, size, nullptr)) return true;
     const std::string format = extension_image_format(*image, bytes, size);
@@ -428,7 +510,12 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;
     loader.SetFsCallbacks({&sandbox_exists, &sandbox_expand, &sandbox_read, &sandbox_write, &sandbox});
-    loader.SetImageLoader(&load_image, nullptr);
+    ImageBudget budget;
+    budget.file = name;
+    budget.used = used_images(j);
+    const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    budget.max_total_pixels = memory > 0 ? std::uint64_t(memory / ImageBudget::kBytesPerPixel) : 0;
+    loader.SetImageLoader(&load_image, &budget);
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;
