@@ -13,6 +13,7 @@ endif()
 option(HBIG_WERROR "Treat warnings as errors" OFF)
 option(HBIG_BUILD_TESTS "Build the test suites" ON)
 option(HBIG_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(HBIG_FUZZ "Build the libFuzzer targets in fuzz/ (clang; with HBIG_SANITIZE)" OFF)
 
 include(GNUInstallDirs)
 
@@ -36,6 +37,11 @@ if(HBIG_SANITIZE)
     HBIG_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tools/sanitize/lsan.supp")
 endif()
 
+if(HBIG_FUZZ)
+  # Coverage for libFuzzer in every library; fuzz/ links the fuzzer's main.
+  target_compile_options(hbig_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -48,6 +54,9 @@ add_subdirectory(tracer)
 # even without the tests.
 add_subdirectory(tests/support)
 add_subdirectory(tools)
+if(HBIG_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(HBIG_BUILD_TESTS)
   enable_testing()

@@ -12,6 +12,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   gnuplot-nox jq
+  clang libclang-rt-14-dev python3
 )
 
 missing=()

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <sstream>
+#include <fstream>
 #include <cstring>
 #include <limits>
 #include <unistd.h>
@@ -500,6 +502,35 @@ TEST_F(SceneBadInput, ImagesPastThePixelBudgetAreRefusedAndUnusedOnesNotDecoded)
     j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
     j["meshes"][0]["primitives"][0]["material"] = 0;
     expect_failure(write_gltf(j, "bomb.gltf"), 2, {"bomb.gltf", "images[0]", "20000x20000", "pixels"});
+}
+
+
+TEST_F(SceneBadInput, FuzzRegressionsGiveTheirStatusAndMessage)
+{
+    // tests/tracer/fuzz_regressions/cases.txt: FILE STATUS TEXT.
+    const std::filesystem::path folder = std::filesystem::path(HBIG_SOURCE_DIR) / "tests/tracer/fuzz_regressions";
+    std::ifstream cases(folder / "cases.txt");
+    std::string line;
+    int checked = 0;
+    while (std::getline(cases, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream in(line);
+        std::string file, text;
+        int status = -1;
+        in >> file >> status;
+        std::getline(in >> std::ws, text);
+        std::string err;
+        const auto out = dir_ / "replay.exr";
+        const int rc = run_hbig("render " + (folder / file).string() + " -o " + out.string() + " --res 8x8 --spp 1 --build cpu", &err);
+        EXPECT_EQ(rc, status) << file << ": " << err;
+        EXPECT_NE(err.find(text), std::string::npos) << file << ": " << err;
+        if (status != 0) {
+            EXPECT_FALSE(std::filesystem::exists(out)) << file;
+        }
+        std::filesystem::remove(out);
+        ++checked;
+    }
+    EXPECT_GE(checked, 10);
 }
 
 }  // namespace

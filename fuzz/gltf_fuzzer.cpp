@@ -1,0 +1,33 @@
+// fuzz_gltf / fuzz_glb: any bytes as a .gltf or .glb file through the whole
+// loader (container, schema, validation, conversion) and the lookup entries
+// made from what it accepts. Refusal (hbig::Error) is the expected outcome
+// for most inputs; a crash, a sanitizer report, any other exception, a hang
+// or unbounded memory is a finding.
+#include "fuzz_file.h"
+
+#include "scene/gltf_loader.h"
+#include "scene/light.h"
+
+#include <hbig/error.h>
+
+#include <cmath>
+#include <cstdlib>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+{
+    const std::filesystem::path file = hbig::fuzz::write_input(data, size, HBIG_FUZZ_EXTENSION);
+    try {
+        const hbig::Scene scene = hbig::load_scene(file);
+        // What the loader admits must be safe to use: every light's box finite.
+        for (const hbig::PunctualLight& l : scene.lights) {
+            const hbig::Box b = hbig::light_box(l, hbig::light_radius(l, hbig::kDefaultLightCutoff));
+            for (int a = 0; a < 3; ++a)
+                if (!std::isfinite(b.lo[a]) || !std::isfinite(b.hi[a])) std::abort();
+        }
+        for (const hbig::TriangleMesh& m : scene.meshes)
+            for (const glm::vec3& v : m.positions)
+                if (!hbig::admissible(v)) std::abort();
+    } catch (const hbig::Error&) {
+    }
+    return 0;
+}
