@@ -533,5 +533,28 @@ TEST_F(SceneBadInput, FuzzRegressionsGiveTheirStatusAndMessage)
     EXPECT_GE(checked, 10);
 }
 
+
+TEST_F(SceneBadInput, AMeshInstancedPastTheTriangleBudgetIsRefusedUpFront)
+{
+    // 1,024 triangles drawn by 262,145 nodes: past 2^28 triangles, about 34
+    // GiB flattened; refused before the first instance is read.
+    std::vector<unsigned char> bin(1024 * 9 * sizeof(float), 0);
+    for (std::size_t t = 0; t < 1024; ++t) {
+        const float v[9] = {float(t), 0, 0, float(t) + 1, 0, 0, float(t), 1, 0};
+        std::memcpy(bin.data() + t * sizeof(v), v, sizeof(v));
+    }
+    json j = json::parse(R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"children": []}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "buffers": [{"byteLength": 36864}], "bufferViews": [{"buffer": 0, "byteLength": 36864}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3072, "type": "VEC3"}]})");
+    j["buffers"][0]["uri"] = data_uri(bin);
+    json& children = j["nodes"][0]["children"];
+    for (int k = 1; k <= 262145; ++k) {
+        children.push_back(k);
+        j["nodes"].push_back({{"mesh", 0}});
+    }
+    expect_failure(write_gltf(j, "instanced.gltf"), 2, {"instanced.gltf", "nodes", "would flatten to more than"});
+}
+
 }  // namespace
 }  // namespace hbig::test

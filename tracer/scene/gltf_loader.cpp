@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <unistd.h>
 #include <set>
 
 namespace hbig {
@@ -76,6 +77,7 @@ public:
                 if (!child[i]) roots.push_back(int(i));
         }
         world_transforms();
+        check_flattened_size(roots);
         // Iterative walk: node trees were validated (no cycles, one parent).
         std::vector<int> stack(roots.rbegin(), roots.rend());
         while (!stack.empty()) {
@@ -89,6 +91,42 @@ public:
     }
 
 private:
+    /// Counts the flattened scene's triangles (every instance) before any
+    /// mesh is read, so a mesh instanced past the budget is refused without
+    /// first filling memory: at most kMaxTriangles, and what this machine's
+    /// memory holds at kBytesPerTriangle (vertices, indices, Embree's BVH).
+    void check_flattened_size(const std::vector<int>& roots) const
+    {
+        constexpr double kBytesPerTriangle = 128;
+        std::vector<std::uint64_t> per_mesh(m_.meshes.size(), 0);
+        for (std::size_t i = 0; i < m_.meshes.size(); ++i)
+            for (const tinygltf::Primitive& prim : m_.meshes[i].primitives) {
+                const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+                const auto pos = prim.attributes.find("POSITION");
+                if (pos == prim.attributes.end()) continue;
+                const std::uint64_t count = prim.indices >= 0 ? m_.accessors[std::size_t(prim.indices)].count
+                                                              : m_.accessors[std::size_t(pos->second)].count;
+                per_mesh[i] += mode == TINYGLTF_MODE_TRIANGLES ? count / 3
+                               : (mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN) && count > 2 ? count - 2
+                                                                                                                          : 0;
+            }
+        const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+        const std::uint64_t limit =
+            memory > 0 ? std::min<std::uint64_t>(kMaxTriangles, std::uint64_t(memory / kBytesPerTriangle)) : kMaxTriangles;
+        std::uint64_t total = 0;
+        std::vector<int> stack(roots.begin(), roots.end());
+        while (!stack.empty()) {
+            const tinygltf::Node& n = m_.nodes[std::size_t(stack.back())];
+            stack.pop_back();
+            if (n.mesh >= 0) total += per_mesh[std::size_t(n.mesh)];
+            if (total > limit)
+                fail("nodes", "the scene would flatten to more than " + std::to_string(limit) + " triangles (at most " +
+                                  std::to_string(kMaxTriangles) + ", and what this machine's memory holds at " +
+                                  std::to_string(int(kBytesPerTriangle)) + " bytes a triangle)");
+            stack.insert(stack.end(), n.children.begin(), n.children.end());
+        }
+    }
+
     /// world_[i]: node i's default-pose world transform, for every node
     /// (skins need their joints' whether or not the scene draws them).
     void world_transforms()
