@@ -8,6 +8,8 @@
 # uncaught exception, timeout, memory past the limit) stops that target with
 # a non-zero status and leaves the input in build/fuzz/run/TARGET-*; this
 # script then fails. Usage: tools/fuzz.sh [SECONDS] [TARGET...]
+# With PARALLEL=1 the targets run at the same time (each still one process,
+# at nice 19), so a long run of all four takes SECONDS of wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -33,24 +35,37 @@ for f in sorted(src.glob('*.gltf')):
     glb = struct.pack('<III', 0x46546C67, 2, 12 + 8 + len(j)) + struct.pack('<II', len(j), 0x4E4F534A) + j
     (dst / (f.stem + '.glb')).write_bytes(glb)
 PY
-status=0
-for t in "${targets[@]}"; do
+fuzz_one() {
+  local t=$1 seeds
   case $t in
     fuzz_gltf) seeds="$run/seeds_gltf" ;;
     fuzz_glb) seeds="$run/seeds_glb" ;;
     fuzz_query_text) seeds=fuzz/corpus/query ;;
     fuzz_hbig_build) seeds=fuzz/corpus/hbig_build ;;
-    *) echo "tools/fuzz.sh: unknown target $t" >&2; exit 2 ;;
   esac
   mkdir -p "$run/corpus_$t"
-  echo "=== $t: ${seconds} s ==="
-  if ! build/fuzz/fuzz/"$t" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=30 -max_len=65536 -print_final_stats=1 \
-       -artifact_prefix="$run/$t-" "$run/corpus_$t" $seeds > "$run/$t.log" 2>&1; then
+  if ! nice -n "${NICE:-0}" build/fuzz/fuzz/"$t" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=30 -max_len=65536 \
+       -print_final_stats=1 -artifact_prefix="$run/$t-" "$run/corpus_$t" $seeds > "$run/$t.log" 2>&1; then
     echo "tools/fuzz.sh: $t found a problem:" >&2
     tail -40 "$run/$t.log" >&2
-    status=1
-  else
-    grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|cov:" "$run/$t.log" | tail -3
+    return 1
   fi
+  echo "=== $t: ${seconds} s, no finding ==="
+  grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|cov:" "$run/$t.log" | tail -3
+}
+for t in "${targets[@]}"; do
+  case $t in
+    fuzz_gltf|fuzz_glb|fuzz_query_text|fuzz_hbig_build) ;;
+    *) echo "tools/fuzz.sh: unknown target $t" >&2; exit 2 ;;
+  esac
 done
+status=0
+if [ "${PARALLEL:-0}" = 1 ]; then
+  NICE=${NICE:-19}
+  pids=()
+  for t in "${targets[@]}"; do fuzz_one "$t" & pids+=($!); done
+  for p in "${pids[@]}"; do wait "$p" || status=1; done
+else
+  for t in "${targets[@]}"; do fuzz_one "$t" || status=1; done
+fi
 exit $status
