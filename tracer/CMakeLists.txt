@@ -37,6 +37,7 @@ add_library(hbig_tracer STATIC
   render/camera.cpp
   render/environment.cpp
   render/integrator.cpp
+  render/light_bvh.cpp
   render/light_set.cpp
   render/renderer.cpp
   render/scene_geometry.cpp

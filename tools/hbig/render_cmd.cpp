@@ -32,7 +32,7 @@ struct RenderOptions {
                                  aov = "all", stats, views = "1x1", shadows = "on", env, env_color;
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
-    int spp = 16, max_depth = 5;
+    int spp = 16, max_depth = 5, light_samples = 1;
     std::uint64_t seed = 0;
     float cutoff = kDefaultLightCutoff, view_offset = 0.1f, env_intensity = 1.0f;
     bool quiet = false, half = false, shade_candidates = false;
@@ -168,7 +168,8 @@ RenderJob make_job(const RenderOptions& o)
     f.seed = o.seed;
     job.threads = o.lookup.hbig.threads;
     job.integrator.max_depth = o.max_depth;
-    job.integrator.light_sampling = o.light_sampling == "one" ? LightSampling::One : LightSampling::All;
+    job.integrator.light_sampling = *parse_light_sampling(o.light_sampling);  // checked by IsMember
+    job.integrator.light_samples = o.light_samples;
     job.integrator.shadows = o.shadows == "on";
     job.integrator.shade_candidates = o.shade_candidates;
     job.lookups.lights = o.lights;
@@ -263,8 +264,13 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--max-depth", o->max_depth, "Bounces (0 = direct light at the first hit only)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
-    r->add_option("--light-sampling", o->light_sampling, "NEE to every light in range, or to one chosen by its estimated contribution")
-        ->check(CLI::IsMember({"all", "one"}))
+    r->add_option("--light-sampling", o->light_sampling,
+                  "NEE to every light in range (all), to one chosen among them by its estimated contribution (one), or to one "
+                  "drawn from a light BVH over every light, lights without range not cut off (bvh)")
+        ->check(CLI::IsMember({"all", "one", "bvh"}))
+        ->capture_default_str();
+    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point by --light-sampling one and bvh")
+        ->check(CLI::Range(1, 65536))
         ->capture_default_str();
     r->add_option("--env", o->env,
                   "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "
@@ -273,8 +279,10 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--env-intensity", o->env_intensity, "Scale of the environment's radiance")
         ->check(CLI::Range(0.0f, 1e30f))
         ->capture_default_str();
-    r->add_option("--light-cutoff", o->cutoff, "Radius of a light without range: sqrt(max(color * intensity) / cutoff)")
-        ->check(CLI::Range(1e-9f, 1e9f))
+    r->add_option("--light-cutoff", o->cutoff,
+                  "Radius of a light without range: sqrt(max(color * intensity) / cutoff); 0: no cutoff (every such light lights "
+                  "every point: the converged reference, slow)")
+        ->check(CLI::Range(0.0f, 1e9f))
         ->capture_default_str();
     r->add_option("--cropwindow", o->cropwindow, "Render x0,x1,y0,y1 (fractions of the frame); the EXR keeps the full display window");
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");

@@ -23,6 +23,7 @@ struct SceneOptions {
     std::uint64_t seed = 0;
     float reach = 24.0f;
     float cutoff = kDefaultLightCutoff;
+    bool ranged = false;
 };
 
 void check_extension(const std::string& path)
@@ -73,11 +74,13 @@ void add_scene_command(CLI::App& app, int& status)
         ->capture_default_str();
     scatter->add_option("--light-cutoff", o->cutoff, "Cutoff the lights' radius follows (as hbig render's)")
         ->check(CLI::Range(1e-9f, 1e9f));
+    scatter->add_flag("--ranged", o->ranged,
+                      "Give every light its radius as glTF range (the same reach; light BVH sampling then keeps the window)");
     scatter->callback([o, &status] {
         check_extension(o->output);
         tinygltf::Model model = load_gltf_model(o->input);
         const Scene scene = load_scene(o->input);
-        if (o->lights) scatter_lights(model, scene, o->lights, o->seed, o->reach, o->cutoff);
+        if (o->lights) scatter_lights(model, scene, o->lights, o->seed, o->reach, o->cutoff, o->ranged);
         if (o->decals) scatter_decals(model, scene, o->decals, o->seed);
         status = write_model(model, o->output);
     });

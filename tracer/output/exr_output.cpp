@@ -15,7 +15,6 @@ float seconds(double ms) { return float(ms / 1000.0); }
 
 }  // namespace
 
-std::string light_sampling_name(LightSampling s) { return s == LightSampling::One ? "one" : "all"; }
 
 std::string views_name(const Frame& f) { return std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows); }
 
@@ -39,6 +38,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                                                {"hbig:time:hbig_hierarchy_ms", float(ls->phases.hierarchy_ms)}});
     meta.ints = {{"samplesPerPixel", job.frame.spp},
                  {"hbig:maxDepth", job.integrator.max_depth},
+                 {"hbig:lightSamples", job.integrator.light_samples},
                  {"hbig:lightCount", int(r.lights_in_scene)},
                  {"hbig:lightEntries", int(r.lights.entries)},
                  {"hbig:directionalLights", int(r.directional_lights)}};
@@ -50,8 +50,8 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
     meta.strings = {{"hbig:version", HBIG_VERSION},
                     {"hbig:scene", job.scene_file.empty() ? r.scene : job.scene_file.string()},
                     {"hbig:camera", r.camera},
-                    {"hbig:lights", job.lookups.lights},
-                    {"hbig:lightSampling", light_sampling_name(job.integrator.light_sampling)},
+                    {"hbig:lights", job.integrator.light_sampling == LightSampling::Bvh ? std::string(kLightBvhName) : job.lookups.lights},
+                    {"hbig:lightSampling", std::string(light_sampling_name(job.integrator.light_sampling))},
                     {"hbig:environment", r.environment.empty() ? std::string("none") : r.environment},
                     {"hbig:views", views_name(job.frame)},
                     {"hbig:shadows", job.integrator.shadows ? "on" : "off"},

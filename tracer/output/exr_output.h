@@ -35,7 +35,6 @@ struct ExrMetadata {
 };
 
 /// "all" or "one", as --light-sampling and the metadata name it.
-std::string light_sampling_name(LightSampling s);
 /// "CxR", as --views and the metadata name a quilt.
 std::string views_name(const Frame& frame);
 

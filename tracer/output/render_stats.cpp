@@ -33,9 +33,10 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["spp"] = f.spp;
     j["threads"] = job.threads;
     j["seed"] = f.seed;
-    j["strategy"] = job.lookups.lights;
+    j["strategy"] = job.integrator.light_sampling == LightSampling::Bvh ? std::string(kLightBvhName) : job.lookups.lights;
     j["build"] = ls ? ls->backend : "none";
     j["light_sampling"] = light_sampling_name(job.integrator.light_sampling);
+    j["light_samples"] = job.integrator.light_samples;
     j["max_depth"] = job.integrator.max_depth;
     j["triangles"] = r.triangles;
     j["lights"] = r.lights_in_scene;

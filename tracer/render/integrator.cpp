@@ -73,7 +73,36 @@ DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingVa
     return q;
 }
 
+/// A punctual light's unshadowed contribution at a hit (normals facing
+/// wo): its intensity times the range window (none for an infinite
+/// radius), the spot falloff, the BSDF and the cosine; zero behind the
+/// surface.
+glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf)
+{
+    const glm::vec3 v = l.position - hit.p;
+    const float d2 = glm::dot(v, v);
+    if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 wi = v / std::sqrt(d2);
+    const float cos_s = glm::dot(hit.ns, wi);
+    if (!(glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f)) return glm::vec3(0.0f);
+    const float spot = l.spot ? spot_attenuation(l.cos_inner, l.cos_outer, -glm::dot(l.direction, wi)) : 1.0f;
+    const float atten = range_attenuation(d2, l.radius) * spot;
+    return bsdf.f(wo, wi) * l.intensity * (atten * cos_s);
+}
+
 }  // namespace
+
+std::string_view light_sampling_name(LightSampling s)
+{
+    return s == LightSampling::One ? "one" : s == LightSampling::Bvh ? "bvh" : "all";
+}
+
+std::optional<LightSampling> parse_light_sampling(std::string_view name)
+{
+    for (LightSampling s : {LightSampling::All, LightSampling::One, LightSampling::Bvh})
+        if (light_sampling_name(s) == name) return s;
+    return std::nullopt;
+}
 
 bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const
 {
@@ -129,20 +158,12 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     float total = 0.0f;
     for (std::size_t k = 0; k < s.in_range.size(); ++k) {
         const ShadingLight& l = lookups_.lights->shading(s.in_range[k]);
-        const glm::vec3 v = l.position - hit.p;
-        const float d2 = glm::dot(v, v);
-        glm::vec3 c(0.0f);
-        if (settings_.shade_candidates)
+        if (settings_.shade_candidates) {
+            const glm::vec3 v = l.position - hit.p;
+            const float d2 = glm::dot(v, v);
             in_range += d2 < l.radius * l.radius && (!l.spot || -glm::dot(l.direction, v) >= l.cos_outer * std::sqrt(d2));
-        if (d2 > 0.0f) {
-            const glm::vec3 wi = v / std::sqrt(d2);
-            const float cos_s = glm::dot(hit.ns, wi);
-            if (glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f) {
-                const float spot = l.spot ? spot_attenuation(l.cos_inner, l.cos_outer, -glm::dot(l.direction, wi)) : 1.0f;
-                const float atten = range_attenuation(d2, l.radius) * spot;
-                c = bsdf.f(wo, wi) * l.intensity * (atten * cos_s);
-            }
         }
+        const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
         s.contributions[k] = c;
         total += weight(c);
     }
@@ -160,23 +181,45 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         }
         return sum;
     }
-    // One light, chosen in proportion to its unshadowed contribution.
-    const float u = rng.uniform() * total;
-    float run = 0.0f;
-    std::size_t chosen = s.in_range.size();
-    for (std::size_t k = 0; k < s.in_range.size(); ++k) {
-        const float w = weight(s.contributions[k]);
-        if (w <= 0.0f) continue;
-        chosen = k;
-        run += w;
-        if (u < run) break;
+    // light_samples lights, each chosen in proportion to its unshadowed contribution.
+    for (int j = 0; j < settings_.light_samples; ++j) {
+        const float u = rng.uniform() * total;
+        float run = 0.0f;
+        std::size_t chosen = s.in_range.size();
+        for (std::size_t k = 0; k < s.in_range.size(); ++k) {
+            const float w = weight(s.contributions[k]);
+            if (w <= 0.0f) continue;
+            chosen = k;
+            run += w;
+            if (u < run) break;
+        }
+        if (chosen == s.in_range.size()) continue;
+        const float pmf = weight(s.contributions[chosen]) / total;
+        if (settings_.shadows) ++counters.shadow_rays;
+        if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen])))
+            sum += s.contributions[chosen] / pmf;
     }
-    if (chosen == s.in_range.size()) return sum;
-    const float pmf = weight(s.contributions[chosen]) / total;
-    if (settings_.shadows) ++counters.shadow_rays;
-    if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen])))
-        sum = s.contributions[chosen] / pmf;
-    return sum;
+    return sum / float(settings_.light_samples);
+}
+
+glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
+                                PathCounters& counters) const
+{
+    const LightBvh& bvh = *lookups_.light_bvh;
+    glm::vec3 sum(0.0f);
+    for (int j = 0; j < settings_.light_samples; ++j) {
+        const std::optional<LightChoice> choice = bvh.sample(hit.p, hit.ns, rng.uniform());
+        if (!choice) continue;
+        const ShadingLight& l = bvh.shading(choice->light);
+        const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
+        if (!(weight(c) > 0.0f)) continue;
+        if (settings_.shadows) {
+            ++counters.shadow_rays;
+            if (!visible(hit, l.position, shadow_key(rng, choice->light))) continue;
+        }
+        sum += c / choice->pmf;
+    }
+    return sum / float(settings_.light_samples);
 }
 
 PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
@@ -211,7 +254,8 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
                                                                     : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
-        glm::vec3 direct = direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
+        glm::vec3 direct = lookups_.light_bvh ? bvh_light(hit, wo, bsdf, rng, counters)
+                                              : direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
         glm::vec3 sun(0.0f), env(0.0f);
         if (!scene_.directional_lights.empty() || lookups_.environment)
             infinite_lights(hit, wo, bsdf, rng, depth < settings_.max_depth, counters, sun, env);

@@ -4,7 +4,9 @@
 // At every hit: emission (unweighted: emissive surfaces are only found by
 // BSDF sampling), then NEE to every light in range (LightSampling::All, the
 // paper's method) or to one light chosen in proportion to its estimated
-// unshadowed contribution (LightSampling::One), a shadow ray only for a light
+// unshadowed contribution (LightSampling::One), or to lights drawn from the
+// light BVH (LightSampling::Bvh, render/light_bvh.h: every light, lights
+// without range uncut), a shadow ray only for a light
 // in range with a non-zero contribution. Attenuation clamp(1-(d/r)^4,0,1)/d^2
 // times the spot falloff. max_depth 0 is direct light at the first hit only.
 // Russian roulette from the third bounce on.
@@ -21,22 +23,31 @@
 #include "decal/decal_set.h"
 #include "render/environment.h"
 #include "render/camera.h"
+#include "render/light_bvh.h"
 #include "render/light_set.h"
 #include "render/rng.h"
 #include "render/scene_geometry.h"
 
 #include <cstdint>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 namespace hbig {
 
-enum class LightSampling { All, One };
+enum class LightSampling { All, One, Bvh };
+/// "all", "one", "bvh" (--light-sampling).
+std::string_view light_sampling_name(LightSampling s);
+/// The mode a --light-sampling name gives; none for an unknown name.
+std::optional<LightSampling> parse_light_sampling(std::string_view name);
 
 /// What the integrator looks up at every hit, lights and decals alike;
 /// nullptr: none (no query).
 struct SceneLookups {
     const LightSet* lights = nullptr;
     const DecalSet* decals = nullptr;
+    /// LightSampling::Bvh's sampler (lights is then null).
+    const LightBvh* light_bvh = nullptr;
     /// The environment light, sampled at every hit (not a lookup structure,
     /// carried with them); nullptr: black.
     const Environment* environment = nullptr;
@@ -45,6 +56,9 @@ struct SceneLookups {
 struct IntegratorSettings {
     int max_depth = 5;
     LightSampling light_sampling = LightSampling::All;
+    /// Lights drawn per shading point by LightSampling::One and Bvh (each
+    /// weighted 1/N); All takes only 1.
+    int light_samples = 1;
     /// false: no shadow rays, every light counts as visible (--shadows off,
     /// the paper's forward-rasterizer multi-view case).
     bool shadows = true;
@@ -98,6 +112,9 @@ private:
     /// the list holds every candidate).
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
                            PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
+    /// NEE at a hit to settings_.light_samples lights drawn from the light BVH.
+    glm::vec3 bvh_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
+                        PathCounters& counters) const;
     /// NEE at a hit to the directional lights (into sun) and the environment
     /// (into env); mis: weight the environment's sample against BSDF sampling.
     void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,

@@ -15,6 +15,7 @@ namespace hbig {
 namespace {
 
 constexpr int kMaxFrame = 65536;  ///< pixels across a whole quilt, each way
+constexpr int kMaxLightSamples = 65536;  ///< --light-samples
 /// Cameras within kMaxCoordinate (the loader's bound) plus a quilt of at most
 /// this extent start every ray inside the +-1.8e18 Embree traces.
 constexpr float kMaxQuiltExtent = 5e17f, kMaxRayOrigin = 1.5e18f;
@@ -65,6 +66,22 @@ EntryReport report(const EntrySet& set, const std::string& spec, double prepare_
     return r;
 }
 
+/// The light BVH's report: its lights (point and spot, uncut), the ones it
+/// left out, its build.
+EntryReport report(const LightBvh& bvh)
+{
+    EntryReport r;
+    r.strategy = kLightBvhName;
+    r.entries = bvh.lights();
+    r.culled = bvh.culled();
+    r.structure_ms = bvh.build_ms();
+    LookupStats stats;
+    stats.build_ms = bvh.build_ms();
+    stats.memory_bytes = bvh.memory_bytes();
+    r.stats = stats;
+    return r;
+}
+
 }  // namespace
 
 std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::path& file, unsigned threads)
@@ -107,8 +124,14 @@ void validate(const RenderJob& job)
         throw Error("window [" + std::to_string(w.x0) + "," + std::to_string(w.x1) + ") x [" + std::to_string(w.y0) + "," +
                     std::to_string(w.y1) + ") is not inside the " + std::to_string(f.full_width()) + "x" +
                     std::to_string(f.full_height()) + " frame");
-    if (!(job.lookups.light_cutoff > 0.0f) || !std::isfinite(job.lookups.light_cutoff))
-        throw Error("light cutoff: expected a positive finite number");
+    if (!(job.lookups.light_cutoff >= 0.0f) || !std::isfinite(job.lookups.light_cutoff))
+        throw Error("light cutoff: expected a finite number, 0 (no cutoff) or more");
+    const IntegratorSettings& in = job.integrator;
+    if (in.light_samples < 1 || in.light_samples > kMaxLightSamples)
+        throw Error("--light-samples: expected 1.." + std::to_string(kMaxLightSamples));
+    if (in.light_samples != 1 && in.light_sampling == LightSampling::All)
+        throw Error("--light-samples " + std::to_string(in.light_samples) +
+                    ": --light-sampling all samples every light in range once (use one or bvh)");
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
     const EnvironmentChoice& env = job.environment;
     if (!env.file.empty() && env.color) throw Error("--env and --env-color: give one environment, not both");
@@ -140,13 +163,16 @@ std::shared_ptr<const Environment> make_environment(const EnvironmentChoice& cho
     return nullptr;
 }
 
-EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads)
+EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads, LightSampling sampling)
 {
     LookupOptions options = choice.options;
     options.hbig.threads = threads;
     EntrySets sets;
     Stopwatch clock;
-    sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
+    if (sampling == LightSampling::Bvh)
+        sets.light_bvh = std::make_unique<LightBvh>(scene, threads);
+    else
+        sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
     sets.lights_ms = clock.ms();
     clock.restart();
     if (!choice.decals.empty()) sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
@@ -167,7 +193,7 @@ RenderResult render(const RenderJob& job)
     validate(job);
     RenderJob loaded = job;
     if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads);
-    const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads);
+    const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads, job.integrator.light_sampling);
     RenderResult r = render_validated(loaded, sets);
     if (!job.scene) {
         r.times.load += loaded.scene->load_ms();
@@ -217,6 +243,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
     if (sets.lights) r.lights = report(sets.lights->entries(), job.lookups.lights, sets.lights->entries().prepare_ms());
+    if (sets.light_bvh) r.lights = report(*sets.light_bvh);
     if (sets.decals) r.decals = report(sets.decals->entries(), job.lookups.decals, sets.decals->prepare_ms());
 
     RenderSettings settings;

@@ -67,7 +67,10 @@ struct LookupChoice {
     /// Builder, HBIG resolution, sort and hierarchy, Vulkan device, notices;
     /// the bounds and threads are set by the session.
     LookupOptions options;
-    /// Radius of a light without `range`: sqrt(max(color * intensity) / cutoff).
+    /// Radius of a light without `range`: sqrt(max(color * intensity) /
+    /// cutoff); 0: no cutoff, such a light reaches every point unwindowed
+    /// (the converged reference; every light is then a candidate everywhere).
+    /// Light BVH sampling never cuts such lights off.
     float light_cutoff = kDefaultLightCutoff;
 };
 
@@ -144,12 +147,17 @@ struct RenderResult {
 
 /// The entry sets of a render, built from a scene by a job's choice; the
 /// decal set is null for a scene without decals (no structure, no query).
+/// LightSampling::Bvh builds the light BVH instead of the light set.
 struct EntrySets {
     std::unique_ptr<LightSet> lights;
     std::unique_ptr<DecalSet> decals;
-    double lights_ms = 0, decals_ms = 0;
-    SceneLookups lookups() const { return {lights.get(), decals.get()}; }
+    std::unique_ptr<LightBvh> light_bvh;
+    double lights_ms = 0, decals_ms = 0;  ///< lights: the light set's or the light BVH's
+    SceneLookups lookups() const { return {lights.get(), decals.get(), light_bvh.get()}; }
 };
+
+/// The light-strategy name of a render: the lookup's spec, or "light-bvh".
+inline constexpr const char* kLightBvhName = "light-bvh";
 
 /// Throws Error for a job that cannot render: a strategy that is unknown
 /// or does not serve its items, a frame or window out of range (messages
@@ -162,8 +170,10 @@ void validate(const RenderJob& job);
 /// framing the scene). Throws Error naming the scene's cameras.
 Camera choose_camera(const Scene& scene, const std::string& wanted);
 
-/// Builds the job's entry sets over scene with threads.
-EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads);
+/// Builds the job's entry sets over scene with threads: the light set, or
+/// the light BVH when sampling is LightSampling::Bvh, and the decal set.
+EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads,
+                           LightSampling sampling = LightSampling::All);
 
 /// The job's environment: choice.loaded, or loaded from its file (throws
 /// Error naming it), or the constant colour; nullptr for none.

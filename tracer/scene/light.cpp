@@ -25,7 +25,8 @@ float light_radius(const PunctualLight& light, float cutoff)
 {
     if (light.range > 0.0f) return light.range;
     const float peak = std::max({light.intensity.r, light.intensity.g, light.intensity.b});
-    return peak > 0.0f ? std::sqrt(peak / cutoff) : 0.0f;
+    if (!(peak > 0.0f)) return 0.0f;
+    return cutoff > 0.0f ? std::sqrt(peak / cutoff) : std::numeric_limits<float>::infinity();
 }
 
 Box light_box(const PunctualLight& light, float radius)

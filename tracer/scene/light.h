@@ -11,7 +11,8 @@ namespace hbig {
 inline constexpr float kDefaultLightCutoff = 5.0f / 256.0f;
 
 /// The light's radius: its range when it has one, otherwise
-/// sqrt(max(color * intensity) / cutoff). Zero for a black light.
+/// sqrt(max(color * intensity) / cutoff), +inf for cutoff 0 (no cutoff: the
+/// range window is then 1 everywhere). Zero for a black light.
 float light_radius(const PunctualLight& light, float cutoff);
 
 /// The closed box of everything the light can reach within radius: the

@@ -63,6 +63,9 @@ public:
     void add_camera(const std::string& name, glm::vec3 eye, glm::vec3 target, float yfov, float aspect);
     /// A KHR_lights_punctual point light; range 0 = none (the cutoff rule).
     void add_point_light(const std::string& name, glm::vec3 position, glm::vec3 color, float intensity, float range = 0.0f);
+    /// A KHR_lights_punctual spot light shining along direction, cone angles in radians.
+    void add_spot_light(const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color, float intensity,
+                        float inner_cone, float outer_cone, float range = 0.0f);
     tinygltf::Model& model() { return model_; }
 
 private:

@@ -42,7 +42,8 @@ glm::vec3 hue_color(float h, float s)
     return glm::mix(glm::vec3(1.0f), c, s);  // max component stays 1
 }
 
-void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff)
+void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff,
+                    bool ranged)
 {
     if (scene.meshes.empty()) throw SceneError(scene.source + ": no geometry to scatter lights in");
     const EmbreeDevice device(1);
@@ -70,7 +71,7 @@ void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n,
     const std::size_t first = model.lights.size();
     for (std::uint32_t i = 0; i < n; ++i)
         add_point_light(model, "light" + std::to_string(first + i), points[i], hue_color(u01(rng), 0.4f + 0.6f * u01(rng)),
-                        intensity);
+                        intensity, ranged ? float(radius) : 0.0f);
 }
 
 }  // namespace hbig

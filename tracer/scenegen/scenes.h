@@ -25,9 +25,11 @@ tinygltf::Model make_cornell();
 /// axis rays hit geometry; at least min(0.25 m, 2% of the diagonal) from any
 /// surface), with a seed. Their
 /// intensity is chosen so that a point of the open space is reached by
-/// about `reach` lights on average. Throws SceneError if the scene has no
+/// about `reach` lights on average; ranged: each carries that radius as its
+/// glTF range. Throws SceneError if the scene has no
 /// geometry or no open space is found.
-void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff);
+void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff,
+                    bool ranged = false);
 
 /// A colour of hue h in [0, 1) and saturation s (max component 1).
 glm::vec3 hue_color(float h, float s);

@@ -56,7 +56,8 @@ nlohmann::json frame_json(const Frame& f)
     return {{"view_width", f.width},   {"view_height", f.height}, {"views", {f.cols, f.rows}},
             {"view_offset", f.offset}, {"spp", f.spp},            {"max_depth", f.integrator.max_depth},
             {"shadows", f.integrator.shadows}, {"shade_candidates", f.integrator.shade_candidates},
-            {"light_sampling", f.integrator.light_sampling == LightSampling::All ? "all" : "one"}};
+            {"light_sampling", light_sampling_name(f.integrator.light_sampling)},
+            {"light_samples", f.integrator.light_samples}};
 }
 
 }  // namespace hbig::bench

@@ -23,7 +23,7 @@ double per_point(std::uint64_t n, const RenderCounters& c)
 }  // namespace
 
 std::filesystem::path scattered_scene(const std::filesystem::path& work, const std::filesystem::path& base, std::uint32_t lights,
-                                      std::uint32_t decals)
+                                      std::uint32_t decals, bool ranged)
 {
     std::filesystem::create_directories(work);
     std::filesystem::path from = base;
@@ -32,11 +32,11 @@ std::filesystem::path scattered_scene(const std::filesystem::path& work, const s
         if (!std::filesystem::exists(from)) write_gltf_model(make_atrium(), from);
     }
     const std::filesystem::path file =
-        work / (from.stem().string() + "_l" + std::to_string(lights) + "_d" + std::to_string(decals) + ".glb");
+        work / (from.stem().string() + "_l" + std::to_string(lights) + (ranged ? "r" : "") + "_d" + std::to_string(decals) + ".glb");
     if (std::filesystem::exists(file)) return file;
     tinygltf::Model model = load_gltf_model(from);
     const Scene scene = load_scene(from);
-    if (lights) scatter_lights(model, scene, lights, kScatterSeed, kReach, kDefaultLightCutoff);
+    if (lights) scatter_lights(model, scene, lights, kScatterSeed, kReach, kDefaultLightCutoff, ranged);
     if (decals) scatter_decals(model, scene, decals, kScatterSeed);
     write_gltf_model(model, file);
     return file;

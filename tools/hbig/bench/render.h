@@ -15,9 +15,10 @@ namespace hbig::bench {
 
 /// The scene file `base` with `lights` scattered lights and `decals`
 /// scattered decals (seed 1), made once under work and reused; base empty:
-/// the built-in atrium (also made once). Returns its path.
+/// the built-in atrium (also made once); ranged: the lights carry their
+/// radius as glTF range. Returns its path.
 std::filesystem::path scattered_scene(const std::filesystem::path& work, const std::filesystem::path& base, std::uint32_t lights,
-                                      std::uint32_t decals);
+                                      std::uint32_t decals, bool ranged = false);
 
 /// A scene loaded once, with its BVH (render/session.h) and camera (the
 /// first, or one that frames it).
