@@ -1,4 +1,4 @@
-// The rendering studies of `hbig bench` (lights, decals, ablation, error)
+// The rendering studies of `hbig bench` (lights, decals, ablation, error, sampling)
 // run with --quick, write their tables and plots, and report what they must:
 // every exact strategy renders the reference's image, embree-anyhit:K's
 // error falls as K grows, the ablation's variants see the same candidates.
@@ -96,6 +96,34 @@ TEST(BenchStudies, ErrorStudiesShowErrorFallingWithCostAndNoneForAnExactLookup)
     ASSERT_EQ(by["resolution"].size(), 2u);
     for (const auto& row : by["resolution"]) EXPECT_EQ(row["rmse"], 0.0) << "resolution must not change the image";
     EXPECT_GT(by["resolution"][0]["candidates_per_point"].get<double>(), by["resolution"][1]["candidates_per_point"].get<double>());
+}
+
+TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference)
+{
+    const auto dir = scratch_dir("bench_sampling");
+    const nlohmann::json j = run_study("sampling", dir);
+    // --quick: 512 lights, ranged (hbig all, one, bvh 1 and 4) and unranged
+    // (three cutoffs, one, bvh 1 and 4), 1 and 2 spp.
+    ASSERT_EQ(j["rows"].size(), (4u + 6u) * 2u);
+    for (const auto& row : j["rows"]) {
+        EXPECT_GT(row["relative_rmse"].get<double>(), 0.0) << row.dump();
+        EXPECT_LT(row["relative_rmse"].get<double>(), 10.0) << row.dump();
+        EXPECT_EQ(row["strategy"], row["method"].get<std::string>().starts_with("bvh") ? "light-bvh" : "hbig") << row.dump();
+    }
+    ASSERT_EQ(j["structures"].size(), 2u);
+    for (const auto& s : j["structures"]) {
+        EXPECT_EQ(s["light_bvh_nodes"].get<int>(), 2 * 512 - 1) << s.dump();
+        EXPECT_GT(s["light_bvh_sample_ns"].get<double>(), 0.0);
+        EXPECT_GT(s["drawn_fraction"].get<double>(), 0.5) << "most samples must find a light";
+    }
+    std::map<std::string, double> bias;
+    for (const auto& f : j["fits"])
+        if (!f["ranged"].get<bool>()) bias[f["method"].get<std::string>()] = f["bias"].get<double>();
+    // A larger cutoff (smaller radii) is more biased.
+    EXPECT_GT(bias["hbig all, cutoff x4"], bias["hbig all, cutoff x0.25"]);
+    ASSERT_EQ(j["headline"].size(), 2u);
+    EXPECT_TRUE(j["headline"][1].contains("default_cutoff_bias"));
+    EXPECT_TRUE(std::filesystem::exists(dir / "sampling_512_ranged.png") || std::system("command -v gnuplot >/dev/null") != 0);
 }
 
 }  // namespace

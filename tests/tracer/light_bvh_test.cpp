@@ -81,7 +81,7 @@ std::vector<double> brute_pmfs(const LightBvh& bvh, std::size_t lights, glm::vec
 {
     std::vector<double> out(lights, 0.0);
     double lost = 0;
-    const std::vector<LightBounds>& nodes = bvh.node_array();
+    const std::span<const LightBounds> nodes = bvh.node_array();
     if (dead) *dead = nodes.empty() ? 1.0 : 0.0;
     if (nodes.empty()) return out;
     struct Item {
@@ -284,7 +284,7 @@ TEST(LightBvh, NodesBoundTheirLights)
 {
     const Scene s = random_scene(2000, 19, true);
     const LightBvh bvh(s, 2);
-    const std::vector<LightBounds>& nodes = bvh.node_array();
+    const std::span<const LightBounds> nodes = bvh.node_array();
     // Subtree sizes in the depth-first layout: node k's subtree ends where its sibling's begins.
     std::vector<std::uint32_t> end(nodes.size());
     std::vector<std::pair<std::uint32_t, std::uint32_t>> stack{{0, std::uint32_t(nodes.size())}};
@@ -442,7 +442,8 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
         errors.push_back(rmse(img, reference));
         std::cout << n << " light samples: RMSE " << errors.back() << ", mean " << mean_red(img) << " against " << mean_red(reference)
                   << "\n";
-        EXPECT_NEAR(mean_red(img), mean_red(reference), 0.01 * mean_red(reference)) << n << " light samples";
+        // The image mean's noise is about RMSE / sqrt(pixels): 4 of those.
+        EXPECT_NEAR(mean_red(img), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " light samples";
     }
     // Four times the samples: half the error, within noise.
     for (int k = 0; k < 2; ++k) {

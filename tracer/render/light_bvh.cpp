@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -19,10 +20,6 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr std::uint32_t kNone = ~std::uint32_t(0);
 constexpr int kBuckets = 12;
-constexpr std::uint32_t kThreeAxes = 256;    // nodes this large try every axis
-constexpr std::uint32_t kMidpoint = 16;      // nodes smaller split at the longest axis's midpoint
-constexpr std::uint32_t kParallel = 2048;    // nodes this large build their halves in parallel
-constexpr int kCountSplitDepth = 32;         // deeper nodes split by count (depth stays <= 64 for 2^32 lights)
 constexpr float kBelowOne = 1.0f - std::numeric_limits<float>::epsilon() / 2;
 
 /// A light as the build sorts it.
@@ -118,131 +115,316 @@ float area(glm::vec3 lo, glm::vec3 hi, float floor)
     return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
 }
 
+/// Spreads the low 10 bits of v to every third bit.
+inline std::uint32_t spread_bits(std::uint32_t v)
+{
+    v &= 0x3ffu;
+    v = (v | (v << 16)) & 0x030000ffu;
+    v = (v | (v << 8)) & 0x0300f00fu;
+    v = (v | (v << 4)) & 0x030c30c3u;
+    v = (v | (v << 2)) & 0x09249249u;
+    return v;
+}
+
+/// A run of lights adjacent in Morton order, the unit of the SAOH levels.
+struct Cluster {
+    Group g;
+    glm::vec3 w{0.0f, 0.0f, 1.0f};  ///< cone axis
+    float cos_o = -1;               ///< cone spread (-1: the sphere)
+    glm::vec3 centre{0.0f};
+    std::uint32_t begin = 0, end = 0;  ///< into the Morton-sorted lights
+};
+
+/// The cone of lights (spots only, with their mean axis) or of clusters.
+template <class Item, class Axis, class Spread>
+void cone_of(const Group& g, const Item* items, std::size_t n, Axis axis, Spread spread, glm::vec3& w, float& cos_o)
+{
+    w = glm::vec3(0.0f, 0.0f, 1.0f);
+    cos_o = -1.0f;
+    glm::vec3 mean;
+    if (!g.axis(mean)) return;
+    float c = 1.0f;
+    for (std::size_t i = 0; i < n && c > -1.0f; ++i) c = std::min(c, cos_sum(glm::dot(mean, axis(items[i])), spread(items[i])));
+    w = mean;
+    cos_o = c <= -0.999f ? -1.0f : std::min(1.0f, c);
+}
+
+/// Builds the tree: lights sorted by Morton code, cut into clusters of at
+/// most kCluster along the code's bits; binned SAOH over the clusters,
+/// then the code's bits inside each cluster. Each subtree of n lights owns
+/// nodes [node, node + 2n - 1) of the depth-first layout.
 class Builder {
 public:
-    Builder(std::vector<Prim>& prims, std::vector<LightBounds>& nodes, std::vector<std::uint64_t>& trail,
+    Builder(std::vector<Prim>& prims, PodBuffer<LightBounds>& nodes, std::vector<std::uint64_t>& trail,
             std::vector<std::uint32_t>& leaf_of, float phi_scale)
         : prims_(prims), nodes_(nodes), trail_(trail), leaf_of_(leaf_of), phi_scale_(phi_scale)
     {
     }
 
-    /// Builds prims [begin, end) into nodes [node, node + 2n - 1); returns the subtree's depth.
-    int build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth, std::uint64_t trail)
+    int run()
+    {
+        sort_by_code();
+        cut(0, std::uint32_t(prims_.size()));
+        Group all;
+        for (const Cluster& c : clusters_) all.add(c.g);
+        return build_clusters(0, 0, std::uint32_t(clusters_.size()), all, 0, 0);
+    }
+
+private:
+    static constexpr std::uint32_t kCluster = 16;         // lights per cluster at most
+    static constexpr std::uint32_t kParallelClusters = 64;  // SAOH nodes this large build their halves in parallel
+    static constexpr int kTopCountDepth = 24;  // SAOH nodes this deep split by count
+    static constexpr int kBottomCountDepth = 56;  // cluster nodes this deep split by count (depth stays <= 64)
+
+    void sort_by_code()
+    {
+        glm::vec3 lo(kInf), hi(-kInf);
+        for (const Prim& q : prims_) {
+            lo = glm::min(lo, q.p);
+            hi = glm::max(hi, q.p);
+        }
+        const glm::vec3 extent = hi - lo;
+        const glm::vec3 scale(extent.x > 0 ? 1023.0f / extent.x : 0.0f, extent.y > 0 ? 1023.0f / extent.y : 0.0f,
+                              extent.z > 0 ? 1023.0f / extent.z : 0.0f);
+        const std::size_t n = prims_.size();
+        std::vector<std::uint64_t> keys(n), tmp(n);  // code << 32 | position
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::vec3 q = glm::clamp((prims_[i].p - lo) * scale, glm::vec3(0.0f), glm::vec3(1023.0f));
+            const std::uint32_t code =
+                spread_bits(std::uint32_t(q.x)) << 2 | spread_bits(std::uint32_t(q.y)) << 1 | spread_bits(std::uint32_t(q.z));
+            keys[i] = std::uint64_t(code) << 32 | i;
+        }
+        // LSD radix sort on the 30-bit code, three 10-bit digits (stable: ties keep light order).
+        for (int shift = 32; shift < 62; shift += 10) {
+            std::array<std::uint32_t, 1025> start{};
+            for (std::uint64_t k : keys) ++start[((k >> shift) & 1023u) + 1];
+            for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+            for (std::uint64_t k : keys) tmp[start[(k >> shift) & 1023u]++] = k;
+            keys.swap(tmp);
+        }
+        std::vector<Prim> sorted;
+        sorted.reserve(n);
+        codes_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            sorted.push_back(prims_[keys[i] & 0xffffffffu]);
+            codes_[i] = std::uint32_t(keys[i] >> 32);
+        }
+        prims_.swap(sorted);
+    }
+
+    /// Where [begin, end) splits at the highest bit its codes differ in;
+    /// by count where they are all equal.
+    std::uint32_t code_split(std::uint32_t begin, std::uint32_t end) const
+    {
+        const std::uint32_t first = codes_[begin], last = codes_[end - 1];
+        if (first == last) return begin + (end - begin) / 2;
+        const std::uint32_t bit = 1u << (31 - std::countl_zero(first ^ last));
+        return std::uint32_t(std::partition_point(codes_.begin() + begin, codes_.begin() + end,
+                                                  [bit](std::uint32_t c) { return !(c & bit); }) -
+                             codes_.begin());
+    }
+
+    Group summary(std::uint32_t begin, std::uint32_t end) const
     {
         Group g;
         for (std::uint32_t i = begin; i < end; ++i) g.add(prims_[i]);
+        return g;
+    }
+
+    void cut(std::uint32_t begin, std::uint32_t end)
+    {
+        if (end - begin > kCluster) {
+            const std::uint32_t mid = code_split(begin, end);
+            cut(begin, mid);
+            cut(mid, end);
+            return;
+        }
+        Cluster c;
+        c.g = summary(begin, end);
+        c.begin = begin;
+        c.end = end;
+        c.centre = 0.5f * (c.g.lo + c.g.hi);
+        cone_of(c.g, prims_.data() + begin, end - begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; }, c.w,
+                c.cos_o);
+        clusters_.push_back(c);
+    }
+
+    /// Writes node's bounds (g and its cone).
+    void write(std::uint32_t node, const Group& g, glm::vec3 w, float cos_o)
+    {
         LightBounds& b = nodes_[node];
         b.lo = g.lo;
         b.hi = g.hi;
         b.phi = g.phi * phi_scale_;
         b.max_range = g.range;
         b.cos_theta_e = g.point ? 0.0f : g.cos_e;
-        glm::vec3 w;
-        if (g.axis(w)) {
-            float cos_o = 1.0f;
-            for (std::uint32_t i = begin; i < end; ++i) cos_o = std::min(cos_o, glm::dot(w, prims_[i].w));
-            b.w = w;
-            b.cos_theta_o = cos_o <= -0.999f ? -1.0f : std::min(1.0f, cos_o);
-        } else {
-            b.w = glm::vec3(0.0f, 0.0f, 1.0f);
-            b.cos_theta_o = -1.0f;
-        }
-        const std::uint32_t n = end - begin;
-        if (n == 1) {
-            b.leaf = true;
-            b.index = prims_[begin].light;
-            trail_[b.index] = trail;
-            leaf_of_[b.index] = node;
-            return depth;
-        }
+        b.w = w;
+        b.cos_theta_o = cos_o;
         b.leaf = false;
-        const std::uint32_t mid = split(g, begin, end, depth);
-        const std::uint32_t second = node + 2 * (mid - begin);
-        b.index = second;
+    }
+
+    /// What a subtree built bottom-up reports to its parent.
+    struct Built {
+        Group g;
+        glm::vec3 w{0.0f, 0.0f, 1.0f};
+        float cos_o = -1;
+        int depth = 0;
+    };
+
+    /// Lights [begin, end) of one cluster, split along their codes; each
+    /// node's bounds are its children's merged (one pass per cluster, not per level).
+    Built build_lights(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth, std::uint64_t trail)
+    {
+        Built r;
+        if (end - begin == 1) {
+            const Prim& q = prims_[begin];
+            r.g.add(q);
+            if (!q.point) {
+                r.w = q.w;
+                r.cos_o = 1.0f;
+            }
+            r.depth = depth;
+            write(node, r.g, r.w, r.cos_o);
+            LightBounds& b = nodes_[node];
+            b.leaf = true;
+            b.index = q.light;
+            trail_[q.light] = trail;
+            leaf_of_[q.light] = node;
+            return r;
+        }
+        const std::uint32_t mid = depth >= kBottomCountDepth ? begin + (end - begin) / 2 : code_split(begin, end);
+        const std::uint32_t other = node + 2 * (mid - begin);
+        const Built a = build_lights(node + 1, begin, mid, depth + 1, trail);
+        const Built b = build_lights(other, mid, end, depth + 1, trail | std::uint64_t(1) << depth);
+        r.g = a.g;
+        r.g.add(b.g);
+        r.depth = std::max(a.depth, b.depth);
+        glm::vec3 mean;
+        if (r.g.axis(mean)) {
+            const float c = std::min(cos_sum(glm::dot(mean, a.w), a.cos_o), cos_sum(glm::dot(mean, b.w), b.cos_o));
+            r.w = mean;
+            r.cos_o = c <= -0.999f ? -1.0f : std::min(1.0f, c);
+        }
+        write(node, r.g, r.w, r.cos_o);
+        nodes_[node].index = other;
+        return r;
+    }
+
+    /// Clusters [begin, end), summarised by g, split by binned SAOH.
+    int build_clusters(std::uint32_t node, std::uint32_t begin, std::uint32_t end, const Group& g, int depth, std::uint64_t trail)
+    {
+        if (end - begin == 1) {
+            const Cluster& c = clusters_[begin];
+            return build_lights(node, c.begin, c.end, depth, trail).depth;
+        }
+        glm::vec3 w;
+        float cos_o;
+        cone_of(g, clusters_.data() + begin, end - begin, [](const Cluster& c) { return c.w; }, [](const Cluster& c) { return c.cos_o; },
+                w, cos_o);
+        write(node, g, w, cos_o);
+        Group first, second;
+        const std::uint32_t mid = split(g, begin, end, depth, first, second);
+        const std::uint32_t other = node + 2 * first.count;
+        nodes_[node].index = other;
         const std::uint64_t bit = std::uint64_t(1) << depth;
         int d0 = 0, d1 = 0;
-        if (n >= kParallel) {
+        if (end - begin >= kParallelClusters) {
             tbb::task_group tasks;
-            tasks.run([&] { d0 = build(node + 1, begin, mid, depth + 1, trail); });
-            d1 = build(second, mid, end, depth + 1, trail | bit);
+            tasks.run([&] { d0 = build_clusters(node + 1, begin, mid, first, depth + 1, trail); });
+            d1 = build_clusters(other, mid, end, second, depth + 1, trail | bit);
             tasks.wait();
         } else {
-            d0 = build(node + 1, begin, mid, depth + 1, trail);
-            d1 = build(second, mid, end, depth + 1, trail | bit);
+            d0 = build_clusters(node + 1, begin, mid, first, depth + 1, trail);
+            d1 = build_clusters(other, mid, end, second, depth + 1, trail | bit);
         }
         return std::max(d0, d1);
     }
 
-private:
-    /// Partitions [begin, end) in two non-empty halves; returns where the second starts.
-    std::uint32_t split(const Group& g, std::uint32_t begin, std::uint32_t end, int depth)
+    /// Partitions clusters [begin, end) in two non-empty halves, summarised
+    /// into first and second; returns where the second starts.
+    std::uint32_t split(const Group& g, std::uint32_t begin, std::uint32_t end, int depth, Group& first, Group& second)
     {
         const std::uint32_t n = end - begin;
-        const glm::vec3 extent = g.hi - g.lo;
+        glm::vec3 clo(kInf), chi(-kInf);  // the centres' box
+        for (std::uint32_t i = begin; i < end; ++i) {
+            clo = glm::min(clo, clusters_[i].centre);
+            chi = glm::max(chi, clusters_[i].centre);
+        }
+        const glm::vec3 extent = chi - clo;
         int longest = 0;
         for (int a = 1; a < 3; ++a)
             if (extent[a] > extent[longest]) longest = a;
+        const auto summarise = [&](std::uint32_t mid) {
+            first = Group{};
+            second = Group{};
+            for (std::uint32_t i = begin; i < mid; ++i) first.add(clusters_[i].g);
+            for (std::uint32_t i = mid; i < end; ++i) second.add(clusters_[i].g);
+            return mid;
+        };
         const auto by_count = [&](int axis) {
             const std::uint32_t mid = begin + n / 2;
             if (extent[axis] > 0.0f)
-                std::nth_element(prims_.begin() + begin, prims_.begin() + mid, prims_.begin() + end,
-                                 [axis](const Prim& a, const Prim& b) { return a.p[axis] < b.p[axis]; });
-            return mid;
+                std::nth_element(clusters_.begin() + begin, clusters_.begin() + mid, clusters_.begin() + end,
+                                 [axis](const Cluster& a, const Cluster& b) { return a.centre[axis] < b.centre[axis]; });
+            return summarise(mid);
         };
-        if (!(extent[longest] > 0.0f) || depth >= kCountSplitDepth) return by_count(longest);
-        if (n < kMidpoint) {
-            const float c = 0.5f * (g.lo[longest] + g.hi[longest]);
-            const auto it = std::partition(prims_.begin() + begin, prims_.begin() + end,
-                                           [&](const Prim& q) { return q.p[longest] < c; });
-            const std::uint32_t mid = std::uint32_t(it - prims_.begin());
-            return mid == begin || mid == end ? by_count(longest) : mid;
-        }
-        // Binned SAOH: cost of a side = phi * M_omega * area, times the axis's Kr.
-        const float floor = 1e-4f * extent[longest];
+        if (!(extent[longest] > 0.0f) || depth >= kTopCountDepth) return by_count(longest);
+        // Binned SAOH on every axis: cost of a side = phi * M_omega * area, times the axis's Kr.
+        std::array<std::array<Group, kBuckets>, 3> buckets;
+        std::array<float, 3> scale{};
+        for (int a = 0; a < 3; ++a) scale[a] = extent[a] > 0.0f ? float(kBuckets) / extent[a] : 0.0f;
+        const auto bucket_of = [&](const Cluster& c, int a) { return std::min(kBuckets - 1, int((c.centre[a] - clo[a]) * scale[a])); };
+        for (std::uint32_t i = begin; i < end; ++i)
+            for (int a = 0; a < 3; ++a) buckets[a][std::size_t(bucket_of(clusters_[i], a))].add(clusters_[i].g);
+        const float floor = 1e-4f * std::max({g.hi.x - g.lo.x, g.hi.y - g.lo.y, g.hi.z - g.lo.z});
+        const bool spots = !g.point;  // some cluster has a cone narrower than the sphere
         float best = kInf;
         int best_axis = -1, best_split = 0;
         for (int a = 0; a < 3; ++a) {
-            if (n < kThreeAxes && a != longest) continue;
             if (!(extent[a] > 0.0f)) continue;
-            std::array<Group, kBuckets> buckets;
-            std::array<float, kBuckets> bucket_cos_o;
-            const float scale = float(kBuckets) / extent[a];
-            const auto bucket_of = [&](const Prim& q) { return std::min(kBuckets - 1, int((q.p[a] - g.lo[a]) * scale)); };
-            for (std::uint32_t i = begin; i < end; ++i) buckets[std::size_t(bucket_of(prims_[i]))].add(prims_[i]);
+            const std::array<Group, kBuckets>& bk = buckets[a];
+            // Bucket cones (where there are spots): each bucket's mean axis
+            // widened to its clusters' cones; a side's, its mean axis
+            // widened to its buckets'.
             std::array<glm::vec3, kBuckets> axes;
-            bool spots = false;
+            std::array<float, kBuckets> bucket_cos_o;
+            bool cones = false;
             for (int k = 0; k < kBuckets; ++k) {
                 bucket_cos_o[k] = -1.0f;
-                if (buckets[k].count && buckets[k].axis(axes[k])) {
+                if (spots && bk[k].count && bk[k].axis(axes[k])) {
                     bucket_cos_o[k] = 1.0f;
-                    spots = true;
+                    cones = true;
                 }
             }
-            if (spots)
+            if (cones)
                 for (std::uint32_t i = begin; i < end; ++i) {
-                    const int k = bucket_of(prims_[i]);
-                    if (bucket_cos_o[k] > -1.0f) bucket_cos_o[k] = std::min(bucket_cos_o[k], glm::dot(axes[k], prims_[i].w));
+                    const Cluster& c = clusters_[i];
+                    const int k = bucket_of(c, a);
+                    if (bucket_cos_o[k] > -1.0f) bucket_cos_o[k] = std::min(bucket_cos_o[k], cos_sum(glm::dot(axes[k], c.w), c.cos_o));
                 }
-            // The cone of buckets [from, to): their mean axis widened to every bucket's cone.
-            const auto cost = [&](int from, int to) {
-                Group side;
-                for (int k = from; k < to; ++k) side.add(buckets[k]);
-                glm::vec3 w;
+            const auto cost = [&](const Group& side, int from, int to) {
                 float cos_o = -1.0f;
-                if (side.axis(w)) {
+                glm::vec3 w;
+                if (cones && side.axis(w)) {
                     cos_o = 1.0f;
                     for (int k = from; k < to && cos_o > -1.0f; ++k)
-                        if (buckets[k].count)
+                        if (bk[k].count)
                             cos_o = bucket_cos_o[k] <= -1.0f ? -1.0f : std::min(cos_o, cos_sum(glm::dot(w, axes[k]), bucket_cos_o[k]));
                 }
                 return side.phi * orientation_measure(cos_o, side.point ? 0.0f : side.cos_e) * area(side.lo, side.hi, floor);
             };
-            std::uint32_t left = 0;
+            std::array<float, kBuckets> right_cost{};  // of buckets [s, kBuckets)
+            Group right;
+            for (int s = kBuckets - 1; s >= 1; --s) {
+                right.add(bk[s]);
+                right_cost[s] = right.count ? cost(right, s, kBuckets) : 0.0f;
+            }
+            Group left;
             const float kr = extent[longest] / extent[a];
             for (int s = 1; s < kBuckets; ++s) {
-                left += buckets[s - 1].count;
-                if (left == 0 || left == n) continue;
-                const float c = kr * (cost(0, s) + cost(s, kBuckets));
+                left.add(bk[s - 1]);
+                if (left.count == 0 || left.count == g.count) continue;
+                const float c = kr * (cost(left, 0, s) + right_cost[s]);
                 if (c < best) {
                     best = c;
                     best_axis = a;
@@ -252,19 +434,20 @@ private:
         }
         if (best_axis < 0) return by_count(longest);
         const int a = best_axis;
-        const float scale = float(kBuckets) / extent[a];
-        const auto it = std::partition(prims_.begin() + begin, prims_.begin() + end, [&](const Prim& q) {
-            return std::min(kBuckets - 1, int((q.p[a] - g.lo[a]) * scale)) < best_split;
-        });
-        const std::uint32_t mid = std::uint32_t(it - prims_.begin());
-        return mid == begin || mid == end ? by_count(longest) : mid;
+        const auto it = std::partition(clusters_.begin() + begin, clusters_.begin() + end,
+                                       [&](const Cluster& c) { return bucket_of(c, a) < best_split; });
+        const std::uint32_t mid = std::uint32_t(it - clusters_.begin());
+        if (mid == begin || mid == end) return by_count(longest);
+        return summarise(mid);
     }
 
     std::vector<Prim>& prims_;
-    std::vector<LightBounds>& nodes_;
+    PodBuffer<LightBounds>& nodes_;
     std::vector<std::uint64_t>& trail_;
     std::vector<std::uint32_t>& leaf_of_;
     float phi_scale_;
+    std::vector<std::uint32_t> codes_;  ///< per sorted light
+    std::vector<Cluster> clusters_;
 };
 
 /// The two children's probabilities from their importances (an infinite
@@ -352,7 +535,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
     nodes_.resize(2 * prims.size() - 1);
     Builder builder(prims, nodes_, trail_, leaf_of_, float(1.0 / total));  // phi relative to the whole: no overflow
     tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : int(threads));
-    arena.execute([&] { depth_ = builder.build(0, 0, std::uint32_t(prims.size()), 0, 0); });
+    arena.execute([&] { depth_ = builder.run(); });
     build_ms_ = clock.ms();
 }
 
@@ -364,7 +547,7 @@ LightBounds LightBvh::light_bounds(std::uint32_t i) const
 
 std::optional<LightChoice> LightBvh::sample(glm::vec3 p, glm::vec3 n, float u) const
 {
-    if (nodes_.empty()) return std::nullopt;
+    if (nodes_.size() == 0) return std::nullopt;
     std::uint32_t k = 0;
     float pmf = 1.0f;
     u = std::clamp(u, 0.0f, kBelowOne);

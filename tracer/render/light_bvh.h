@@ -46,10 +46,12 @@
 #include "scene/scene.h"
 
 #include <glm/glm.hpp>
+#include <hbig/pod_buffer.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace hbig {
@@ -103,11 +105,11 @@ public:
     int depth() const { return depth_; }
     std::size_t memory_bytes() const;
     double build_ms() const { return build_ms_; }
-    const std::vector<LightBounds>& node_array() const { return nodes_; }
+    std::span<const LightBounds> node_array() const { return {nodes_.data(), nodes_.size()}; }
 
 private:
     std::vector<ShadingLight> shading_;
-    std::vector<LightBounds> nodes_;    ///< depth-first; root at 0
+    PodBuffer<LightBounds> nodes_;      ///< depth-first, root at 0; every node written by the build
     std::vector<std::uint64_t> trail_;  ///< per light: bit k = took the second child at depth k
     std::vector<std::uint32_t> leaf_of_;  ///< per light: its leaf node, or kNone
     std::size_t culled_ = 0;

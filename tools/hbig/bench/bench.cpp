@@ -22,6 +22,7 @@ void add_lights_study(CLI::App* cmd, int& status);
 void add_decals_study(CLI::App* cmd, int& status);
 void add_ablation_study(CLI::App* cmd, int& status);
 void add_error_study(CLI::App* cmd, int& status);
+void add_sampling_study(CLI::App* cmd, int& status);
 
 std::span<const Study> study_table()
 {
@@ -35,6 +36,7 @@ std::span<const Study> study_table()
         {"decals", "Decal build and render time, and embree-anyhit:4's error (Figure 7)", &add_decals_study},
         {"ablation", "HBIG sort x hierarchy: phase, render and total times (Table 2)", &add_ablation_study},
         {"error", "Run time against error: cutoff, light sampling, embree-anyhit:K, resolution", &add_error_study},
+        {"sampling", "Run time against error: HBIG-culled NEE against light BVH sampling, ranged and unranged lights", &add_sampling_study},
     };
     return table;
 }

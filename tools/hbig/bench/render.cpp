@@ -113,7 +113,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     std::vector<double> light_ms, decal_ms;
     EntrySets sets;
     for (int r = 0; r < std::max(1, st.build_repeats); ++r) {
-        sets = build_entry_sets(s.scene, job.lookups, frame.threads);
+        sets = build_entry_sets(s.scene, job.lookups, frame.threads, frame.integrator.light_sampling);
         light_ms.push_back(sets.lights_ms);
         if (sets.decals) decal_ms.push_back(sets.decals_ms);
     }
@@ -122,10 +122,14 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     RenderRun run;
     run.lights_build_ms = light_ms[light_ms.size() / 2];
     run.decals_build_ms = decal_ms.empty() ? 0.0 : decal_ms[decal_ms.size() / 2];
-    const Lookup* lights = sets.lights->entries().lookup();
+    const Lookup* lights = sets.lights ? sets.lights->entries().lookup() : nullptr;
     if (lights) run.lights_stats = lights->stats();
+    if (sets.light_bvh) {
+        run.lights_stats.build_ms = sets.light_bvh->build_ms();
+        run.lights_stats.memory_bytes = sets.light_bvh->memory_bytes();
+    }
     if (sets.decals && sets.decals->entries().lookup()) run.decals_stats = sets.decals->entries().lookup()->stats();
-    run.light_entries = sets.lights->entries().size();
+    run.light_entries = sets.lights ? sets.lights->entries().size() : sets.light_bvh->lights();
     run.decal_entries = sets.decals ? sets.decals->entries().size() : 0;
 
     if (st.query_points && lights) {
