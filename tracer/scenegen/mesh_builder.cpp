@@ -252,47 +252,20 @@ void GltfBuilder::add_point_light(const std::string& name, glm::vec3 position, g
     hbig::add_point_light(model_, name, position, color, intensity, range);
 }
 
-void GltfBuilder::add_spot_light(const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color, float intensity,
-                                 float inner_cone, float outer_cone, float range)
-{
-    tinygltf::Light light;
-    light.name = name;
-    light.type = "spot";
-    light.color = {color.r, color.g, color.b};
-    light.intensity = intensity;
-    light.range = range;
-    light.spot.innerConeAngle = inner_cone;
-    light.spot.outerConeAngle = outer_cone;
-    model_.lights.push_back(light);
-    // The node's -Z along direction, as a camera looks.
-    const glm::vec3 d = glm::normalize(direction);
-    const glm::vec3 up = std::fabs(d.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-    const glm::quat q = glm::quat_cast(glm::mat3(glm::inverse(glm::lookAt(position, position + d, up))));
-    tinygltf::Value::Object ext;
-    ext["light"] = tinygltf::Value(int(model_.lights.size() - 1));
-    tinygltf::Node node;
-    node.name = name;
-    node.translation = {position.x, position.y, position.z};
-    node.rotation = {q.x, q.y, q.z, q.w};
-    node.extensions["KHR_lights_punctual"] = tinygltf::Value(ext);
-    add_node(node);
-}
+namespace {
 
-void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 color, float intensity,
-                     float range)
+/// Appends light and a node holding it at position (rotated by q) to model and its scene.
+void add_light_node(tinygltf::Model& model, const std::string& name, tinygltf::Light light, glm::vec3 position,
+                    glm::quat q = glm::quat(1.0f, 0.0f, 0.0f, 0.0f))
 {
-    tinygltf::Light light;
     light.name = name;
-    light.type = "point";
-    light.color = {color.r, color.g, color.b};
-    light.intensity = intensity;
-    light.range = range;
     model.lights.push_back(light);
     tinygltf::Value::Object ext;
     ext["light"] = tinygltf::Value(int(model.lights.size() - 1));
     tinygltf::Node node;
     node.name = name;
     node.translation = {position.x, position.y, position.z};
+    if (q != glm::quat(1.0f, 0.0f, 0.0f, 0.0f)) node.rotation = {q.x, q.y, q.z, q.w};
     node.extensions["KHR_lights_punctual"] = tinygltf::Value(ext);
     model.nodes.push_back(node);
     if (model.scenes.empty()) {
@@ -300,6 +273,35 @@ void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 
         model.defaultScene = 0;
     }
     model.scenes[std::size_t(std::max(0, model.defaultScene))].nodes.push_back(int(model.nodes.size() - 1));
+}
+
+}  // namespace
+
+void GltfBuilder::add_spot_light(const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color, float intensity,
+                                 float inner_cone, float outer_cone, float range)
+{
+    tinygltf::Light light;
+    light.type = "spot";
+    light.color = {color.r, color.g, color.b};
+    light.intensity = intensity;
+    light.range = range;
+    light.spot.innerConeAngle = inner_cone;
+    light.spot.outerConeAngle = outer_cone;
+    // The node's -Z along direction, as a camera looks.
+    const glm::vec3 d = glm::normalize(direction);
+    const glm::vec3 up = std::fabs(d.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    add_light_node(model_, name, light, position, glm::quat_cast(glm::mat3(glm::inverse(glm::lookAt(position, position + d, up)))));
+}
+
+void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 color, float intensity,
+                     float range)
+{
+    tinygltf::Light light;
+    light.type = "point";
+    light.color = {color.r, color.g, color.b};
+    light.intensity = intensity;
+    light.range = range;
+    add_light_node(model, name, light, position);
 }
 
 }  // namespace hbig
