@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reruns every `hbig bench` study at its default size with 2 threads and
 # writes the tables, JSON and plots that docs/benchmarks.md shows into
-# docs/benchmarks/ (about 15 minutes on 2 cores; run it on a quiet machine,
+# docs/benchmarks/ (about 40 minutes on 2 cores, 25 of them `sampling`'s
+# converged references; run it on a quiet machine,
 # the ratios are measured side by side but noise still shows).
 #
 #   tools/bench_docs.sh [HBIG] [OUT]
