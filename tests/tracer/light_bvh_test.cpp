@@ -488,6 +488,9 @@ TEST(LightBvhRender, OptionsAreChecked)
               2);
     EXPECT_NE(err.find("--light-samples 4"), std::string::npos) << err;
     EXPECT_FALSE(std::filesystem::exists(dir / "a.exr"));
+    EXPECT_EQ(run_hbig("render " + kCornell.string() + " -o " + (dir / "a.exr").string() + " --light-sampling bvh --shade-candidates", &err), 2);
+    EXPECT_NE(err.find("--shade-candidates"), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "a.exr"));
     EXPECT_EQ(run_hbig("render " + kCornell.string() + " -o " +
                            (dir / "b.exr").string() + " --res 16x16 --spp 2 --light-sampling bvh --light-samples 3 --quiet",
                        &err),

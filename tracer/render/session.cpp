@@ -132,6 +132,8 @@ void validate(const RenderJob& job)
     if (in.light_samples != 1 && in.light_sampling == LightSampling::All)
         throw Error("--light-samples " + std::to_string(in.light_samples) +
                     ": --light-sampling all samples every light in range once (use one or bvh)");
+    if (in.shade_candidates && in.light_sampling == LightSampling::Bvh)
+        throw Error("--shade-candidates: --light-sampling bvh draws lights from its tree and has no lookup candidates to shade");
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
     const EnvironmentChoice& env = job.environment;
     if (!env.file.empty() && env.color) throw Error("--env and --env-color: give one environment, not both");
