@@ -7,6 +7,8 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -45,7 +47,9 @@ inline void sub_clamped(float cos_a, float sin_a, float cos_b, float sin_b, floa
     }
 }
 
-inline float safe_sqrt(float x) { return std::sqrt(std::max(0.0f, x)); }
+/// Square root by the SSE instruction (no errno path); x >= 0.
+inline float fast_sqrt(float x) { return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x))); }
+inline float safe_sqrt(float x) { return fast_sqrt(std::max(0.0f, x)); }
 
 /// cos(alpha + beta) for alpha, beta in [0, pi] by their cosines, -1 past pi.
 inline float cos_sum(float cos_a, float cos_b)
@@ -467,31 +471,34 @@ inline bool branch(float ia, float ib, float& pa, float& pb)
 
 }  // namespace
 
-float LightBounds::importance(glm::vec3 p, glm::vec3 n) const
+namespace {
+
+/// LightBounds::importance, inlined into the descent.
+[[gnu::always_inline]] inline float importance_of(const LightBounds& b, glm::vec3 p, glm::vec3 n)
 {
     float window = 1.0f;
-    if (max_range < kInf) {
-        const glm::vec3 q = glm::max(glm::max(lo - p, p - hi), glm::vec3(0.0f));
-        const float t = glm::dot(q, q) / (max_range * max_range);
+    if (b.max_range < kInf) {
+        const glm::vec3 q = glm::max(glm::max(b.lo - p, p - b.hi), glm::vec3(0.0f));
+        const float t = glm::dot(q, q) / (b.max_range * b.max_range);
         if (!(t < 1.0f)) return 0.0f;
         window = 1.0f - t * t;
     }
-    const glm::vec3 half = 0.5f * (hi - lo);
+    const glm::vec3 half = 0.5f * (b.hi - b.lo);
     const float r2 = glm::dot(half, half);
-    const glm::vec3 v = p - (lo + half);  // from the bounding sphere's centre to p
+    const glm::vec3 v = p - (b.lo + half);  // from the bounding sphere's centre to p
     const float d2 = glm::dot(v, v);
     if (!(d2 > 0.0f) && !(r2 > 0.0f)) return 0.0f;  // p on the light itself
-    float imp = phi * window / std::max(d2, r2);
+    float imp = b.phi * window / std::max(d2, r2);
     if (d2 <= r2) return imp;  // inside the bounding sphere: no direction is ruled out
-    const float sin2_b = r2 / d2, sin_b = std::sqrt(sin2_b), cos_b = safe_sqrt(1.0f - sin2_b);
-    const glm::vec3 wi = v / std::sqrt(d2);
-    if (cos_theta_o > -1.0f) {
-        const float cos_w = glm::dot(w, wi), sin_w = safe_sqrt(1.0f - cos_w * cos_w);
-        const float sin_o = safe_sqrt(1.0f - cos_theta_o * cos_theta_o);
+    const float sin2_b = r2 / d2, sin_b = fast_sqrt(sin2_b), cos_b = safe_sqrt(1.0f - sin2_b);
+    const glm::vec3 wi = v * (1.0f / fast_sqrt(d2));
+    if (b.cos_theta_o > -1.0f) {
+        const float cos_w = glm::dot(b.w, wi), sin_w = safe_sqrt(1.0f - cos_w * cos_w);
+        const float sin_o = safe_sqrt(1.0f - b.cos_theta_o * b.cos_theta_o);
         float cos_x, sin_x, cos_p, sin_p;
-        sub_clamped(cos_w, sin_w, cos_theta_o, sin_o, cos_x, sin_x);
+        sub_clamped(cos_w, sin_w, b.cos_theta_o, sin_o, cos_x, sin_x);
         sub_clamped(cos_x, sin_x, cos_b, sin_b, cos_p, sin_p);
-        if (cos_p <= cos_theta_e) return 0.0f;
+        if (cos_p <= b.cos_theta_e) return 0.0f;
         imp *= cos_p;
     }
     if (n.x != 0.0f || n.y != 0.0f || n.z != 0.0f) {
@@ -505,6 +512,10 @@ float LightBounds::importance(glm::vec3 p, glm::vec3 n) const
     }
     return imp;
 }
+
+}  // namespace
+
+float LightBounds::importance(glm::vec3 p, glm::vec3 n) const { return importance_of(*this, p, n); }
 
 LightBvh::LightBvh(const Scene& scene, unsigned threads)
 {
@@ -552,13 +563,13 @@ std::optional<LightChoice> LightBvh::sample(glm::vec3 p, glm::vec3 n, float u) c
     float pmf = 1.0f;
     u = std::clamp(u, 0.0f, kBelowOne);
     if (nodes_[0].leaf) {
-        if (!(nodes_[0].importance(p, n) > 0.0f)) return std::nullopt;
+        if (!(importance_of(nodes_[0], p, n) > 0.0f)) return std::nullopt;
         return LightChoice{nodes_[0].index, 1.0f};
     }
     while (!nodes_[k].leaf) {
         const std::uint32_t a = k + 1, b = nodes_[k].index;
         float pa, pb;
-        if (!branch(nodes_[a].importance(p, n), nodes_[b].importance(p, n), pa, pb)) return std::nullopt;
+        if (!branch(importance_of(nodes_[a], p, n), importance_of(nodes_[b], p, n), pa, pb)) return std::nullopt;
         if (u < pa) {
             u = std::min(u / pa, kBelowOne);
             pmf *= pa;
@@ -575,14 +586,14 @@ std::optional<LightChoice> LightBvh::sample(glm::vec3 p, glm::vec3 n, float u) c
 float LightBvh::pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const
 {
     if (light >= leaf_of_.size() || leaf_of_[light] == kNone) return 0.0f;
-    if (nodes_[0].leaf) return nodes_[0].importance(p, n) > 0.0f ? 1.0f : 0.0f;
+    if (nodes_[0].leaf) return importance_of(nodes_[0], p, n) > 0.0f ? 1.0f : 0.0f;
     const std::uint64_t bits = trail_[light];
     std::uint32_t k = 0;
     float pmf = 1.0f;
     for (int depth = 0; !nodes_[k].leaf; ++depth) {
         const std::uint32_t a = k + 1, b = nodes_[k].index;
         float pa, pb;
-        if (!branch(nodes_[a].importance(p, n), nodes_[b].importance(p, n), pa, pb)) return 0.0f;
+        if (!branch(importance_of(nodes_[a], p, n), importance_of(nodes_[b], p, n), pa, pb)) return 0.0f;
         const bool second = (bits >> depth) & 1u;
         pmf *= second ? pb : pa;
         k = second ? b : a;
