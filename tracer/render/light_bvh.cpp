@@ -67,17 +67,9 @@ struct Group {
     std::uint32_t count = 0;
     bool point = false;
 
-    void add(const Prim& q)
-    {
-        lo = glm::min(lo, q.p);
-        hi = glm::max(hi, q.p);
-        phi += q.phi;
-        range = std::max(range, q.range);
-        w_sum += q.w;
-        cos_e = std::min(cos_e, q.cos_e);
-        ++count;
-        point |= q.point;
-    }
+    /// The group of one light.
+    static Group of(const Prim& q) { return {q.p, q.p, q.phi, q.range, q.w, q.cos_e, 1, q.point}; }
+    void add(const Prim& q) { add(of(q)); }
     void add(const Group& g)
     {
         lo = glm::min(lo, g.lo);
