@@ -593,6 +593,14 @@ float LightBvh::pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const
     return pmf;
 }
 
+LookupStats LightBvh::stats() const
+{
+    LookupStats s;
+    s.build_ms = build_ms_;
+    s.memory_bytes = memory_bytes();
+    return s;
+}
+
 std::size_t LightBvh::memory_bytes() const
 {
     return nodes_.size() * sizeof(LightBounds) + shading_.size() * sizeof(ShadingLight) + trail_.size() * sizeof(std::uint64_t) +

@@ -105,6 +105,8 @@ public:
     int depth() const { return depth_; }
     std::size_t memory_bytes() const;
     double build_ms() const { return build_ms_; }
+    /// Its build time and memory, as a lookup's (the CPU builds it).
+    LookupStats stats() const;
     std::span<const LightBounds> node_array() const { return {nodes_.data(), nodes_.size()}; }
 
 private:

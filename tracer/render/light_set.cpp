@@ -2,7 +2,6 @@
 
 #include "scene/light.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace hbig {
@@ -12,19 +11,14 @@ LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, cons
     shading_.resize(scene.lights.size());
     std::vector<Box> boxes(scene.lights.size());
     std::vector<std::uint32_t> order;  // lights with a radius, in light order
-    Box everywhere = scene.bounds;     // every shading point, rounded outwards
-    for (int a = 0; a < 3; ++a) {
-        const float pad = 1e-4f * std::max({everywhere.hi[a] - everywhere.lo[a], std::fabs(everywhere.lo[a]), std::fabs(everywhere.hi[a]), 1e-30f});
-        everywhere.lo[a] -= pad;
-        everywhere.hi[a] += pad;
-    }
     order.reserve(scene.lights.size());
     for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
         const PunctualLight& l = scene.lights[i];
         ShadingLight& sl = shading_[i];
         sl = {l.position, light_radius(l, cutoff), l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot};
-        // No cutoff (radius +inf): the light may light any point of the scene.
-        boxes[i] = std::isinf(sl.radius) ? everywhere : light_box(l, sl.radius);
+        // No cutoff (radius +inf): an unbounded box, which the entry set cuts
+        // to the geometry like every other box.
+        boxes[i] = light_box(l, sl.radius);
         if (sl.radius > 0.0f) order.push_back(i);
     }
     entries_ = EntrySet(boxes, order, {scene.bounds, !scene.meshes.empty()}, spec, options);

@@ -75,10 +75,7 @@ EntryReport report(const LightBvh& bvh)
     r.entries = bvh.lights();
     r.culled = bvh.culled();
     r.structure_ms = bvh.build_ms();
-    LookupStats stats;
-    stats.build_ms = bvh.build_ms();
-    stats.memory_bytes = bvh.memory_bytes();
-    r.stats = stats;
+    r.stats = bvh.stats();
     return r;
 }
 

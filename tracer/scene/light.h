@@ -18,7 +18,8 @@ float light_radius(const PunctualLight& light, float cutoff);
 /// The closed box of everything the light can reach within radius: the
 /// sphere's box for a point light, the tighter box of the spherical sector
 /// (cone capped by the sphere) for a spot light. Rounded outwards by a few
-/// ulps so that every point the in-range test accepts lies inside.
+/// ulps so that every point the in-range test accepts lies inside. An
+/// infinite radius (no cutoff) gives a box unbounded where the light reaches.
 Box light_box(const PunctualLight& light, float radius);
 
 /// glTF's range window clamp(1 - (d/r)^4, 0, 1) / d^2, d^2 given.

@@ -124,10 +124,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     run.decals_build_ms = decal_ms.empty() ? 0.0 : decal_ms[decal_ms.size() / 2];
     const Lookup* lights = sets.lights ? sets.lights->entries().lookup() : nullptr;
     if (lights) run.lights_stats = lights->stats();
-    if (sets.light_bvh) {
-        run.lights_stats.build_ms = sets.light_bvh->build_ms();
-        run.lights_stats.memory_bytes = sets.light_bvh->memory_bytes();
-    }
+    if (sets.light_bvh) run.lights_stats = sets.light_bvh->stats();
     if (sets.decals && sets.decals->entries().lookup()) run.decals_stats = sets.decals->entries().lookup()->stats();
     run.light_entries = sets.lights ? sets.lights->entries().size() : sets.light_bvh->lights();
     run.decal_entries = sets.decals ? sets.decals->entries().size() : 0;
