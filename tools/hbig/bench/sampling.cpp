@@ -197,14 +197,14 @@ int run_sampling(SamplingOptions o)
                 const double sample_ns = samples > 0 ? clock.ms() * 1e6 / samples : 0.0;
                 // HBIG: the in-range query at the same points.
                 Strategies st = strategies(o);
-                const LightSet hbig(scene.scene, st.cutoff, "hbig", [&] {
-                    LookupOptions lo;
-                    lo.backend = st.backend;
-                    lo.vk_device = st.vk_device;
-                    lo.hbig = st.hbig;
-                    lo.hbig.threads = o.threads();
-                    return lo;
-                }());
+                LookupChoice choice;
+                choice.decals.clear();  // lights only
+                choice.options.backend = st.backend;
+                choice.options.vk_device = st.vk_device;
+                choice.options.hbig = st.hbig;
+                choice.light_cutoff = st.cutoff;
+                const EntrySets sets = build_entry_sets(scene.scene, choice, o.threads());
+                const LightSet& hbig = *sets.lights;
                 std::vector<std::uint32_t> scratch, in_range;
                 std::size_t found = 0;
                 const Stopwatch query_clock;
