@@ -112,7 +112,9 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     }
     ASSERT_EQ(j["structures"].size(), 2u);
     for (const auto& s : j["structures"]) {
-        EXPECT_EQ(s["light_bvh_nodes"].get<int>(), 2 * 512 - 1) << s.dump();
+        // Eight lanes a node: at least 512 / 7 nodes, at most one per two lights.
+        EXPECT_GE(s["light_bvh_nodes"].get<int>(), 512 / 7) << s.dump();
+        EXPECT_LE(s["light_bvh_nodes"].get<int>(), 512 / 2) << s.dump();
         EXPECT_GT(s["light_bvh_sample_ns"].get<double>(), 0.0);
         EXPECT_GT(s["drawn_fraction"].get<double>(), 0.5) << "most samples must find a light";
     }

@@ -14,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <random>
@@ -73,37 +75,80 @@ Scene random_scene(std::uint32_t n, std::uint64_t seed, bool ranges)
     return s;
 }
 
-/// Every light's probability by a walk of the whole tree (each node's
-/// share of its parent's by the two children's importances), not along
-/// one trail as LightBvh::pmf does; *dead: the mass that reaches a node
-/// whose children are both ruled out (sample() then gives no light).
+/// The probabilities of a node's lanes from their scalar importances
+/// (infinite ones share outright), in double; false when none lights p.
+bool lane_probabilities(const LightNode& nd, glm::vec3 p, glm::vec3 n, std::array<double, LightNode::kLanes>& prob)
+{
+    std::array<double, LightNode::kLanes> imp{};
+    bool inf = false;
+    for (int k = 0; k < LightNode::kLanes; ++k) {
+        imp[std::size_t(k)] = nd.empty(k) ? 0.0 : double(nd.bounds(k).importance(p, n));
+        inf |= std::isinf(imp[std::size_t(k)]);
+    }
+    double sum = 0;
+    for (double& x : imp) {
+        if (inf) x = std::isinf(x) ? 1.0 : 0.0;
+        sum += x;
+    }
+    if (!(sum > 0)) return false;
+    for (int k = 0; k < LightNode::kLanes; ++k) prob[std::size_t(k)] = imp[std::size_t(k)] / sum;
+    return true;
+}
+
+/// Every light's probability by a walk of the whole tree (each lane's
+/// share of its node's by the lanes' scalar importances), not along one
+/// path as LightBvh::pmf does; *dead: the mass that reaches a node whose
+/// lanes are all ruled out (sample() then gives no light).
 std::vector<double> brute_pmfs(const LightBvh& bvh, std::size_t lights, glm::vec3 p, glm::vec3 n, double* dead = nullptr)
 {
     std::vector<double> out(lights, 0.0);
     double lost = 0;
-    const std::span<const LightBounds> nodes = bvh.node_array();
+    const std::span<const LightNode> nodes = bvh.node_array();
     if (dead) *dead = nodes.empty() ? 1.0 : 0.0;
     if (nodes.empty()) return out;
     struct Item {
         std::uint32_t node;
         double prob;
     };
-    std::vector<Item> stack{{0, nodes[0].leaf ? (nodes[0].importance(p, n) > 0.0f ? 1.0 : 0.0) : 1.0}};
+    std::vector<Item> stack{{0, 1.0}};
     while (!stack.empty()) {
         const Item it = stack.back();
         stack.pop_back();
-        const LightBounds& b = nodes[it.node];
-        if (b.leaf) {
-            out[b.index] = it.prob;
+        const LightNode& nd = nodes[it.node];
+        std::array<double, LightNode::kLanes> prob{};
+        if (!lane_probabilities(nd, p, n, prob)) {
+            lost += it.prob;
             continue;
         }
-        const double ia = nodes[it.node + 1].importance(p, n), ib = nodes[b.index].importance(p, n);
-        const double sum = ia + ib;
-        if (!(sum > 0)) lost += it.prob;
-        stack.push_back({it.node + 1, sum > 0 ? it.prob * ia / sum : 0.0});
-        stack.push_back({b.index, sum > 0 ? it.prob * ib / sum : 0.0});
+        for (int k = 0; k < LightNode::kLanes; ++k) {
+            if (nd.empty(k)) continue;
+            const double q = it.prob * prob[std::size_t(k)];
+            if (nd.leaf(k))
+                out[nd.target(k)] = q;
+            else
+                stack.push_back({nd.target(k), q});
+        }
     }
-    if (dead) *dead = nodes[0].leaf ? 1.0 - out[nodes[0].index] : lost;
+    if (dead) *dead = lost;
+    return out;
+}
+
+/// The lights under lane k of node (every leaf below it).
+std::vector<std::uint32_t> lights_under(std::span<const LightNode> nodes, std::uint32_t node, int k)
+{
+    std::vector<std::uint32_t> out;
+    std::vector<std::pair<std::uint32_t, int>> stack{{node, k}};
+    while (!stack.empty()) {
+        const auto [m, j] = stack.back();
+        stack.pop_back();
+        const LightNode& nd = nodes[m];
+        if (nd.leaf(j)) {
+            out.push_back(nd.target(j));
+            continue;
+        }
+        for (int i = 0; i < LightNode::kLanes; ++i)
+            if (!nodes[nd.target(j)].empty(i)) stack.push_back({nd.target(j), i});
+    }
     return out;
 }
 
@@ -132,8 +177,9 @@ TEST(LightBvh, ProbabilitiesSumToOneAndMatchTheBranchProducts)
         const Scene s = random_scene(3000, 7, ranges);
         const LightBvh bvh(s, 2);
         ASSERT_EQ(bvh.lights(), s.lights.size());
-        EXPECT_EQ(bvh.nodes(), 2 * s.lights.size() - 1);
-        EXPECT_LE(bvh.depth(), 64);
+        // Eight lanes a node: a tree far shallower and smaller than a binary one.
+        EXPECT_LE(bvh.nodes(), s.lights.size() / 3);
+        EXPECT_LE(bvh.depth(), 8);
         std::mt19937_64 rng(3);
         std::uniform_real_distribution<float> u(-11.0f, 11.0f);
         int lit = 0;
@@ -282,42 +328,72 @@ TEST(LightBvh, ClosedFormConfigurations)
 
 TEST(LightBvh, NodesBoundTheirLights)
 {
-    const Scene s = random_scene(2000, 19, true);
+    for (const Scene& s : {random_scene(2000, 19, true), random_scene(2000, 43, false)}) {
+        const LightBvh bvh(s, 2);
+        const std::span<const LightNode> nodes = bvh.node_array();
+        double root_phi = 0;
+        std::vector<int> seen(s.lights.size(), 0);
+        for (std::uint32_t m = 0; m < nodes.size(); ++m)
+            for (int k = 0; k < LightNode::kLanes; ++k) {
+                const LightNode& nd = nodes[m];
+                if (nd.empty(k)) {
+                    ASSERT_EQ(nd.phi[k], 0.0f);
+                    continue;
+                }
+                const LightBounds b = nd.bounds(k);
+                if (m == 0) root_phi += b.phi;
+                if (nd.leaf(k)) ++seen[nd.target(k)];
+                float phi = 0;
+                for (std::uint32_t i : lights_under(nodes, m, k)) {
+                    const PunctualLight& l = s.lights[i];
+                    const glm::vec3 v = l.position - b.centre;
+                    for (int a = 0; a < 3; ++a) ASSERT_LE(std::fabs(v[a]), b.half[a]) << "node " << m << " lane " << k;
+                    ASSERT_LE(glm::length(v), b.radius * (1.0f + 1e-6f));
+                    if (l.range > 0.0f)
+                        ASSERT_LE(b.inv_range2, 1.0f / (l.range * l.range));
+                    else
+                        ASSERT_EQ(b.inv_range2, 0.0f) << "a light without range: no window";
+                    ASSERT_LE(b.cos_theta_e, l.type == LightType::Spot ? l.cos_outer : 0.0f);
+                    if (b.cos_theta_o > -1.0f) {
+                        ASSERT_EQ(l.type, LightType::Spot) << "a cone that is not the sphere holds only spots";
+                        ASSERT_GE(glm::dot(b.w, l.direction), b.cos_theta_o - 1e-5f);
+                    }
+                    phi += bvh.light_bounds(i).phi;
+                }
+                ASSERT_NEAR(b.phi, phi, 1e-4f * phi);
+            }
+        EXPECT_NEAR(root_phi, 1.0, 1e-4);  // powers are fractions of the whole
+        for (std::size_t i = 0; i < seen.size(); ++i) ASSERT_EQ(seen[i], 1) << "light " << i << " is one leaf";
+    }
+}
+
+TEST(LightBvh, LanesEqualTheScalarImportanceBitForBit)
+{
+    // The descent's SSE lanes and LightBounds::importance are one template:
+    // equal bits at random points, with and without a normal, and on a
+    // node's own box faces and centre.
+    const Scene s = random_scene(3000, 47, true);
     const LightBvh bvh(s, 2);
-    const std::span<const LightBounds> nodes = bvh.node_array();
-    // Subtree sizes in the depth-first layout: node k's subtree ends where its sibling's begins.
-    std::vector<std::uint32_t> end(nodes.size());
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> stack{{0, std::uint32_t(nodes.size())}};
-    while (!stack.empty()) {
-        const auto [k, e] = stack.back();
-        stack.pop_back();
-        end[k] = e;
-        if (!nodes[k].leaf) {
-            stack.push_back({k + 1, nodes[k].index});
-            stack.push_back({nodes[k].index, e});
-        }
-    }
-    for (std::uint32_t k = 0; k < nodes.size(); ++k) {
-        const LightBounds& b = nodes[k];
-        float phi = 0;
-        for (std::uint32_t j = k; j < end[k]; ++j) {
-            if (!nodes[j].leaf) continue;
-            const PunctualLight& l = s.lights[nodes[j].index];
-            for (int a = 0; a < 3; ++a) {
-                ASSERT_LE(b.lo[a], l.position[a]);
-                ASSERT_GE(b.hi[a], l.position[a]);
+    const std::span<const LightNode> nodes = bvh.node_array();
+    std::mt19937_64 rng(53);
+    std::uniform_real_distribution<float> u(-12.0f, 12.0f);
+    for (int t = 0; t < 200; ++t) {
+        const std::uint32_t m = std::uint32_t(rng() % nodes.size());
+        std::vector<glm::vec3> points{{u(rng), u(rng), u(rng)}};
+        const LightBounds b0 = nodes[m].bounds(0);
+        points.push_back(b0.centre);
+        points.push_back(b0.centre + b0.half);
+        points.push_back(b0.centre - glm::vec3(b0.half.x, 0.0f, 0.0f));
+        for (const glm::vec3& p : points)
+            for (const glm::vec3 n : {glm::vec3(0.0f), random_unit(rng)}) {
+                const std::array<float, LightNode::kLanes> lanes = bvh.importances(m, p, n);
+                for (int k = 0; k < LightNode::kLanes; ++k) {
+                    const float scalar = nodes[m].empty(k) ? 0.0f : nodes[m].bounds(k).importance(p, n);
+                    ASSERT_EQ(std::bit_cast<std::uint32_t>(lanes[std::size_t(k)]), std::bit_cast<std::uint32_t>(scalar))
+                        << "node " << m << " lane " << k;
+                }
             }
-            ASSERT_GE(b.max_range, l.range > 0.0f ? l.range : INFINITY);
-            ASSERT_LE(b.cos_theta_e, l.type == LightType::Spot ? l.cos_outer : 0.0f);
-            if (b.cos_theta_o > -1.0f) {
-                ASSERT_EQ(l.type, LightType::Spot) << "a cone that is not the sphere holds only spots";
-                ASSERT_GE(glm::dot(b.w, l.direction), b.cos_theta_o - 1e-5f);
-            }
-            phi += nodes[j].phi;
-        }
-        ASSERT_NEAR(b.phi, phi, 1e-4f * phi);
     }
-    EXPECT_NEAR(nodes[0].phi, 1.0f, 1e-4f);  // powers are fractions of the whole
 }
 
 TEST(LightBvh, DegenerateInputs)
@@ -355,16 +431,39 @@ TEST(LightBvh, DegenerateInputs)
     EXPECT_EQ(d.pmf(glm::vec3(0.0f), glm::vec3(0.0f), 1), 1.0f);
 }
 
+/// Whether the trees below node a of x and node b of y are the same:
+/// lane for lane, equal bounds and equal leaves (where nodes lie may differ).
+bool same_tree(const LightBvh& x, std::uint32_t a, const LightBvh& y, std::uint32_t b)
+{
+    const LightNode &p = x.node_array()[a], &q = y.node_array()[b];
+    for (int k = 0; k < LightNode::kLanes; ++k) {
+        if (p.empty(k) != q.empty(k) || p.leaf(k) != q.leaf(k)) return false;
+        if (p.empty(k)) continue;
+        const LightBounds u = p.bounds(k), v = q.bounds(k);
+        if (std::memcmp(&u, &v, sizeof(u)) != 0) return false;
+        if (p.leaf(k) ? p.target(k) != q.target(k) : !same_tree(x, p.target(k), y, q.target(k))) return false;
+    }
+    return true;
+}
+
 TEST(LightBvh, BuildIsTheSameForAnyThreadCount)
 {
     const Scene s = random_scene(20000, 23, true);
     const LightBvh one(s, 1), two(s, 2);
     ASSERT_EQ(one.nodes(), two.nodes());
-    for (std::size_t k = 0; k < one.nodes(); ++k) {
-        const LightBounds &a = one.node_array()[k], &b = two.node_array()[k];
-        ASSERT_EQ(a.index, b.index);
-        ASSERT_EQ(a.phi, b.phi);
-        ASSERT_EQ(a.cos_theta_o, b.cos_theta_o);
+    EXPECT_EQ(one.depth(), two.depth());
+    EXPECT_TRUE(same_tree(one, 0, two, 0));
+    std::mt19937_64 rng(59);
+    std::uniform_real_distribution<float> u(-11.0f, 11.0f), v(0.0f, 1.0f);
+    for (int k = 0; k < 200; ++k) {
+        const glm::vec3 p(u(rng), u(rng), u(rng)), n = random_unit(rng);
+        const float w = v(rng);
+        const std::optional<LightChoice> a = one.sample(p, n, w), b = two.sample(p, n, w);
+        ASSERT_EQ(a.has_value(), b.has_value());
+        if (a) {
+            EXPECT_EQ(a->light, b->light);
+            EXPECT_EQ(a->pmf, b->pmf);
+        }
     }
 }
 

@@ -4,12 +4,14 @@
 
 #include <hbig/stopwatch.h>
 
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -20,9 +22,9 @@ namespace hbig {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr std::uint32_t kNone = ~std::uint32_t(0);
 constexpr int kBuckets = 12;
 constexpr float kBelowOne = 1.0f - std::numeric_limits<float>::epsilon() / 2;
+constexpr float kPad = 1.0f / (1 << 20);  ///< relative padding of bounds against rounding
 
 /// A light as the build sorts it.
 struct Prim {
@@ -34,18 +36,6 @@ struct Prim {
     std::uint32_t light;
     bool point;  ///< emits in every direction
 };
-
-/// cos and sin of max(0, a - b) for angles given by their cos and sin (a, b in [0, pi]).
-inline void sub_clamped(float cos_a, float sin_a, float cos_b, float sin_b, float& c, float& s)
-{
-    if (cos_a >= cos_b) {
-        c = 1.0f;
-        s = 0.0f;
-    } else {
-        c = cos_a * cos_b + sin_a * sin_b;
-        s = sin_a * cos_b - cos_a * sin_b;
-    }
-}
 
 /// Square root by the SSE instruction (no errno path); x >= 0.
 inline float fast_sqrt(float x) { return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x))); }
@@ -145,32 +135,202 @@ void cone_of(const Group& g, const Item* items, std::size_t n, Axis axis, Spread
     cos_o = c <= -0.999f ? -1.0f : std::min(1.0f, c);
 }
 
+// ---- The importance in lanes: one template for one float and for eight
+// (two SSE halves), with the same operations in the same order, so a lane
+// of the descent equals LightBounds::importance bit for bit. min and max
+// have the SSE instructions' meaning (the second operand where either is
+// NaN); masks are bool for one lane.
+
+inline float vmin(float a, float b) { return a < b ? a : b; }
+inline float vmax(float a, float b) { return a > b ? a : b; }
+inline float vsqrt(float x) { return fast_sqrt(x); }
+inline float select(bool m, float a, float b) { return m ? a : b; }
+inline float keep(bool m, float a) { return m ? a : 0.0f; }
+inline bool and_not(bool ruled, bool m) { return m && !ruled; }
+
+/// Eight float lanes as two SSE registers.
+struct F8 {
+    __m128 a, b;
+    F8() = default;
+    F8(__m128 x, __m128 y) : a(x), b(y) {}
+    explicit F8(float x) : a(_mm_set1_ps(x)), b(a) {}
+    static F8 load(const float* p) { return {_mm_load_ps(p), _mm_load_ps(p + 4)}; }
+    void store(float* p) const
+    {
+        _mm_store_ps(p, a);
+        _mm_store_ps(p + 4, b);
+    }
+};
+/// Eight lanes' masks (all ones or all zeros per lane).
+struct M8 {
+    __m128 a, b;
+};
+inline F8 operator+(F8 x, F8 y) { return {_mm_add_ps(x.a, y.a), _mm_add_ps(x.b, y.b)}; }
+inline F8 operator-(F8 x, F8 y) { return {_mm_sub_ps(x.a, y.a), _mm_sub_ps(x.b, y.b)}; }
+inline F8 operator*(F8 x, F8 y) { return {_mm_mul_ps(x.a, y.a), _mm_mul_ps(x.b, y.b)}; }
+inline F8 operator/(F8 x, F8 y) { return {_mm_div_ps(x.a, y.a), _mm_div_ps(x.b, y.b)}; }
+inline F8 vmin(F8 x, F8 y) { return {_mm_min_ps(x.a, y.a), _mm_min_ps(x.b, y.b)}; }
+inline F8 vmax(F8 x, F8 y) { return {_mm_max_ps(x.a, y.a), _mm_max_ps(x.b, y.b)}; }
+inline F8 vsqrt(F8 x) { return {_mm_sqrt_ps(x.a), _mm_sqrt_ps(x.b)}; }
+inline M8 operator<(F8 x, F8 y) { return {_mm_cmplt_ps(x.a, y.a), _mm_cmplt_ps(x.b, y.b)}; }
+inline M8 operator<=(F8 x, F8 y) { return {_mm_cmple_ps(x.a, y.a), _mm_cmple_ps(x.b, y.b)}; }
+inline M8 operator>(F8 x, F8 y) { return {_mm_cmpgt_ps(x.a, y.a), _mm_cmpgt_ps(x.b, y.b)}; }
+inline M8 operator>=(F8 x, F8 y) { return {_mm_cmpge_ps(x.a, y.a), _mm_cmpge_ps(x.b, y.b)}; }
+inline M8 operator&(M8 x, M8 y) { return {_mm_and_ps(x.a, y.a), _mm_and_ps(x.b, y.b)}; }
+inline M8 operator|(M8 x, M8 y) { return {_mm_or_ps(x.a, y.a), _mm_or_ps(x.b, y.b)}; }
+inline F8 select(M8 m, F8 x, F8 y)
+{
+    return {_mm_or_ps(_mm_and_ps(m.a, x.a), _mm_andnot_ps(m.a, y.a)), _mm_or_ps(_mm_and_ps(m.b, x.b), _mm_andnot_ps(m.b, y.b))};
+}
+inline F8 keep(M8 m, F8 x) { return {_mm_and_ps(m.a, x.a), _mm_and_ps(m.b, x.b)}; }
+/// m without the lanes ruled out.
+inline M8 and_not(M8 ruled, M8 m) { return {_mm_andnot_ps(ruled.a, m.a), _mm_andnot_ps(ruled.b, m.b)}; }
+
+/// cos and sin of max(0, a - b) for angles in [0, pi] given by their cos and sin.
+template <class F>
+inline void sub_clamped(F cos_a, F sin_a, F cos_b, F sin_b, F& c, F& s)
+{
+    const auto whole = cos_a >= cos_b;
+    c = select(whole, F(1.0f), cos_a * cos_b + sin_a * sin_b);
+    s = select(whole, F(0.0f), sin_a * cos_b - cos_a * sin_b);
+}
+
+inline bool any(bool m) { return m; }
+inline bool any(M8 m) { return _mm_movemask_ps(_mm_or_ps(m.a, m.b)) != 0; }
+
+/// A child's bounds as lanes (see the header for the terms).
+template <class F>
+struct Lanes {
+    F c[3], h[3], r, phi, inv_range2, w[3], cos_o, sin_o, cos_e;
+};
+
+/// The importance of each lane at p; has_n: n is a normal (not zero).
+template <class F>
+[[gnu::always_inline]] inline F importance_lanes(const Lanes<F>& b, glm::vec3 p, glm::vec3 n, bool has_n)
+{
+    const F zero(0.0f), one(1.0f);
+    const F vx = F(p.x) - b.c[0], vy = F(p.y) - b.c[1], vz = F(p.z) - b.c[2];  // from the box's centre to p
+    // The window: zero past the largest range (t = 0 without one).
+    const F qx = vmax(vmax(vx, zero - vx) - b.h[0], zero), qy = vmax(vmax(vy, zero - vy) - b.h[1], zero),
+            qz = vmax(vmax(vz, zero - vz) - b.h[2], zero);
+    const F t = (qx * qx + qy * qy + qz * qz) * b.inv_range2;
+    const F d2 = vx * vx + vy * vy + vz * vz, r2 = b.r * b.r;
+    auto ok = (t < one) & (b.phi > zero) & ((d2 > zero) | (r2 > zero));  // not an empty lane, not p on the light itself
+    const F window = one - t * t;
+    const F inv = one / vsqrt(d2);
+    // Outside the bounding sphere: I / d^2, and the cones can rule directions out; inside, I / r^2.
+    const auto outside = d2 > r2;
+    F imp = b.phi * window * (inv * inv);
+    if (any(d2 <= r2)) imp = select(outside, imp, b.phi * window / r2);
+    const F sin_b = vmin(b.r * inv, one), cos_b = vsqrt(vmax(one - sin_b * sin_b, zero));
+    const F wx = vx * inv, wy = vy * inv, wz = vz * inv;
+    const auto cone = outside & (b.cos_o > F(-1.0f));
+    if (any(cone)) {
+        const F cos_w = b.w[0] * wx + b.w[1] * wy + b.w[2] * wz;
+        const F sin_w = vsqrt(vmax(one - cos_w * cos_w, zero));
+        F cos_x, sin_x, cos_p, sin_p;
+        sub_clamped(cos_w, sin_w, b.cos_o, b.sin_o, cos_x, sin_x);
+        sub_clamped(cos_x, sin_x, cos_b, sin_b, cos_p, sin_p);
+        ok = and_not(cone & (cos_p <= b.cos_e), ok);
+        imp = imp * select(cone, cos_p, one);
+    }
+    if (has_n) {
+        // The whole box behind the surface's plane (tighter than the sphere's cone).
+        const F nx(n.x), ny(n.y), nz(n.z), ax(std::fabs(n.x)), ay(std::fabs(n.y)), az(std::fabs(n.z));
+        const F plane = (zero - (nx * vx + ny * vy + nz * vz)) + (ax * b.h[0] + ay * b.h[1] + az * b.h[2]);
+        const F cos_i = zero - (nx * wx + ny * wy + nz * wz), sin_i = vsqrt(vmax(one - cos_i * cos_i, zero));
+        F cos_ip, sin_ip;
+        sub_clamped(cos_i, sin_i, cos_b, sin_b, cos_ip, sin_ip);
+        ok = and_not(and_not((plane > zero) & (cos_ip > zero), outside), ok);  // outside, unless both hold
+        imp = imp * select(outside, cos_ip, one);
+    }
+    return keep(ok, imp);
+}
+
+Lanes<F8> load_lanes(const LightNode& nd)
+{
+    Lanes<F8> b;
+    for (int a = 0; a < 3; ++a) {
+        b.c[a] = F8::load(nd.c[a]);
+        b.h[a] = F8::load(nd.h[a]);
+        b.w[a] = F8::load(nd.w[a]);
+    }
+    b.r = F8::load(nd.r);
+    b.phi = F8::load(nd.phi);
+    b.inv_range2 = F8::load(nd.inv_range2);
+    b.cos_o = F8::load(nd.cos_o);
+    b.sin_o = F8::load(nd.sin_o);
+    b.cos_e = F8::load(nd.cos_e);
+    return b;
+}
+
+/// The probabilities of node's lanes at p (their importances over their
+/// sum; infinite ones share outright); false when none can light p.
+[[gnu::always_inline]] inline bool lane_probabilities(const LightNode& nd, glm::vec3 p, glm::vec3 n, bool has_n, float* prob)
+{
+    F8 imp = importance_lanes(load_lanes(nd), p, n, has_n);
+    const F8 inf(kInf);
+    const M8 is_inf = {_mm_cmpeq_ps(imp.a, inf.a), _mm_cmpeq_ps(imp.b, inf.b)};
+    if (_mm_movemask_ps(_mm_or_ps(is_inf.a, is_inf.b))) imp = keep(is_inf, F8(1.0f));
+    const __m128 s4 = _mm_add_ps(imp.a, imp.b);                               // lanes k + k+4
+    const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));                  // (0+4)+(2+6), (1+5)+(3+7)
+    const __m128 s1 = _mm_add_ss(s2, _mm_shuffle_ps(s2, s2, _MM_SHUFFLE(1, 1, 1, 1)));
+    const float sum = _mm_cvtss_f32(s1);
+    if (!(sum > 0.0f)) return false;
+    (imp / F8(sum)).store(prob);
+    return true;
+}
+
+}  // namespace
+
+namespace {
+
+/// A piece of the tree not yet split: clusters [begin, end), or lights
+/// [begin, end) of the sorted order inside one cluster; its bounds and cone.
+struct Part {
+    Group g;
+    glm::vec3 w{0.0f, 0.0f, 1.0f};
+    float cos_o = -1;
+    std::uint32_t begin = 0, end = 0;
+    bool lights = false;
+};
+
 /// Builds the tree: lights sorted by Morton code, cut into clusters of at
-/// most kCluster along the code's bits; binned SAOH over the clusters,
-/// then the code's bits inside each cluster. Each subtree of n lights owns
-/// nodes [node, node + 2n - 1) of the depth-first layout.
+/// most kCluster along the code's bits; nodes made top-down by splitting
+/// their largest part (binned SAOH over clusters, the code's bits inside a
+/// cluster) until they hold eight.
 class Builder {
 public:
-    Builder(std::vector<Prim>& prims, PodBuffer<LightBounds>& nodes, std::vector<std::uint64_t>& trail,
-            std::vector<std::uint32_t>& leaf_of, float phi_scale)
-        : prims_(prims), nodes_(nodes), trail_(trail), leaf_of_(leaf_of), phi_scale_(phi_scale)
+    Builder(std::vector<Prim>& prims, LightNode* nodes, std::uint32_t* parent, std::uint32_t* leaf_of, float phi_scale)
+        : prims_(prims), nodes_(nodes), parent_(parent), leaf_of_(leaf_of), phi_scale_(phi_scale)
     {
     }
 
+    /// Builds; returns the tree's depth in nodes.
     int run()
     {
         sort_by_code();
         cut(0, std::uint32_t(prims_.size()));
-        Group all;
-        for (const Cluster& c : clusters_) all.add(c.g);
-        return build_clusters(0, 0, std::uint32_t(clusters_.size()), all, 0, 0);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, clusters_.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) finish_cluster(clusters_[i]);
+        });
+        Part root;
+        for (const Cluster& c : clusters_) root.g.add(c.g);
+        root.begin = 0;
+        root.end = std::uint32_t(clusters_.size());
+        cone_of(root.g, clusters_.data(), clusters_.size(), [](const Cluster& c) { return c.w; }, [](const Cluster& c) { return c.cos_o; },
+                root.w, root.cos_o);
+        return make_node(root, LightNode::kEmpty, 1).depth;
     }
 
+    std::uint32_t node_count() const { return next_node_.load(); }
+
 private:
-    static constexpr std::uint32_t kCluster = 16;         // lights per cluster at most
-    static constexpr std::uint32_t kParallelClusters = 64;  // SAOH nodes this large build their halves in parallel
-    static constexpr int kTopCountDepth = 24;  // SAOH nodes this deep split by count
-    static constexpr int kBottomCountDepth = 56;  // cluster nodes this deep split by count (depth stays <= 64)
+    static constexpr std::uint32_t kCluster = 16;            // lights per cluster at most
+    static constexpr std::uint32_t kLeafLanes = 8;           // a part this small can become leaves
+    static constexpr std::uint32_t kParallelLights = 2048;   // children this large are built in parallel
+    static constexpr int kCountDepth = 12;                   // nodes this deep split clusters by count
+    static constexpr int kLightCountDepth = 40;              // and lights by count (depth stays small)
 
     void sort_by_code()
     {
@@ -183,28 +343,31 @@ private:
         const glm::vec3 scale(extent.x > 0 ? 1023.0f / extent.x : 0.0f, extent.y > 0 ? 1023.0f / extent.y : 0.0f,
                               extent.z > 0 ? 1023.0f / extent.z : 0.0f);
         const std::size_t n = prims_.size();
-        std::vector<std::uint64_t> keys(n), tmp(n);  // code << 32 | position
-        for (std::size_t i = 0; i < n; ++i) {
-            const glm::vec3 q = glm::clamp((prims_[i].p - lo) * scale, glm::vec3(0.0f), glm::vec3(1023.0f));
-            const std::uint32_t code =
-                spread_bits(std::uint32_t(q.x)) << 2 | spread_bits(std::uint32_t(q.y)) << 1 | spread_bits(std::uint32_t(q.z));
-            keys[i] = std::uint64_t(code) << 32 | i;
-        }
+        PodBuffer<std::uint64_t> keys(n), tmp(n);  // code << 32 | position
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                const glm::vec3 q = glm::clamp((prims_[i].p - lo) * scale, glm::vec3(0.0f), glm::vec3(1023.0f));
+                const std::uint32_t code =
+                    spread_bits(std::uint32_t(q.x)) << 2 | spread_bits(std::uint32_t(q.y)) << 1 | spread_bits(std::uint32_t(q.z));
+                keys[i] = std::uint64_t(code) << 32 | i;
+            }
+        });
         // LSD radix sort on the 30-bit code, three 10-bit digits (stable: ties keep light order).
         for (int shift = 32; shift < 62; shift += 10) {
             std::array<std::uint32_t, 1025> start{};
-            for (std::uint64_t k : keys) ++start[((k >> shift) & 1023u) + 1];
+            for (std::size_t i = 0; i < n; ++i) ++start[((keys[i] >> shift) & 1023u) + 1];
             for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
-            for (std::uint64_t k : keys) tmp[start[(k >> shift) & 1023u]++] = k;
+            for (std::size_t i = 0; i < n; ++i) tmp[start[(keys[i] >> shift) & 1023u]++] = keys[i];
             keys.swap(tmp);
         }
-        std::vector<Prim> sorted;
-        sorted.reserve(n);
+        std::vector<Prim> sorted(n);
         codes_.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            sorted.push_back(prims_[keys[i] & 0xffffffffu]);
-            codes_[i] = std::uint32_t(keys[i] >> 32);
-        }
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                sorted[i] = prims_[keys[i] & 0xffffffffu];
+                codes_[i] = std::uint32_t(keys[i] >> 32);
+            }
+        });
         prims_.swap(sorted);
     }
 
@@ -227,6 +390,7 @@ private:
         return g;
     }
 
+    /// The clusters' ranges along the codes (their bounds come after, in parallel).
     void cut(std::uint32_t begin, std::uint32_t end)
     {
         if (end - begin > kCluster) {
@@ -236,104 +400,193 @@ private:
             return;
         }
         Cluster c;
-        c.g = summary(begin, end);
         c.begin = begin;
         c.end = end;
-        c.centre = 0.5f * (c.g.lo + c.g.hi);
-        cone_of(c.g, prims_.data() + begin, end - begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; }, c.w,
-                c.cos_o);
         clusters_.push_back(c);
     }
 
-    /// Writes node's bounds (g and its cone).
-    void write(std::uint32_t node, const Group& g, glm::vec3 w, float cos_o)
+    void finish_cluster(Cluster& c) const
     {
-        LightBounds& b = nodes_[node];
-        b.lo = g.lo;
-        b.hi = g.hi;
-        b.phi = g.phi * phi_scale_;
-        b.max_range = g.range;
-        b.cos_theta_e = g.point ? 0.0f : g.cos_e;
-        b.w = w;
-        b.cos_theta_o = cos_o;
-        b.leaf = false;
+        c.g = summary(c.begin, c.end);
+        c.centre = 0.5f * (c.g.lo + c.g.hi);
+        cone_of(c.g, prims_.data() + c.begin, c.end - c.begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; }, c.w,
+                c.cos_o);
     }
 
-    /// What a subtree built bottom-up reports to its parent.
-    struct Built {
-        Group g;
-        glm::vec3 w{0.0f, 0.0f, 1.0f};
-        float cos_o = -1;
-        int depth = 0;
-    };
-
-    /// Lights [begin, end) of one cluster, split along their codes; each
-    /// node's bounds are its children's merged (one pass per cluster, not per level).
-    Built build_lights(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth, std::uint64_t trail)
+    /// The part of lights [begin, end).
+    Part light_part(std::uint32_t begin, std::uint32_t end) const
     {
-        Built r;
+        Part r;
+        r.lights = true;
+        r.begin = begin;
+        r.end = end;
         if (end - begin == 1) {
             const Prim& q = prims_[begin];
-            r.g.add(q);
+            r.g = Group::of(q);
             if (!q.point) {
                 r.w = q.w;
                 r.cos_o = 1.0f;
             }
-            r.depth = depth;
-            write(node, r.g, r.w, r.cos_o);
-            LightBounds& b = nodes_[node];
-            b.leaf = true;
-            b.index = q.light;
-            trail_[q.light] = trail;
-            leaf_of_[q.light] = node;
             return r;
         }
-        const std::uint32_t mid = depth >= kBottomCountDepth ? begin + (end - begin) / 2 : code_split(begin, end);
-        const std::uint32_t other = node + 2 * (mid - begin);
-        const Built a = build_lights(node + 1, begin, mid, depth + 1, trail);
-        const Built b = build_lights(other, mid, end, depth + 1, trail | std::uint64_t(1) << depth);
-        r.g = a.g;
-        r.g.add(b.g);
-        r.depth = std::max(a.depth, b.depth);
-        glm::vec3 mean;
-        if (r.g.axis(mean)) {
-            const float c = std::min(cos_sum(glm::dot(mean, a.w), a.cos_o), cos_sum(glm::dot(mean, b.w), b.cos_o));
-            r.w = mean;
-            r.cos_o = c <= -0.999f ? -1.0f : std::min(1.0f, c);
-        }
-        write(node, r.g, r.w, r.cos_o);
-        nodes_[node].index = other;
+        r.g = summary(begin, end);
+        cone_of(r.g, prims_.data() + begin, end - begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; }, r.w,
+                r.cos_o);
         return r;
     }
 
-    /// Clusters [begin, end), summarised by g, split by binned SAOH.
-    int build_clusters(std::uint32_t node, std::uint32_t begin, std::uint32_t end, const Group& g, int depth, std::uint64_t trail)
+    /// Splits part (two or more lights) in two.
+    void split_part(const Part& part, int depth, Part& first, Part& second)
     {
-        if (end - begin == 1) {
-            const Cluster& c = clusters_[begin];
-            return build_lights(node, c.begin, c.end, depth, trail).depth;
+        if (!part.lights && part.end - part.begin == 1) {  // one cluster: its lights
+            const Cluster& c = clusters_[part.begin];
+            Part lights = part;
+            lights.lights = true;
+            lights.begin = c.begin;
+            lights.end = c.end;
+            split_part(lights, depth, first, second);
+            return;
         }
-        glm::vec3 w;
-        float cos_o;
-        cone_of(g, clusters_.data() + begin, end - begin, [](const Cluster& c) { return c.w; }, [](const Cluster& c) { return c.cos_o; },
-                w, cos_o);
-        write(node, g, w, cos_o);
-        Group first, second;
-        const std::uint32_t mid = split(g, begin, end, depth, first, second);
-        const std::uint32_t other = node + 2 * first.count;
-        nodes_[node].index = other;
-        const std::uint64_t bit = std::uint64_t(1) << depth;
-        int d0 = 0, d1 = 0;
-        if (end - begin >= kParallelClusters) {
-            tbb::task_group tasks;
-            tasks.run([&] { d0 = build_clusters(node + 1, begin, mid, first, depth + 1, trail); });
-            d1 = build_clusters(other, mid, end, second, depth + 1, trail | bit);
-            tasks.wait();
+        if (part.lights) {
+            const std::uint32_t mid =
+                depth >= kLightCountDepth ? part.begin + (part.end - part.begin) / 2 : code_split(part.begin, part.end);
+            first = light_part(part.begin, mid);
+            second = light_part(mid, part.end);
+            return;
+        }
+        const std::uint32_t mid = split(part.g, part.begin, part.end, depth, first.g, second.g);
+        for (Part* side : {&first, &second}) {
+            side->lights = false;
+            side->begin = side == &first ? part.begin : mid;
+            side->end = side == &first ? mid : part.end;
+            if (side->end - side->begin == 1) {
+                const Cluster& c = clusters_[side->begin];
+                side->w = c.w;
+                side->cos_o = c.cos_o;
+            } else {
+                cone_of(side->g, clusters_.data() + side->begin, side->end - side->begin, [](const Cluster& c) { return c.w; },
+                        [](const Cluster& c) { return c.cos_o; }, side->w, side->cos_o);
+            }
+        }
+    }
+
+    /// Appends part's lights, one part each, to parts.
+    void leaves(const Part& part, std::array<Part, LightNode::kLanes>& parts, int& n) const
+    {
+        if (part.lights) {
+            for (std::uint32_t i = part.begin; i < part.end; ++i) parts[std::size_t(n++)] = light_part(i, i + 1);
+            return;
+        }
+        for (std::uint32_t c = part.begin; c < part.end; ++c)
+            for (std::uint32_t i = clusters_[c].begin; i < clusters_[c].end; ++i) parts[std::size_t(n++)] = light_part(i, i + 1);
+    }
+
+    /// Part's bounds as a lane holds them.
+    LightBounds bounds_of(const Part& part) const
+    {
+        const Group& g = part.g;
+        LightBounds b;
+        if (g.count == 1) {
+            b.centre = g.lo;  // exact: half and radius 0
         } else {
-            d0 = build_clusters(node + 1, begin, mid, first, depth + 1, trail);
-            d1 = build_clusters(other, mid, end, second, depth + 1, trail | bit);
+            // Padded by a few units in the last place of the largest
+            // coordinate: the box about the rounded centre holds every light.
+            const glm::vec3 big = glm::max(glm::abs(g.lo), glm::abs(g.hi));
+            b.centre = 0.5f * (g.lo + g.hi);
+            b.half = 0.5f * (g.hi - g.lo) + big * kPad;
+            b.radius = fast_sqrt(glm::dot(b.half, b.half)) * (1.0f + kPad);
         }
-        return std::max(d0, d1);
+        b.phi = g.phi * phi_scale_;
+        b.inv_range2 = g.range < kInf ? 1.0f / (g.range * g.range) * (1.0f - kPad) : 0.0f;
+        b.w = part.w;
+        b.cos_theta_o = part.cos_o;
+        b.sin_theta_o = safe_sqrt(1.0f - part.cos_o * part.cos_o);
+        b.cos_theta_e = g.point ? 0.0f : g.cos_e;
+        return b;
+    }
+
+    struct Made {
+        std::uint32_t node = 0;
+        int depth = 0;  ///< of its deepest node
+    };
+
+    /// Makes the node of part (two or more lights, or the root) at depth.
+    Made make_node(const Part& part, std::uint32_t parent_ref, int depth)
+    {
+        const std::uint32_t node = next_node_.fetch_add(1, std::memory_order_relaxed);
+        parent_[node] = parent_ref;
+        std::array<Part, LightNode::kLanes> parts;
+        int n = 1;
+        parts[0] = part;
+        const auto split_at = [&](int k) {
+            Part a, b;
+            split_part(parts[std::size_t(k)], depth, a, b);
+            parts[std::size_t(k)] = a;
+            parts[std::size_t(n++)] = b;
+        };
+        while (n < LightNode::kLanes) {
+            int largest = 0;
+            for (int k = 1; k < n; ++k)
+                if (parts[std::size_t(k)].g.count > parts[std::size_t(largest)].g.count) largest = k;
+            const std::uint32_t most = parts[std::size_t(largest)].g.count;
+            if (most <= 1) break;  // all leaves
+            if (most > kLeafLanes) {
+                split_at(largest);
+                continue;
+            }
+            // Every part would fit a node of leaves: make leaves here of
+            // those that fit the free lanes, smallest first; else split the largest.
+            bool expanded = false;
+            for (;;) {
+                int smallest = -1;
+                for (int k = 0; k < n; ++k) {
+                    const std::uint32_t c = parts[std::size_t(k)].g.count;
+                    if (c >= 2 && std::uint32_t(n) - 1 + c <= std::uint32_t(LightNode::kLanes) &&
+                        (smallest < 0 || c < parts[std::size_t(smallest)].g.count))
+                        smallest = k;
+                }
+                if (smallest < 0) break;
+                const Part p = parts[std::size_t(smallest)];
+                parts[std::size_t(smallest)] = parts[std::size_t(--n)];
+                leaves(p, parts, n);
+                expanded = true;
+            }
+            if (!expanded) split_at(largest);
+        }
+        LightNode& nd = nodes_[node];
+        for (int k = 0; k < n; ++k) nd.set(k, bounds_of(parts[std::size_t(k)]));
+        for (int k = n; k < LightNode::kLanes; ++k) {
+            nd.set(k, LightBounds{});
+            nd.child[k] = LightNode::kEmpty;
+        }
+        // Leaves, then the child nodes (the large ones in parallel).
+        std::array<int, LightNode::kLanes> depths{};
+        tbb::task_group tasks;
+        bool spawned = false;
+        for (int k = 0; k < n; ++k) {
+            const Part& p = parts[std::size_t(k)];
+            const std::uint32_t ref = node << 3 | std::uint32_t(k);
+            depths[std::size_t(k)] = depth;
+            if (p.g.count == 1) {
+                const std::uint32_t light = p.lights ? prims_[p.begin].light : prims_[clusters_[p.begin].begin].light;
+                nd.child[k] = LightNode::kLeaf | light;
+                leaf_of_[light] = ref;
+                continue;
+            }
+            const auto child = [this, &nd, &depths, &parts, ref, k, depth] {
+                const Made m = make_node(parts[std::size_t(k)], ref, depth + 1);
+                nd.child[k] = m.node;
+                depths[std::size_t(k)] = m.depth;
+            };
+            if (p.g.count >= kParallelLights) {
+                tasks.run(child);
+                spawned = true;
+            } else {
+                child();
+            }
+        }
+        if (spawned) tasks.wait();
+        return {node, *std::max_element(depths.begin(), depths.begin() + n)};
     }
 
     /// Partitions clusters [begin, end) in two non-empty halves, summarised
@@ -364,19 +617,21 @@ private:
                                  [axis](const Cluster& a, const Cluster& b) { return a.centre[axis] < b.centre[axis]; });
             return summarise(mid);
         };
-        if (!(extent[longest] > 0.0f) || depth >= kTopCountDepth) return by_count(longest);
+        if (!(extent[longest] > 0.0f) || depth >= kCountDepth || n < kSmallClusters) return by_count(longest);
         // Binned SAOH on every axis: cost of a side = phi * M_omega * area, times the axis's Kr.
         std::array<std::array<Group, kBuckets>, 3> buckets;
         std::array<float, 3> scale{};
         for (int a = 0; a < 3; ++a) scale[a] = extent[a] > 0.0f ? float(kBuckets) / extent[a] : 0.0f;
         const auto bucket_of = [&](const Cluster& c, int a) { return std::min(kBuckets - 1, int((c.centre[a] - clo[a]) * scale[a])); };
+        // Three axes for large nodes, the longest below.
+        const int first_axis = n >= kThreeAxisClusters ? 0 : longest, last_axis = n >= kThreeAxisClusters ? 2 : longest;
         for (std::uint32_t i = begin; i < end; ++i)
-            for (int a = 0; a < 3; ++a) buckets[a][std::size_t(bucket_of(clusters_[i], a))].add(clusters_[i].g);
+            for (int a = first_axis; a <= last_axis; ++a) buckets[a][std::size_t(bucket_of(clusters_[i], a))].add(clusters_[i].g);
         const float floor = 1e-4f * std::max({g.hi.x - g.lo.x, g.hi.y - g.lo.y, g.hi.z - g.lo.z});
         const bool spots = !g.point;  // some cluster has a cone narrower than the sphere
         float best = kInf;
         int best_axis = -1, best_split = 0;
-        for (int a = 0; a < 3; ++a) {
+        for (int a = first_axis; a <= last_axis; ++a) {
             if (!(extent[a] > 0.0f)) continue;
             const std::array<Group, kBuckets>& bk = buckets[a];
             // Bucket cones (where there are spots): each bucket's mean axis
@@ -437,158 +692,177 @@ private:
         return summarise(mid);
     }
 
+    static constexpr std::uint32_t kSmallClusters = 8;       // fewer clusters split by count
+    static constexpr std::uint32_t kThreeAxisClusters = 64;  // this many try all three axes
+
     std::vector<Prim>& prims_;
-    PodBuffer<LightBounds>& nodes_;
-    std::vector<std::uint64_t>& trail_;
-    std::vector<std::uint32_t>& leaf_of_;
+    LightNode* nodes_;
+    std::uint32_t* parent_;
+    std::uint32_t* leaf_of_;
     float phi_scale_;
     std::vector<std::uint32_t> codes_;  ///< per sorted light
     std::vector<Cluster> clusters_;
+    std::atomic<std::uint32_t> next_node_{0};
 };
 
-/// The two children's probabilities from their importances (an infinite
-/// one wins outright); false when neither can light the point.
-inline bool branch(float ia, float ib, float& pa, float& pb)
+/// The lane the descent takes for u, and u rescaled within it.
+inline int choose(const float* prob, float& u)
 {
-    if (std::isinf(ia) || std::isinf(ib)) {
-        ia = std::isinf(ia) ? 1.0f : 0.0f;
-        ib = std::isinf(ib) ? 1.0f : 0.0f;
+    float cum = 0.0f, before = 0.0f;
+    int k = -1;
+    for (int j = 0; j < LightNode::kLanes; ++j) {
+        if (!(prob[j] > 0.0f)) continue;
+        k = j;
+        before = cum;
+        if (u < cum + prob[j]) break;
+        cum += prob[j];
     }
-    const float sum = ia + ib;
-    if (!(sum > 0.0f)) return false;
-    pa = ia / sum;
-    pb = ib / sum;
-    return true;
+    u = std::min((u - before) / prob[k], kBelowOne);  // the last lane takes what rounding left over
+    return k;
 }
 
 }  // namespace
 
-namespace {
-
-/// LightBounds::importance, inlined into the descent.
-[[gnu::always_inline]] inline float importance_of(const LightBounds& b, glm::vec3 p, glm::vec3 n)
+float LightBounds::importance(glm::vec3 p, glm::vec3 n) const
 {
-    float window = 1.0f;
-    if (b.max_range < kInf) {
-        const glm::vec3 q = glm::max(glm::max(b.lo - p, p - b.hi), glm::vec3(0.0f));
-        const float t = glm::dot(q, q) / (b.max_range * b.max_range);
-        if (!(t < 1.0f)) return 0.0f;
-        window = 1.0f - t * t;
+    Lanes<float> b;
+    for (int a = 0; a < 3; ++a) {
+        b.c[a] = centre[a];
+        b.h[a] = half[a];
+        b.w[a] = w[a];
     }
-    const glm::vec3 half = 0.5f * (b.hi - b.lo);
-    const float r2 = glm::dot(half, half);
-    const glm::vec3 v = p - (b.lo + half);  // from the bounding sphere's centre to p
-    const float d2 = glm::dot(v, v);
-    if (!(d2 > 0.0f) && !(r2 > 0.0f)) return 0.0f;  // p on the light itself
-    float imp = b.phi * window / std::max(d2, r2);
-    if (d2 <= r2) return imp;  // inside the bounding sphere: no direction is ruled out
-    const float sin2_b = r2 / d2, sin_b = fast_sqrt(sin2_b), cos_b = safe_sqrt(1.0f - sin2_b);
-    const glm::vec3 wi = v * (1.0f / fast_sqrt(d2));
-    if (b.cos_theta_o > -1.0f) {
-        const float cos_w = glm::dot(b.w, wi), sin_w = safe_sqrt(1.0f - cos_w * cos_w);
-        const float sin_o = safe_sqrt(1.0f - b.cos_theta_o * b.cos_theta_o);
-        float cos_x, sin_x, cos_p, sin_p;
-        sub_clamped(cos_w, sin_w, b.cos_theta_o, sin_o, cos_x, sin_x);
-        sub_clamped(cos_x, sin_x, cos_b, sin_b, cos_p, sin_p);
-        if (cos_p <= b.cos_theta_e) return 0.0f;
-        imp *= cos_p;
-    }
-    if (n.x != 0.0f || n.y != 0.0f || n.z != 0.0f) {
-        // The whole box behind the surface's plane (tighter than the sphere's cone).
-        if (!(glm::dot(n, -v) + glm::dot(glm::abs(n), half) > 0.0f)) return 0.0f;
-        const float cos_i = -glm::dot(n, wi), sin_i = safe_sqrt(1.0f - cos_i * cos_i);
-        float cos_ip, sin_ip;
-        sub_clamped(cos_i, sin_i, cos_b, sin_b, cos_ip, sin_ip);
-        if (!(cos_ip > 0.0f)) return 0.0f;
-        imp *= cos_ip;
-    }
-    return imp;
+    b.r = radius;
+    b.phi = phi;
+    b.inv_range2 = inv_range2;
+    b.cos_o = cos_theta_o;
+    b.sin_o = sin_theta_o;
+    b.cos_e = cos_theta_e;
+    return importance_lanes(b, p, n, n.x != 0.0f || n.y != 0.0f || n.z != 0.0f);
 }
 
-}  // namespace
+LightBounds LightNode::bounds(int k) const
+{
+    LightBounds b;
+    for (int a = 0; a < 3; ++a) {
+        b.centre[a] = c[a][k];
+        b.half[a] = h[a][k];
+        b.w[a] = w[a][k];
+    }
+    b.radius = r[k];
+    b.phi = phi[k];
+    b.inv_range2 = inv_range2[k];
+    b.cos_theta_o = cos_o[k];
+    b.sin_theta_o = sin_o[k];
+    b.cos_theta_e = cos_e[k];
+    return b;
+}
 
-float LightBounds::importance(glm::vec3 p, glm::vec3 n) const { return importance_of(*this, p, n); }
+void LightNode::set(int k, const LightBounds& b)
+{
+    for (int a = 0; a < 3; ++a) {
+        c[a][k] = b.centre[a];
+        h[a][k] = b.half[a];
+        w[a][k] = b.w[a];
+    }
+    r[k] = b.radius;
+    phi[k] = b.phi;
+    inv_range2[k] = b.inv_range2;
+    cos_o[k] = b.cos_theta_o;
+    sin_o[k] = b.sin_theta_o;
+    cos_e[k] = b.cos_theta_e;
+}
 
 LightBvh::LightBvh(const Scene& scene, unsigned threads)
 {
     const Stopwatch clock;
     const std::size_t count = scene.lights.size();
     shading_.resize(count);
-    trail_.assign(count, 0);
-    leaf_of_.assign(count, kNone);
-    std::vector<Prim> prims;
-    prims.reserve(count);
-    double total = 0;
-    for (std::uint32_t i = 0; i < count; ++i) {
-        const PunctualLight& l = scene.lights[i];
-        const bool spot = l.type == LightType::Spot;
-        const float radius = l.range > 0.0f ? l.range : kInf;
-        shading_[i] = {l.position, radius, l.intensity, l.cos_outer, l.direction, l.cos_inner, spot};
-        const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
-        if (!(phi > 0.0f) || scene.meshes.empty()) continue;
-        if (radius < kInf && !light_box(l, radius).overlaps(scene.bounds)) continue;  // lights nothing
-        prims.push_back({l.position, phi, spot ? l.direction : glm::vec3(0.0f), spot ? l.cos_outer : 0.0f, radius, i, !spot});
-        total += phi;
-    }
-    culled_ = count - prims.size();
-    if (prims.empty()) {
-        build_ms_ = clock.ms();
-        return;
-    }
-    nodes_.resize(2 * prims.size() - 1);
-    Builder builder(prims, nodes_, trail_, leaf_of_, float(1.0 / total));  // phi relative to the whole: no overflow
+    leaf_of_.resize(count);
     tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : int(threads));
-    arena.execute([&] { depth_ = builder.run(); });
+    arena.execute([&] {
+        // What shading reads, and which lights can light anything (in parallel: a spot's box is some work).
+        std::vector<std::uint8_t> keep(count);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                const PunctualLight& l = scene.lights[i];
+                const bool spot = l.type == LightType::Spot;
+                const float radius = l.range > 0.0f ? l.range : kInf;
+                shading_[i] = {l.position, radius, l.intensity, l.cos_outer, l.direction, l.cos_inner, spot};
+                leaf_of_[i] = LightNode::kEmpty;
+                const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
+                keep[i] = phi > 0.0f && !scene.meshes.empty() && (radius == kInf || light_box(l, radius).overlaps(scene.bounds));
+            }
+        });
+        std::vector<Prim> prims;
+        prims.reserve(count);
+        double total = 0;
+        for (std::uint32_t i = 0; i < count; ++i) {
+            if (!keep[i]) continue;
+            const PunctualLight& l = scene.lights[i];
+            const bool spot = l.type == LightType::Spot;
+            const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
+            prims.push_back({l.position, phi, spot ? l.direction : glm::vec3(0.0f), spot ? l.cos_outer : 0.0f, shading_[i].radius, i, !spot});
+            total += phi;
+        }
+        culled_ = count - prims.size();
+        if (prims.empty()) return;
+        const std::size_t capacity = std::max<std::size_t>(1, prims.size() - 1);  // every node but a lone light's has two lanes or more
+        nodes_.resize(capacity);
+        parent_.resize(capacity);
+        Builder builder(prims, nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total));
+        depth_ = builder.run();
+        node_count_ = builder.node_count();
+    });
     build_ms_ = clock.ms();
 }
 
 LightBounds LightBvh::light_bounds(std::uint32_t i) const
 {
-    if (leaf_of_[i] != kNone) return nodes_[leaf_of_[i]];
-    return LightBounds{};  // phi 0: importance 0
+    if (i >= leaf_of_.size() || leaf_of_[i] == LightNode::kEmpty) return LightBounds{};  // phi 0: importance 0
+    return nodes_[leaf_of_[i] >> 3].bounds(int(leaf_of_[i] & 7u));
+}
+
+std::array<float, LightNode::kLanes> LightBvh::importances(std::uint32_t node, glm::vec3 p, glm::vec3 n) const
+{
+    alignas(16) std::array<float, LightNode::kLanes> out;
+    importance_lanes(load_lanes(nodes_[node]), p, n, n.x != 0.0f || n.y != 0.0f || n.z != 0.0f).store(out.data());
+    return out;
 }
 
 std::optional<LightChoice> LightBvh::sample(glm::vec3 p, glm::vec3 n, float u) const
 {
-    if (nodes_.size() == 0) return std::nullopt;
-    std::uint32_t k = 0;
-    float pmf = 1.0f;
+    if (node_count_ == 0) return std::nullopt;
+    const bool has_n = n.x != 0.0f || n.y != 0.0f || n.z != 0.0f;
     u = std::clamp(u, 0.0f, kBelowOne);
-    if (nodes_[0].leaf) {
-        if (!(importance_of(nodes_[0], p, n) > 0.0f)) return std::nullopt;
-        return LightChoice{nodes_[0].index, 1.0f};
+    float pmf = 1.0f;
+    std::uint32_t node = 0;
+    for (;;) {
+        const LightNode& nd = nodes_[node];
+        alignas(16) float prob[LightNode::kLanes];
+        if (!lane_probabilities(nd, p, n, has_n, prob)) return std::nullopt;
+        const int k = choose(prob, u);
+        pmf *= prob[k];
+        if (nd.leaf(k)) return LightChoice{nd.target(k), pmf};
+        node = nd.child[k];
     }
-    while (!nodes_[k].leaf) {
-        const std::uint32_t a = k + 1, b = nodes_[k].index;
-        float pa, pb;
-        if (!branch(importance_of(nodes_[a], p, n), importance_of(nodes_[b], p, n), pa, pb)) return std::nullopt;
-        if (u < pa) {
-            u = std::min(u / pa, kBelowOne);
-            pmf *= pa;
-            k = a;
-        } else {
-            u = std::min((u - pa) / pb, kBelowOne);
-            pmf *= pb;
-            k = b;
-        }
-    }
-    return LightChoice{nodes_[k].index, pmf};
 }
 
 float LightBvh::pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const
 {
-    if (light >= leaf_of_.size() || leaf_of_[light] == kNone) return 0.0f;
-    if (nodes_[0].leaf) return importance_of(nodes_[0], p, n) > 0.0f ? 1.0f : 0.0f;
-    const std::uint64_t bits = trail_[light];
-    std::uint32_t k = 0;
+    if (light >= leaf_of_.size() || leaf_of_[light] == LightNode::kEmpty) return 0.0f;
+    // The path from the leaf up, then its choices top-down as sample() makes them.
+    std::array<std::uint32_t, 64> path;
+    int m = 0;
+    for (std::uint32_t ref = leaf_of_[light];; ref = parent_[ref >> 3]) {
+        path[std::size_t(m++)] = ref;
+        if ((ref >> 3) == 0) break;
+    }
+    const bool has_n = n.x != 0.0f || n.y != 0.0f || n.z != 0.0f;
     float pmf = 1.0f;
-    for (int depth = 0; !nodes_[k].leaf; ++depth) {
-        const std::uint32_t a = k + 1, b = nodes_[k].index;
-        float pa, pb;
-        if (!branch(importance_of(nodes_[a], p, n), importance_of(nodes_[b], p, n), pa, pb)) return 0.0f;
-        const bool second = (bits >> depth) & 1u;
-        pmf *= second ? pb : pa;
-        k = second ? b : a;
+    for (int j = m - 1; j >= 0; --j) {
+        alignas(16) float prob[LightNode::kLanes];
+        if (!lane_probabilities(nodes_[path[std::size_t(j)] >> 3], p, n, has_n, prob)) return 0.0f;
+        pmf *= prob[path[std::size_t(j)] & 7u];
     }
     return pmf;
 }
@@ -603,8 +877,7 @@ LookupStats LightBvh::stats() const
 
 std::size_t LightBvh::memory_bytes() const
 {
-    return nodes_.size() * sizeof(LightBounds) + shading_.size() * sizeof(ShadingLight) + trail_.size() * sizeof(std::uint64_t) +
-           leaf_of_.size() * sizeof(std::uint32_t);
+    return node_count_ * (sizeof(LightNode) + sizeof(std::uint32_t)) + shading_.size() * (sizeof(ShadingLight) + sizeof(std::uint32_t));
 }
 
 }  // namespace hbig
