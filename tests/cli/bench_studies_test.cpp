@@ -117,6 +117,9 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
         EXPECT_LE(s["light_bvh_nodes"].get<int>(), 512 / 2) << s.dump();
         EXPECT_GT(s["light_bvh_sample_ns"].get<double>(), 0.0);
         EXPECT_GT(s["drawn_fraction"].get<double>(), 0.5) << "most samples must find a light";
+        EXPECT_GT(s["light_bvh_sample_ns_of_16"].get<double>(), 0.0);
+        // Stratified samples are each one descent: the same lights are drawn as often.
+        EXPECT_NEAR(s["drawn_fraction_of_16"].get<double>(), s["drawn_fraction"].get<double>(), 0.05) << s.dump();
     }
     std::map<std::string, double> bias;
     for (const auto& f : j["fits"])

@@ -255,6 +255,35 @@ TEST(LightBvh, SampleFrequenciesFollowThePmf)
     EXPECT_NEAR(none, dead * kDraws, 5.0 * std::sqrt(dead * kDraws + 1.0) + 1.0);
 }
 
+TEST(LightBvh, StratifiedSamplesEqualOneDescentEach)
+{
+    // sample_stratified shares the nodes its samples pass through, yet each
+    // sample's light and probability equal sample()'s at its number, bit
+    // for bit (dead ends drop out in order).
+    for (bool ranges : {false, true}) {
+        const Scene s = random_scene(3000, 67, ranges);
+        const LightBvh bvh(s, 2);
+        std::mt19937_64 rng(71);
+        std::uniform_real_distribution<float> c(-11.0f, 11.0f), v(0.0f, 1.0f);
+        for (int k = 0; k < 60; ++k) {
+            const glm::vec3 p(c(rng), c(rng), c(rng)), n = k % 5 == 0 ? glm::vec3(0.0f) : random_unit(rng);
+            const std::size_t count = std::size_t(1 + k % 17) * (k % 3 == 0 ? 7 : 1);
+            const float xi = k == 1 ? 0.0f : v(rng);
+            std::vector<float> us(count);
+            std::vector<LightChoice> out(count);
+            const std::size_t found = bvh.sample_stratified(p, n, xi, count, us.data(), out.data());
+            std::vector<LightChoice> expected;
+            for (std::size_t j = 0; j < count; ++j)
+                if (const std::optional<LightChoice> one = bvh.sample(p, n, (float(j) + xi) / float(count))) expected.push_back(*one);
+            ASSERT_EQ(found, expected.size()) << "point " << k;
+            for (std::size_t j = 0; j < found; ++j) {
+                EXPECT_EQ(out[j].light, expected[j].light) << "point " << k << " sample " << j;
+                EXPECT_EQ(out[j].pmf, expected[j].pmf) << "point " << k << " sample " << j;
+            }
+        }
+    }
+}
+
 TEST(LightBvh, EstimatorMeanIsTheSumOverLights)
 {
     // E[f(L) / pmf(L)] = sum f: checked over many draws at points with a
@@ -446,6 +475,26 @@ bool same_tree(const LightBvh& x, std::uint32_t a, const LightBvh& y, std::uint3
     return true;
 }
 
+TEST(LightBvh, NodeCountStaysWithinTheBuildsBound)
+{
+    // The build writes into room for 4L/7 + 2 nodes (a node has eight lanes
+    // or parts of at most eight lights); every light is one leaf. Sizes
+    // around the lane and cluster counts, random and coincident positions.
+    for (std::uint32_t n : {1u, 2u, 7u, 8u, 9u, 15u, 16u, 17u, 23u, 64u, 65u, 129u, 1000u, 4097u})
+        for (int layout = 0; layout < 3; ++layout) {
+            Scene s = random_scene(n, 61 + n, layout == 1);
+            if (layout == 2)
+                for (PunctualLight& l : s.lights) l.position = glm::vec3(1.5f);
+            const LightBvh bvh(s, 2);
+            ASSERT_EQ(bvh.lights(), n);
+            EXPECT_LE(bvh.nodes(), 4 * n / 7 + 2) << n << " lights, layout " << layout;
+            std::size_t leaves = 0;
+            for (const LightNode& nd : bvh.node_array())
+                for (int k = 0; k < LightNode::kLanes; ++k) leaves += nd.leaf(k);
+            EXPECT_EQ(leaves, n);
+        }
+}
+
 TEST(LightBvh, BuildIsTheSameForAnyThreadCount)
 {
     const Scene s = random_scene(20000, 23, true);
@@ -519,8 +568,8 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
     // The reference is every light at every point with no cutoff
     // (--light-cutoff 0), at one sample per pixel through the pixel centre;
     // bvh renders at the same centres, so only its light choice is noise:
-    // its mean matches, its error falls like 1/sqrt(light samples), and it
-    // is far below the default cutoff's bias.
+    // its mean matches, its error falls with the light samples, and it is
+    // far below the default cutoff's bias.
     const auto dir = fresh_dir();
     const auto scene = lit_plane(dir, 600);
     RenderRequest r;
@@ -544,10 +593,12 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
         // The image mean's noise is about RMSE / sqrt(pixels): 4 of those.
         EXPECT_NEAR(mean_red(img), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " light samples";
     }
-    // Four times the samples: half the error, within noise.
+    // Four times the samples: the samples stratify one number, so the
+    // error falls at least like 1/sqrt(N) (half) and at most like 1/N (a
+    // quarter), within noise.
     for (int k = 0; k < 2; ++k) {
-        EXPECT_LT(errors[k + 1], 0.65 * errors[k]);
-        EXPECT_GT(errors[k + 1], 0.35 * errors[k]);
+        EXPECT_LT(errors[k + 1], 0.6 * errors[k]);
+        EXPECT_GT(errors[k + 1], 0.18 * errors[k]);
     }
     // The cutoff darkens the image: a bias bvh has not.
     const double bias = mean_red(reference) - mean_red(cut);

@@ -202,22 +202,29 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     return sum / float(settings_.light_samples);
 }
 
-glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
+glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng, PathScratch& scratch,
                                 PathCounters& counters) const
 {
+    // The samples stratify one random number over [0, 1): unbiased, and
+    // their descents share the nodes they pass through.
     const LightBvh& bvh = *lookups_.light_bvh;
-    glm::vec3 sum(0.0f);
-    for (int j = 0; j < settings_.light_samples; ++j) {
-        const std::optional<LightChoice> choice = bvh.sample(hit.p, hit.ns, rng.uniform());
-        if (!choice) continue;
-        const ShadingLight& l = bvh.shading(choice->light);
-        const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
-        if (!(weight(c) > 0.0f)) continue;
-        if (settings_.shadows) {
-            ++counters.shadow_rays;
-            if (!visible(hit, l.position, shadow_key(rng, choice->light))) continue;
+    const std::size_t count = std::size_t(settings_.light_samples);
+    scratch.strata.resize(count);
+    scratch.light_choices.resize(count);
+    const std::size_t found = bvh.sample_stratified(hit.p, hit.ns, rng.uniform(), count, scratch.strata.data(), scratch.light_choices.data());
+    glm::vec3 sum(0.0f), last(0.0f);  // last: the previous choice's term (strata that chose one light are adjacent)
+    for (std::size_t j = 0; j < found; ++j) {
+        const LightChoice& choice = scratch.light_choices[j];
+        if (j == 0 || choice.light != scratch.light_choices[j - 1].light) {
+            const ShadingLight& l = bvh.shading(choice.light);
+            last = unshadowed(l, hit, wo, bsdf);
+            if (weight(last) > 0.0f && settings_.shadows) {
+                ++counters.shadow_rays;
+                if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
+            }
+            if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
         }
-        sum += c / choice->pmf;
+        sum += last / choice.pmf;  // one light, one path: the same pmf
     }
     return sum / float(settings_.light_samples);
 }
@@ -254,7 +261,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
                                                                     : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
-        glm::vec3 direct = lookups_.light_bvh ? bvh_light(hit, wo, bsdf, rng, counters)
+        glm::vec3 direct = lookups_.light_bvh ? bvh_light(hit, wo, bsdf, rng, scratch, counters)
                                               : direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
         glm::vec3 sun(0.0f), env(0.0f);
         if (!scene_.directional_lights.empty() || lookups_.environment)

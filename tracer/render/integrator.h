@@ -93,6 +93,8 @@ struct PathScratch {
     std::vector<std::uint32_t> candidates, in_range;
     std::vector<std::uint32_t> decal_candidates;
     std::vector<glm::vec3> contributions;
+    std::vector<float> strata;              ///< the light BVH's stratified numbers
+    std::vector<LightChoice> light_choices;  ///< and what they chose
 };
 
 class Integrator {
@@ -113,7 +115,7 @@ private:
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
                            PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
     /// NEE at a hit to settings_.light_samples lights drawn from the light BVH.
-    glm::vec3 bvh_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
+    glm::vec3 bvh_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, PathScratch& scratch,
                         PathCounters& counters) const;
     /// NEE at a hit to the directional lights (into sun) and the environment
     /// (into env); mis: weight the environment's sample against BSDF sampling.

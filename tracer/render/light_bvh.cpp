@@ -286,12 +286,9 @@ Lanes<F8> load_lanes(const LightNode& nd)
 namespace {
 
 /// A piece of the tree not yet split: clusters [begin, end), or lights
-/// [begin, end) of the sorted order inside one cluster; its bounds and cone.
+/// [begin, end) of the sorted order inside one cluster, holding count lights.
 struct Part {
-    Group g;
-    glm::vec3 w{0.0f, 0.0f, 1.0f};
-    float cos_o = -1;
-    std::uint32_t begin = 0, end = 0;
+    std::uint32_t begin = 0, end = 0, count = 0;
     bool lights = false;
 };
 
@@ -301,25 +298,21 @@ struct Part {
 /// cluster) until they hold eight.
 class Builder {
 public:
-    Builder(std::vector<Prim>& prims, LightNode* nodes, std::uint32_t* parent, std::uint32_t* leaf_of, float phi_scale)
-        : prims_(prims), nodes_(nodes), parent_(parent), leaf_of_(leaf_of), phi_scale_(phi_scale)
+    Builder(LightNode* nodes, std::uint32_t* parent, std::uint32_t* leaf_of, float phi_scale)
+        : nodes_(nodes), parent_(parent), leaf_of_(leaf_of), phi_scale_(phi_scale)
     {
     }
 
-    /// Builds; returns the tree's depth in nodes.
-    int run()
+    /// Builds over the kept lights (lo..hi their positions' box) as
+    /// shading reads them; returns the tree's depth in nodes.
+    int run(const ShadingLight* shading, const std::vector<std::uint32_t>& kept, glm::vec3 lo, glm::vec3 hi)
     {
-        sort_by_code();
+        sort_by_code(shading, kept, lo, hi);
         cut(0, std::uint32_t(prims_.size()));
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, clusters_.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) finish_cluster(clusters_[i]);
         });
-        Part root;
-        for (const Cluster& c : clusters_) root.g.add(c.g);
-        root.begin = 0;
-        root.end = std::uint32_t(clusters_.size());
-        cone_of(root.g, clusters_.data(), clusters_.size(), [](const Cluster& c) { return c.w; }, [](const Cluster& c) { return c.cos_o; },
-                root.w, root.cos_o);
+        const Part root{0, std::uint32_t(clusters_.size()), std::uint32_t(prims_.size()), false};
         return make_node(root, LightNode::kEmpty, 1).depth;
     }
 
@@ -332,24 +325,20 @@ private:
     static constexpr int kCountDepth = 12;                   // nodes this deep split clusters by count
     static constexpr int kLightCountDepth = 40;              // and lights by count (depth stays small)
 
-    void sort_by_code()
+    /// The kept lights as prims in Morton order of their positions (lo..hi their box).
+    void sort_by_code(const ShadingLight* shading, const std::vector<std::uint32_t>& kept, glm::vec3 lo, glm::vec3 hi)
     {
-        glm::vec3 lo(kInf), hi(-kInf);
-        for (const Prim& q : prims_) {
-            lo = glm::min(lo, q.p);
-            hi = glm::max(hi, q.p);
-        }
         const glm::vec3 extent = hi - lo;
         const glm::vec3 scale(extent.x > 0 ? 1023.0f / extent.x : 0.0f, extent.y > 0 ? 1023.0f / extent.y : 0.0f,
                               extent.z > 0 ? 1023.0f / extent.z : 0.0f);
-        const std::size_t n = prims_.size();
-        PodBuffer<std::uint64_t> keys(n), tmp(n);  // code << 32 | position
+        const std::size_t n = kept.size();
+        PodBuffer<std::uint64_t> keys(n), tmp(n);  // code << 32 | light
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) {
-                const glm::vec3 q = glm::clamp((prims_[i].p - lo) * scale, glm::vec3(0.0f), glm::vec3(1023.0f));
+                const glm::vec3 q = glm::clamp((shading[kept[i]].position - lo) * scale, glm::vec3(0.0f), glm::vec3(1023.0f));
                 const std::uint32_t code =
                     spread_bits(std::uint32_t(q.x)) << 2 | spread_bits(std::uint32_t(q.y)) << 1 | spread_bits(std::uint32_t(q.z));
-                keys[i] = std::uint64_t(code) << 32 | i;
+                keys[i] = std::uint64_t(code) << 32 | kept[i];
             }
         });
         // LSD radix sort on the 30-bit code, three 10-bit digits (stable: ties keep light order).
@@ -360,15 +349,22 @@ private:
             for (std::size_t i = 0; i < n; ++i) tmp[start[(keys[i] >> shift) & 1023u]++] = keys[i];
             keys.swap(tmp);
         }
-        std::vector<Prim> sorted(n);
+        prims_.resize(n);
         codes_.resize(n);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) {
-                sorted[i] = prims_[keys[i] & 0xffffffffu];
+                const std::uint32_t light = std::uint32_t(keys[i] & 0xffffffffu);
+                const ShadingLight& l = shading[light];  // one line per light, unlike the scene's
+                prims_[i] = {l.position,
+                             l.intensity.r + l.intensity.g + l.intensity.b,
+                             l.spot ? l.direction : glm::vec3(0.0f),
+                             l.spot ? l.cos_outer : 0.0f,
+                             l.radius,
+                             light,
+                             !l.spot};
                 codes_[i] = std::uint32_t(keys[i] >> 32);
             }
         });
-        prims_.swap(sorted);
     }
 
     /// Where [begin, end) splits at the highest bit its codes differ in;
@@ -413,26 +409,12 @@ private:
                 c.cos_o);
     }
 
-    /// The part of lights [begin, end).
-    Part light_part(std::uint32_t begin, std::uint32_t end) const
+    /// The number of lights in clusters [begin, end).
+    std::uint32_t lights_in(std::uint32_t begin, std::uint32_t end) const
     {
-        Part r;
-        r.lights = true;
-        r.begin = begin;
-        r.end = end;
-        if (end - begin == 1) {
-            const Prim& q = prims_[begin];
-            r.g = Group::of(q);
-            if (!q.point) {
-                r.w = q.w;
-                r.cos_o = 1.0f;
-            }
-            return r;
-        }
-        r.g = summary(begin, end);
-        cone_of(r.g, prims_.data() + begin, end - begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; }, r.w,
-                r.cos_o);
-        return r;
+        std::uint32_t n = 0;
+        for (std::uint32_t c = begin; c < end; ++c) n += clusters_[c].end - clusters_[c].begin;
+        return n;
     }
 
     /// Splits part (two or more lights) in two.
@@ -440,51 +422,59 @@ private:
     {
         if (!part.lights && part.end - part.begin == 1) {  // one cluster: its lights
             const Cluster& c = clusters_[part.begin];
-            Part lights = part;
-            lights.lights = true;
-            lights.begin = c.begin;
-            lights.end = c.end;
-            split_part(lights, depth, first, second);
+            split_part({c.begin, c.end, part.count, true}, depth, first, second);
             return;
         }
-        if (part.lights) {
-            const std::uint32_t mid =
-                depth >= kLightCountDepth ? part.begin + (part.end - part.begin) / 2 : code_split(part.begin, part.end);
-            first = light_part(part.begin, mid);
-            second = light_part(mid, part.end);
-            return;
-        }
-        const std::uint32_t mid = split(part.g, part.begin, part.end, depth, first.g, second.g);
-        for (Part* side : {&first, &second}) {
-            side->lights = false;
-            side->begin = side == &first ? part.begin : mid;
-            side->end = side == &first ? mid : part.end;
-            if (side->end - side->begin == 1) {
-                const Cluster& c = clusters_[side->begin];
-                side->w = c.w;
-                side->cos_o = c.cos_o;
-            } else {
-                cone_of(side->g, clusters_.data() + side->begin, side->end - side->begin, [](const Cluster& c) { return c.w; },
-                        [](const Cluster& c) { return c.cos_o; }, side->w, side->cos_o);
-            }
-        }
+        const std::uint32_t mid = part.lights ? (depth >= kLightCountDepth ? part.begin + (part.end - part.begin) / 2
+                                                                            : code_split(part.begin, part.end))
+                                              : split(part.begin, part.end, depth);
+        first = {part.begin, mid, part.lights ? mid - part.begin : lights_in(part.begin, mid), part.lights};
+        second = {mid, part.end, part.count - first.count, part.lights};
     }
+
+    /// The sorted position of a part of one light.
+    std::uint32_t only_light(const Part& p) const { return p.lights ? p.begin : clusters_[p.begin].begin; }
 
     /// Appends part's lights, one part each, to parts.
     void leaves(const Part& part, std::array<Part, LightNode::kLanes>& parts, int& n) const
     {
+        const auto add = [&](std::uint32_t begin, std::uint32_t end) {
+            for (std::uint32_t i = begin; i < end; ++i) parts[std::size_t(n++)] = {i, i + 1, 1, true};
+        };
         if (part.lights) {
-            for (std::uint32_t i = part.begin; i < part.end; ++i) parts[std::size_t(n++)] = light_part(i, i + 1);
+            add(part.begin, part.end);
             return;
         }
-        for (std::uint32_t c = part.begin; c < part.end; ++c)
-            for (std::uint32_t i = clusters_[c].begin; i < clusters_[c].end; ++i) parts[std::size_t(n++)] = light_part(i, i + 1);
+        for (std::uint32_t c = part.begin; c < part.end; ++c) add(clusters_[c].begin, clusters_[c].end);
     }
 
     /// Part's bounds as a lane holds them.
     LightBounds bounds_of(const Part& part) const
     {
-        const Group& g = part.g;
+        Group g;
+        glm::vec3 w(0.0f, 0.0f, 1.0f);
+        float cos_o = -1.0f;
+        if (part.count == 1) {
+            const Prim& q = prims_[only_light(part)];
+            g = Group::of(q);
+            if (!q.point) {
+                w = q.w;
+                cos_o = 1.0f;
+            }
+        } else if (part.lights) {
+            g = summary(part.begin, part.end);
+            cone_of(g, prims_.data() + part.begin, part.end - part.begin, [](const Prim& q) { return q.w; }, [](const Prim&) { return 1.0f; },
+                    w, cos_o);
+        } else if (part.end - part.begin == 1) {
+            const Cluster& c = clusters_[part.begin];
+            g = c.g;
+            w = c.w;
+            cos_o = c.cos_o;
+        } else {
+            for (std::uint32_t c = part.begin; c < part.end; ++c) g.add(clusters_[c].g);
+            cone_of(g, clusters_.data() + part.begin, part.end - part.begin, [](const Cluster& c) { return c.w; },
+                    [](const Cluster& c) { return c.cos_o; }, w, cos_o);
+        }
         LightBounds b;
         if (g.count == 1) {
             b.centre = g.lo;  // exact: half and radius 0
@@ -498,9 +488,9 @@ private:
         }
         b.phi = g.phi * phi_scale_;
         b.inv_range2 = g.range < kInf ? 1.0f / (g.range * g.range) * (1.0f - kPad) : 0.0f;
-        b.w = part.w;
-        b.cos_theta_o = part.cos_o;
-        b.sin_theta_o = safe_sqrt(1.0f - part.cos_o * part.cos_o);
+        b.w = w;
+        b.cos_theta_o = cos_o;
+        b.sin_theta_o = safe_sqrt(1.0f - cos_o * cos_o);
         b.cos_theta_e = g.point ? 0.0f : g.cos_e;
         return b;
     }
@@ -527,22 +517,23 @@ private:
         while (n < LightNode::kLanes) {
             int largest = 0;
             for (int k = 1; k < n; ++k)
-                if (parts[std::size_t(k)].g.count > parts[std::size_t(largest)].g.count) largest = k;
-            const std::uint32_t most = parts[std::size_t(largest)].g.count;
+                if (parts[std::size_t(k)].count > parts[std::size_t(largest)].count) largest = k;
+            const std::uint32_t most = parts[std::size_t(largest)].count;
             if (most <= 1) break;  // all leaves
             if (most > kLeafLanes) {
                 split_at(largest);
                 continue;
             }
             // Every part would fit a node of leaves: make leaves here of
-            // those that fit the free lanes, smallest first; else split the largest.
+            // those that fit the free lanes, smallest first; the others
+            // become nodes of leaves (no node of few lanes above them).
             bool expanded = false;
             for (;;) {
                 int smallest = -1;
                 for (int k = 0; k < n; ++k) {
-                    const std::uint32_t c = parts[std::size_t(k)].g.count;
+                    const std::uint32_t c = parts[std::size_t(k)].count;
                     if (c >= 2 && std::uint32_t(n) - 1 + c <= std::uint32_t(LightNode::kLanes) &&
-                        (smallest < 0 || c < parts[std::size_t(smallest)].g.count))
+                        (smallest < 0 || c < parts[std::size_t(smallest)].count))
                         smallest = k;
                 }
                 if (smallest < 0) break;
@@ -551,7 +542,7 @@ private:
                 leaves(p, parts, n);
                 expanded = true;
             }
-            if (!expanded) split_at(largest);
+            if (!expanded) break;
         }
         LightNode& nd = nodes_[node];
         for (int k = 0; k < n; ++k) nd.set(k, bounds_of(parts[std::size_t(k)]));
@@ -561,14 +552,13 @@ private:
         }
         // Leaves, then the child nodes (the large ones in parallel).
         std::array<int, LightNode::kLanes> depths{};
-        tbb::task_group tasks;
-        bool spawned = false;
+        std::optional<tbb::task_group> tasks;  // only where a child is large (a task group is not free)
         for (int k = 0; k < n; ++k) {
             const Part& p = parts[std::size_t(k)];
             const std::uint32_t ref = node << 3 | std::uint32_t(k);
             depths[std::size_t(k)] = depth;
-            if (p.g.count == 1) {
-                const std::uint32_t light = p.lights ? prims_[p.begin].light : prims_[clusters_[p.begin].begin].light;
+            if (p.count == 1) {
+                const std::uint32_t light = prims_[only_light(p)].light;
                 nd.child[k] = LightNode::kLeaf | light;
                 leaf_of_[light] = ref;
                 continue;
@@ -578,44 +568,39 @@ private:
                 nd.child[k] = m.node;
                 depths[std::size_t(k)] = m.depth;
             };
-            if (p.g.count >= kParallelLights) {
-                tasks.run(child);
-                spawned = true;
+            if (p.count >= kParallelLights) {
+                if (!tasks) tasks.emplace();
+                tasks->run(child);
             } else {
                 child();
             }
         }
-        if (spawned) tasks.wait();
+        if (tasks) tasks->wait();
         return {node, *std::max_element(depths.begin(), depths.begin() + n)};
     }
 
-    /// Partitions clusters [begin, end) in two non-empty halves, summarised
-    /// into first and second; returns where the second starts.
-    std::uint32_t split(const Group& g, std::uint32_t begin, std::uint32_t end, int depth, Group& first, Group& second)
+    /// Partitions clusters [begin, end) in two non-empty halves; returns
+    /// where the second starts.
+    std::uint32_t split(std::uint32_t begin, std::uint32_t end, int depth)
     {
         const std::uint32_t n = end - begin;
         glm::vec3 clo(kInf), chi(-kInf);  // the centres' box
+        Group g;
         for (std::uint32_t i = begin; i < end; ++i) {
             clo = glm::min(clo, clusters_[i].centre);
             chi = glm::max(chi, clusters_[i].centre);
+            g.add(clusters_[i].g);
         }
         const glm::vec3 extent = chi - clo;
         int longest = 0;
         for (int a = 1; a < 3; ++a)
             if (extent[a] > extent[longest]) longest = a;
-        const auto summarise = [&](std::uint32_t mid) {
-            first = Group{};
-            second = Group{};
-            for (std::uint32_t i = begin; i < mid; ++i) first.add(clusters_[i].g);
-            for (std::uint32_t i = mid; i < end; ++i) second.add(clusters_[i].g);
-            return mid;
-        };
         const auto by_count = [&](int axis) {
             const std::uint32_t mid = begin + n / 2;
             if (extent[axis] > 0.0f)
                 std::nth_element(clusters_.begin() + begin, clusters_.begin() + mid, clusters_.begin() + end,
                                  [axis](const Cluster& a, const Cluster& b) { return a.centre[axis] < b.centre[axis]; });
-            return summarise(mid);
+            return mid;
         };
         if (!(extent[longest] > 0.0f) || depth >= kCountDepth || n < kSmallClusters) return by_count(longest);
         // Binned SAOH on every axis: cost of a side = phi * M_omega * area, times the axis's Kr.
@@ -689,20 +674,20 @@ private:
                                        [&](const Cluster& c) { return bucket_of(c, a) < best_split; });
         const std::uint32_t mid = std::uint32_t(it - clusters_.begin());
         if (mid == begin || mid == end) return by_count(longest);
-        return summarise(mid);
+        return mid;
     }
 
     static constexpr std::uint32_t kSmallClusters = 8;       // fewer clusters split by count
     static constexpr std::uint32_t kThreeAxisClusters = 64;  // this many try all three axes
 
-    std::vector<Prim>& prims_;
+    std::vector<Prim> prims_;  ///< the kept lights in Morton order
     LightNode* nodes_;
     std::uint32_t* parent_;
     std::uint32_t* leaf_of_;
     float phi_scale_;
     std::vector<std::uint32_t> codes_;  ///< per sorted light
     std::vector<Cluster> clusters_;
-    std::atomic<std::uint32_t> next_node_{0};
+    alignas(64) std::atomic<std::uint32_t> next_node_{0};  ///< its own cache line: the members above are read by every thread
 };
 
 /// The lane the descent takes for u, and u rescaled within it.
@@ -793,27 +778,32 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
                 keep[i] = phi > 0.0f && !scene.meshes.empty() && (radius == kInf || light_box(l, radius).overlaps(scene.bounds));
             }
         });
-        std::vector<Prim> prims;
-        prims.reserve(count);
+        std::vector<std::uint32_t> kept;
+        kept.reserve(count);
         double total = 0;
+        glm::vec3 lo(kInf), hi(-kInf);
         for (std::uint32_t i = 0; i < count; ++i) {
             if (!keep[i]) continue;
             const PunctualLight& l = scene.lights[i];
-            const bool spot = l.type == LightType::Spot;
-            const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
-            prims.push_back({l.position, phi, spot ? l.direction : glm::vec3(0.0f), spot ? l.cos_outer : 0.0f, shading_[i].radius, i, !spot});
-            total += phi;
+            kept.push_back(i);
+            total += l.intensity.r + l.intensity.g + l.intensity.b;
+            lo = glm::min(lo, l.position);
+            hi = glm::max(hi, l.position);
         }
-        culled_ = count - prims.size();
-        if (prims.empty()) return;
-        const std::size_t capacity = std::max<std::size_t>(1, prims.size() - 1);  // every node but a lone light's has two lanes or more
+        culled_ = count - kept.size();
+        prepare_ms_ = clock.ms();
+        if (kept.empty()) return;
+        // A node has eight lanes, or its parts are at most eight lights and
+        // every subtree of such a node holds two lights or more a node: of
+        // n nodes, at most (n - 1) / 8 hold the others, the rest L / 2.
+        const std::size_t capacity = 4 * kept.size() / 7 + 2;
         nodes_.resize(capacity);
         parent_.resize(capacity);
-        Builder builder(prims, nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total));
-        depth_ = builder.run();
+        Builder builder(nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total));
+        depth_ = builder.run(shading_.data(), kept, lo, hi);
         node_count_ = builder.node_count();
     });
-    build_ms_ = clock.ms();
+    build_ms_ = clock.ms() - prepare_ms_;
 }
 
 LightBounds LightBvh::light_bounds(std::uint32_t i) const
@@ -844,6 +834,48 @@ std::optional<LightChoice> LightBvh::sample(glm::vec3 p, glm::vec3 n, float u) c
         pmf *= prob[k];
         if (nd.leaf(k)) return LightChoice{nd.target(k), pmf};
         node = nd.child[k];
+    }
+}
+
+std::size_t LightBvh::sample_stratified(glm::vec3 p, glm::vec3 n, float xi, std::size_t count, float* us, LightChoice* out) const
+{
+    if (node_count_ == 0 || count == 0) return 0;
+    for (std::size_t j = 0; j < count; ++j) us[j] = std::clamp((float(j) + xi) / float(count), 0.0f, kBelowOne);  // ascending
+    std::size_t found = 0;
+    descend(0, us, count, 1.0f, p, n, n.x != 0.0f || n.y != 0.0f || n.z != 0.0f, out, found);
+    return found;
+}
+
+/// The samples us[0..m) (ascending) that reached node with probability
+/// pmf: each goes to the lane choose() would give it, rescaled the same way.
+void LightBvh::descend(std::uint32_t node, float* us, std::size_t m, float pmf, glm::vec3 p, glm::vec3 n, bool has_n, LightChoice* out,
+                       std::size_t& found) const
+{
+    const LightNode& nd = nodes_[node];
+    alignas(16) float prob[LightNode::kLanes];
+    if (!lane_probabilities(nd, p, n, has_n, prob)) return;  // a dead end for all of them
+    int last = -1;
+    for (int k = 0; k < LightNode::kLanes; ++k)
+        if (prob[k] > 0.0f) last = k;
+    float cum = 0.0f;
+    std::size_t i = 0;
+    for (int k = 0; k <= last && i < m; ++k) {
+        if (!(prob[k] > 0.0f)) continue;
+        const float before = cum, upto = cum + prob[k];
+        const std::size_t b = i;
+        if (k == last)
+            i = m;  // what rounding left over, as choose()
+        else
+            while (i < m && us[i] < upto) ++i;
+        cum = upto;
+        if (i == b) continue;
+        for (std::size_t q = b; q < i; ++q) us[q] = std::min((us[q] - before) / prob[k], kBelowOne);
+        const float pk = pmf * prob[k];
+        if (nd.leaf(k)) {
+            for (std::size_t q = b; q < i; ++q) out[found++] = {nd.target(k), pk};
+        } else {
+            descend(nd.child[k], us + b, i - b, pk, p, n, has_n, out, found);
+        }
     }
 }
 

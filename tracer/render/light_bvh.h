@@ -38,7 +38,10 @@
 // same arithmetic, bit for bit). Where every child of a node it entered is
 // ruled out (the parent's bounds were looser) the descent ends with no
 // light: the lights' probabilities then sum to 1 minus that dead-end mass,
-// which costs samples but no bias.
+// which costs samples but no bias. sample_stratified() draws N samples at
+// once for numbers (j + xi) / N: the integrator's `--light-samples N` are
+// stratified so (unbiased, and lower variance than N independent draws), and
+// the samples that pass through a node share its evaluation.
 //
 // Build: lights sorted by Morton code and cut into clusters of at most 16
 // along the code's bits (in parallel); binned surface-area-orientation
@@ -129,6 +132,13 @@ public:
     /// One light for the shading point p with shading normal n, u in [0,1);
     /// none when no light can light p.
     std::optional<LightChoice> sample(glm::vec3 p, glm::vec3 n, float u) const;
+    /// count stratified samples at once: sample(p, n, u_j) for u_j = (j +
+    /// xi) / count, j = 0..count-1, written to out in order of j (a sample
+    /// that finds no light writes nothing); returns how many it wrote.
+    /// The same choices and probabilities as count calls of sample(), bit
+    /// for bit, but a node the samples share is evaluated once. us: room
+    /// for count numbers.
+    std::size_t sample_stratified(glm::vec3 p, glm::vec3 n, float xi, std::size_t count, float* us, LightChoice* out) const;
     /// The probability sample() gives light at p (0 for a light left out).
     float pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const;
 
@@ -144,13 +154,20 @@ public:
     std::size_t nodes() const { return node_count_; }
     int depth() const { return depth_; }  ///< levels of nodes from the root to the deepest leaf
     std::size_t memory_bytes() const;
+    /// The tree's build (sort, clusters, nodes), as the HBIG's structure time.
     double build_ms() const { return build_ms_; }
+    /// What comes before it, as a LightSet's preparation: the shading
+    /// records and which lights can light anything.
+    double prepare_ms() const { return prepare_ms_; }
     /// Its build time and memory, as a lookup's (the CPU builds it).
     LookupStats stats() const;
     /// The nodes, root at 0 (none without lights).
     std::span<const LightNode> node_array() const { return {nodes_.data(), node_count_}; }
 
 private:
+    void descend(std::uint32_t node, float* us, std::size_t m, float pmf, glm::vec3 p, glm::vec3 n, bool has_n, LightChoice* out,
+                 std::size_t& found) const;
+
     PodBuffer<ShadingLight> shading_;
     PodBuffer<LightNode> nodes_;
     PodBuffer<std::uint32_t> parent_;  ///< per node: parent node << 3 | lane (the root's: kEmpty)
@@ -158,6 +175,7 @@ private:
     std::size_t node_count_ = 0;
     std::size_t culled_ = 0;
     int depth_ = 0;
+    double prepare_ms_ = 0;
     double build_ms_ = 0;
 };
 

@@ -74,6 +74,7 @@ EntryReport report(const LightBvh& bvh)
     r.strategy = kLightBvhName;
     r.entries = bvh.lights();
     r.culled = bvh.culled();
+    r.prepare_ms = bvh.prepare_ms();
     r.structure_ms = bvh.build_ms();
     r.stats = bvh.stats();
     return r;

@@ -195,6 +195,21 @@ int run_sampling(SamplingOptions o)
                     }
                 const double samples = double(rounds) * double(hits.p.size());
                 const double sample_ns = samples > 0 ? clock.ms() * 1e6 / samples : 0.0;
+                // As the integrator draws 16: stratified, one shared descent.
+                constexpr std::size_t kStrata = 16;
+                std::vector<float> us(kStrata);
+                std::vector<LightChoice> choices(kStrata);
+                std::size_t chosen16 = 0;
+                const int rounds16 = std::max(1, rounds / int(kStrata));
+                const Stopwatch clock16;
+                for (int r = 0; r < rounds16; ++r)
+                    for (std::size_t i = 0; i < hits.p.size(); ++i) {
+                        u += 0.6180339887498949;
+                        u -= std::floor(u);
+                        chosen16 += bvh->sample_stratified(hits.p[i], hits.n[i], float(u), kStrata, us.data(), choices.data());
+                    }
+                const double samples16 = double(rounds16) * double(hits.p.size()) * double(kStrata);
+                const double sample16_ns = samples16 > 0 ? clock16.ms() * 1e6 / samples16 : 0.0;
                 // HBIG: the in-range query at the same points.
                 Strategies st = strategies(o);
                 LookupChoice choice;
@@ -223,14 +238,17 @@ int run_sampling(SamplingOptions o)
                                       {"light_bvh_depth", bvh->depth()},
                                       {"light_bvh_bytes", bvh->memory_bytes()},
                                       {"light_bvh_sample_ns", sample_ns},
+                                      {"light_bvh_sample_ns_of_16", sample16_ns},
+                                      {"light_bvh_prepare_ms", bvh->prepare_ms()},
                                       {"hbig_build_ms", hbig_build},
                                       {"hbig_in_range_query_ns", query_ns},
                                       {"points", hits.p.size()},
                                       {"drawn_fraction", samples > 0 ? double(chosen) / samples : 0.0},
+                                      {"drawn_fraction_of_16", samples16 > 0 ? double(chosen16) / samples16 : 0.0},
                                       {"hbig_in_range_per_point", samples > 0 ? double(found) / samples : 0.0}});
                 std::cout << std::fixed << std::setprecision(2) << "  light BVH build " << median(one) << " ms (1 thread), "
                           << median(all) << " ms (" << o.threads() << "), sample " << std::setprecision(0) << sample_ns
-                          << " ns; HBIG build " << std::setprecision(2) << hbig_build << " ms, in-range query "
+                          << " ns (" << sample16_ns << " ns each of 16 at once); HBIG build " << std::setprecision(2) << hbig_build << " ms, in-range query "
                           << std::setprecision(0) << query_ns << " ns\n";
             }
 
