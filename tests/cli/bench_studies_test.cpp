@@ -103,8 +103,8 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     const auto dir = scratch_dir("bench_sampling");
     const nlohmann::json j = run_study("sampling", dir);
     // --quick: 512 lights, ranged (hbig all, one, bvh 1 and 4) and unranged
-    // (three cutoffs, one, bvh 1 and 4), 1 and 2 spp.
-    ASSERT_EQ(j["rows"].size(), (4u + 6u) * 2u);
+    // (three cutoffs, one, bvh 1 and 4, hybrid 4), 1 and 2 spp.
+    ASSERT_EQ(j["rows"].size(), (4u + 7u) * 2u);
     for (const auto& row : j["rows"]) {
         EXPECT_GT(row["relative_rmse"].get<double>(), 0.0) << row.dump();
         EXPECT_LT(row["relative_rmse"].get<double>(), 10.0) << row.dump();
@@ -128,6 +128,7 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     EXPECT_GT(bias["hbig all, cutoff x4"], bias["hbig all, cutoff x0.25"]);
     ASSERT_EQ(j["headline"].size(), 2u);
     EXPECT_TRUE(j["headline"][1].contains("default_cutoff_bias"));
+    EXPECT_EQ(j["headline"][1]["hybrid_method"], "hybrid 4");
     EXPECT_TRUE(std::filesystem::exists(dir / "sampling_512_ranged.png") || std::system("command -v gnuplot >/dev/null") != 0);
 }
 

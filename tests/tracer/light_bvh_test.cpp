@@ -628,6 +628,55 @@ TEST(LightBvhRender, RangedLightsMatchAllLightsInRange)
     EXPECT_LT(rmse(img, reference), 0.1 * mean_red(reference));
 }
 
+TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
+{
+    // hybrid: the lights in range exactly (no window), the BVH's draws for
+    // the rest. Unranged lights: the no-cutoff reference's mean, an error
+    // that falls with the draws, below bvh's at the same draws (the near
+    // lights carry no noise). Ranged lights: every light that reaches a
+    // point is in range, so hybrid is all (the draws add nothing).
+    const auto dir = fresh_dir();
+    const auto scene = lit_plane(dir, 600);
+    RenderRequest r;
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 1;
+    r.settings.jitter = false;
+    r.settings.integrator.max_depth = 0;
+    r.cutoff = 0.0f;
+    r.strategy = "hbig";
+    const RenderImage reference = render_file(scene, r);
+    r.cutoff = 5.0f / 256.0f;
+    std::vector<double> errors;
+    for (int n : {4, 16}) {
+        r.settings.integrator.light_samples = n;
+        r.settings.integrator.light_sampling = LightSampling::Hybrid;
+        const RenderImage hybrid = render_file(scene, r);
+        r.settings.integrator.light_sampling = LightSampling::Bvh;
+        const RenderImage bvh = render_file(scene, r);
+        errors.push_back(rmse(hybrid, reference));
+        std::cout << n << " draws: hybrid RMSE " << errors.back() << ", bvh " << rmse(bvh, reference) << "\n";
+        EXPECT_NEAR(mean_red(hybrid), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " draws";
+        EXPECT_LT(errors.back(), rmse(bvh, reference)) << n << " draws";
+    }
+    EXPECT_LT(errors[1], 0.6 * errors[0]);
+
+    tinygltf::Model model = load_gltf_model(kCornell);
+    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
+    write_gltf_model(model, dir / "ranged.glb");
+    RenderRequest q;
+    q.settings.width = q.settings.height = 24;
+    q.settings.spp = 1;
+    q.settings.integrator.max_depth = 0;
+    q.strategy = "hbig";
+    const RenderImage all = render_file(dir / "ranged.glb", q);
+    q.settings.integrator.light_sampling = LightSampling::Hybrid;
+    q.settings.integrator.light_samples = 4;
+    const RenderImage hybrid = render_file(dir / "ranged.glb", q);
+    ASSERT_EQ(hybrid.rgba.size(), all.rgba.size());
+    for (std::size_t i = 0; i < all.rgba.size(); ++i)
+        ASSERT_NEAR(hybrid.rgba[i], all.rgba[i], 1e-5f * (1.0f + std::fabs(all.rgba[i]))) << "value " << i;
+}
+
 TEST(LightBvhRender, OptionsAreChecked)
 {
     const auto dir = fresh_dir();
@@ -647,6 +696,15 @@ TEST(LightBvhRender, OptionsAreChecked)
               0)
         << err;
     EXPECT_TRUE(std::filesystem::exists(dir / "b.exr"));
+    EXPECT_EQ(run_hbig("render " + kCornell.string() + " -o " + (dir / "c.exr").string() + " --light-sampling hybrid --shade-candidates", &err), 2);
+    EXPECT_NE(err.find("--shade-candidates"), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "c.exr"));
+    EXPECT_EQ(run_hbig("render " + kCornell.string() + " -o " +
+                           (dir / "d.exr").string() + " --res 16x16 --spp 2 --light-sampling hybrid --light-samples 2 --quiet",
+                       &err),
+              0)
+        << err;
+    EXPECT_TRUE(std::filesystem::exists(dir / "d.exr"));
 }
 
 }  // namespace

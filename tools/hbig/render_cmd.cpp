@@ -265,11 +265,12 @@ void add_render_command(CLI::App& app, int& status)
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     r->add_option("--light-sampling", o->light_sampling,
-                  "NEE to every light in range (all), to one chosen among them by its estimated contribution (one), or to one "
-                  "drawn from a light BVH over every light, lights without range not cut off (bvh)")
-        ->check(CLI::IsMember({"all", "one", "bvh"}))
+                  "NEE to every light in range (all), to one chosen among them by its estimated contribution (one), to one "
+                  "drawn from a light BVH over every light, lights without range not cut off (bvh), or to every light in range "
+                  "plus draws from the light BVH for the lights beyond (hybrid)")
+        ->check(CLI::IsMember({"all", "one", "bvh", "hybrid"}))
         ->capture_default_str();
-    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point by --light-sampling one and bvh")
+    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point by --light-sampling one, bvh and hybrid")
         ->check(CLI::Range(1, 65536))
         ->capture_default_str();
     r->add_option("--env", o->env,

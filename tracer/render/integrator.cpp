@@ -94,12 +94,18 @@ glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo,
 
 std::string_view light_sampling_name(LightSampling s)
 {
-    return s == LightSampling::One ? "one" : s == LightSampling::Bvh ? "bvh" : "all";
+    switch (s) {
+    case LightSampling::One: return "one";
+    case LightSampling::Bvh: return "bvh";
+    case LightSampling::Hybrid: return "hybrid";
+    case LightSampling::All: break;
+    }
+    return "all";
 }
 
 std::optional<LightSampling> parse_light_sampling(std::string_view name)
 {
-    for (LightSampling s : {LightSampling::All, LightSampling::One, LightSampling::Bvh})
+    for (LightSampling s : {LightSampling::All, LightSampling::One, LightSampling::Bvh, LightSampling::Hybrid})
         if (light_sampling_name(s) == name) return s;
     return std::nullopt;
 }
@@ -229,6 +235,48 @@ glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const Metal
     return sum / float(settings_.light_samples);
 }
 
+glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng,
+                                   PathScratch& scratch, PathCounters& counters) const
+{
+    // Near: every light in range, with its own falloff (the BVH's record:
+    // range or none), not the cutoff's window.
+    const LightBvh& bvh = *lookups_.light_bvh;
+    glm::vec3 near(0.0f);
+    for (std::uint32_t i : scratch.in_range) {
+        const ShadingLight& l = bvh.shading(i);
+        const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
+        if (!(weight(c) > 0.0f)) continue;
+        if (settings_.shadows) {
+            ++counters.shadow_rays;
+            if (!visible(hit, l.position, shadow_key(rng, i))) continue;
+        }
+        near += c;
+    }
+    // Far: the BVH's stratified draws, those in range dropped (counted above).
+    const std::size_t count = std::size_t(settings_.light_samples);
+    scratch.strata.resize(count);
+    scratch.light_choices.resize(count);
+    const std::size_t found = bvh.sample_stratified(hit.p, hit.ns, rng.uniform(), count, scratch.strata.data(), scratch.light_choices.data());
+    glm::vec3 far(0.0f), last(0.0f);
+    for (std::size_t j = 0; j < found; ++j) {
+        const LightChoice& choice = scratch.light_choices[j];
+        if (j == 0 || choice.light != scratch.light_choices[j - 1].light) {
+            last = glm::vec3(0.0f);
+            if (!std::binary_search(scratch.in_range.begin(), scratch.in_range.end(), choice.light)) {
+                const ShadingLight& l = bvh.shading(choice.light);
+                last = unshadowed(l, hit, wo, bsdf);
+                if (weight(last) > 0.0f && settings_.shadows) {
+                    ++counters.shadow_rays;
+                    if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
+                }
+                if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
+            }
+        }
+        far += last / choice.pmf;
+    }
+    return near + far / float(settings_.light_samples);
+}
+
 PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
                              std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const
 {
@@ -261,8 +309,9 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
                                                                     : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
-        glm::vec3 direct = lookups_.light_bvh ? bvh_light(hit, wo, bsdf, rng, scratch, counters)
-                                              : direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
+        glm::vec3 direct = settings_.light_sampling == LightSampling::Hybrid ? hybrid_light(hit, wo, bsdf, rng, scratch, counters)
+                           : lookups_.light_bvh                               ? bvh_light(hit, wo, bsdf, rng, scratch, counters)
+                                                                              : direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
         glm::vec3 sun(0.0f), env(0.0f);
         if (!scene_.directional_lights.empty() || lookups_.environment)
             infinite_lights(hit, wo, bsdf, rng, depth < settings_.max_depth, counters, sun, env);

@@ -35,8 +35,13 @@
 
 namespace hbig {
 
-enum class LightSampling { All, One, Bvh };
-/// "all", "one", "bvh" (--light-sampling).
+/// Hybrid: every light the lookup finds in range exactly, as All but
+/// without the cutoff's window (the light's own falloff), plus
+/// light_samples drawn from the light BVH for the lights beyond it (a draw
+/// of a light in range adds nothing: it was counted); unbiased for lights
+/// without range.
+enum class LightSampling { All, One, Bvh, Hybrid };
+/// "all", "one", "bvh", "hybrid" (--light-sampling).
 std::string_view light_sampling_name(LightSampling s);
 /// The mode a --light-sampling name gives; none for an unknown name.
 std::optional<LightSampling> parse_light_sampling(std::string_view name);
@@ -117,6 +122,10 @@ private:
     /// NEE at a hit to settings_.light_samples lights drawn from the light BVH.
     glm::vec3 bvh_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, PathScratch& scratch,
                         PathCounters& counters) const;
+    /// NEE at a hit as LightSampling::Hybrid: scratch.in_range (ascending)
+    /// exactly, the BVH's draws beyond it.
+    glm::vec3 hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
+                           PathScratch& scratch, PathCounters& counters) const;
     /// NEE at a hit to the directional lights (into sun) and the environment
     /// (into env); mis: weight the environment's sample against BSDF sampling.
     void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,

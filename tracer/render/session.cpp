@@ -132,6 +132,8 @@ void validate(const RenderJob& job)
                     ": --light-sampling all samples every light in range once (use one or bvh)");
     if (in.shade_candidates && in.light_sampling == LightSampling::Bvh)
         throw Error("--shade-candidates: --light-sampling bvh draws lights from its tree and has no lookup candidates to shade");
+    if (in.shade_candidates && in.light_sampling == LightSampling::Hybrid)
+        throw Error("--shade-candidates: --light-sampling hybrid needs the lights in range exactly (its draws beyond them skip them)");
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
     const EnvironmentChoice& env = job.environment;
     if (!env.file.empty() && env.color) throw Error("--env and --env-color: give one environment, not both");
@@ -169,10 +171,8 @@ EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsig
     options.hbig.threads = threads;
     EntrySets sets;
     Stopwatch clock;
-    if (sampling == LightSampling::Bvh)
-        sets.light_bvh = std::make_unique<LightBvh>(scene, threads);
-    else
-        sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
+    if (sampling == LightSampling::Bvh || sampling == LightSampling::Hybrid) sets.light_bvh = std::make_unique<LightBvh>(scene, threads);
+    if (sampling != LightSampling::Bvh) sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
     sets.lights_ms = clock.ms();
     clock.restart();
     if (!choice.decals.empty()) sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
@@ -243,7 +243,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
     if (sets.lights) r.lights = report(sets.lights->entries(), job.lookups.lights, sets.lights->entries().prepare_ms());
-    if (sets.light_bvh) r.lights = report(*sets.light_bvh);
+    if (sets.light_bvh && !sets.lights) r.lights = report(*sets.light_bvh);  // hybrid reports its lookup (times.lights holds both builds)
     if (sets.decals) r.decals = report(sets.decals->entries(), job.lookups.decals, sets.decals->prepare_ms());
 
     RenderSettings settings;

@@ -14,13 +14,15 @@
 //     their mean against the truth is RMSE(A, B) / 2);
 //   - curves of relative RMSE (RMSE over the reference's mean) against render
 //     time for HBIG `all` (unranged: the default cutoff, 4x and 1/4 of it),
-//     HBIG `one`, and `bvh` at 1, 2, 4, 8, 16 light samples, each at
+//     HBIG `one`, `bvh` at 1, 2, 4, 8, 16 light samples and (unranged)
+//     `hybrid` at 1, 4, 16 (the lights in range exactly, the BVH's draws
+//     for the rest), each at
 //     1, 2, 4, 8, 16 spp; each method's error^2 = bias^2 + variance / spp
 //     fitted over its spp (the reference's own noise taken out of the bias);
 //   - the time HBIG `all` needs to reach the error `bvh` with 16 samples has
 //     at its most spp, over that time; unranged, the default cutoff's bias
 //     and the cutoff at which HBIG's bias equals bvh 16's error at the same
-//     render time.
+//     render time, and the time `hybrid` 16 needs to reach that error.
 // Writes PREFIX.csv, PREFIX.json (sections "structures", "fits",
 // "headline") and one PREFIX_<lights>[_ranged].png per scene.
 #include "bench/frames.h"
@@ -162,6 +164,7 @@ int run_sampling(SamplingOptions o)
     const std::vector<int> spps = o.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 4, 8, 16};
     const std::vector<int> bvh_samples = o.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 2, 4, 8, 16};
     const int top_samples = bvh_samples.back();
+    const std::vector<int> hybrid_samples = o.quick ? std::vector<int>{4} : std::vector<int>{1, 4, 16};
     std::cout << "hbig bench sampling: " << machine << ", " << o.threads() << " threads, " << frame_name(frame) << "\n";
     Table table({"machine", "threads", "lights", "ranged", "strategy", "builder", "resolution", "method", "cutoff", "light_samples",
                  "spp", "build_ms", "render_ms", "shadow_rays_per_point", "relative_rmse"});
@@ -289,6 +292,9 @@ int run_sampling(SamplingOptions o)
             }
             methods.push_back({"hbig one", LightSampling::One, 1, 1.0f});
             for (int n : bvh_samples) methods.push_back({"bvh " + std::to_string(n), LightSampling::Bvh, n, 1.0f});
+            // Without range: HBIG's lights in range exactly, the BVH for the rest (unbiased).
+            if (!ranged)
+                for (int n : hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), LightSampling::Hybrid, n, 1.0f});
 
             Curves curves;
             std::map<std::string, Curve> by_time;
@@ -364,6 +370,18 @@ int run_sampling(SamplingOptions o)
                         crossing = std::exp(cut[i - 1].first + f * (cut[i].first - cut[i - 1].first));
                     }
                 h["default_cutoff_bias"] = method_fit["hbig all, cutoff x1"].bias;
+                // The hybrid with as many draws as the BVH's best: its time to that error.
+                const std::string hybrid = "hybrid " + std::to_string(hybrid_samples.back());
+                const double t_hybrid = time_to_reach(by_time[hybrid], target);
+                h["hybrid_method"] = hybrid;
+                h["hybrid_ms"] = std::isnan(t_hybrid) ? nlohmann::json(nullptr) : nlohmann::json(t_hybrid);
+                h["hybrid_over_bvh_time"] = std::isnan(t_hybrid) ? nlohmann::json(nullptr) : nlohmann::json(t_hybrid / top_time[top]);
+                std::cout << "  " << hybrid << " reaches it ";
+                if (std::isnan(t_hybrid))
+                    std::cout << "not within its curve\n";
+                else
+                    std::cout << "in " << std::setprecision(0) << t_hybrid << " ms: " << std::setprecision(2) << t_hybrid / top_time[top]
+                              << "x the time\n";
                 h["equal_cutoff_scale"] = std::isnan(crossing) ? nlohmann::json(nullptr) : nlohmann::json(crossing);
                 std::cout << "  the default cutoff's bias: " << std::setprecision(4) << method_fit["hbig all, cutoff x1"].bias
                           << " relative; HBIG's bias equals " << top << "'s error at equal time at cutoff ";
