@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reruns every `hbig bench` study at its default size with 2 threads and
 # writes the tables, JSON and plots that docs/benchmarks.md shows into
-# docs/benchmarks/ (about 40 minutes on 2 cores, 25 of them `sampling`'s
+# docs/benchmarks/ (about 25 minutes on 2 cores, 7 of them `sampling`'s
 # converged references; run it on a quiet machine,
 # the ratios are measured side by side but noise still shows).
 #

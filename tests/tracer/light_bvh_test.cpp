@@ -563,6 +563,19 @@ std::filesystem::path lit_plane(const std::filesystem::path& dir, int n)
     return dir / "lit_plane.glb";
 }
 
+/// 32 x 32 at the pixel centres, direct light only, no cutoff, hbig.
+RenderRequest plane_request()
+{
+    RenderRequest r;
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 1;
+    r.settings.jitter = false;
+    r.settings.integrator.max_depth = 0;
+    r.cutoff = 0.0f;
+    r.strategy = "hbig";
+    return r;
+}
+
 TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
 {
     // The reference is every light at every point with no cutoff
@@ -572,13 +585,7 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
     // far below the default cutoff's bias.
     const auto dir = fresh_dir();
     const auto scene = lit_plane(dir, 600);
-    RenderRequest r;
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
-    r.cutoff = 0.0f;
-    r.strategy = "hbig";
+    RenderRequest r = plane_request();
     const RenderImage reference = render_file(scene, r);
     r.cutoff = 5.0f / 256.0f;
     const RenderImage cut = render_file(scene, r);
@@ -637,13 +644,7 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
     // point is in range, so hybrid is all (the draws add nothing).
     const auto dir = fresh_dir();
     const auto scene = lit_plane(dir, 600);
-    RenderRequest r;
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
-    r.cutoff = 0.0f;
-    r.strategy = "hbig";
+    RenderRequest r = plane_request();
     const RenderImage reference = render_file(scene, r);
     r.cutoff = 5.0f / 256.0f;
     std::vector<double> errors;

@@ -209,7 +209,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
 }
 
 glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng, PathScratch& scratch,
-                                PathCounters& counters) const
+                                PathCounters& counters, std::span<const std::uint32_t> skip) const
 {
     // The samples stratify one random number over [0, 1): unbiased, and
     // their descents share the nodes they pass through.
@@ -222,13 +222,16 @@ glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const Metal
     for (std::size_t j = 0; j < found; ++j) {
         const LightChoice& choice = scratch.light_choices[j];
         if (j == 0 || choice.light != scratch.light_choices[j - 1].light) {
-            const ShadingLight& l = bvh.shading(choice.light);
-            last = unshadowed(l, hit, wo, bsdf);
-            if (weight(last) > 0.0f && settings_.shadows) {
-                ++counters.shadow_rays;
-                if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
+            last = glm::vec3(0.0f);
+            if (!std::binary_search(skip.begin(), skip.end(), choice.light)) {
+                const ShadingLight& l = bvh.shading(choice.light);
+                last = unshadowed(l, hit, wo, bsdf);
+                if (weight(last) > 0.0f && settings_.shadows) {
+                    ++counters.shadow_rays;
+                    if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
+                }
+                if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
             }
-            if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
         }
         sum += last / choice.pmf;  // one light, one path: the same pmf
     }
@@ -252,29 +255,8 @@ glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         }
         near += c;
     }
-    // Far: the BVH's stratified draws, those in range dropped (counted above).
-    const std::size_t count = std::size_t(settings_.light_samples);
-    scratch.strata.resize(count);
-    scratch.light_choices.resize(count);
-    const std::size_t found = bvh.sample_stratified(hit.p, hit.ns, rng.uniform(), count, scratch.strata.data(), scratch.light_choices.data());
-    glm::vec3 far(0.0f), last(0.0f);
-    for (std::size_t j = 0; j < found; ++j) {
-        const LightChoice& choice = scratch.light_choices[j];
-        if (j == 0 || choice.light != scratch.light_choices[j - 1].light) {
-            last = glm::vec3(0.0f);
-            if (!std::binary_search(scratch.in_range.begin(), scratch.in_range.end(), choice.light)) {
-                const ShadingLight& l = bvh.shading(choice.light);
-                last = unshadowed(l, hit, wo, bsdf);
-                if (weight(last) > 0.0f && settings_.shadows) {
-                    ++counters.shadow_rays;
-                    if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
-                }
-                if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
-            }
-        }
-        far += last / choice.pmf;
-    }
-    return near + far / float(settings_.light_samples);
+    // Far: the BVH's draws, those in range dropped (counted above).
+    return near + bvh_light(hit, wo, bsdf, rng, scratch, counters, scratch.in_range);
 }
 
 PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
@@ -310,7 +292,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
         glm::vec3 direct = settings_.light_sampling == LightSampling::Hybrid ? hybrid_light(hit, wo, bsdf, rng, scratch, counters)
-                           : lookups_.light_bvh                               ? bvh_light(hit, wo, bsdf, rng, scratch, counters)
+                           : lookups_.light_bvh                               ? bvh_light(hit, wo, bsdf, rng, scratch, counters, {})
                                                                               : direct_light(hit, wo, bsdf, rng, scratch, counters, in_range);
         glm::vec3 sun(0.0f), env(0.0f);
         if (!scene_.directional_lights.empty() || lookups_.environment)

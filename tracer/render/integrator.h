@@ -30,6 +30,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -119,9 +120,10 @@ private:
     /// the list holds every candidate).
     glm::vec3 direct_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
                            PathScratch& scratch, PathCounters& counters, std::uint32_t& in_range) const;
-    /// NEE at a hit to settings_.light_samples lights drawn from the light BVH.
+    /// NEE at a hit to settings_.light_samples lights drawn from the light
+    /// BVH; a draw of a light in skip (ascending) adds nothing.
     glm::vec3 bvh_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, PathScratch& scratch,
-                        PathCounters& counters) const;
+                        PathCounters& counters, std::span<const std::uint32_t> skip) const;
     /// NEE at a hit as LightSampling::Hybrid: scratch.in_range (ascending)
     /// exactly, the BVH's draws beyond it.
     glm::vec3 hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng,
