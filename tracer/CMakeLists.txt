@@ -6,10 +6,12 @@
 #
 # Dependencies: Embree 3, TBB, tinygltf (Debian ships it as a shared
 # library), OpenImageIO through pkg-config (DESIGN.md §10: Debian's CMake
-# target is broken), glm, nlohmann-json, and stb's folder for tinygltf.
+# target is broken), glm, nlohmann-json, simdjson (the glTF document's one
+# parse, scene/gltf_nodes.h), and stb's folder for tinygltf.
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(simdjson REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
@@ -23,7 +25,7 @@ add_library(hbig_tracer STATIC
   scene/gltf_accessor.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
-  scene/gltf_material_json.cpp
+  scene/gltf_nodes.cpp
   scene/gltf_schema.cpp
   scene/gltf_validate.cpp
   scene/light.cpp
@@ -54,4 +56,4 @@ target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/i
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer
   PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json
-  PRIVATE hbig_options ${STB_LIBRARY})
+  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson)

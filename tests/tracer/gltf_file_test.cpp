@@ -1,4 +1,6 @@
-// The glTF file layer (scene/gltf_file.cpp, scene/gltf_schema.cpp): the
+// The glTF file layer (scene/gltf_file.cpp, scene/gltf_schema.cpp,
+// scene/gltf_nodes.cpp): nodes, scenes and lights read from the one parse
+// equal what tinygltf reads from the whole file; the
 // validator-verdict set in gltf_schema/ (what the glTF 2.0 schema forbids is
 // refused with exit 2 and one message naming the file and glTF path, valid
 // files render), and the image extensions' fallbacks (EXT_texture_webp,
@@ -6,6 +8,7 @@
 #include "tracer_util.h"
 
 #include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -341,6 +344,127 @@ TEST_F(ImageFallback, DracoOnlyUsedNeedsTheUncompressedFallback)
     EXPECT_NE(err.find(file.string() + ": meshes[0].primitives[0]: compressed with KHR_draco_mesh_compression"), std::string::npos) << err;
     EXPECT_NE(err.find("attributes.POSITION (accessors[0]) has no uncompressed data"), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+// --- nodes, scenes and lights from the one parse (scene/gltf_nodes.h) --------
+
+/// The triangle of the verdict set with nodes, lights and scenes that use
+/// every field tinygltf reads, in every JSON type, and root extras that
+/// grow when written back (1e5 is written 100000.0) when long.
+std::string every_field_gltf(std::size_t root_extras)
+{
+    std::ifstream in(kCaseDir / "valid_triangle.gltf");
+    json j = json::parse(in);
+    json lights = json::array();
+    lights.push_back({{"type", "point"}, {"name", "p\"\\\u00e9\n"}, {"color", {0.5, 1, 0.25}}, {"intensity", 3}, {"range", 2.5}});
+    lights.push_back({{"type", "spot"},
+                      {"spot", {{"innerConeAngle", 0.1}, {"outerConeAngle", 0.7}, {"extras", {{"k", "v"}}}}},
+                      {"extras", {{"n", nullptr}, {"list", {1, 2.5, "x", true, json::array(), json::object()}}}}});
+    lights.push_back({{"type", "directional"}, {"extensions", {{"EXT_unknown", {{"a", {{"b", -7}}}}}, {"EXT_empty", json::object()}}}});
+    j["extensions"]["KHR_lights_punctual"] = {{"lights", lights}, {"note", "kept"}};
+    json& nodes = j["nodes"];
+    const std::size_t first = nodes.size();
+    nodes.push_back({{"name", "a"}, {"translation", {1, 2, 3}}, {"rotation", {0, 0, 0, 1}}, {"scale", {1, 2, 1}},
+                     {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}, {"children", {first + 1, first + 2}}});
+    nodes.push_back({{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 4, 5, 6, 1}},
+                     {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}, {"extras", "text"}});
+    nodes.push_back({{"extensions", {{"KHR_lights_punctual", {{"light", 2}}}}}, {"extras", {{"big", 4294967296LL}, {"f", 1e-300}}}});
+    nodes.push_back({{"name", "unused"}, {"weights", {0.5, 0.25}}});
+    j["scenes"][0]["nodes"].push_back(first);
+    j["scenes"][0]["name"] = "main";
+    j["scenes"][0]["extras"] = {{"s", 1}};
+    j["scenes"].push_back({{"nodes", {first + 3}}});
+    std::string text = j.dump();
+    std::string extras;
+    for (std::size_t i = 0; i < root_extras; ++i) extras += (i ? ",1e5" : "1e5");
+    text.insert(text.size() - 1, ",\"extras\":[" + extras + "]");
+    return text;
+}
+
+/// The whole file read by tinygltf alone, as before gltf_nodes.
+tinygltf::Model tinygltf_model(const std::string& text)
+{
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    EXPECT_TRUE(loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), "")) << err;
+    return model;
+}
+
+void expect_same_model(const tinygltf::Model& got, const tinygltf::Model& want)
+{
+    ASSERT_EQ(got.nodes.size(), want.nodes.size());
+    for (std::size_t i = 0; i < want.nodes.size(); ++i) EXPECT_TRUE(got.nodes[i] == want.nodes[i]) << "nodes[" << i << "]";
+    ASSERT_EQ(got.lights.size(), want.lights.size());
+    for (std::size_t i = 0; i < want.lights.size(); ++i) EXPECT_TRUE(got.lights[i] == want.lights[i]) << "lights[" << i << "]";
+    ASSERT_EQ(got.scenes.size(), want.scenes.size());
+    for (std::size_t i = 0; i < want.scenes.size(); ++i) EXPECT_TRUE(got.scenes[i] == want.scenes[i]) << "scenes[" << i << "]";
+    EXPECT_TRUE(got.meshes == want.meshes);
+    EXPECT_TRUE(got.accessors == want.accessors);
+    EXPECT_TRUE(got.buffers == want.buffers);
+    EXPECT_TRUE(got.cameras == want.cameras);
+    EXPECT_TRUE(got.extras == want.extras);
+    EXPECT_EQ(got.defaultScene, want.defaultScene);
+    EXPECT_EQ(got.extensionsUsed, want.extensionsUsed);
+    // The root's KHR_lights_punctual keeps all but its lights (in model.lights).
+    ASSERT_TRUE(got.extensions.count("KHR_lights_punctual"));
+    EXPECT_TRUE(got.extensions.at("KHR_lights_punctual").Get("note") == want.extensions.at("KHR_lights_punctual").Get("note"));
+    EXPECT_FALSE(got.extensions.at("KHR_lights_punctual").Has("lights"));
+}
+
+TEST(GltfNodes, NodesScenesAndLightsEqualTinygltfsOwnReadingInGltfAndGlb)
+{
+    const auto dir = fresh_dir();
+    // 0: the JSON tinygltf reads is shorter than the file's (written in
+    // place in the GLB); 4,000: longer (the GLB is copied).
+    for (std::size_t extras : {std::size_t(0), std::size_t(4000)}) {
+        const std::string text = every_field_gltf(extras);
+        const tinygltf::Model want = tinygltf_model(text);
+        ASSERT_EQ(want.nodes.size(), 6u);
+        ASSERT_EQ(want.lights.size(), 3u);
+        write_text(dir / "every.gltf", text);
+        write_bytes(dir / "every.glb", make_glb(text, {}));
+        for (const char* file : {"every.gltf", "every.glb"}) {
+            SCOPED_TRACE(std::string(file) + ", root extras " + std::to_string(extras));
+            expect_same_model(load_gltf_model(dir / file), want);
+        }
+    }
+}
+
+TEST(GltfNodes, ASceneOfManyLightsLoadsEveryLightAtItsNode)
+{
+    std::ifstream in(kCaseDir / "valid_triangle.gltf");
+    json j = json::parse(in);
+    constexpr int kLights = 20000;  // more than one block of the parallel read
+    json lights = json::array();
+    for (int i = 0; i < kLights; ++i) {
+        lights.push_back({{"type", "point"}, {"intensity", 1 + i}});
+        j["nodes"].push_back({{"translation", {i * 0.001, 0.5, -1}}, {"extensions", {{"KHR_lights_punctual", {{"light", kLights - 1 - i}}}}}});
+        j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    }
+    j["extensions"]["KHR_lights_punctual"] = {{"lights", lights}};
+    j["extensionsUsed"] = {"KHR_lights_punctual"};
+    const auto dir = fresh_dir();
+    write_text(dir / "many.gltf", j.dump());
+    const Scene scene = load_scene(dir / "many.gltf");
+    ASSERT_EQ(scene.lights.size(), std::size_t(kLights));
+    for (int i = 0; i < kLights; ++i) {
+        // Node order: node i holds light kLights - 1 - i.
+        EXPECT_FLOAT_EQ(scene.lights[std::size_t(i)].position.x, float(i * 0.001)) << i;
+        EXPECT_FLOAT_EQ(scene.lights[std::size_t(i)].intensity.r, float(kLights - i)) << i;
+    }
+}
+
+TEST(GltfNodes, InvalidJsonNamesTheByte)
+{
+    const auto dir = fresh_dir();
+    write_text(dir / "bad.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [1, 2,, 3]}");
+    try {
+        load_scene(dir / "bad.gltf");
+        ADD_FAILURE() << "loaded";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("bad.gltf: invalid JSON at byte 46"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 // The file side of glTF loading: the GLB container, URIs and tinygltf's
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
+#include "scene/gltf_json.h"
 #include "scene/decal.h"
-#include "scene/gltf_material_json.h"
+#include "scene/gltf_nodes.h"
 #include "scene/gltf_schema.h"
 #include "scene/gltf_validate.h"
 
@@ -18,12 +19,17 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 namespace hbig {
 namespace {
 
 namespace fs = std::filesystem;
+using json::element;
+using json::items;
+using json::member;
 
 constexpr std::uint32_t kGlbMagic = 0x46546C67;     // "glTF"
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;    // "JSON"
@@ -31,33 +37,45 @@ constexpr std::uint32_t kChunkBin = 0x004E4942;     // "BIN\0"
 constexpr std::size_t kGlbHeader = 12, kChunkHeader = 8;
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(1) << 32;  // glTF's own limit
 
-std::string read_bytes(const fs::path& file)
+/// A file's bytes, followed by simdjson's padding (zeros), which the parser
+/// may read past the JSON's end.
+struct FileBytes {
+    std::unique_ptr<char[]> data;
+    std::size_t size = 0;
+    std::string_view view() const { return {data.get(), size}; }
+};
+
+FileBytes read_bytes(const fs::path& file)
 {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) throw SceneError(file.string() + ": no such file");
     const std::uintmax_t size = fs::file_size(file, ec);
     if (ec || size > kMaxFileBytes) throw SceneError(file.string() + ": cannot read (or larger than 4 GiB)");
     std::ifstream in(file, std::ios::binary);
-    std::string bytes(std::size_t(size), '\0');
-    if (!in.read(bytes.data(), std::streamsize(size))) throw SceneError(file.string() + ": cannot read");
-    return bytes;
+    FileBytes b{std::make_unique_for_overwrite<char[]>(std::size_t(size) + simdjson::SIMDJSON_PADDING), std::size_t(size)};
+    std::memset(b.data.get() + b.size, 0, simdjson::SIMDJSON_PADDING);
+    if (!in.read(b.data.get(), std::streamsize(size))) throw SceneError(file.string() + ": cannot read");
+    return b;
 }
 
-std::uint32_t read_u32(const std::string& b, std::size_t at)
+std::uint32_t read_u32(std::string_view b, std::size_t at)
 {
     std::uint32_t v;
     std::memcpy(&v, b.data() + at, 4);
     return v;  // glTF is little-endian, as is every machine this builds on
 }
 
-/// The GLB container's JSON text and BIN chunk size, after checking every length.
+/// The GLB container's JSON text (in the file's bytes), where its chunk
+/// ends (padded to 4 bytes), and the BIN chunk's size, after checking every
+/// length.
 struct GlbChunks {
-    std::string json;
+    std::string_view json;
+    std::size_t json_end = 0;
     std::size_t bin_bytes = 0;
     bool has_bin = false;
 };
 
-GlbChunks parse_glb(const std::string& b, const std::string& name)
+GlbChunks parse_glb(std::string_view b, const std::string& name)
 {
     if (b.size() < kGlbHeader + kChunkHeader)
         throw SceneError(name + ": truncated GLB (" + std::to_string(b.size()) + " bytes, header needs 20)");
@@ -76,6 +94,7 @@ GlbChunks parse_glb(const std::string& b, const std::string& name)
     GlbChunks c;
     c.json = b.substr(kGlbHeader + kChunkHeader, std::size_t(json_len));
     const std::uint64_t next = kGlbHeader + kChunkHeader + ((json_len + 3) & ~std::uint64_t(3));
+    c.json_end = std::size_t(std::min<std::uint64_t>(next, length));
     if (next + kChunkHeader <= length) {
         const std::uint64_t bin_len = read_u32(b, std::size_t(next));
         if (read_u32(b, std::size_t(next + 4)) == kChunkBin) {
@@ -136,13 +155,15 @@ void check_uri(const std::string& uri, const fs::path& base, const std::string& 
     if (!fs::is_regular_file(base / path, ec)) throw SceneError(quoted + ": file not found");
 }
 
-std::uint64_t json_uint(const nlohmann::json& o, const char* key, std::uint64_t fallback, const std::string& where)
+std::uint64_t json_uint(const element& o, const char* key, std::uint64_t fallback, const std::string& where)
 {
-    if (!o.contains(key)) return fallback;
-    const nlohmann::json& v = o[key];
-    if (!v.is_number_unsigned()) throw SceneError(where + "." + key + ": must be a non-negative integer");
-    return v.get<std::uint64_t>();
+    const std::optional<element> v = member(o, key);
+    if (!v) return fallback;
+    if (!v->is_uint64()) throw SceneError(where + "." + key + ": must be a non-negative integer");
+    return v->get_uint64().value_unsafe();
 }
+
+std::string text(const element& e) { return std::string(e.get_string().value_unsafe()); }
 
 /// The image extensions whose images hbig cannot decode: not implemented, but
 /// when only used, a texture falls back to its own source.
@@ -154,17 +175,18 @@ constexpr std::array<std::string_view, 3> kImageExtensions = {"EXT_texture_webp"
 /// extension the renderer does not implement is refused naming it (before
 /// tinygltf or the validation trip over data it cannot read, e.g. Draco); an
 /// unknown used one gets one warning. Both must be arrays of unique strings.
-void check_extensions(const nlohmann::json& j, const std::string& name, std::vector<std::string>* warnings)
+void check_extensions(const element& j, const std::string& name, std::vector<std::string>* warnings)
 {
     const auto names = [&](const char* key) {
         std::vector<std::string> out;
-        if (!j.contains(key)) return out;
-        const nlohmann::json& list = j[key];
-        if (!list.is_array()) throw SceneError(name + ": " + key + ": must be an array of strings");
-        for (std::size_t i = 0; i < list.size(); ++i) {
-            if (!list[i].is_string())
-                throw SceneError(name + ": " + key + "[" + std::to_string(i) + "]: must be a string");
-            out.push_back(list[i].get<std::string>());
+        const std::optional<element> list = member(j, key);
+        if (!list) return out;
+        if (!list->is_array()) throw SceneError(name + ": " + key + ": must be an array of strings");
+        std::size_t i = 0;
+        for (const element e : json::as_array(*list)) {
+            if (!e.is_string()) throw SceneError(name + ": " + key + "[" + std::to_string(i) + "]: must be a string");
+            out.push_back(text(e));
+            ++i;
         }
         return out;
     };
@@ -193,36 +215,36 @@ void check_extensions(const nlohmann::json& j, const std::string& name, std::vec
 /// KHR_draco_mesh_compression used but not required: a primitive it
 /// compresses must carry its uncompressed data too (the extension's fallback),
 /// else it is refused naming the extension rather than the empty accessor.
-void check_draco_fallback(const nlohmann::json& j, const std::string& name)
+void check_draco_fallback(const element& j, const std::string& name)
 {
-    if (!j.contains("meshes") || !j.contains("accessors")) return;
-    const nlohmann::json& accessors = j["accessors"];
-    for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
-        const nlohmann::json& mesh = j["meshes"][m];
-        for (std::size_t p = 0; p < mesh["primitives"].size(); ++p) {
-            const nlohmann::json& prim = mesh["primitives"][p];
-            if (!prim.contains("extensions") || !prim["extensions"].contains("KHR_draco_mesh_compression")) continue;
+    const std::vector<element> accessors = items(j, "accessors"), meshes = items(j, "meshes");
+    for (std::size_t m = 0; m < meshes.size(); ++m) {
+        const std::vector<element> prims = items(meshes[m], "primitives");
+        for (std::size_t p = 0; p < prims.size(); ++p) {
+            const element& prim = prims[p];
+            if (prim["extensions"]["KHR_draco_mesh_compression"].error()) continue;
             const std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-            const auto check = [&](const nlohmann::json& index, const std::string& what) {
-                const std::uint64_t a = index.get<std::uint64_t>();
-                if (a < accessors.size() && !accessors[a].contains("bufferView") && !accessors[a].contains("sparse"))
+            const auto check = [&](const element& index, const std::string& what) {
+                const std::uint64_t a = index.get_uint64().value_unsafe();
+                if (a < accessors.size() && !member(accessors[a], "bufferView") && !member(accessors[a], "sparse"))
                     throw SceneError(name + ": " + where + ": compressed with KHR_draco_mesh_compression, which hbig does not "
                                      "implement, and " + what + " (accessors[" + std::to_string(a) + "]) has no uncompressed data");
             };
-            for (const auto& [key, index] : prim["attributes"].items()) check(index, "attributes." + key);
-            if (prim.contains("indices")) check(prim["indices"], "indices");
+            if (const std::optional<element> attributes = member(prim, "attributes"))
+                for (const auto field : json::as_object(*attributes)) check(field.value, "attributes." + std::string(field.key));
+            if (const std::optional<element> indices = member(prim, "indices")) check(*indices, "indices");
         }
     }
 }
 
 /// Data URIs tinygltf can decode (others make it fail with a vague message).
-void check_image_data_uris(const nlohmann::json& j, const std::string& name)
+void check_image_data_uris(const element& j, const std::string& name)
 {
-    if (!j.contains("images")) return;
-    for (std::size_t i = 0; i < j["images"].size(); ++i) {
-        const nlohmann::json& im = j["images"][i];
-        if (!im.contains("uri")) continue;
-        const std::string uri = im["uri"].get<std::string>();
+    const std::vector<element> images = items(j, "images");
+    for (std::size_t i = 0; i < images.size(); ++i) {
+        const std::optional<element> u = member(images[i], "uri");
+        if (!u) continue;
+        const std::string uri = text(*u);
         if (uri.rfind("data:", 0) != 0) continue;
         const std::string type = uri.substr(5, uri.find_first_of(";,") - 5);
         const auto readable = {"image/png", "image/jpeg", "image/bmp", "image/gif", "application/octet-stream"};
@@ -232,24 +254,22 @@ void check_image_data_uris(const nlohmann::json& j, const std::string& name)
     }
 }
 
-void precheck_json(const nlohmann::json& j, const fs::path& base, const GlbChunks* glb, const std::string& name)
+void precheck_json(const element& j, const fs::path& base, const GlbChunks* glb, const std::string& name)
 {
-    if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
-    const auto array = [&](const char* key) -> const nlohmann::json& {
-        static const nlohmann::json empty = nlohmann::json::array();
-        if (!j.contains(key)) return empty;
-        if (!j[key].is_array()) throw SceneError(name + ": " + key + ": must be an array");
-        return j[key];
+    const auto array = [&](const char* key) {
+        const std::optional<element> a = member(j, key);
+        if (a && !a->is_array()) throw SceneError(name + ": " + key + ": must be an array");
+        return items(j, key);
     };
-    const nlohmann::json& buffers = array("buffers");
+    const std::vector<element> buffers = array("buffers");
     std::vector<std::uint64_t> declared;
     for (std::size_t i = 0; i < buffers.size(); ++i) {
         const std::string where = name + ": buffers[" + std::to_string(i) + "]";
         if (!buffers[i].is_object()) throw SceneError(where + ": must be an object");
         declared.push_back(json_uint(buffers[i], "byteLength", 0, where));
-        if (buffers[i].contains("uri")) {
-            if (!buffers[i]["uri"].is_string()) throw SceneError(where + ".uri: must be a string");
-            check_uri(buffers[i]["uri"].get<std::string>(), base, where + ".uri");
+        if (const std::optional<element> uri = member(buffers[i], "uri")) {
+            if (!uri->is_string()) throw SceneError(where + ".uri: must be a string");
+            check_uri(text(*uri), base, where + ".uri");
         } else if (!glb || i != 0 || !glb->has_bin) {
             throw SceneError(where + ": no uri and no GLB BIN chunk");
         } else if (declared.back() > glb->bin_bytes) {
@@ -257,7 +277,7 @@ void precheck_json(const nlohmann::json& j, const fs::path& base, const GlbChunk
                              std::to_string(glb->bin_bytes) + " bytes)");
         }
     }
-    const nlohmann::json& views = array("bufferViews");
+    const std::vector<element> views = array("bufferViews");
     for (std::size_t i = 0; i < views.size(); ++i) {
         const std::string where = name + ": bufferViews[" + std::to_string(i) + "]";
         if (!views[i].is_object()) throw SceneError(where + ": must be an object");
@@ -269,13 +289,13 @@ void precheck_json(const nlohmann::json& j, const fs::path& base, const GlbChunk
             throw SceneError(where + ": byteOffset " + std::to_string(offset) + " + byteLength " + std::to_string(length) +
                              " exceeds buffers[" + std::to_string(buffer) + "] (" + std::to_string(declared[buffer]) + " bytes)");
     }
-    const nlohmann::json& images = array("images");
+    const std::vector<element> images = array("images");
     for (std::size_t i = 0; i < images.size(); ++i) {
         const std::string where = name + ": images[" + std::to_string(i) + "]";
         if (!images[i].is_object()) throw SceneError(where + ": must be an object");
-        if (images[i].contains("uri")) {
-            if (!images[i]["uri"].is_string()) throw SceneError(where + ".uri: must be a string");
-            check_uri(images[i]["uri"].get<std::string>(), base, where + ".uri");
+        if (const std::optional<element> uri = member(images[i], "uri")) {
+            if (!uri->is_string()) throw SceneError(where + ".uri: must be a string");
+            check_uri(text(*uri), base, where + ".uri");
         } else if (json_uint(images[i], "bufferView", ~std::uint64_t(0), where) >= views.size()) {
             throw SceneError(where + ".bufferView: index out of range");
         }
@@ -358,42 +378,41 @@ struct ImageBudget {
 
 /// Every integer under an "index" key inside v (the textureInfos of a
 /// material, or of an HBIG_decal extension, whatever extension holds them).
-void collect_texture_indices(const nlohmann::json& v, std::vector<std::int64_t>& out)
+void collect_texture_indices(const element& v, std::vector<std::int64_t>& out)
 {
     if (v.is_object()) {
-        for (auto it = v.begin(); it != v.end(); ++it) {
-            if (it.key() == "index" && it.value().is_number_integer()) out.push_back(it.value().get<std::int64_t>());
-            else collect_texture_indices(it.value(), out);
+        for (const auto field : json::as_object(v)) {
+            if (field.key == "index" && field.value.is_int64()) out.push_back(field.value.get_int64().value_unsafe());
+            else collect_texture_indices(field.value, out);
         }
     } else if (v.is_array()) {
-        for (const auto& e : v) collect_texture_indices(e, out);
+        for (const element e : json::as_array(v)) collect_texture_indices(e, out);
     }
 }
 
 /// The images some material or decal reads, through their textures' source
 /// or an image extension's source.
-std::vector<bool> used_images(const nlohmann::json& j)
+std::vector<bool> used_images(const element& j)
 {
-    const auto array = [&](const char* key) { return j.contains(key) && j[key].is_array() ? j[key] : nlohmann::json::array(); };
-    const nlohmann::json images = array("images"), textures = array("textures");
+    const std::vector<element> images = items(j, "images"), textures = items(j, "textures");
     std::vector<std::int64_t> refs;
-    for (const auto& m : array("materials")) collect_texture_indices(m, refs);
-    for (const auto& n : array("nodes"))
-        if (n.is_object() && n.contains("extensions") && n["extensions"].is_object() && n["extensions"].contains(kDecalExtension))
-            collect_texture_indices(n["extensions"][kDecalExtension], refs);
+    for (const element& m : items(j, "materials")) collect_texture_indices(m, refs);
+    if (const std::optional<element> nodes = member(j, "nodes"); nodes && nodes->is_array())
+        for (const element n : json::as_array(*nodes))
+            if (const auto d = n["extensions"][kDecalExtension]; !d.error()) collect_texture_indices(d.value_unsafe(), refs);
     std::vector<bool> used(images.size(), false);
-    const auto mark = [&](const nlohmann::json& t, const char* key) {
-        if (t.is_object() && t.contains(key) && t[key].is_number_integer()) {
-            const std::int64_t i = t[key].get<std::int64_t>();
+    const auto mark = [&](const element& t, const char* key) {
+        if (const std::optional<element> v = member(t, key); v && v->is_int64()) {
+            const std::int64_t i = v->get_int64().value_unsafe();
             if (i >= 0 && std::size_t(i) < used.size()) used[std::size_t(i)] = true;
         }
     };
     for (std::int64_t r : refs) {
         if (r < 0 || std::size_t(r) >= textures.size()) continue;  // refused later, by index
-        const nlohmann::json& t = textures[std::size_t(r)];
+        const element& t = textures[std::size_t(r)];
         mark(t, "source");
-        if (t.is_object() && t.contains("extensions") && t["extensions"].is_object())
-            for (const auto& [name, ext] : t["extensions"].items()) mark(ext, "source");
+        if (const std::optional<element> ext = member(t, "extensions"); ext && ext->is_object())
+            for (const auto field : json::as_object(*ext)) mark(field.value, "source");
     }
     return used;
 }
@@ -448,28 +467,79 @@ std::string one_line(std::string s)
     return s;
 }
 
-/// Refuses JSON nested deeper than kMaxJsonDepth arrays and objects, before
-/// any parser sees it: tinygltf turns `extras` into its Value recursively,
-/// so 20,000 levels overflow the stack. One linear pass that skips strings.
-void check_json_depth(std::string_view json, const std::string& name)
-{
-    constexpr int kMaxJsonDepth = 512;
-    int depth = 0;
-    bool in_string = false;
-    for (std::size_t i = 0; i < json.size(); ++i) {
-        const char c = json[i];
-        if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = false;
-            continue;
-        }
-        if (c == '"') in_string = true;
-        else if (c == '[' || c == '{') {
-            if (++depth > kMaxJsonDepth)
-                throw SceneError(name + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
-                                 std::to_string(i) + ")");
-        } else if (c == ']' || c == '}') --depth;
+/// Arrays and objects nested deeper than this are refused by the parser:
+/// tinygltf turns `extras` into its Value recursively, so 20,000 levels
+/// would overflow the stack.
+constexpr std::size_t kMaxJsonDepth = 512;
+
+/// Reads nothing, to find where a text simdjson refused goes wrong: nlohmann
+/// names the byte, simdjson only what.
+struct ErrorSeeker : nlohmann::json_sax<nlohmann::json> {
+    std::string where;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t byte, const std::string&, const nlohmann::detail::exception& e) override
+    {
+        std::string what = e.what();
+        if (const std::size_t colon = what.find(": "); colon != std::string::npos) what = what.substr(colon + 2);
+        where = "at byte " + std::to_string(byte) + ": " + what;
+        return false;
     }
+};
+
+/// The parsed JSON text of a glTF file, which must be an object.
+element parse_json(simdjson::dom::parser& parser, std::string_view json, const std::string& name)
+{
+    if (const auto e = parser.allocate(json.size(), kMaxJsonDepth); e)
+        throw SceneError(name + ": cannot parse " + std::to_string(json.size()) + " bytes of JSON (" + simdjson::error_message(e) + ")");
+    element doc;
+    if (const auto e = parser.parse(json.data(), json.size(), false).get(doc); e) {
+        if (e == simdjson::DEPTH_ERROR)
+            throw SceneError(name + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+        ErrorSeeker seeker;
+        nlohmann::json::sax_parse(json, &seeker);
+        throw SceneError(name + ": invalid JSON " + (seeker.where.empty() ? std::string() : seeker.where + " ") + "(" +
+                         simdjson::error_message(e) + ")");
+    }
+    if (!doc.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
+    return doc;
+}
+
+/// A GLB whose JSON chunk is json, followed by the file's own BIN chunk: the
+/// header and JSON written just before where the file's JSON chunk ends, in
+/// the file's bytes (json is never longer than the JSON it is made from,
+/// save for numbers written longer; then it is a copy). Returns the GLB's
+/// first byte and size.
+std::pair<const unsigned char*, std::size_t> glb_with_json(FileBytes& bytes, const GlbChunks& glb, std::string json,
+                                                             std::string& copy)
+{
+    json.resize((json.size() + 3) & ~std::size_t(3), ' ');
+    const std::size_t tail = bytes.size - glb.json_end;
+    const auto header = [&](char* at) {
+        const std::uint32_t words[5] = {kGlbMagic, 2, std::uint32_t(kGlbHeader + kChunkHeader + json.size() + tail),
+                                        std::uint32_t(json.size()), kChunkJson};
+        std::memcpy(at, words, sizeof words);
+        std::memcpy(at + kGlbHeader + kChunkHeader, json.data(), json.size());
+    };
+    if (kGlbHeader + kChunkHeader + json.size() <= glb.json_end) {
+        const std::size_t start = glb.json_end - json.size() - kGlbHeader - kChunkHeader;
+        header(bytes.data.get() + start);
+        return {reinterpret_cast<const unsigned char*>(bytes.data.get() + start), bytes.size - start};
+    }
+    copy.resize(kGlbHeader + kChunkHeader + json.size() + tail);
+    header(copy.data());
+    std::memcpy(copy.data() + kGlbHeader + kChunkHeader + json.size(), bytes.data.get() + glb.json_end, tail);
+    return {reinterpret_cast<const unsigned char*>(copy.data()), copy.size()};
 }
 
 }  // namespace
@@ -490,22 +560,22 @@ std::span<const std::string_view> supported_extensions()
 tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* warnings)
 {
     const std::string name = file.string();
-    const std::string bytes = read_bytes(file);
-    const bool binary = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
-    if (!binary && file.extension() == ".glb") parse_glb(bytes, name);  // throws the precise reason
+    FileBytes bytes = read_bytes(file);
+    const bool binary = bytes.size >= 4 && read_u32(bytes.view(), 0) == kGlbMagic;
+    if (!binary && file.extension() == ".glb") parse_glb(bytes.view(), name);  // throws the precise reason
     GlbChunks glb;
-    if (binary) glb = parse_glb(bytes, name);
-    check_json_depth(binary ? std::string_view(glb.json) : std::string_view(bytes), name);
-    const nlohmann::json j = nlohmann::json::parse(binary ? glb.json : bytes, nullptr, false);
-    if (j.is_discarded()) throw SceneError(name + ": invalid JSON");
+    if (binary) glb = parse_glb(bytes.view(), name);
+    // One parse of the JSON (simdjson); the checks read it, and nodes,
+    // scenes and lights go from it into the model (scene/gltf_nodes.h).
+    // tinygltf reads the rest, a document that no longer grows with them.
+    simdjson::dom::parser parser;
+    const element j = parse_json(parser, binary ? glb.json : bytes.view(), name);
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
-    if (!j.is_object()) throw SceneError(name + ": the glTF JSON is not an object");
     check_extensions(j, name, warnings);
     check_gltf_schema(j, name);
     check_draco_fallback(j, name);
     check_image_data_uris(j, name);
     precheck_json(j, base, binary ? &glb : nullptr, name);
-    check_material_json(j, name);
 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;
@@ -520,14 +590,19 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     std::string err, warn;
     bool ok = false;
     try {
-        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                  unsigned(bytes.size()), base.string())
-                    : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base.string());
+        std::string rest = gltf_without_nodes(j), copy;
+        if (binary) {
+            const auto [glb_bytes, glb_size] = glb_with_json(bytes, glb, std::move(rest), copy);
+            ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb_bytes, unsigned(glb_size), base.string());
+        } else {
+            ok = loader.LoadASCIIFromString(&model, &err, &warn, rest.data(), unsigned(rest.size()), base.string());
+        }
     } catch (const std::exception& e) {
         throw SceneError(name + ": " + e.what());
     }
     if (!ok) throw SceneError(name + ": " + one_line(err.empty() ? "glTF could not be loaded" : err));
     if (warnings && !warn.empty()) warnings->push_back(name + ": " + one_line(warn));
+    read_gltf_nodes(j, model);
     validate_gltf_model(model, name);
     return model;
 }

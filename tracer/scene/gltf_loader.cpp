@@ -529,7 +529,7 @@ private:
         mat.emissive_texture = texture_ref(g.emissiveTexture, true, path + ".emissiveTexture");
         mat.normal_texture = texture_ref(g.normalTexture, false, path + ".normalTexture");  // data, not colour
         mat.normal_scale = float(g.normalTexture.scale);
-        // Types were checked on the JSON (gltf_material_json.h); values here.
+        // Types were checked on the JSON (gltf_schema.h); values here.
         if (g.alphaMode == "MASK") mat.alpha_mode = AlphaMode::Mask;
         else if (g.alphaMode == "BLEND") mat.alpha_mode = AlphaMode::Blend;
         else if (g.alphaMode != "OPAQUE") fail(path + ".alphaMode", "must be OPAQUE, MASK or BLEND (is '" + g.alphaMode + "')");

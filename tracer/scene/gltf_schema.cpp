@@ -6,8 +6,12 @@
 
 #include "scene/scene.h"
 
+#include "scene/gltf_json.h"
+
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -18,7 +22,10 @@
 namespace hbig {
 namespace {
 
-using nlohmann::json;
+using simdjson::dom::array;
+using simdjson::dom::element;
+using simdjson::dom::element_type;
+using simdjson::dom::object;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kAnyCount = std::numeric_limits<std::size_t>::max();
@@ -30,6 +37,27 @@ enum class Kind : unsigned char { Any, Object, Array, String, Integer, Number, B
 struct Schema;
 class Checker;
 
+/// Where a value sits in the document: a chain of keys and indices on the
+/// stack, spelled out ("nodes[3].extensions.KHR_lights_punctual") only for
+/// a message.
+struct Path {
+    const Path* parent = nullptr;
+    std::string_view key{};
+    std::size_t index = 0;
+    bool is_index = false;
+
+    Path child(std::string_view k) const { return Path{this, k}; }
+    Path item(std::size_t i) const { return Path{this, {}, i, true}; }
+
+    std::string str() const
+    {
+        std::string s = parent ? parent->str() : std::string();
+        if (is_index) return s + "[" + std::to_string(index) + "]";
+        if (key.empty()) return s;
+        return s.empty() ? std::string(key) : s + "." + std::string(key);
+    }
+};
+
 /// An object's property: its key, its schema, whether it must be present.
 struct Property {
     std::string_view key;
@@ -38,13 +66,14 @@ struct Property {
 };
 
 /// What a table cannot say (one property requiring another, and so on).
-using Rule = void (*)(const json& object, const std::string& path, const Checker& checker);
+using Rule = void (*)(const object& o, const Path& path, const Checker& checker);
 
 struct Schema {
     Kind kind = Kind::Any;
     double min = -kInf, max = kInf;           ///< numbers and integers
     bool min_exclusive = false, max_exclusive = false;
-    std::vector<json> one_of{};               ///< the allowed values (an enum), when not empty
+    std::vector<std::int64_t> int_values{};   ///< integers: the allowed values (an enum), when not empty
+    std::vector<std::string_view> string_values{};  ///< strings: the same
     const Schema* items = nullptr;            ///< arrays
     std::size_t min_items = 0, max_items = kAnyCount;
     bool unique = false;
@@ -76,50 +105,88 @@ const char* kind_text(Kind k)
     return "a value";
 }
 
+bool is_integer(const element& v) { return v.type() == element_type::INT64 || v.type() == element_type::UINT64; }
+
+/// The value of an element known to be a number (integers converted).
+double number(const element& v) { return v.get_double().value_unsafe(); }
+
+/// A key an object holds twice (what the first copy would hide), or null.
+const std::string_view* repeated_key(const object& o, std::vector<std::string_view>& keys)
+{
+    keys.clear();
+    for (const auto field : o) keys.push_back(field.key);
+    if (keys.size() < 2) return nullptr;
+    if (keys.size() <= 16) {
+        for (std::size_t i = 1; i < keys.size(); ++i)
+            for (std::size_t j = 0; j < i; ++j)
+                if (keys[i] == keys[j]) return &keys[i];
+        return nullptr;
+    }
+    std::sort(keys.begin(), keys.end());
+    const auto it = std::adjacent_find(keys.begin(), keys.end());
+    return it == keys.end() ? nullptr : &*it;
+}
+
+std::string twice(std::string_view key)
+{
+    return "has the key \"" + std::string(key) + "\" twice (glTF's JSON keys must be unique)";
+}
+
 class Checker {
 public:
     explicit Checker(const std::string& name) : name_(name) {}
 
-    [[noreturn]] void fail(const std::string& path, const std::string& what) const
+    [[noreturn]] void fail(const Path& path, const std::string& what) const
     {
-        throw SceneError(name_ + ": " + (path.empty() ? std::string("the glTF JSON") : path) + ": " + what);
+        const std::string where = path.str();
+        throw SceneError(name_ + ": " + (where.empty() ? std::string("the glTF JSON") : where) + ": " + what);
     }
 
-    void check(const json& v, const Schema& s, const std::string& path) const
+    void check(const element& v, const Schema& s, const Path& path) const
     {
+        if (s.kind == Kind::Any) return unique_keys(v, path);
         if (!has_kind(v, s.kind)) fail(path, std::string("must be ") + kind_text(s.kind));
-        if (!s.one_of.empty()) enumeration(v, s, path);
-        if (s.kind == Kind::Integer || s.kind == Kind::Number) range(v.get<double>(), s, path);
-        if (s.kind == Kind::Array) array(v, s, path);
-        if (s.kind == Kind::Object) object(v, s, path);
-        if (s.rule) s.rule(v, path, *this);
+        if (!s.int_values.empty() || !s.string_values.empty()) enumeration(v, s, path);
+        if (s.kind == Kind::Integer || s.kind == Kind::Number) range(number(v), s, path);
+        if (s.kind == Kind::Array) check_array(json::as_array(v), s, path);
+        if (s.kind == Kind::Object) check_object(json::as_object(v), s, path);
+        if (s.rule) s.rule(json::as_object(v), path, *this);
     }
 
 private:
-    static bool has_kind(const json& v, Kind k)
+    static bool has_kind(const element& v, Kind k)
     {
         switch (k) {
             case Kind::Any: return true;
             case Kind::Object: return v.is_object();
             case Kind::Array: return v.is_array();
             case Kind::String: return v.is_string();
-            case Kind::Boolean: return v.is_boolean();
-            case Kind::Number: return v.is_number() && std::isfinite(v.get<double>());
-            case Kind::Integer: return v.is_number_integer();  // as the validator, and tinygltf: 2.0 is not an integer
+            case Kind::Boolean: return v.is_bool();
+            case Kind::Number: return v.is_number() && std::isfinite(number(v));
+            case Kind::Integer: return is_integer(v);  // as the validator, and tinygltf: 2.0 is not an integer
         }
         return false;
     }
 
-    void enumeration(const json& v, const Schema& s, const std::string& path) const
+    void enumeration(const element& v, const Schema& s, const Path& path) const
     {
-        for (const json& allowed : s.one_of)
-            if (v == allowed) return;
         std::string list;
-        for (const json& allowed : s.one_of) list += (list.empty() ? "" : ", ") + (allowed.is_string() ? allowed.get<std::string>() : allowed.dump());
-        fail(path, "must be one of " + list + " (is " + v.dump() + ")");
+        if (v.is_int64()) {
+            const std::int64_t x = v.get_int64().value_unsafe();
+            for (std::int64_t allowed : s.int_values)
+                if (x == allowed) return;
+        }
+        if (v.is_string()) {
+            const std::string_view x = v.get_string().value_unsafe();
+            for (std::string_view allowed : s.string_values)
+                if (x == allowed) return;
+        }
+        for (std::int64_t allowed : s.int_values) list += (list.empty() ? "" : ", ") + std::to_string(allowed);
+        for (std::string_view allowed : s.string_values) list += (list.empty() ? "" : ", ") + std::string(allowed);
+        fail(path, "must be one of " + list + " (is " + simdjson::minify(v) + ")");
     }
 
-    void range(double x, const Schema& s, const std::string& path) const
+    void range(double x, const Schema& s, const Path& path) const
     {
         const bool low = s.min_exclusive ? x <= s.min : x < s.min;
         const bool high = s.max_exclusive ? x >= s.max : x > s.max;
@@ -137,58 +204,103 @@ private:
         fail(path, "must be " + want + " (is " + number_text(x) + ")");
     }
 
-    void array(const json& v, const Schema& s, const std::string& path) const
+    void check_array(const array& v, const Schema& s, const Path& path) const
     {
         const std::size_t n = v.size();
         const auto items = [](std::size_t k) { return std::to_string(k) + (k == 1 ? " item" : " items"); };
         if (s.min_items == s.max_items && n != s.min_items) fail(path, "must have " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n < s.min_items) fail(path, "must have at least " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n > s.max_items) fail(path, "must have at most " + items(s.max_items) + " (has " + std::to_string(n) + ")");
-        // Uniqueness by a hash of each item's JSON text: linear, as a
-        // scene's node list can hold every one of 65,536 lights.
-        std::unordered_map<std::string, std::size_t> seen;
-        if (s.unique) seen.reserve(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            if (s.items) check(v[i], *s.items, path + "[" + std::to_string(i) + "]");
+        // Uniqueness hashed (integers by value, anything else by its JSON
+        // text): linear, as a scene's node list can hold a million lights.
+        std::unordered_map<std::int64_t, std::size_t> seen_ints;
+        std::unordered_map<std::string, std::size_t> seen_texts;
+        if (s.unique) seen_ints.reserve(n);
+        std::size_t i = 0;
+        for (const element item : v) {
+            if (s.items) check(item, *s.items, path.item(i));
             if (s.unique) {
-                const auto [it, fresh] = seen.emplace(v[i].dump(), i);
-                if (!fresh)
-                    fail(path, "items must be unique (" + it->first + " is at [" + std::to_string(it->second) + "] and [" +
+                std::size_t first = i;
+                std::string text;
+                if (item.is_int64()) {
+                    first = seen_ints.emplace(item.get_int64().value_unsafe(), i).first->second;
+                    if (first != i) text = std::to_string(item.get_int64().value_unsafe());
+                } else {
+                    const auto it = seen_texts.emplace(simdjson::minify(item), i).first;
+                    first = it->second;
+                    text = it->first;
+                }
+                if (first != i)
+                    fail(path, "items must be unique (" + text + " is at [" + std::to_string(first) + "] and [" +
                                    std::to_string(i) + "])");
             }
+            ++i;
         }
     }
 
-    void object(const json& v, const Schema& s, const std::string& path) const
+    void check_object(const object& v, const Schema& s, const Path& path) const
     {
-        const std::string prefix = path.empty() ? "" : path + ".";
-        for (const Property& p : s.properties) {
-            const auto it = v.find(p.key);
-            if (it == v.end()) {
-                if (p.required) fail(prefix + std::string(p.key), "required but missing");
-                continue;
+        if (const std::string_view* key = repeated_key(v, keys_)) fail(path, twice(*key));
+        std::uint64_t present = 0;  // bit k: properties[k] is there
+        for (const auto field : v) {
+            bool listed = false;
+            for (std::size_t k = 0; k < s.properties.size(); ++k) {
+                const Property& p = s.properties[k];
+                if (p.key != field.key) continue;
+                listed = true;
+                present |= std::uint64_t(1) << k;
+                check(field.value, *p.schema, path.child(p.key));
+                break;
             }
-            check(*it, *p.schema, prefix + std::string(p.key));
+            if (s.values && !listed) check(field.value, *s.values, path.child(field.key));
+            if (field.key == "extensions") extensions(field.value, s, path.child(field.key));
+            else if (!s.values && !listed) unique_keys(field.value, path.child(field.key));  // extras, unknown properties
         }
-        if (s.values)
-            for (const auto& [key, value] : v.items()) {
-                bool listed = false;
-                for (const Property& p : s.properties) listed = listed || p.key == key;
-                if (!listed) check(value, *s.values, prefix + key);
-            }
-        if (const auto it = v.find("extensions"); it != v.end()) {
-            // extension.schema.json: an object of objects, one per extension.
-            const std::string where = prefix + "extensions";
-            if (!it->is_object()) fail(where, "must be an object");
-            for (const auto& [key, value] : it->items())
-                if (!value.is_object()) fail(where + "." + key, "must be an object");
+        for (std::size_t k = 0; k < s.properties.size(); ++k)
+            if (s.properties[k].required && !(present >> k & 1)) fail(path.child(s.properties[k].key), "required but missing");
+    }
+
+    /// extension.schema.json: an object of objects, one per extension.
+    void extensions(const element& v, const Schema& s, const Path& where) const
+    {
+        if (!v.is_object()) fail(where, "must be an object");
+        const object o = json::as_object(v);
+        if (const std::string_view* key = repeated_key(o, keys_))
+            fail(where, twice(*key));
+        for (const auto field : o) {
+            if (!field.value.is_object()) fail(where.child(field.key), "must be an object");
+            bool known = false;
             for (const Property& p : s.extensions)
-                if (const auto e = it->find(p.key); e != it->end()) check(*e, *p.schema, where + "." + std::string(p.key));
+                if (p.key == field.key) {
+                    check(field.value, *p.schema, where.child(p.key));
+                    known = true;
+                }
+            if (!known) unique_keys(field.value, where.child(field.key));
+        }
+    }
+
+    /// glTF 2.0, JSON encoding: "Names (keys) within JSON objects MUST be
+    /// unique", also where no schema looks (extras, unknown extensions).
+    void unique_keys(const element& v, const Path& path) const
+    {
+        if (v.is_array()) {
+            std::size_t i = 0;
+            for (const element item : json::as_array(v)) unique_keys(item, path.item(i++));
+        } else if (v.is_object()) {
+            const object o = json::as_object(v);
+            if (const std::string_view* key = repeated_key(o, keys_))
+                fail(path, twice(*key));
+            for (const auto field : o) unique_keys(field.value, path.child(field.key));
         }
     }
 
     const std::string& name_;
+    mutable std::vector<std::string_view> keys_;  ///< repeated_key's scratch
 };
+
+/// o[key], known to be there.
+element field(const object& o, std::string_view key) { return o.at_key(key).value_unsafe(); }
+bool has(const object& o, std::string_view key) { return !o.at_key(key).error(); }
 
 // --- leaves ------------------------------------------------------------------
 
@@ -218,8 +330,8 @@ const Schema kNumber3 = numbers(3), kNumber16 = numbers(16);
 const Schema kUnit3 = numbers(3, kUnit), kUnit4 = numbers(4, kUnit), kRotation = numbers(4, kRotationComponent);
 const Schema kNonNegative3 = numbers(3, kNonNegative);
 
-Schema integer_enum(std::vector<json> values) { return {.kind = Kind::Integer, .one_of = std::move(values)}; }
-Schema string_enum(std::vector<json> values) { return {.kind = Kind::String, .one_of = std::move(values)}; }
+Schema integer_enum(std::vector<std::int64_t> values) { return {.kind = Kind::Integer, .int_values = std::move(values)}; }
+Schema string_enum(std::vector<std::string_view> values) { return {.kind = Kind::String, .string_values = std::move(values)}; }
 
 // --- textureInfo.schema.json and its material variants ------------------------
 
@@ -267,12 +379,12 @@ const Schema kTexture{.kind = Kind::Object,
                                      {"KHR_texture_basisu", &kImageSource},
                                      {"MSFT_texture_dds", &kImageSource}}};
 
-void image_rule(const json& o, const std::string& path, const Checker& c)
+void image_rule(const object& o, const Path& path, const Checker& c)
 {
-    const bool uri = o.contains("uri"), view = o.contains("bufferView");
+    const bool uri = has(o, "uri"), view = has(o, "bufferView");
     if (uri && view) c.fail(path, "has both uri and bufferView (one of them, not both)");
     if (!uri && !view) c.fail(path, "has neither uri nor bufferView (one of them is required)");
-    if (view && !o.contains("mimeType")) c.fail(path + ".mimeType", "required with bufferView but missing");
+    if (view && !has(o, "mimeType")) c.fail(path.child("mimeType"), "required with bufferView but missing");
 }
 
 const Schema kImage{.kind = Kind::Object,
@@ -341,6 +453,16 @@ const Schema kBuffer{.kind = Kind::Object, .properties = {{"name", &kString}, {"
 // --- node, scene, camera, skin, animation -------------------------------------
 
 const Schema kNodeLight{.kind = Kind::Object, .properties = {{"light", &kId, true}}};
+/// node.schema.json: "A node can have either a matrix or any combination of
+/// translation/rotation/scale (TRS) properties" (the validator's
+/// NODE_MATRIX_TRS; tinygltf would drop the TRS without a word).
+void node_rule(const object& o, const Path& path, const Checker& c)
+{
+    if (!has(o, "matrix")) return;
+    for (const char* key : {"translation", "rotation", "scale"})
+        if (has(o, key)) c.fail(path.child(key), "not allowed with matrix (a node has a matrix or TRS, not both)");
+}
+
 const Schema kNode{.kind = Kind::Object,
                    .properties = {{"name", &kString},
                                   {"camera", &kId},
@@ -352,7 +474,8 @@ const Schema kNode{.kind = Kind::Object,
                                   {"scale", &kNumber3},
                                   {"translation", &kNumber3},
                                   {"weights", &kNumbers}},
-                   .extensions = {{"KHR_lights_punctual", &kNodeLight}}};
+                   .extensions = {{"KHR_lights_punctual", &kNodeLight}},
+                   .rule = &node_rule};
 const Schema kScene{.kind = Kind::Object, .properties = {{"name", &kString}, {"nodes", &kIds}}};
 
 const Schema kOrthographic{.kind = Kind::Object,
@@ -369,12 +492,12 @@ const Schema kPerspective{.kind = Kind::Object,
                                          {"znear", &kPositive, true}}};
 const Schema kCameraType = string_enum({"perspective", "orthographic"});
 
-void camera_rule(const json& o, const std::string& path, const Checker& c)
+void camera_rule(const object& o, const Path& path, const Checker& c)
 {
-    const std::string type = o["type"].get<std::string>();
-    const char* other = type == "perspective" ? "orthographic" : "perspective";
-    if (!o.contains(type)) c.fail(path + "." + type, "required with type \"" + type + "\" but missing");
-    if (o.contains(other)) c.fail(path + "." + other, "not allowed with type \"" + type + "\"");
+    const std::string_view type = field(o, "type").get_string().value_unsafe();
+    const std::string_view other = type == "perspective" ? "orthographic" : "perspective";
+    if (!has(o, type)) c.fail(path.child(type), "required with type \"" + std::string(type) + "\" but missing");
+    if (has(o, other)) c.fail(path.child(other), "not allowed with type \"" + std::string(type) + "\"");
 }
 
 const Schema kCamera{.kind = Kind::Object,
@@ -403,30 +526,39 @@ const Schema kInnerCone{.kind = Kind::Number, .min = 0.0, .max = kHalfPi, .max_e
 const Schema kOuterCone{.kind = Kind::Number, .min = 0.0, .max = kHalfPi, .min_exclusive = true};
 const Schema kSpot{.kind = Kind::Object, .properties = {{"innerConeAngle", &kInnerCone}, {"outerConeAngle", &kOuterCone}}};
 const Schema kLightType = string_enum({"directional", "point", "spot"});
+/// The extension's README: "When a light's type is spot, the spot property
+/// on the light is required."
+void light_rule(const object& o, const Path& path, const Checker& c)
+{
+    if (field(o, "type").get_string().value_unsafe() == "spot" && !has(o, "spot"))
+        c.fail(path.child("spot"), "required with type \"spot\" but missing");
+}
+
 const Schema kLight{.kind = Kind::Object,
                     .properties = {{"name", &kString},
                                    {"color", &kUnit3},
                                    {"intensity", &kNonNegative},
                                    {"type", &kLightType, true},
                                    {"range", &kPositive},
-                                   {"spot", &kSpot}}};
+                                   {"spot", &kSpot}},
+                    .rule = &light_rule};
 const Schema kLights{.kind = Kind::Array, .items = &kLight, .min_items = 1};
 const Schema kLightsPunctual{.kind = Kind::Object, .properties = {{"lights", &kLights, true}}};
 
 // --- asset.schema.json, glTF.schema.json --------------------------------------
 
-void asset_rule(const json& o, const std::string& path, const Checker& c)
+void asset_rule(const object& o, const Path& path, const Checker& c)
 {
     for (const char* key : {"version", "minVersion"}) {
-        if (!o.contains(key)) continue;
-        const std::string v = o[key].get<std::string>();
+        if (!has(o, key)) continue;
+        const std::string v(field(o, key).get_string().value_unsafe());
         const std::size_t dot = v.find('.');
         const auto digits = [](std::string_view s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string_view::npos; };
         if (dot == std::string::npos || !digits(std::string_view(v).substr(0, dot)) || !digits(std::string_view(v).substr(dot + 1)))
-            c.fail(path + "." + key, "must be MAJOR.MINOR (is \"" + v + "\")");
+            c.fail(path.child(key), "must be MAJOR.MINOR (is \"" + v + "\")");
     }
-    const std::string v = o["version"].get<std::string>();
-    if (v.substr(0, v.find('.')) != "2") c.fail(path + ".version", "glTF " + v + " is not glTF 2 (only 2.x is read)");
+    const std::string v(field(o, "version").get_string().value_unsafe());
+    if (v.substr(0, v.find('.')) != "2") c.fail(path.child("version"), "glTF " + v + " is not glTF 2 (only 2.x is read)");
 }
 
 const Schema kAsset{.kind = Kind::Object,
@@ -469,6 +601,6 @@ const Schema kRoot{.kind = Kind::Object,
 
 }  // namespace
 
-void check_gltf_schema(const nlohmann::json& doc, const std::string& name) { Checker(name).check(doc, kRoot, ""); }
+void check_gltf_schema(const element& doc, const std::string& name) { Checker(name).check(doc, kRoot, Path{}); }
 
 }  // namespace hbig

@@ -4,9 +4,11 @@
 // silently replaces a value of the wrong type with its default).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <string>
+
+namespace simdjson::dom {
+class element;
+}
 
 namespace hbig {
 
@@ -15,7 +17,10 @@ namespace hbig {
 /// required properties, enums, numeric ranges, array lengths, unique ids.
 /// Unknown properties are allowed (the validator only warns about them), an
 /// unknown extension's object is not looked into, and index ranges are left
-/// to validate_gltf_model. Throws SceneError "name: glTF path: what".
-void check_gltf_schema(const nlohmann::json& doc, const std::string& name);
+/// to validate_gltf_model. An object the schema describes may not repeat a
+/// key (JSON readers disagree on which one wins). Throws SceneError
+/// "name: glTF path: what"; the path is spelled out only then, so a
+/// document of a million nodes is checked without a string per value.
+void check_gltf_schema(const simdjson::dom::element& doc, const std::string& name);
 
 }  // namespace hbig

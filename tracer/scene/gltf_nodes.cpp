@@ -1,0 +1,233 @@
+#include "scene/gltf_nodes.h"
+
+#include "scene/gltf_json.h"
+#include <tbb/parallel_for.h>
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace hbig {
+namespace {
+
+using simdjson::dom::array;
+using simdjson::dom::element;
+using simdjson::dom::element_type;
+using simdjson::dom::object;
+
+/// tinygltf's ParseJsonAsValue: integers as int (wrapping as its cast
+/// does), null and empty arrays or objects as no value, their entries
+/// dropped.
+tinygltf::Value to_value(const element& e)
+{
+    switch (e.type()) {
+        case element_type::OBJECT: {
+            tinygltf::Value::Object o;
+            for (const auto field : json::as_object(e)) {
+                tinygltf::Value v = to_value(field.value);
+                if (v.Type() != tinygltf::NULL_TYPE) o.emplace(std::string(field.key), std::move(v));
+            }
+            return o.empty() ? tinygltf::Value() : tinygltf::Value(std::move(o));
+        }
+        case element_type::ARRAY: {
+            tinygltf::Value::Array a;
+            const array items = json::as_array(e);
+            a.reserve(items.size());
+            for (const element item : items) {
+                tinygltf::Value v = to_value(item);
+                if (v.Type() != tinygltf::NULL_TYPE) a.push_back(std::move(v));
+            }
+            return a.empty() ? tinygltf::Value() : tinygltf::Value(std::move(a));
+        }
+        case element_type::STRING: return tinygltf::Value(std::string(e.get_string().value_unsafe()));
+        case element_type::BOOL: return tinygltf::Value(e.get_bool().value_unsafe());
+        case element_type::INT64: return tinygltf::Value(static_cast<int>(e.get_int64().value_unsafe()));
+        case element_type::UINT64: return tinygltf::Value(static_cast<int>(static_cast<std::int64_t>(e.get_uint64().value_unsafe())));
+        case element_type::DOUBLE: return tinygltf::Value(e.get_double().value_unsafe());
+        case element_type::NULL_VALUE: break;
+    }
+    return tinygltf::Value();
+}
+
+/// tinygltf's ParseExtensionsProperty: each object-valued member, an empty
+/// one kept as an empty object.
+void read_extensions(const element& e, tinygltf::ExtensionMap& out)
+{
+    if (!e.is_object()) return;
+    for (const auto field : json::as_object(e)) {
+        if (!field.value.is_object()) continue;
+        tinygltf::Value v = to_value(field.value);
+        out[std::string(field.key)] = v.Type() == tinygltf::NULL_TYPE ? tinygltf::Value(tinygltf::Value::Object{}) : std::move(v);
+    }
+}
+
+int to_int(const element& e) { return static_cast<int>(e.get_int64().value_unsafe()); }
+double to_double(const element& e) { return e.get_double().value_unsafe(); }
+
+template <class T, class F>
+void read_array(const element& e, std::vector<T>& out, F item)
+{
+    const array a = json::as_array(e);
+    out.reserve(a.size());
+    for (const element x : a) out.push_back(item(x));
+}
+
+void read_node(const object& o, tinygltf::Node& n)
+{
+    bool matrix = false;
+    std::optional<element> rotation, scale, translation;
+    for (const auto field : o) {
+        const std::string_view k = field.key;
+        const element& v = field.value;
+        if (k == "name") n.name = std::string(v.get_string().value_unsafe());
+        else if (k == "skin") n.skin = to_int(v);
+        else if (k == "camera") n.camera = to_int(v);
+        else if (k == "mesh") n.mesh = to_int(v);
+        else if (k == "matrix") { read_array(v, n.matrix, to_double); matrix = true; }
+        else if (k == "rotation") rotation = v;
+        else if (k == "scale") scale = v;
+        else if (k == "translation") translation = v;
+        else if (k == "children") read_array(v, n.children, to_int);
+        else if (k == "weights") read_array(v, n.weights, to_double);
+        else if (k == "extensions") read_extensions(v, n.extensions);
+        else if (k == "extras") n.extras = to_value(v);
+    }
+    // As tinygltf: a matrix wins over rotation, scale and translation.
+    if (matrix) return;
+    if (rotation) read_array(*rotation, n.rotation, to_double);
+    if (scale) read_array(*scale, n.scale, to_double);
+    if (translation) read_array(*translation, n.translation, to_double);
+}
+
+void read_light(const object& o, tinygltf::Light& l)
+{
+    for (const auto field : o) {
+        const std::string_view k = field.key;
+        const element& v = field.value;
+        if (k == "type") l.type = std::string(v.get_string().value_unsafe());
+        else if (k == "name") l.name = std::string(v.get_string().value_unsafe());
+        else if (k == "color") read_array(v, l.color, to_double);
+        else if (k == "range") l.range = to_double(v);
+        else if (k == "intensity") l.intensity = to_double(v);
+        else if (k == "extensions") read_extensions(v, l.extensions);
+        else if (k == "extras") l.extras = to_value(v);
+    }
+    if (l.type != "spot") return;  // tinygltf reads spot only for a spot light
+    const auto spot = o.at_key("spot");
+    if (spot.error() || !spot.value_unsafe().is_object()) return;
+    for (const auto field : json::as_object(spot.value_unsafe())) {
+        if (field.key == "innerConeAngle") l.spot.innerConeAngle = to_double(field.value);
+        else if (field.key == "outerConeAngle") l.spot.outerConeAngle = to_double(field.value);
+        else if (field.key == "extensions") read_extensions(field.value, l.spot.extensions);
+        else if (field.key == "extras") l.spot.extras = to_value(field.value);
+    }
+}
+
+void read_scene(const object& o, tinygltf::Scene& s)
+{
+    for (const auto field : o) {
+        if (field.key == "nodes") read_array(field.value, s.nodes, to_int);
+        else if (field.key == "name") s.name = std::string(field.value.get_string().value_unsafe());
+        else if (field.key == "extensions") read_extensions(field.value, s.extensions);
+        else if (field.key == "extras") s.extras = to_value(field.value);
+    }
+}
+
+/// The objects of an array, for random access (simdjson's arrays are lists).
+std::vector<object> objects(const simdjson::simdjson_result<element>& e)
+{
+    std::vector<object> out;
+    if (e.error() || !e.value_unsafe().is_array()) return out;
+    const array a = json::as_array(e.value_unsafe());
+    out.reserve(a.size());
+    for (const element x : a)
+        if (x.is_object()) out.push_back(json::as_object(x));
+    return out;
+}
+
+/// out[i] = read(in[i]) over blocks of threads: the objects are independent.
+template <class T, class F>
+void read_all(const std::vector<object>& in, std::vector<T>& out, F read)
+{
+    out.resize(in.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) read(in[i], out[i]);
+    });
+}
+
+simdjson::simdjson_result<element> lights_of(const element& doc)
+{
+    return doc["extensions"]["KHR_lights_punctual"]["lights"];
+}
+
+}  // namespace
+
+void append_json_string(std::string& out, std::string_view s)
+{
+    static constexpr char kHex[] = "0123456789abcdef";
+    out += '"';
+    for (const char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (u < 0x20) {
+            out += "\\u00";
+            out += kHex[u >> 4];
+            out += kHex[u & 15];
+        } else {
+            out += c;
+        }
+    }
+    out += '"';
+}
+
+std::string gltf_without_nodes(const element& doc)
+{
+    std::string out = "{";
+    const auto member = [&](std::string_view key, const std::string& value) {
+        if (out.size() > 1) out += ',';
+        append_json_string(out, key);
+        out += ':';
+        out += value;
+    };
+    for (const auto field : json::as_object(doc)) {
+        if (field.key == "nodes" || field.key == "scenes") continue;
+        if (field.key != "extensions" || !field.value.is_object()) {
+            member(field.key, simdjson::minify(field.value));
+            continue;
+        }
+        std::string extensions = "{";
+        for (const auto ext : json::as_object(field.value)) {
+            std::string value;
+            if (ext.key == "KHR_lights_punctual" && ext.value.is_object()) {
+                value = "{";
+                for (const auto f : json::as_object(ext.value)) {
+                    if (f.key == "lights") continue;
+                    if (value.size() > 1) value += ',';
+                    append_json_string(value, f.key);
+                    value += ':' + simdjson::minify(f.value);
+                }
+                if (value.size() == 1) continue;  // nothing but the lights
+                value += '}';
+            } else {
+                value = simdjson::minify(ext.value);
+            }
+            if (extensions.size() > 1) extensions += ',';
+            append_json_string(extensions, ext.key);
+            extensions += ':' + value;
+        }
+        member(field.key, extensions + "}");
+    }
+    return out + "}";
+}
+
+void read_gltf_nodes(const element& doc, tinygltf::Model& model)
+{
+    read_all(objects(doc["nodes"]), model.nodes, read_node);
+    read_all(objects(lights_of(doc)), model.lights, read_light);
+    read_all(objects(doc["scenes"]), model.scenes, read_scene);
+}
+
+}  // namespace hbig
