@@ -19,6 +19,7 @@ find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
 add_library(hbig_tracer STATIC
   util/atomic_file.cpp
+  util/prefault.cpp
   embree/embree.cpp
   scene/decal.cpp
   scene/decal_gltf.cpp

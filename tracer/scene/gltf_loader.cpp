@@ -520,7 +520,7 @@ private:
         const std::string path = at("materials", i);
         if (auto it = g.extensions.find("KHR_materials_emissive_strength"); it != g.extensions.end())
             mat.emissive *= number(it->second, "emissiveStrength", 1.0, path + ".extensions.KHR_materials_emissive_strength");
-        mat.emissive = clamp_radiance(mat.emissive, path + ".emissiveFactor");
+        mat.emissive = clamp_radiance(mat.emissive, [&](const char* field) { return path + "." + field; }, "emissiveFactor");
         if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end())
             mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, path + ".extensions.KHR_materials_specular"), 0.0f, 1.0f);
         const std::string pbr_path = path + ".pbrMetallicRoughness";
@@ -676,29 +676,32 @@ private:
     void check_light(std::size_t i) const
     {
         const tinygltf::Light& l = m_.lights[i];
-        const std::string path = "extensions.KHR_lights_punctual." + at("lights", i);
-        if (!l.color.empty() && l.color.size() != 3) fail(path + ".color", "must have 3 numbers");
+        // Paths spelled only for a message: a scene may have a million lights.
+        const auto path = [&](const char* field) { return "extensions.KHR_lights_punctual." + at("lights", i) + "." + field; };
+        if (!l.color.empty() && l.color.size() != 3) fail(path("color"), "must have 3 numbers");
         for (double c : l.color)
-            if (!std::isfinite(float(c)) || c < 0) fail(path + ".color", "must be finite and non-negative");
-        if (!std::isfinite(float(l.intensity)) || l.intensity < 0) fail(path + ".intensity", "must be finite and non-negative");
-        if (!std::isfinite(float(l.range)) || l.range < 0) fail(path + ".range", "must be finite and positive");
+            if (!std::isfinite(float(c)) || c < 0) fail(path("color"), "must be finite and non-negative");
+        if (!std::isfinite(float(l.intensity)) || l.intensity < 0) fail(path("intensity"), "must be finite and non-negative");
+        if (!std::isfinite(float(l.range)) || l.range < 0) fail(path("range"), "must be finite and positive");
         if (l.type == "spot") {
             const double in = l.spot.innerConeAngle, out = l.spot.outerConeAngle;
             if (!(in >= 0 && in < out && out <= 1.5707963267948966 + 1e-9))
-                fail(path + ".spot", "need 0 <= innerConeAngle < outerConeAngle <= pi/2");
+                fail(path("spot"), "need 0 <= innerConeAngle < outerConeAngle <= pi/2");
         }
     }
 
     void light(std::size_t node, const tinygltf::Value& ext, const glm::dmat4& world)
     {
-        const std::string path = at("nodes", node) + ".extensions.KHR_lights_punctual";
-        if (!ext.IsObject() || !ext.Has("light") || !ext.Get("light").IsInt()) fail(path, "needs an integer 'light'");
+        const auto where = [&](const char* field = nullptr) {
+            return at("nodes", node) + ".extensions.KHR_lights_punctual" + (field ? std::string(".") + field : std::string());
+        };
+        if (!ext.IsObject() || !ext.Has("light") || !ext.Get("light").IsInt()) fail(where(), "needs an integer 'light'");
         const int index = ext.Get("light").GetNumberAsInt();
         if (index < 0 || std::size_t(index) >= m_.lights.size())
-            fail(path + ".light", "index " + std::to_string(index) + " out of range (" + std::to_string(m_.lights.size()) + " defined)");
+            fail(where("light"), "index " + std::to_string(index) + " out of range (" + std::to_string(m_.lights.size()) + " defined)");
         const tinygltf::Light& l = m_.lights[std::size_t(index)];
         if (l.type != "point" && l.type != "spot" && l.type != "directional") {
-            warn(path, "light type '" + l.type + "' skipped (point, spot and directional lights only)");
+            warn(where(), "light type '" + l.type + "' skipped (point, spot and directional lights only)");
             return;
         }
         glm::vec3 color(1.0f);
@@ -709,10 +712,10 @@ private:
             DirectionalLight sun;
             sun.name = l.name;
             sun.path = at("nodes", node);
-            sun.irradiance = clamp_radiance(color * float(std::min(l.intensity, 1e38)), path + ".intensity");
+            sun.irradiance = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
             if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
             sun.direction = glm::vec3(dir / len);
-            if (l.range > 0) warn(path, "a directional light's range is ignored");
+            if (l.range > 0) warn(where(), "a directional light's range is ignored");
             s_.directional_lights.push_back(sun);
             return;
         }
@@ -720,7 +723,7 @@ private:
         out.name = l.name;
         out.path = at("nodes", node);
         out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
-        out.intensity = clamp_radiance(color * float(std::min(l.intensity, 1e38)), path + ".intensity");
+        out.intensity = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
         // A range past the admitted world reaches all of it: kept finite
         // with room for the box's outward rounding.
         out.range = float(std::min(l.range, 4.0 * double(kMaxCoordinate)));
@@ -735,12 +738,13 @@ private:
         s_.lights.push_back(out);
     }
 
-    /// c clamped to kMaxRadiance per channel, with one warning at path when it was above.
-    glm::vec3 clamp_radiance(glm::vec3 c, const std::string& path)
+    /// c clamped to kMaxRadiance per channel, with one warning at path(field) when it was above.
+    template <class Path>
+    glm::vec3 clamp_radiance(glm::vec3 c, const Path& path, const char* field)
     {
         const float peak = std::max({c.r, c.g, c.b});
         if (!(peak > kMaxRadiance)) return c;
-        warn(path, "radiance " + std::to_string(peak) + " clamped to " + std::to_string(kMaxRadiance) +
+        warn(path(field), "radiance " + std::to_string(peak) + " clamped to " + std::to_string(kMaxRadiance) +
                        " (larger values overflow sums of samples)");
         return glm::min(c, glm::vec3(kMaxRadiance));
     }

@@ -1,5 +1,7 @@
 #include "scene/gltf_nodes.h"
 
+#include "util/prefault.h"
+
 #include "scene/gltf_json.h"
 #include <tbb/parallel_for.h>
 
@@ -150,6 +152,7 @@ std::vector<object> objects(const simdjson::simdjson_result<element>& e)
 template <class T, class F>
 void read_all(const std::vector<object>& in, std::vector<T>& out, F read)
 {
+    reserve_prefaulted(out, in.size());  // 456 bytes a node, 648 a light
     out.resize(in.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) read(in[i], out[i]);

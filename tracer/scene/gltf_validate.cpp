@@ -234,17 +234,22 @@ private:
     void node(std::size_t i) const
     {
         const tinygltf::Node& n = m_.nodes[i];
-        const std::string path = at("nodes", i);
-        index(n.mesh, m_.meshes.size(), path + ".mesh", true);
-        index(n.camera, m_.cameras.size(), path + ".camera", true);
-        index(n.skin, m_.skins.size(), path + ".skin", true);
-        if (n.mesh >= 0 && !m_.meshes[std::size_t(n.mesh)].primitives.empty())
-            weights(n.weights, m_.meshes[std::size_t(n.mesh)].primitives[0].targets.size(), path + ".weights");
-        for (int c : n.children) index(c, m_.nodes.size(), path + ".children");
+        // The path is spelled only for a message: a scene may have a million nodes.
+        const auto path = [&](const char* field) { return at("nodes", i) + "." + field; };
+        const auto ref = [&](int k, std::size_t size, const char* field) {
+            if (k != -1 && (k < 0 || std::size_t(k) >= size)) index(k, size, path(field));
+        };
+        ref(n.mesh, m_.meshes.size(), "mesh");
+        ref(n.camera, m_.cameras.size(), "camera");
+        ref(n.skin, m_.skins.size(), "skin");
+        if (n.mesh >= 0 && !m_.meshes[std::size_t(n.mesh)].primitives.empty() && !n.weights.empty())
+            weights(n.weights, m_.meshes[std::size_t(n.mesh)].primitives[0].targets.size(), path("weights"));
+        for (int c : n.children)
+            if (c < 0 || std::size_t(c) >= m_.nodes.size()) index(c, m_.nodes.size(), path("children"));
         const auto check = [&](const std::vector<double>& v, std::size_t size, const char* field) {
-            if (!v.empty() && v.size() != size) fail(path + "." + field, "must have " + std::to_string(size) + " numbers");
+            if (!v.empty() && v.size() != size) fail(path(field), "must have " + std::to_string(size) + " numbers");
             for (double x : v)
-                if (!std::isfinite(x)) fail(path + "." + field, "not finite");
+                if (!std::isfinite(x)) fail(path(field), "not finite");
         };
         check(n.matrix, 16, "matrix");
         check(n.translation, 3, "translation");
