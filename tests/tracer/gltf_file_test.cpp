@@ -431,6 +431,28 @@ TEST(GltfNodes, NodesScenesAndLightsEqualTinygltfsOwnReadingInGltfAndGlb)
     }
 }
 
+TEST(GltfNodes, WrittenModelsReadBackTheSameInGltfAndGlb)
+{
+    const auto dir = fresh_dir();
+    write_text(dir / "every.gltf", every_field_gltf(0));
+    const tinygltf::Model model = load_gltf_model(dir / "every.gltf");
+    for (const char* file : {"out.gltf", "out.glb"}) {
+        SCOPED_TRACE(file);
+        write_gltf_model(model, dir / file);
+        const tinygltf::Model back = load_gltf_model(dir / file);
+        ASSERT_EQ(back.nodes.size(), model.nodes.size());
+        for (std::size_t i = 0; i < model.nodes.size(); ++i) EXPECT_TRUE(back.nodes[i] == model.nodes[i]) << "nodes[" << i << "]";
+        ASSERT_EQ(back.lights.size(), model.lights.size());
+        for (std::size_t i = 0; i < model.lights.size(); ++i) EXPECT_TRUE(back.lights[i] == model.lights[i]) << "lights[" << i << "]";
+        EXPECT_TRUE(back.scenes == model.scenes);
+        EXPECT_TRUE(back.meshes == model.meshes);
+        EXPECT_TRUE(back.buffers[0].data == model.buffers[0].data);
+        EXPECT_EQ(back.defaultScene, model.defaultScene);
+        EXPECT_TRUE(back.extensions.at("KHR_lights_punctual").Get("note") == model.extensions.at("KHR_lights_punctual").Get("note"));
+        EXPECT_NE(std::find(back.extensionsUsed.begin(), back.extensionsUsed.end(), "KHR_lights_punctual"), back.extensionsUsed.end());
+    }
+}
+
 TEST(GltfNodes, ASceneOfManyLightsLoadsEveryLightAtItsNode)
 {
     std::ifstream in(kCaseDir / "valid_triangle.gltf");

@@ -610,12 +610,90 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
 void write_gltf_model(const tinygltf::Model& model, const fs::path& file)
 {
     const bool binary = file.extension() == ".glb";
-    AtomicOutput out(file);
+    // tinygltf writes all but nodes, scenes and lights (gltf_nodes.h writes
+    // those, a million of them in a fraction of its time), then they go in.
+    tinygltf::Model rest;
+    rest.accessors = model.accessors;
+    rest.animations = model.animations;
+    rest.buffers = model.buffers;
+    rest.bufferViews = model.bufferViews;
+    rest.materials = model.materials;
+    rest.meshes = model.meshes;
+    rest.textures = model.textures;
+    rest.images = model.images;
+    rest.skins = model.skins;
+    rest.samplers = model.samplers;
+    rest.cameras = model.cameras;
+    rest.defaultScene = model.defaultScene;
+    rest.extensionsUsed = model.extensionsUsed;
+    rest.extensionsRequired = model.extensionsRequired;
+    rest.asset = model.asset;
+    rest.extras = model.extras;
+    rest.extensions = model.extensions;
     std::ostringstream stream;
     tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToStream(&model, stream, !binary, binary))
+    if (!writer.WriteGltfSceneToStream(&rest, stream, !binary, binary))
         throw OutputError(file.string() + ": the glTF writer failed");
-    out.write(stream.str());
+    const std::string written = stream.str();
+    std::string_view json_text = written;
+    GlbChunks glb;
+    if (binary) {
+        glb = parse_glb(written, file.string());
+        json_text = glb.json;
+    }
+    nlohmann::json doc = nlohmann::json::parse(json_text);
+    nlohmann::json extensions = doc.contains("extensions") ? doc["extensions"] : nlohmann::json::object();
+    doc.erase("extensions");
+    nlohmann::json punctual = nlohmann::json::object();  // what the root's KHR_lights_punctual holds besides lights
+    if (extensions.contains("KHR_lights_punctual") && extensions["KHR_lights_punctual"].is_object())
+        punctual = extensions["KHR_lights_punctual"];
+    punctual.erase("lights");
+    extensions.erase("KHR_lights_punctual");
+    if (!model.lights.empty()) {
+        nlohmann::json& used = doc["extensionsUsed"];
+        if (!used.is_array()) used = nlohmann::json::array();
+        if (std::find(used.begin(), used.end(), "KHR_lights_punctual") == used.end()) used.push_back("KHR_lights_punctual");
+    }
+    std::string json = doc.dump(binary ? -1 : 2);
+    json.pop_back();  // the closing brace
+    while (!json.empty() && (json.back() == '\n' || json.back() == ' ')) json.pop_back();
+    append_nodes_json(json, model, !binary);
+    if (!extensions.empty() || !model.lights.empty()) {
+        if (json.back() != '{') json += ',';
+        json += binary ? "\"extensions\":" : "\n  \"extensions\": ";
+        std::string ext = extensions.dump();
+        ext.pop_back();
+        json += ext;
+        if (!model.lights.empty()) {
+            if (json.back() != '{') json += ',';
+            json += "\"KHR_lights_punctual\":";
+            std::string p = punctual.dump();
+            p.pop_back();
+            json += p;
+            append_lights_json(json, model, !binary);
+            json += '}';
+        }
+        json += '}';
+    }
+    json += binary ? "}" : "\n}\n";
+
+    AtomicOutput out(file);
+    if (!binary) {
+        out.write(json);
+    } else {
+        json.resize((json.size() + 3) & ~std::size_t(3), ' ');
+        const std::string_view bin = std::string_view(written).substr(glb.json_end);
+        const std::uint32_t header[5] = {kGlbMagic, 2, std::uint32_t(kGlbHeader + kChunkHeader + json.size() + bin.size()),
+                                         std::uint32_t(json.size()), kChunkJson};
+        if (kGlbHeader + kChunkHeader + json.size() + bin.size() > kMaxFileBytes)
+            throw OutputError(file.string() + ": more than the 4 GiB a GLB file holds");
+        std::string bytes;  // one write: AtomicOutput::write replaces
+        bytes.reserve(sizeof header + json.size() + bin.size());
+        bytes.append(reinterpret_cast<const char*>(header), sizeof header);
+        bytes += json;
+        bytes += bin;
+        out.write(bytes);
+    }
     out.commit();
 }
 

@@ -5,6 +5,8 @@
 #include "scene/gltf_json.h"
 #include <tbb/parallel_for.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -164,7 +166,188 @@ simdjson::simdjson_result<element> lights_of(const element& doc)
     return doc["extensions"]["KHR_lights_punctual"]["lights"];
 }
 
+// --- writing -----------------------------------------------------------------
+
+/// A JSON object's text, member by member (the comma placed by the writer).
+class ObjectWriter {
+public:
+    explicit ObjectWriter(std::string& out) : out_(out) { out_ += '{'; }
+    ~ObjectWriter() { out_ += '}'; }
+
+    std::string& key(std::string_view k)
+    {
+        if (any_) out_ += ',';
+        any_ = true;
+        append_json_string(out_, k);
+        out_ += ':';
+        return out_;
+    }
+
+private:
+    std::string& out_;
+    bool any_ = false;
+};
+
+void append_number(std::string& out, double v)
+{
+    if (!std::isfinite(v)) {  // as nlohmann writes it
+        out += "null";
+        return;
+    }
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back as v
+    out.append(buf, r.ptr);
+}
+
+void append_number(std::string& out, int v)
+{
+    char buf[16];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, r.ptr);
+}
+
+template <class T>
+void append_numbers(std::string& out, const std::vector<T>& v)
+{
+    out += '[';
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        if (i) out += ',';
+        append_number(out, v[i]);
+    }
+    out += ']';
+}
+
+/// tinygltf's ValueToJson: false (nothing written) for no value or binary.
+bool append_value(std::string& out, const tinygltf::Value& v)
+{
+    switch (v.Type()) {
+        case tinygltf::REAL_TYPE: append_number(out, v.Get<double>()); return true;
+        case tinygltf::INT_TYPE: append_number(out, v.Get<int>()); return true;
+        case tinygltf::BOOL_TYPE: out += v.Get<bool>() ? "true" : "false"; return true;
+        case tinygltf::STRING_TYPE: append_json_string(out, v.Get<std::string>()); return true;
+        case tinygltf::ARRAY_TYPE: {
+            out += '[';
+            bool any = false;
+            for (const tinygltf::Value& item : v.Get<tinygltf::Value::Array>()) {
+                const std::size_t mark = out.size();
+                if (any) out += ',';
+                if (append_value(out, item)) any = true;
+                else out.resize(mark);
+            }
+            out += ']';
+            return true;
+        }
+        case tinygltf::OBJECT_TYPE: {
+            ObjectWriter o(out);
+            for (const auto& [key, item] : v.Get<tinygltf::Value::Object>()) {
+                if (item.Type() == tinygltf::NULL_TYPE || item.Type() == tinygltf::BINARY_TYPE) continue;
+                append_value(o.key(key), item);
+            }
+            return true;
+        }
+        default: return false;
+    }
+}
+
+/// tinygltf's SerializeExtensionMap: every extension, an empty one as {}.
+void append_extensions(ObjectWriter& o, const tinygltf::ExtensionMap& extensions)
+{
+    if (extensions.empty()) return;
+    std::string& out = o.key("extensions");
+    ObjectWriter e(out);
+    for (const auto& [name, value] : extensions) {
+        std::string& at = e.key(name);
+        const std::size_t mark = at.size();
+        if (!append_value(at, value)) {
+            at.resize(mark);
+            at += "{}";
+        }
+    }
+}
+
+void append_extras(ObjectWriter& o, const tinygltf::Value& extras)
+{
+    if (extras.Type() == tinygltf::NULL_TYPE || extras.Type() == tinygltf::BINARY_TYPE) return;
+    append_value(o.key("extras"), extras);
+}
+
+void append_node(std::string& out, const tinygltf::Node& n)
+{
+    ObjectWriter o(out);
+    if (!n.translation.empty()) append_numbers(o.key("translation"), n.translation);
+    if (!n.rotation.empty()) append_numbers(o.key("rotation"), n.rotation);
+    if (!n.scale.empty()) append_numbers(o.key("scale"), n.scale);
+    if (!n.matrix.empty()) append_numbers(o.key("matrix"), n.matrix);
+    if (n.mesh != -1) append_number(o.key("mesh"), n.mesh);
+    if (n.skin != -1) append_number(o.key("skin"), n.skin);
+    if (n.camera != -1) append_number(o.key("camera"), n.camera);
+    if (!n.weights.empty()) append_numbers(o.key("weights"), n.weights);
+    append_extras(o, n.extras);
+    append_extensions(o, n.extensions);
+    if (!n.name.empty()) append_json_string(o.key("name"), n.name);
+    if (!n.children.empty()) append_numbers(o.key("children"), n.children);
+}
+
+void append_scene(std::string& out, const tinygltf::Scene& s)
+{
+    ObjectWriter o(out);
+    if (!s.nodes.empty()) append_numbers(o.key("nodes"), s.nodes);
+    if (!s.name.empty()) append_json_string(o.key("name"), s.name);
+    append_extras(o, s.extras);
+    append_extensions(o, s.extensions);
+}
+
+void append_light(std::string& out, const tinygltf::Light& l)
+{
+    ObjectWriter o(out);
+    if (!l.name.empty()) append_json_string(o.key("name"), l.name);
+    append_number(o.key("intensity"), l.intensity);
+    if (l.range > 0.0) append_number(o.key("range"), l.range);
+    if (!l.color.empty()) append_numbers(o.key("color"), l.color);
+    append_json_string(o.key("type"), l.type);
+    if (l.type == "spot") {
+        ObjectWriter spot(o.key("spot"));
+        append_number(spot.key("innerConeAngle"), l.spot.innerConeAngle);
+        append_number(spot.key("outerConeAngle"), l.spot.outerConeAngle);
+        append_extensions(spot, l.spot.extensions);
+        append_extras(spot, l.spot.extras);
+    }
+    append_extensions(o, l.extensions);
+    append_extras(o, l.extras);
+}
+
+/// `"key":[items]`, one item a line when pretty.
+template <class T, class F>
+void append_array(std::string& out, std::string_view key, const std::vector<T>& items, bool pretty, F item)
+{
+    if (items.empty()) return;
+    if (out.size() > 1 && out.back() != '{') out += ',';
+    if (pretty) out += "\n  ";
+    append_json_string(out, key);
+    out += pretty ? ": [" : ":[";
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        if (i) out += ',';
+        if (pretty) out += "\n    ";
+        item(out, items[i]);
+    }
+    if (pretty) out += "\n  ";
+    out += ']';
+}
+
 }  // namespace
+
+void append_nodes_json(std::string& out, const tinygltf::Model& model, bool pretty)
+{
+    out.reserve(out.size() + model.nodes.size() * 160 + model.scenes.size() * 64);
+    append_array(out, "nodes", model.nodes, pretty, append_node);
+    append_array(out, "scenes", model.scenes, pretty, append_scene);
+}
+
+void append_lights_json(std::string& out, const tinygltf::Model& model, bool pretty)
+{
+    out.reserve(out.size() + model.lights.size() * 160);
+    append_array(out, "lights", model.lights, pretty, append_light);
+}
 
 void append_json_string(std::string& out, std::string_view s)
 {
