@@ -85,7 +85,7 @@ TEST(BadDecal, NonFiniteFactorIsSkipped)
             tinygltf::Value::Object ext;
             ext[key] = tinygltf::Value(bad);
             std::string why;
-            EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, glm::dmat4(1.0), &why)) << key;
+            EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, "", glm::dmat4(1.0), &why)) << key;
             EXPECT_NE(why.find("not finite"), std::string::npos) << why;
         }
     }
@@ -98,7 +98,7 @@ TEST(BadDecal, MalformedFieldsAreSkipped)
     model.nodes.emplace_back();
     const auto why = [&](tinygltf::Value::Object ext) {
         std::string w;
-        EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, glm::dmat4(1.0), &w));
+        EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, "", glm::dmat4(1.0), &w));
         return w;
     };
     EXPECT_NE(why({{"baseColorFactor", tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(1.0)})}}).find("4 numbers"),
@@ -107,7 +107,7 @@ TEST(BadDecal, MalformedFieldsAreSkipped)
     EXPECT_NE(why({{"order", tinygltf::Value(1.5)}}).find("integer"), std::string::npos);
     EXPECT_NE(why({{"baseColorTexture", tinygltf::Value(3)}}).find("index"), std::string::npos);
     std::string w;
-    EXPECT_FALSE(read_decal(model, tinygltf::Value(2.0), 0, glm::dmat4(1.0), &w));
+    EXPECT_FALSE(read_decal(model, tinygltf::Value(2.0), 0, "", glm::dmat4(1.0), &w));
     EXPECT_NE(w.find("object"), std::string::npos);
 }
 

@@ -100,7 +100,7 @@ bool read_texture(const tinygltf::Model& model, const tinygltf::Value& ext, Deca
 }  // namespace
 
 std::optional<DecalDesc> read_decal(const tinygltf::Model& model, const tinygltf::Value& ext, std::size_t node,
-                                    const glm::dmat4& world, std::string* why)
+                                    std::string_view name, const glm::dmat4& world, std::string* why)
 {
     if (!ext.IsObject()) {
         *why = "the extension must be an object";
@@ -110,8 +110,7 @@ std::optional<DecalDesc> read_decal(const tinygltf::Model& model, const tinygltf
     Decal& decal = d.decal;
     decal.node = std::uint32_t(node);
     decal.path = "nodes[" + std::to_string(node) + "]";
-    const std::string& name = model.nodes[node].name;
-    decal.name = name.empty() ? decal.path : name;
+    decal.name = name.empty() ? decal.path : std::string(name);
     if (!read_factor(ext, decal.base_color, why) || !read_unit(ext, "roughnessFactor", decal.roughness, why) ||
         !read_unit(ext, "metallicFactor", decal.metallic, why) || !read_order(ext, decal.order, why) ||
         !read_texture(model, ext, d, why))

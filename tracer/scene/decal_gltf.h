@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace hbig {
 
@@ -28,9 +29,10 @@ struct DecalDesc {
     int tex_coord = 0;  ///< the textureInfo's texCoord (decals have one UV set; other values warn)
 };
 
-/// Reads node's extension value ext; world is the node's world transform.
+/// Reads node's extension value ext; name is the node's (may be empty),
+/// world its world transform.
 /// Returns nullopt with the reason in *why when the decal is invalid.
 std::optional<DecalDesc> read_decal(const tinygltf::Model& model, const tinygltf::Value& ext, std::size_t node,
-                                    const glm::dmat4& world, std::string* why);
+                                    std::string_view name, const glm::dmat4& world, std::string* why);
 
 }  // namespace hbig

@@ -557,7 +557,7 @@ std::span<const std::string_view> supported_extensions()
     return kSupported;
 }
 
-tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* warnings)
+GltfDocument read_gltf_document(const fs::path& file, std::vector<std::string>* warnings)
 {
     const std::string name = file.string();
     FileBytes bytes = read_bytes(file);
@@ -568,8 +568,9 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     // One parse of the JSON (simdjson); the checks read it, and nodes,
     // scenes and lights go from it into the model (scene/gltf_nodes.h).
     // tinygltf reads the rest, a document that no longer grows with them.
-    simdjson::dom::parser parser;
-    const element j = parse_json(parser, binary ? glb.json : bytes.view(), name);
+    GltfDocument doc{std::make_unique<simdjson::dom::parser>(), {}, {}};
+    doc.root = parse_json(*doc.parser, binary ? glb.json : bytes.view(), name);
+    const element& j = doc.root;
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
     check_extensions(j, name, warnings);
     check_gltf_schema(j, name);
@@ -586,7 +587,7 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
     budget.max_total_pixels = memory > 0 ? std::uint64_t(memory / ImageBudget::kBytesPerPixel) : 0;
     loader.SetImageLoader(&load_image, &budget);
-    tinygltf::Model model;
+    tinygltf::Model& model = doc.model;
     std::string err, warn;
     bool ok = false;
     try {
@@ -602,9 +603,15 @@ tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* 
     }
     if (!ok) throw SceneError(name + ": " + one_line(err.empty() ? "glTF could not be loaded" : err));
     if (warnings && !warn.empty()) warnings->push_back(name + ": " + one_line(warn));
-    read_gltf_nodes(j, model);
-    validate_gltf_model(model, name);
-    return model;
+    return doc;
+}
+
+tinygltf::Model load_gltf_model(const fs::path& file, std::vector<std::string>* warnings)
+{
+    GltfDocument doc = read_gltf_document(file, warnings);
+    validate_gltf_model(doc.model, read_gltf_node_table(doc.root), file.string());
+    read_gltf_nodes(doc.root, doc.model);
+    return std::move(doc.model);
 }
 
 void write_gltf_model(const tinygltf::Model& model, const fs::path& file)

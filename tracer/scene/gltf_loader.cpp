@@ -2,6 +2,8 @@
 
 #include "scene/gltf_accessor.h"
 #include "scene/gltf_model.h"
+#include "scene/gltf_nodes.h"
+#include "scene/gltf_validate.h"
 #include "scene/tangents.h"
 #include "scene/texture_transform.h"
 
@@ -40,16 +42,6 @@ std::string beyond(glm::vec3 v)
     return buf;
 }
 
-glm::dmat4 local_transform(const tinygltf::Node& n)
-{
-    if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());  // column-major, as glTF
-    glm::dmat4 m(1.0);
-    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
-    if (n.rotation.size() == 4) m *= glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
-    if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
-    return m;
-}
-
 float srgb_to_linear(float c)
 {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
@@ -58,22 +50,22 @@ float srgb_to_linear(float c)
 /// Turns the validated model into a Scene.
 class Converter {
 public:
-    Converter(const tinygltf::Model& m, Scene& scene) : m_(m), s_(scene) {}
+    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene) : m_(m), t_(t), s_(scene) {}
 
     void run()
     {
         for (std::size_t i = 0; i < m_.materials.size(); ++i) s_.materials.push_back(material(i));
         default_material_ = std::uint32_t(s_.materials.size());
         s_.materials.push_back(Material{});
-        for (std::size_t i = 0; i < m_.lights.size(); ++i) check_light(i);
+        for (std::size_t i = 0; i < t_.lights.size(); ++i) check_light(i);
         std::vector<int> roots;
-        if (!m_.scenes.empty()) {
-            roots = m_.scenes[std::size_t(std::max(0, m_.defaultScene))].nodes;
+        if (!t_.scenes.empty()) {
+            roots = t_.scenes[std::size_t(std::max(0, m_.defaultScene))];
         } else {
-            std::vector<bool> child(m_.nodes.size(), false);
-            for (const auto& n : m_.nodes)
+            std::vector<bool> child(t_.nodes.size(), false);
+            for (const GltfNode& n : t_.nodes)
                 for (int c : n.children) child[std::size_t(c)] = true;
-            for (std::size_t i = 0; i < m_.nodes.size(); ++i)
+            for (std::size_t i = 0; i < t_.nodes.size(); ++i)
                 if (!child[i]) roots.push_back(int(i));
         }
         world_transforms();
@@ -83,7 +75,7 @@ public:
         while (!stack.empty()) {
             const int index = stack.back();
             stack.pop_back();
-            const tinygltf::Node& n = m_.nodes[std::size_t(index)];
+            const GltfNode& n = t_.nodes[std::size_t(index)];
             visit(std::size_t(index), n, world_[std::size_t(index)]);
             for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(*it);
         }
@@ -116,7 +108,7 @@ private:
         std::uint64_t total = 0;
         std::vector<int> stack(roots.begin(), roots.end());
         while (!stack.empty()) {
-            const tinygltf::Node& n = m_.nodes[std::size_t(stack.back())];
+            const GltfNode& n = t_.nodes[std::size_t(stack.back())];
             stack.pop_back();
             if (n.mesh >= 0) total += per_mesh[std::size_t(n.mesh)];
             if (total > limit)
@@ -131,19 +123,25 @@ private:
     /// (skins need their joints' whether or not the scene draws them).
     void world_transforms()
     {
-        std::vector<bool> child(m_.nodes.size(), false);
-        for (const auto& n : m_.nodes)
+        std::vector<bool> child(t_.nodes.size(), false);
+        for (const GltfNode& n : t_.nodes)
             for (int c : n.children) child[std::size_t(c)] = true;
-        world_.assign(m_.nodes.size(), glm::dmat4(1.0));
-        std::vector<std::pair<std::size_t, glm::dmat4>> stack;
-        for (std::size_t i = 0; i < m_.nodes.size(); ++i)
-            if (!child[i]) stack.emplace_back(i, glm::dmat4(1.0));
+        world_.resize(t_.nodes.size());
+        // A root's world is its local transform; a child's, its parent's
+        // times its own (set when the parent is).
+        std::vector<std::size_t> stack;
+        for (std::size_t i = 0; i < t_.nodes.size(); ++i)
+            if (!child[i]) {
+                world_[i] = glm::dmat4(1.0) * t_.nodes[i].local;  // as every world, a product (exactly so, signed zeros too)
+                stack.push_back(i);
+            }
         while (!stack.empty()) {
-            const auto [index, parent] = stack.back();
+            const std::size_t index = stack.back();
             stack.pop_back();
-            const tinygltf::Node& n = m_.nodes[index];
-            world_[index] = parent * local_transform(n);
-            for (int c : n.children) stack.emplace_back(std::size_t(c), world_[index]);
+            for (int c : t_.nodes[index].children) {
+                world_[std::size_t(c)] = world_[index] * t_.nodes[std::size_t(c)].local;
+                stack.push_back(std::size_t(c));
+            }
         }
     }
 
@@ -153,22 +151,21 @@ private:
     }
     void warn(const std::string& path, const std::string& what) { s_.warnings.push_back(s_.source + ": " + path + ": " + what); }
 
-    void visit(std::size_t index, const tinygltf::Node& n, const glm::dmat4& world)
+    void visit(std::size_t index, const GltfNode& n, const glm::dmat4& world)
     {
         if (n.mesh >= 0) mesh(index, n, world);
         if (n.camera >= 0) camera(index, n, world);
-        const auto ext = n.extensions.find("KHR_lights_punctual");
-        if (ext != n.extensions.end()) light(index, ext->second, world);
-        if (auto d = n.extensions.find(kDecalExtension); d != n.extensions.end()) decal(index, d->second, world);
+        if (n.light >= 0) light(index, n.light, world);
+        if (n.decal) decal(index, *n.decal, n.name, world);
     }
 
     /// An HBIG_decal node: an invalid one is skipped with a warning naming the node.
-    void decal(std::size_t node, const tinygltf::Value& ext, const glm::dmat4& world)
+    void decal(std::size_t node, const tinygltf::Value& ext, std::string_view name, const glm::dmat4& world)
     {
         const std::string path = at("nodes", node) + ".extensions." + kDecalExtension;
         std::string why;
-        std::optional<DecalDesc> d = read_decal(m_, ext, node, world, &why);
-        if (!d) return warn(path, why + "; decal '" + (m_.nodes[node].name.empty() ? at("nodes", node) : m_.nodes[node].name) + "' skipped");
+        std::optional<DecalDesc> d = read_decal(m_, ext, node, name, world, &why);
+        if (!d) return warn(path, why + "; decal '" + (name.empty() ? at("nodes", node) : std::string(name)) + "' skipped");
         if (d->texture >= 0 && d->tex_coord != 0)
             warn(path + ".baseColorTexture", "texCoord " + std::to_string(d->tex_coord) + " ignored (a decal projects its own UV)");
         d->decal.base_color_texture = d->texture >= 0 ? texture(d->texture, true) : -1;
@@ -362,7 +359,7 @@ private:
         return out;
     }
 
-    void mesh(std::size_t node, const tinygltf::Node& n, const glm::dmat4& world)
+    void mesh(std::size_t node, const GltfNode& n, const glm::dmat4& world)
     {
         const std::size_t mesh_index = std::size_t(n.mesh);
         const tinygltf::Mesh& mesh = m_.meshes[mesh_index];
@@ -634,7 +631,7 @@ private:
 
     // --- cameras and lights ----------------------------------------------
 
-    void camera(std::size_t node, const tinygltf::Node& n, const glm::dmat4& world)
+    void camera(std::size_t node, const GltfNode& n, const glm::dmat4& world)
     {
         const tinygltf::Camera& c = m_.cameras[std::size_t(n.camera)];
         const std::string path = at("cameras", std::size_t(n.camera));
@@ -661,7 +658,7 @@ private:
             warn(path, "camera type '" + c.type + "' skipped (only perspective and orthographic cameras)");
             return;
         }
-        cam.name = !c.name.empty() ? c.name : !n.name.empty() ? n.name : at("nodes", node);
+        cam.name = !c.name.empty() ? c.name : !n.name.empty() ? std::string(n.name) : at("nodes", node);
         glm::dmat4 m = world;
         for (int k = 0; k < 3; ++k) {
             const double len = glm::length(glm::dvec3(m[k]));
@@ -675,42 +672,41 @@ private:
 
     void check_light(std::size_t i) const
     {
-        const tinygltf::Light& l = m_.lights[i];
+        const GltfLight& l = t_.lights[i];
         // Paths spelled only for a message: a scene may have a million lights.
         const auto path = [&](const char* field) { return "extensions.KHR_lights_punctual." + at("lights", i) + "." + field; };
-        if (!l.color.empty() && l.color.size() != 3) fail(path("color"), "must have 3 numbers");
-        for (double c : l.color)
-            if (!std::isfinite(float(c)) || c < 0) fail(path("color"), "must be finite and non-negative");
+        if (l.colors != 0 && l.colors != 3) fail(path("color"), "must have 3 numbers");
+        for (int k = 0; k < 3 && l.colors; ++k)
+            if (!std::isfinite(float(l.color[k])) || l.color[k] < 0) fail(path("color"), "must be finite and non-negative");
         if (!std::isfinite(float(l.intensity)) || l.intensity < 0) fail(path("intensity"), "must be finite and non-negative");
         if (!std::isfinite(float(l.range)) || l.range < 0) fail(path("range"), "must be finite and positive");
         if (l.type == "spot") {
-            const double in = l.spot.innerConeAngle, out = l.spot.outerConeAngle;
+            const double in = l.inner_cone, out = l.outer_cone;
             if (!(in >= 0 && in < out && out <= 1.5707963267948966 + 1e-9))
                 fail(path("spot"), "need 0 <= innerConeAngle < outerConeAngle <= pi/2");
         }
     }
 
-    void light(std::size_t node, const tinygltf::Value& ext, const glm::dmat4& world)
+    /// The node's KHR_lights_punctual light (an integer, by the schema).
+    void light(std::size_t node, int index, const glm::dmat4& world)
     {
         const auto where = [&](const char* field = nullptr) {
             return at("nodes", node) + ".extensions.KHR_lights_punctual" + (field ? std::string(".") + field : std::string());
         };
-        if (!ext.IsObject() || !ext.Has("light") || !ext.Get("light").IsInt()) fail(where(), "needs an integer 'light'");
-        const int index = ext.Get("light").GetNumberAsInt();
-        if (index < 0 || std::size_t(index) >= m_.lights.size())
-            fail(where("light"), "index " + std::to_string(index) + " out of range (" + std::to_string(m_.lights.size()) + " defined)");
-        const tinygltf::Light& l = m_.lights[std::size_t(index)];
+        if (index < 0 || std::size_t(index) >= t_.lights.size())
+            fail(where("light"), "index " + std::to_string(index) + " out of range (" + std::to_string(t_.lights.size()) + " defined)");
+        const GltfLight& l = t_.lights[std::size_t(index)];
         if (l.type != "point" && l.type != "spot" && l.type != "directional") {
-            warn(where(), "light type '" + l.type + "' skipped (point, spot and directional lights only)");
+            warn(where(), "light type '" + std::string(l.type) + "' skipped (point, spot and directional lights only)");
             return;
         }
         glm::vec3 color(1.0f);
-        if (l.color.size() == 3) color = glm::vec3(float(l.color[0]), float(l.color[1]), float(l.color[2]));
+        if (l.colors == 3) color = glm::vec3(l.color);
         const glm::dvec3 dir = -glm::dvec3(world[2]);
         const double len = glm::length(dir);
         if (l.type == "directional") {
             DirectionalLight sun;
-            sun.name = l.name;
+            sun.name = std::string(l.name);
             sun.path = at("nodes", node);
             sun.irradiance = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
             if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
@@ -720,7 +716,7 @@ private:
             return;
         }
         PunctualLight out;
-        out.name = l.name;
+        out.name = std::string(l.name);
         out.path = at("nodes", node);
         out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
         out.intensity = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
@@ -732,8 +728,8 @@ private:
         if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
         out.direction = glm::vec3(dir / len);
         if (out.type == LightType::Spot) {
-            out.cos_inner = float(std::cos(l.spot.innerConeAngle));
-            out.cos_outer = float(std::cos(l.spot.outerConeAngle));
+            out.cos_inner = float(std::cos(l.inner_cone));
+            out.cos_outer = float(std::cos(l.outer_cone));
         }
         s_.lights.push_back(out);
     }
@@ -763,6 +759,7 @@ private:
     }
 
     const tinygltf::Model& m_;
+    const GltfNodes& t_;
     Scene& s_;
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
@@ -827,8 +824,12 @@ Scene load_scene(const std::filesystem::path& file)
 {
     Scene scene;
     scene.source = file.string();
-    const tinygltf::Model model = load_gltf_model(file, &scene.warnings);
-    Converter(model, scene).run();
+    // Nodes and lights go from the document to the scene's records; no
+    // tinygltf node or light is made (scene/gltf_nodes.h).
+    const GltfDocument doc = read_gltf_document(file, &scene.warnings);
+    const GltfNodes nodes = read_gltf_node_table(doc.root);
+    validate_gltf_model(doc.model, nodes, scene.source);
+    Converter(doc.model, nodes, scene).run();
     return scene;
 }
 

@@ -1,6 +1,12 @@
 #include "scene/gltf_nodes.h"
 
+#include "scene/decal.h"
+
 #include "util/prefault.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include "scene/gltf_json.h"
 #include <tbb/parallel_for.h>
@@ -164,6 +170,75 @@ void read_all(const std::vector<object>& in, std::vector<T>& out, F read)
 simdjson::simdjson_result<element> lights_of(const element& doc)
 {
     return doc["extensions"]["KHR_lights_punctual"]["lights"];
+}
+
+// --- the converter's table -------------------------------------------------------
+
+/// Up to n numbers of a checked array, into out; how many it has.
+std::size_t read_numbers(const element& e, double* out, std::size_t n)
+{
+    std::size_t k = 0;
+    for (const element x : json::as_array(e)) {
+        if (k < n) out[k] = to_double(x);
+        ++k;
+    }
+    return k;
+}
+
+void read_table_node(const object& o, GltfNode& n)
+{
+    double matrix[16], t[3], r[4], sc[3];
+    std::size_t nm = 0, nt = 0, nr = 0, ns = 0;
+    for (const auto field : o) {
+        const std::string_view k = field.key;
+        const element& v = field.value;
+        if (k == "name") n.name = v.get_string().value_unsafe();
+        else if (k == "skin") n.skin = to_int(v);
+        else if (k == "camera") n.camera = to_int(v);
+        else if (k == "mesh") n.mesh = to_int(v);
+        else if (k == "matrix") nm = read_numbers(v, matrix, 16);
+        else if (k == "rotation") nr = read_numbers(v, r, 4);
+        else if (k == "scale") ns = read_numbers(v, sc, 3);
+        else if (k == "translation") nt = read_numbers(v, t, 3);
+        else if (k == "children") read_array(v, n.children, to_int);
+        else if (k == "weights") read_array(v, n.weights, to_double);
+        else if (k == "extensions" && v.is_object()) {
+            for (const auto ext : json::as_object(v)) {
+                if (ext.key == "KHR_lights_punctual") n.light = to_int(ext.value["light"].value_unsafe());
+                else if (ext.key == kDecalExtension) {
+                    tinygltf::Value d = to_value(ext.value);  // an empty object stays one, as in an ExtensionMap
+                    n.decal = std::make_unique<tinygltf::Value>(d.Type() == tinygltf::NULL_TYPE ? tinygltf::Value(tinygltf::Value::Object{}) : std::move(d));
+                }
+            }
+        }
+    }
+    // The schema allows a matrix or TRS, each of its exact length.
+    if (nm == 16) {
+        n.local = glm::make_mat4(matrix);  // column-major, as glTF
+        return;
+    }
+    if (nt == 3) n.local = glm::translate(n.local, glm::dvec3(t[0], t[1], t[2]));
+    if (nr == 4) n.local *= glm::mat4_cast(glm::dquat(r[3], r[0], r[1], r[2]));
+    if (ns == 3) n.local = glm::scale(n.local, glm::dvec3(sc[0], sc[1], sc[2]));
+}
+
+void read_table_light(const object& o, GltfLight& l)
+{
+    for (const auto field : o) {
+        const std::string_view k = field.key;
+        const element& v = field.value;
+        if (k == "type") l.type = v.get_string().value_unsafe();
+        else if (k == "name") l.name = v.get_string().value_unsafe();
+        else if (k == "color") l.colors = read_numbers(v, &l.color.x, 3);
+        else if (k == "range") l.range = to_double(v);
+        else if (k == "intensity") l.intensity = to_double(v);
+        else if (k == "spot" && v.is_object()) {
+            for (const auto f : json::as_object(v)) {
+                if (f.key == "innerConeAngle") l.inner_cone = to_double(f.value);
+                else if (f.key == "outerConeAngle") l.outer_cone = to_double(f.value);
+            }
+        }
+    }
 }
 
 // --- writing -----------------------------------------------------------------
@@ -407,6 +482,17 @@ std::string gltf_without_nodes(const element& doc)
         member(field.key, extensions + "}");
     }
     return out + "}";
+}
+
+GltfNodes read_gltf_node_table(const element& doc)
+{
+    GltfNodes t;
+    read_all(objects(doc["nodes"]), t.nodes, read_table_node);
+    read_all(objects(lights_of(doc)), t.lights, read_table_light);
+    read_all(objects(doc["scenes"]), t.scenes, [](const object& o, std::vector<int>& roots) {
+        if (const auto nodes = o["nodes"]; !nodes.error()) read_array(nodes.value_unsafe(), roots, to_int);
+    });
+    return t;
 }
 
 void read_gltf_nodes(const element& doc, tinygltf::Model& model)

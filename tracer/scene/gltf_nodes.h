@@ -1,25 +1,76 @@
 // scene/gltf_nodes.h - the parts of a glTF document that grow with the
 // scene: nodes, scenes and KHR_lights_punctual lights, read from the parsed
-// document (simdjson's DOM) straight into tinygltf's model, in parallel,
-// while tinygltf reads the rest of the document, which is then small.
+// document (simdjson's DOM), in parallel, while tinygltf reads the rest of
+// the document, which is then small.
 //
-// Written back the same way (write_gltf_model): tinygltf writes the rest.
-//
-// Each field is read as tinygltf 2.7 reads it (ParseNode, ParseLight and the
-// scenes of LoadFromString, extensions and extras as its Value), so the
-// model is the one tinygltf would build from the whole file. The document
-// must have passed check_gltf_schema: types are taken as checked.
+// Two readings of them. The scene converter's (GltfNodes): one record per
+// node and per light, transforms composed once, no string, map or Value
+// per light (a million lights load in seconds). tinygltf's model's
+// (read_gltf_nodes, for load_gltf_model): each field as tinygltf 2.7 reads
+// it (ParseNode, ParseLight and the scenes of LoadFromString, extensions and
+// extras as its Value), so the model is the one tinygltf would build from
+// the whole file. Written back the same way (write_gltf_model): tinygltf
+// writes the rest. The document must have passed check_gltf_schema: types
+// are taken as checked.
 #pragma once
 
+#include "scene/gltf_json.h"
+
+#include <glm/glm.hpp>
 #include <tiny_gltf.h>
 
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <span>
 #include <string>
-
-namespace simdjson::dom {
-class element;
-}
+#include <string_view>
+#include <vector>
 
 namespace hbig {
+
+/// A glTF file read and checked: its parsed JSON (owned by the parser) and
+/// tinygltf's model of all but its nodes, scenes and lights.
+struct GltfDocument {
+    std::unique_ptr<simdjson::dom::parser> parser;  ///< owns root's DOM (not movable itself)
+    simdjson::dom::element root;
+    tinygltf::Model model;
+};
+
+/// Reads, checks (container, schema, URIs) and loads everything but nodes,
+/// scenes and lights (scene/gltf_file.cpp); throws SceneError naming the
+/// file and glTF path. Warnings about unknown extensions go to *warnings.
+GltfDocument read_gltf_document(const std::filesystem::path& file, std::vector<std::string>* warnings);
+
+/// A node as the scene converter reads it. name views the document's text.
+struct GltfNode {
+    glm::dmat4 local{1.0};  ///< its matrix, or translation * rotation * scale
+    int mesh = -1, skin = -1, camera = -1;
+    int light = -1;          ///< its KHR_lights_punctual.light, -1 without
+    std::string_view name;
+    std::vector<int> children;
+    std::vector<double> weights;               ///< its own morph weights (empty: the mesh's)
+    std::unique_ptr<tinygltf::Value> decal;    ///< its HBIG_decal object, as tinygltf's Value
+};
+
+/// A KHR_lights_punctual light, glTF's defaults where a field is absent.
+struct GltfLight {
+    std::string_view name, type;
+    std::size_t colors = 0;  ///< how many numbers color has (the schema: 3)
+    glm::dvec3 color{1.0};
+    double intensity = 1.0, range = 0.0;  ///< range 0: none
+    double inner_cone = 0.0, outer_cone = std::numbers::pi / 4;
+};
+
+/// The document's nodes, lights and scenes (each scene's root nodes).
+struct GltfNodes {
+    std::vector<GltfNode> nodes;
+    std::vector<GltfLight> lights;
+    std::vector<std::vector<int>> scenes;
+};
+
+/// Reads the table from doc (in parallel over nodes and lights).
+GltfNodes read_gltf_node_table(const simdjson::dom::element& doc);
 
 /// doc as JSON text without "nodes", "scenes" and
 /// extensions.KHR_lights_punctual.lights (and without that extension's

@@ -1,6 +1,7 @@
 #include "scene/gltf_validate.h"
 
 #include "scene/gltf_model.h"
+#include "scene/gltf_nodes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ std::string at(const char* array, std::size_t i) { return std::string(array) + "
 
 class Validator {
 public:
-    Validator(const tinygltf::Model& m, const std::string& name) : m_(m), name_(name) {}
+    Validator(const tinygltf::Model& m, const GltfNodes& t, const std::string& name) : m_(m), t_(t), name_(name) {}
 
     void run()
     {
@@ -38,10 +39,11 @@ public:
         for (std::size_t i = 0; i < m_.materials.size(); ++i) material(i);
         for (std::size_t i = 0; i < m_.meshes.size(); ++i) mesh(i);
         for (std::size_t i = 0; i < m_.skins.size(); ++i) skin(i);
-        for (std::size_t i = 0; i < m_.nodes.size(); ++i) node(i);
-        for (std::size_t i = 0; i < m_.scenes.size(); ++i)
-            for (int n : m_.scenes[i].nodes) index(n, m_.nodes.size(), at("scenes", i) + ".nodes");
-        if (m_.defaultScene >= int(m_.scenes.size()) || m_.defaultScene < -1) fail("scene", "index out of range");
+        for (std::size_t i = 0; i < t_.nodes.size(); ++i) node(i);
+        for (std::size_t i = 0; i < t_.scenes.size(); ++i)
+            for (int n : t_.scenes[i])
+                if (n < 0 || std::size_t(n) >= t_.nodes.size()) index(n, t_.nodes.size(), at("scenes", i) + ".nodes");
+        if (m_.defaultScene >= int(t_.scenes.size()) || m_.defaultScene < -1) fail("scene", "index out of range");
         node_graph();
     }
 
@@ -219,8 +221,8 @@ private:
         const tinygltf::Skin& s = m_.skins[i];
         const std::string path = at("skins", i);
         if (s.joints.empty()) fail(path + ".joints", "must name at least one node");
-        for (std::size_t j = 0; j < s.joints.size(); ++j) index(s.joints[j], m_.nodes.size(), path + "." + at("joints", j));
-        index(s.skeleton, m_.nodes.size(), path + ".skeleton", true);
+        for (std::size_t j = 0; j < s.joints.size(); ++j) index(s.joints[j], t_.nodes.size(), path + "." + at("joints", j));
+        index(s.skeleton, t_.nodes.size(), path + ".skeleton", true);
         index(s.inverseBindMatrices, m_.accessors.size(), path + ".inverseBindMatrices", true);
         if (s.inverseBindMatrices >= 0) {
             const tinygltf::Accessor& a = m_.accessors[std::size_t(s.inverseBindMatrices)];
@@ -231,9 +233,11 @@ private:
         }
     }
 
+    /// A node's references. Its numbers are finite (the parser refuses
+    /// others) and its arrays of the schema's lengths.
     void node(std::size_t i) const
     {
-        const tinygltf::Node& n = m_.nodes[i];
+        const GltfNode& n = t_.nodes[i];
         // The path is spelled only for a message: a scene may have a million nodes.
         const auto path = [&](const char* field) { return at("nodes", i) + "." + field; };
         const auto ref = [&](int k, std::size_t size, const char* field) {
@@ -245,24 +249,15 @@ private:
         if (n.mesh >= 0 && !m_.meshes[std::size_t(n.mesh)].primitives.empty() && !n.weights.empty())
             weights(n.weights, m_.meshes[std::size_t(n.mesh)].primitives[0].targets.size(), path("weights"));
         for (int c : n.children)
-            if (c < 0 || std::size_t(c) >= m_.nodes.size()) index(c, m_.nodes.size(), path("children"));
-        const auto check = [&](const std::vector<double>& v, std::size_t size, const char* field) {
-            if (!v.empty() && v.size() != size) fail(path(field), "must have " + std::to_string(size) + " numbers");
-            for (double x : v)
-                if (!std::isfinite(x)) fail(path(field), "not finite");
-        };
-        check(n.matrix, 16, "matrix");
-        check(n.translation, 3, "translation");
-        check(n.rotation, 4, "rotation");
-        check(n.scale, 3, "scale");
+            if (c < 0 || std::size_t(c) >= t_.nodes.size()) index(c, t_.nodes.size(), path("children"));
     }
 
     /// glTF node graphs are disjoint strict trees: one parent at most, no cycles.
     void node_graph() const
     {
-        std::vector<int> parent(m_.nodes.size(), -1);
-        for (std::size_t i = 0; i < m_.nodes.size(); ++i)
-            for (int c : m_.nodes[i].children) {
+        std::vector<int> parent(t_.nodes.size(), -1);
+        for (std::size_t i = 0; i < t_.nodes.size(); ++i)
+            for (int c : t_.nodes[i].children) {
                 if (std::size_t(c) == i) fail(at("nodes", i), "node graph is recursive (the node is its own child)");
                 if (parent[std::size_t(c)] != -1)
                     fail(at("nodes", std::size_t(c)), "has two parents (nodes[" + std::to_string(parent[std::size_t(c)]) +
@@ -270,8 +265,8 @@ private:
                 parent[std::size_t(c)] = int(i);
             }
         // With one parent each, a cycle is a parent chain that comes back.
-        std::vector<unsigned char> state(m_.nodes.size(), 0);  // 0 new, 1 on this walk, 2 done
-        for (std::size_t i = 0; i < m_.nodes.size(); ++i) {
+        std::vector<unsigned char> state(t_.nodes.size(), 0);  // 0 new, 1 on this walk, 2 done
+        for (std::size_t i = 0; i < t_.nodes.size(); ++i) {
             std::vector<std::size_t> walk;
             std::size_t n = i;
             while (state[n] != 2) {
@@ -286,6 +281,7 @@ private:
     }
 
     const tinygltf::Model& m_;
+    const GltfNodes& t_;
     const std::string& name_;
 };
 
@@ -312,6 +308,9 @@ const unsigned char* accessor_data(const tinygltf::Model& model, const tinygltf:
     return model.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
 }
 
-void validate_gltf_model(const tinygltf::Model& model, const std::string& name) { Validator(model, name).run(); }
+void validate_gltf_model(const tinygltf::Model& model, const GltfNodes& nodes, const std::string& name)
+{
+    Validator(model, nodes, name).run();
+}
 
 }  // namespace hbig

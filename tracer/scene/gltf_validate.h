@@ -8,9 +8,12 @@
 
 namespace hbig {
 
+struct GltfNodes;
+
 /// Checks buffer views, accessors (ranges with overflow-safe arithmetic),
 /// every index reference, images and the node graph (strict trees, no
-/// cycles). Throws SceneError "name: glTF path: what is wrong".
-void validate_gltf_model(const tinygltf::Model& model, const std::string& name);
+/// cycles): model's, and those of the document's nodes, lights and scenes
+/// (scene/gltf_nodes.h). Throws SceneError "name: glTF path: what is wrong".
+void validate_gltf_model(const tinygltf::Model& model, const GltfNodes& nodes, const std::string& name);
 
 }  // namespace hbig
