@@ -477,6 +477,25 @@ TEST(GltfNodes, ASceneOfManyLightsLoadsEveryLightAtItsNode)
     }
 }
 
+TEST(GltfNodes, ALongArrayCheckedInParallelNamesItsFirstBadItem)
+{
+    std::ifstream in(kCaseDir / "valid_triangle.gltf");
+    json j = json::parse(in);
+    for (int i = 0; i < 9000; ++i) j["nodes"].push_back({{"translation", {i, 0, 0}}});
+    j["nodes"][7000]["mesh"] = "zero";  // both wrong; the lower index is the one named
+    j["nodes"][4100]["scale"] = {1, 1};
+    const auto dir = fresh_dir();
+    write_text(dir / "long.gltf", j.dump());
+    for (int run = 0; run < 3; ++run) {
+        try {
+            load_scene(dir / "long.gltf");
+            ADD_FAILURE() << "loaded";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("long.gltf: nodes[4100].scale: must have 3 items (has 2)"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(GltfNodes, InvalidJsonNamesTheByte)
 {
     const auto dir = fresh_dir();

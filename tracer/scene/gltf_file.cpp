@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 #include <stb_image.h>
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,26 +39,52 @@ constexpr std::uint32_t kChunkBin = 0x004E4942;     // "BIN\0"
 constexpr std::size_t kGlbHeader = 12, kChunkHeader = 8;
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(1) << 32;  // glTF's own limit
 
-/// A file's bytes, followed by simdjson's padding (zeros), which the parser
-/// may read past the JSON's end.
-struct FileBytes {
-    std::unique_ptr<char[]> data;
-    std::size_t size = 0;
-    std::string_view view() const { return {data.get(), size}; }
-};
+/// A file's bytes in memory followed by at least simdjson's padding of
+/// zeros, which the parser may read past the JSON's end. The memory is
+/// mapped populated (MAP_POPULATE: every page in one call, not a fault per
+/// page as fresh memory takes on first touch) and the file read into it: a
+/// copy, so a file changed meanwhile cannot fault the reader.
+class FileBytes {
+public:
+    explicit FileBytes(const fs::path& file)
+    {
+        std::error_code ec;
+        if (!fs::is_regular_file(file, ec)) throw SceneError(file.string() + ": no such file");
+        const std::uintmax_t size = fs::file_size(file, ec);
+        if (ec || size > kMaxFileBytes) throw SceneError(file.string() + ": cannot read (or larger than 4 GiB)");
+        size_ = std::size_t(size);
+        const long page = sysconf(_SC_PAGESIZE);
+        mapped_ = (size_ + simdjson::SIMDJSON_PADDING + std::size_t(page) - 1) / std::size_t(page) * std::size_t(page);
+        void* base = mmap(nullptr, mapped_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+        if (base == MAP_FAILED) throw SceneError(file.string() + ": cannot read (no memory for " + std::to_string(size_) + " bytes)");
+        data_ = static_cast<char*>(base);
+        const int fd = open(file.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) throw SceneError(file.string() + ": cannot read");
+        std::size_t at = 0;
+        while (at < size_) {
+            const ssize_t got = pread(fd, data_ + at, size_ - at, off_t(at));
+            if (got <= 0) break;
+            at += std::size_t(got);
+        }
+        const bool ok = at == size_;
+        close(fd);
+        if (!ok) throw SceneError(file.string() + ": cannot read");
+    }
+    ~FileBytes()
+    {
+        if (data_) munmap(data_, mapped_);
+    }
+    FileBytes(const FileBytes&) = delete;
+    FileBytes& operator=(const FileBytes&) = delete;
 
-FileBytes read_bytes(const fs::path& file)
-{
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw SceneError(file.string() + ": no such file");
-    const std::uintmax_t size = fs::file_size(file, ec);
-    if (ec || size > kMaxFileBytes) throw SceneError(file.string() + ": cannot read (or larger than 4 GiB)");
-    std::ifstream in(file, std::ios::binary);
-    FileBytes b{std::make_unique_for_overwrite<char[]>(std::size_t(size) + simdjson::SIMDJSON_PADDING), std::size_t(size)};
-    std::memset(b.data.get() + b.size, 0, simdjson::SIMDJSON_PADDING);
-    if (!in.read(b.data.get(), std::streamsize(size))) throw SceneError(file.string() + ": cannot read");
-    return b;
-}
+    char* data() { return data_; }
+    std::size_t size() const { return size_; }
+    std::string_view view() const { return {data_, size_}; }
+
+private:
+    char* data_ = nullptr;
+    std::size_t size_ = 0, mapped_ = 0;
+};
 
 std::uint32_t read_u32(std::string_view b, std::size_t at)
 {
@@ -524,7 +552,7 @@ std::pair<const unsigned char*, std::size_t> glb_with_json(FileBytes& bytes, con
                                                              std::string& copy)
 {
     json.resize((json.size() + 3) & ~std::size_t(3), ' ');
-    const std::size_t tail = bytes.size - glb.json_end;
+    const std::size_t tail = bytes.size() - glb.json_end;
     const auto header = [&](char* at) {
         const std::uint32_t words[5] = {kGlbMagic, 2, std::uint32_t(kGlbHeader + kChunkHeader + json.size() + tail),
                                         std::uint32_t(json.size()), kChunkJson};
@@ -533,12 +561,12 @@ std::pair<const unsigned char*, std::size_t> glb_with_json(FileBytes& bytes, con
     };
     if (kGlbHeader + kChunkHeader + json.size() <= glb.json_end) {
         const std::size_t start = glb.json_end - json.size() - kGlbHeader - kChunkHeader;
-        header(bytes.data.get() + start);
-        return {reinterpret_cast<const unsigned char*>(bytes.data.get() + start), bytes.size - start};
+        header(bytes.data() + start);
+        return {reinterpret_cast<const unsigned char*>(bytes.data() + start), bytes.size() - start};
     }
     copy.resize(kGlbHeader + kChunkHeader + json.size() + tail);
     header(copy.data());
-    std::memcpy(copy.data() + kGlbHeader + kChunkHeader + json.size(), bytes.data.get() + glb.json_end, tail);
+    std::memcpy(copy.data() + kGlbHeader + kChunkHeader + json.size(), bytes.data() + glb.json_end, tail);
     return {reinterpret_cast<const unsigned char*>(copy.data()), copy.size()};
 }
 
@@ -560,8 +588,8 @@ std::span<const std::string_view> supported_extensions()
 GltfDocument read_gltf_document(const fs::path& file, std::vector<std::string>* warnings)
 {
     const std::string name = file.string();
-    FileBytes bytes = read_bytes(file);
-    const bool binary = bytes.size >= 4 && read_u32(bytes.view(), 0) == kGlbMagic;
+    FileBytes bytes(file);
+    const bool binary = bytes.size() >= 4 && read_u32(bytes.view(), 0) == kGlbMagic;
     if (!binary && file.extension() == ".glb") parse_glb(bytes.view(), name);  // throws the precise reason
     GlbChunks glb;
     if (binary) glb = parse_glb(bytes.view(), name);

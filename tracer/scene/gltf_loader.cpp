@@ -70,6 +70,7 @@ public:
         }
         world_transforms();
         check_flattened_size(roots);
+        s_.lights.reserve(t_.lights.size());  // as many as defined, usually
         // Iterative walk: node trees were validated (no cycles, one parent).
         std::vector<int> stack(roots.rbegin(), roots.rend());
         while (!stack.empty()) {

@@ -8,7 +8,11 @@
 
 #include "scene/gltf_json.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <exception>
+#include <mutex>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -31,6 +35,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kAnyCount = std::numeric_limits<std::size_t>::max();
 constexpr double kHalfPi = std::numbers::pi / 2.0;
 constexpr double kIntLimit = double(std::numeric_limits<int>::max());
+constexpr std::size_t kParallelItems = 4096;  ///< an array this long has its items checked in parallel
 
 enum class Kind : unsigned char { Any, Object, Array, String, Integer, Number, Boolean };
 
@@ -211,6 +216,7 @@ private:
         if (s.min_items == s.max_items && n != s.min_items) fail(path, "must have " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n < s.min_items) fail(path, "must have at least " + items(s.min_items) + " (has " + std::to_string(n) + ")");
         if (n > s.max_items) fail(path, "must have at most " + items(s.max_items) + " (has " + std::to_string(n) + ")");
+        if (s.items && !s.unique && n >= kParallelItems) return check_items_in_parallel(v, *s.items, path);
         // Uniqueness hashed (integers by value, anything else by its JSON
         // text): linear, as a scene's node list can hold a million lights.
         std::unordered_map<std::int64_t, std::size_t> seen_ints;
@@ -236,6 +242,35 @@ private:
             }
             ++i;
         }
+    }
+
+    /// The items of a long array (a million nodes or lights) in blocks on
+    /// every thread. Each block stops at its first failure; the failure of
+    /// the lowest index is thrown, the one the items checked in order meet.
+    void check_items_in_parallel(const array& v, const Schema& items, const Path& path) const
+    {
+        std::vector<element> all;
+        all.reserve(v.size());
+        for (const element e : v) all.push_back(e);
+        std::mutex mutex;
+        std::size_t first = all.size();
+        std::exception_ptr error;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            const Checker local(name_);
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                try {
+                    local.check(all[i], items, path.item(i));
+                } catch (...) {
+                    const std::lock_guard lock(mutex);
+                    if (i < first) {
+                        first = i;
+                        error = std::current_exception();
+                    }
+                    return;
+                }
+            }
+        });
+        if (error) std::rethrow_exception(error);
     }
 
     void check_object(const object& v, const Schema& s, const Path& path) const
