@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <random>
 
@@ -136,6 +138,19 @@ TEST(BuiltinScenes, ScatterPlacesLightsInOpenSpace)
     }
     ASSERT_EQ(run_hbig("scene scatter " + (dir / "c.glb").string() + " -o " + (dir / "t.glb").string() + " --lights 300 --seed 3"), 0);
     EXPECT_EQ(std::filesystem::file_size(dir / "s.glb"), std::filesystem::file_size(dir / "t.glb"));
+}
+
+// A scene with no enclosed space (one triangle) is refused after one block
+// of candidates, not after 200 tries a light (a million lights took minutes).
+TEST(BuiltinScenes, ScatterRefusesASceneWithoutOpenSpaceAtOnce)
+{
+    const auto dir = fresh_dir();
+    const std::filesystem::path flat = std::filesystem::path(HBIG_SOURCE_DIR) / "tests" / "tracer" / "gltf_schema" / "valid_triangle.gltf";
+    std::string err;
+    EXPECT_EQ(run_hbig("scene scatter " + flat.string() + " -o " + (dir / "s.glb").string() + " --lights 1048576 --seed 3", &err), 2);
+    EXPECT_NE(err.find("valid_triangle.gltf: no open space to scatter lights in: none of 8192 random points"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "s.glb"));
 }
 
 }  // namespace

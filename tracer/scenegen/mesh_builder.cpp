@@ -259,15 +259,15 @@ void add_light_node(tinygltf::Model& model, const std::string& name, tinygltf::L
                     glm::quat q = glm::quat(1.0f, 0.0f, 0.0f, 0.0f))
 {
     light.name = name;
-    model.lights.push_back(light);
+    model.lights.push_back(std::move(light));
     tinygltf::Value::Object ext;
     ext["light"] = tinygltf::Value(int(model.lights.size() - 1));
     tinygltf::Node node;
     node.name = name;
     node.translation = {position.x, position.y, position.z};
     if (q != glm::quat(1.0f, 0.0f, 0.0f, 0.0f)) node.rotation = {q.x, q.y, q.z, q.w};
-    node.extensions["KHR_lights_punctual"] = tinygltf::Value(ext);
-    model.nodes.push_back(node);
+    node.extensions["KHR_lights_punctual"] = tinygltf::Value(std::move(ext));
+    model.nodes.push_back(std::move(node));
     if (model.scenes.empty()) {
         model.scenes.emplace_back();
         model.defaultScene = 0;
