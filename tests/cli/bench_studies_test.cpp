@@ -1,4 +1,4 @@
-// The rendering studies of `hbig bench` (lights, decals, ablation, error, sampling)
+// The rendering studies of `hbig bench` (lights, decals, ablation, error, sampling, scale)
 // run with --quick, write their tables and plots, and report what they must:
 // every exact strategy renders the reference's image, embree-anyhit:K's
 // error falls as K grows, the ablation's variants see the same candidates.
@@ -130,6 +130,27 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     EXPECT_TRUE(j["headline"][1].contains("default_cutoff_bias"));
     EXPECT_EQ(j["headline"][1]["hybrid_method"], "hybrid 4");
     EXPECT_TRUE(std::filesystem::exists(dir / "sampling_512_ranged.png") || std::system("command -v gnuplot >/dev/null") != 0);
+}
+
+TEST(BenchStudies, ScaleRunsEveryCountAndStrategyInItsOwnProcess)
+{
+    const auto dir = scratch_dir("bench_scale");
+    const nlohmann::json j = run_study("scale", dir);
+    ASSERT_EQ(j["rows"].size(), (2u + 1u) * 3u);  // --quick: 256 and 1,024 lights, 256 decals; hbig, grid:32, embree
+    std::map<std::string, std::set<std::uint32_t>> counts;
+    for (const auto& row : j["rows"]) {
+        counts[row["kind"].get<std::string>()].insert(row["count"].get<std::uint32_t>());
+        EXPECT_GT(row["load_ms"].get<double>(), 0.0) << row.dump();
+        EXPECT_GT(row["render_ms"].get<double>(), 0.0) << row.dump();
+        EXPECT_GT(row["peak_mib"].get<double>(), 1.0) << row.dump();
+        EXPECT_GT(row["file_mib"].get<double>(), 0.0) << row.dump();
+        EXPECT_NEAR(row["load_per_render"].get<double>(), row["load_ms"].get<double>() / row["render_ms"].get<double>(), 1e-9);
+        if (row["kind"] == "lights") {
+            EXPECT_GT(row["candidates_per_point"].get<double>(), 0.0) << row.dump();
+        }
+    }
+    EXPECT_EQ(counts["lights"], (std::set<std::uint32_t>{256, 1024}));
+    EXPECT_EQ(counts["decals"], (std::set<std::uint32_t>{256}));
 }
 
 }  // namespace

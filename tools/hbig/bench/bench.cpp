@@ -23,6 +23,7 @@ void add_decals_study(CLI::App* cmd, int& status);
 void add_ablation_study(CLI::App* cmd, int& status);
 void add_error_study(CLI::App* cmd, int& status);
 void add_sampling_study(CLI::App* cmd, int& status);
+void add_scale_study(CLI::App* cmd, int& status);
 
 std::span<const Study> study_table()
 {
@@ -37,6 +38,7 @@ std::span<const Study> study_table()
         {"ablation", "HBIG sort x hierarchy: phase, render and total times (Table 2)", &add_ablation_study},
         {"error", "Run time against error: cutoff, light sampling, embree-anyhit:K, resolution", &add_error_study},
         {"sampling", "Run time against error: HBIG-culled NEE against light BVH sampling, ranged and unranged lights", &add_sampling_study},
+        {"scale", "Load, lookup build, render and peak memory from 1,024 to 1,048,576 lights and decals", &add_scale_study},
     };
     return table;
 }
