@@ -91,6 +91,13 @@ TEST_F(Gpu, MatchesTheCpuFor262144Entries)
     expect_same(room_boxes(262144, 7), options(512), {}, "room boxes");
 }
 
+// A million entries (issue 15): every buffer within lavapipe's 128 MiB
+// storage range at R = 512 (64 MiB of bitmask per axis), the CPU's bytes.
+TEST_F(Gpu, MatchesTheCpuFor1048576Entries)
+{
+    expect_same(room_boxes(1048576, 8), options(512), {}, "room boxes");
+}
+
 TEST_F(Gpu, MatchesTheCpuAtEveryResolutionClass)
 {
     for (std::uint32_t r : {1u, 2u, 511u, 512u})

@@ -1,10 +1,25 @@
 #include "output/render_stats.h"
 
+#include <cstdlib>
+#include <fstream>
+
 #include "output/exr_output.h"
 
 namespace hbig {
 
 namespace {
+
+/// This process's peak resident memory so far, MiB (VmHWM in
+/// /proc/self/status: its own address space since exec, unlike
+/// getrusage's maxrss, which starts from its parent's size at exec); 0
+/// where there is none.
+double peak_memory_mib()
+{
+    std::ifstream in("/proc/self/status");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;  // kB
+    return 0;
+}
 
 nlohmann::json phases(const LookupStats& s)
 {
@@ -71,6 +86,7 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["shadow_rays"] = c.shadow_rays;
     j["candidates_per_shading_point"] = double(c.candidates) / shading;
     j["in_range_per_shading_point"] = double(c.in_range) / shading;
+    if (const double peak = peak_memory_mib(); peak > 0) j["peak_memory_mib"] = peak;
     return j;
 }
 

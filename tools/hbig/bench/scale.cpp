@@ -2,8 +2,9 @@
 // scenes of 1,024 to 1,048,576 scattered lights, and of as many decals, on
 // the atrium, each rendered by hbig, grid:32 and embree. Every run is its
 // own `hbig render` process (this program, started again), so its load
-// phase is what a user waits for and its peak memory is its own (the
-// child's maximum resident set, from wait4). Columns: load, lookup build,
+// phase is what a user waits for and its peak memory is its own (its
+// --stats' peak_memory_mib: VmHWM, which counts its own address space
+// only; wait4's maxrss starts from this process's size at the exec). Columns: load, lookup build,
 // render, peak memory, candidates per shading point, file size. Writes
 // PREFIX.csv, PREFIX.json and PREFIX_time.png, PREFIX_memory.png. Scenes
 // are scattered once into --work and reused.
@@ -12,7 +13,6 @@
 #include <hbig/error.h>
 
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,7 +28,7 @@ namespace {
 
 struct ScaleOptions : RenderStudyOptions {
     std::vector<std::uint32_t> lights{1024, 4096, 16384, 65536, 262144, 1048576};
-    std::vector<std::uint32_t> decals{1024, 4096, 16384, 65536, 262144};
+    std::vector<std::uint32_t> decals{1024, 4096, 16384, 65536, 262144, 1048576};
     std::vector<std::string> strategies{"hbig", "grid:32", "embree"};
     std::uint32_t decal_scene_lights = 1024;  ///< lights of the decal scenes
 };
@@ -36,7 +36,7 @@ struct ScaleOptions : RenderStudyOptions {
 /// What one `hbig render` run reported.
 struct Run {
     nlohmann::json stats;   ///< its --stats
-    double peak_mib = 0;    ///< its maximum resident set
+    double peak_mib = 0;    ///< its peak resident memory
 };
 
 /// This program again, with args: its --stats and peak memory.
@@ -51,8 +51,7 @@ Run run_render(const std::vector<std::string>& args, const std::filesystem::path
     if (posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, cargv.data(), environ) != 0)
         throw Error("hbig bench scale: cannot start hbig render");
     int status = 0;
-    rusage usage{};
-    if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::string line;
         for (const std::string& a : args) line += " " + a;
         throw Error("hbig bench scale: hbig" + line + " failed");
@@ -60,7 +59,7 @@ Run run_render(const std::vector<std::string>& args, const std::filesystem::path
     std::ifstream in(stats);
     Run r;
     r.stats = nlohmann::json::parse(in);
-    r.peak_mib = double(usage.ru_maxrss) / 1024.0;  // KiB on Linux
+    r.peak_mib = r.stats.value("peak_memory_mib", 0.0);
     return r;
 }
 
