@@ -10,7 +10,10 @@
 
 namespace hbig::json {
 
+using simdjson::dom::array;
 using simdjson::dom::element;
+using simdjson::dom::element_type;
+using simdjson::dom::object;
 
 /// e as an object or array, by value: a range-for over
 /// `e.get_object().value_unsafe()` would iterate a dangling temporary.

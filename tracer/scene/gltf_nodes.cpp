@@ -21,10 +21,7 @@
 namespace hbig {
 namespace {
 
-using simdjson::dom::array;
-using simdjson::dom::element;
-using simdjson::dom::element_type;
-using simdjson::dom::object;
+using namespace json;  // element, object, array, element_type and the helpers
 
 /// tinygltf's ParseJsonAsValue: integers as int (wrapping as its cast
 /// does), null and empty arrays or objects as no value, their entries

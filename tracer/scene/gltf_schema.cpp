@@ -26,10 +26,7 @@
 namespace hbig {
 namespace {
 
-using simdjson::dom::array;
-using simdjson::dom::element;
-using simdjson::dom::element_type;
-using simdjson::dom::object;
+using namespace json;  // element, object, array, element_type and the helpers
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kAnyCount = std::numeric_limits<std::size_t>::max();
