@@ -163,12 +163,13 @@ private:
     /// An HBIG_decal node: an invalid one is skipped with a warning naming the node.
     void decal(std::size_t node, const tinygltf::Value& ext, std::string_view name, const glm::dmat4& world)
     {
-        const std::string path = at("nodes", node) + ".extensions." + kDecalExtension;
+        // The path is spelled only for a warning: a scene may have a million decals.
+        const auto path = [&] { return at("nodes", node) + ".extensions." + kDecalExtension; };
         std::string why;
         std::optional<DecalDesc> d = read_decal(m_, ext, node, name, world, &why);
-        if (!d) return warn(path, why + "; decal '" + (name.empty() ? at("nodes", node) : std::string(name)) + "' skipped");
+        if (!d) return warn(path(), why + "; decal '" + (name.empty() ? at("nodes", node) : std::string(name)) + "' skipped");
         if (d->texture >= 0 && d->tex_coord != 0)
-            warn(path + ".baseColorTexture", "texCoord " + std::to_string(d->tex_coord) + " ignored (a decal projects its own UV)");
+            warn(path() + ".baseColorTexture", "texCoord " + std::to_string(d->tex_coord) + " ignored (a decal projects its own UV)");
         d->decal.base_color_texture = d->texture >= 0 ? texture(d->texture, true) : -1;
         s_.decals.push_back(std::move(d->decal));
     }
