@@ -3,8 +3,9 @@
 // workgroup of 32 slabs x the 4 words of one sector stages the sector's 128
 // ranges of one axis in shared memory; each invocation tests the 32 ranges
 // of its word against its slab.
-// Dispatch: ceil(R / 32) * W workgroups of 32 x 4, one axis; workgroup g
-//   covers slabs 32 (g % ceil(R / 32)) .. + 31 of sector g / ceil(R / 32).
+// Dispatch: ceil(slab_count / 32) * W workgroups of 32 x 4, one part of one
+//   axis; workgroup g covers slabs slab_begin + 32 (g % ceil(slab_count / 32))
+//   .. + 31 of sector g / ceil(slab_count / 32).
 // Bindings: kBindRanges (read), kBindBitmask (written).
 // Push constants: AxisParams.
 #extension GL_GOOGLE_include_directive : require
@@ -20,19 +21,20 @@ void main()
 {
     uint group = linear_group();
     if (group >= p.groups) return;  // uniform across the workgroup
-    uint slab_blocks = (p.resolution + kPaperSlabs - 1u) / kPaperSlabs;
+    uint slab_blocks = (p.slab_count + kPaperSlabs - 1u) / kPaperSlabs;
     uint sector = group / slab_blocks;
-    uint slab = (group % slab_blocks) * kPaperSlabs + gl_LocalInvocationID.x;
+    uint row = (group % slab_blocks) * kPaperSlabs + gl_LocalInvocationID.x;  // within the part
+    uint slab = p.slab_begin + row;
     uint word = gl_LocalInvocationID.y;
     uint lid = gl_LocalInvocationID.y * kPaperSlabs + gl_LocalInvocationID.x;
     uint k = sector * kSectorEntries + lid;
     staged[lid] = k < p.entries ? ranges[p.axis * p.entries + k] : kCulledRange;
     barrier();
-    if (slab >= p.resolution) return;
+    if (row >= p.slab_count) return;
     uint bits = 0u;
     for (uint i = 0u; i < kWordBits; ++i) {
         uint r = staged[word * kWordBits + i];
         if ((r & 0xffffu) <= slab && slab <= (r >> 16u)) bits |= 1u << i;
     }
-    bitmask[slab * p.sectors * kWordsPerSector + sector * kWordsPerSector + word] = bits;
+    bitmask[row * p.sectors * kWordsPerSector + sector * kWordsPerSector + word] = bits;
 }

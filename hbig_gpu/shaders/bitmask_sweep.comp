@@ -7,15 +7,15 @@
 // slab) is the word of each slab. Each word is written once, with ~2 entry
 // tests per chunk instead of 32 per word; the toggles live in this
 // invocation's own column of shared memory, so no barriers are needed.
-// Dispatch: ceil(4 W / kSweepGroup) * ceil(R / kSweepSegment) workgroups of
-//   kSweepGroup, one axis; workgroup g sweeps word columns
-//   kSweepGroup (g % ceil(4 W / kSweepGroup)) .. + 31 of segment
-//   g / ceil(4 W / kSweepGroup).
+// Dispatch: ceil(4 W / kSweepGroup) * ceil(slab_count / kSweepSegment)
+//   workgroups of kSweepGroup, one part of one axis; workgroup g sweeps word
+//   columns kSweepGroup (g % ceil(4 W / kSweepGroup)) .. + 31 of segment
+//   g / ceil(4 W / kSweepGroup), counted from slab_begin.
 // With a hierarchy the sweep sets its bits too: an invocation whose word is
 // non-zero ORs its sector's bit into the slab's hierarchy word (the host
 // zero-fills the hierarchy first), so no separate pass re-reads the bitmask.
-// Bindings: kBindRanges (read), kBindBitmask (written: the axis's R x 4 W
-//   words), kBindHierarchy (atomicOr, when unit_words > 0).
+// Bindings: kBindRanges (read), kBindBitmask (written: the part's
+//   slab_count x 4 W words), kBindHierarchy (atomicOr, when unit_words > 0).
 // Push constants: AxisParams. Specialisation constant 0: slabs per chunk.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -51,8 +51,8 @@ void main()
     uint column_groups = (row_words + kSweepGroup - 1u) / kSweepGroup;
     uint word = (group % column_groups) * kSweepGroup + lid;
     if (word >= row_words) return;
-    uint s_begin = (group / column_groups) * kSweepSegment;
-    uint s_end = min(p.resolution, s_begin + kSweepSegment);
+    uint s_begin = p.slab_begin + (group / column_groups) * kSweepSegment;
+    uint s_end = min(p.slab_begin + p.slab_count, s_begin + kSweepSegment);
     for (uint s = 0u; s < kChunkSlabs; ++s) toggles[s * kSweepGroup + lid] = 0u;
     uint first = word * kWordBits;
     uint count = min(kWordBits, p.entries > first ? p.entries - first : 0u);
@@ -73,8 +73,9 @@ void main()
             uint t = (s - c0) * kSweepGroup + lid;
             current ^= toggles[t];
             toggles[t] = 0u;  // cleared for the next chunk
-            bitmask[s * row_words + word] = current;
-            if (hierarchy_on && current != 0u) atomicOr(hierarchy[s * p.unit_words + unit], unit_bit);
+            uint row = s - p.slab_begin;  // within the bound part
+            bitmask[row * row_words + word] = current;
+            if (hierarchy_on && current != 0u) atomicOr(hierarchy[row * p.unit_words + unit], unit_bit);
         }
     }
 }

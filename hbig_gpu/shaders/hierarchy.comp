@@ -1,8 +1,9 @@
 #version 450
 // hierarchy.comp - hierarchy word g of a slab: bit i set iff sector
 // 32 g + i of that slab has any bit set (sectors past W give 0 bits).
-// Dispatch: ceil(R * unit_words / kLinearGroup) workgroups of kLinearGroup,
-//   one (slab, hierarchy word) each, one axis.
+// Dispatch: ceil(slab_count * unit_words / kLinearGroup) workgroups of
+//   kLinearGroup, one (slab, hierarchy word) each, one part of one axis (the
+//   bound buffers hold that part's slabs).
 // Bindings: kBindBitmask (read), kBindHierarchy (written).
 // Push constants: AxisParams.
 #extension GL_GOOGLE_include_directive : require
@@ -15,8 +16,8 @@ layout(std430, binding = kBindHierarchy) writeonly buffer Hierarchy { uint hiera
 void main()
 {
     uint i = linear_group() * kLinearGroup + gl_LocalInvocationID.x;
-    if (i >= p.resolution * p.unit_words) return;
-    uint slab = i / p.unit_words, g = i % p.unit_words;
+    if (i >= p.slab_count * p.unit_words) return;
+    uint slab = i / p.unit_words, g = i % p.unit_words;  // slab within the part
     uint row = slab * p.sectors * kWordsPerSector;
     uint bits = 0u;
     for (uint j = 0u; j < kWordBits; ++j) {

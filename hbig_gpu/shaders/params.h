@@ -61,8 +61,8 @@ HBIG_CONST uint kBindValuesOut = 4u;  ///< uint[n]: sort output
 HBIG_CONST uint kBindCounts = 5u;     ///< uint[kSortBins * blocks]: digit counts, then offsets
 HBIG_CONST uint kBindScratch = 6u;    ///< uint[kScratchWords]: centroid bounds, Morton scale
 HBIG_CONST uint kBindRanges = 7u;     ///< uint[3 n]: packed slab ranges, axis-major
-HBIG_CONST uint kBindBitmask = 8u;    ///< uint[R * 4 W]: one axis of the bitmask
-HBIG_CONST uint kBindHierarchy = 9u;  ///< uint[R * 4 ceil(W / 128)]: one axis of the hierarchy
+HBIG_CONST uint kBindBitmask = 8u;    ///< uint[slab_count * 4 W]: slabs of one axis of the bitmask
+HBIG_CONST uint kBindHierarchy = 9u;  ///< uint[slab_count * 4 ceil(W / 128)]: the same slabs' hierarchy
 HBIG_CONST uint kBindingCount = 10u;
 
 /// Every workgroup of a dispatch finds its linear index as
@@ -97,7 +97,11 @@ struct RangesParams {
     float inv_x, inv_y, inv_z;
 };
 
-/// Bitmask and hierarchy of one axis (bitmask_*.comp, hierarchy.comp).
+/// Bitmask and hierarchy of slabs [slab_begin, slab_begin + slab_count) of
+/// one axis (bitmask_*.comp, hierarchy.comp). The bound kBindBitmask and
+/// kBindHierarchy buffers hold exactly those slabs, starting at slab_begin:
+/// the host splits an axis into such parts where it would exceed
+/// maxStorageBufferRange, one dispatch per part.
 struct AxisParams {
     uint entries;
     uint resolution;
@@ -105,6 +109,8 @@ struct AxisParams {
     uint sectors;     ///< W
     uint unit_words;  ///< words of one hierarchy row, 4 * ceil(W / 128)
     uint groups;
+    uint slab_begin;
+    uint slab_count;
 };
 
 /// Maps a float's bits to a uint whose unsigned order is the float order

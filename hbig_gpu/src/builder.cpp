@@ -1,6 +1,10 @@
 // builder.cpp - the GPU build of the HBIG (DESIGN.md §4): pipelines once,
 // buffers grown on demand, then per build one command buffer that reads
 // top-down: upload, morton, sort, ranges, bitmask, hierarchy, readback.
+// Each axis's bitmask and hierarchy live in one or more parts (runs of
+// slabs), each in buffers of its own within maxStorageBufferRange and
+// maxMemoryAllocationSize, bound by a descriptor set of its own and written
+// by a dispatch of its own.
 #include <hbig/stopwatch.h>
 
 #include "params.h"
@@ -9,9 +13,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <sstream>
+#include <vector>
 
 namespace hbig {
 namespace {
@@ -43,9 +49,7 @@ enum BufferId : std::uint32_t {
     kCounts,
     kScratch,
     kRanges,
-    kBitmask0,  // + axis
-    kHierarchy0 = kBitmask0 + 3,
-    kBufferCount = kHierarchy0 + 3
+    kBufferCount
 };
 
 /// The sort ends in B after an odd number of passes: `order` lives there, and
@@ -61,6 +65,37 @@ struct DeviceBuffer {
     void* mapped = nullptr;
 };
 
+/// Slabs [slab_begin, slab_begin + slab_count) of one axis: their bitmask
+/// and hierarchy words, the host-visible twins the staging path reads them
+/// back through, and the descriptor set that binds them (with the shared
+/// buffers of parity 0) as kBindBitmask and kBindHierarchy.
+struct AxisPart {
+    std::uint32_t axis = 0, slab_begin = 0, slab_count = 0;
+    DeviceBuffer bitmask, hierarchy;
+    DeviceBuffer bitmask_staging, hierarchy_staging;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+};
+
+/// How an axis is split: `per_axis` parts of `slabs` slabs (the last of an
+/// axis has the rest), every part's bitmask within `limit` bytes.
+struct PartPlan {
+    std::uint32_t per_axis = 1, slabs = 0;
+};
+
+/// The fewest equal parts whose bitmask rows fit `limit` bytes each; 0
+/// parts when a single slab row does not fit.
+PartPlan plan_parts(const GridLayout& L, double limit)
+{
+    const double row_bytes = double(L.row_words()) * sizeof(std::uint32_t);
+    const double fit = std::floor(limit / row_bytes);
+    if (fit < 1) return {0, 0};
+    const auto max_slabs = std::uint32_t(std::min<double>(fit, L.resolution));
+    PartPlan plan;
+    plan.per_axis = (L.resolution + max_slabs - 1) / max_slabs;
+    plan.slabs = (L.resolution + plan.per_axis - 1) / plan.per_axis;
+    return plan;
+}
+
 }  // namespace
 
 struct GpuBuilder::Impl {
@@ -72,15 +107,18 @@ struct GpuBuilder::Impl {
     vk::PipelineLayout pipeline_layout;
     std::array<vk::Pipeline, g::kShaderCount> pipelines;
     vk::DescriptorPool descriptor_pool;
-    // sets[parity][axis]: parity 0 reads A and writes B, parity 1 the reverse.
-    VkDescriptorSet sets[2][3] = {};
+    std::uint32_t pool_sets = 0;
+    // sets[parity]: parity 0 reads A and writes B, parity 1 the reverse (the
+    // bitmask and hierarchy bindings, unused by those steps, show part 0).
+    VkDescriptorSet sets[2] = {};
     vk::CommandPool command_pool;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     vk::Fence fence;
     vk::QueryPool queries;
 
     std::array<DeviceBuffer, kBufferCount> buffers;
-    DeviceBuffer upload_staging, readback_staging;
+    std::vector<AxisPart> parts;  // axis-major, then by slab
+    DeviceBuffer upload_staging, order_staging;
     bool sets_dirty = true;
     std::uint32_t sweep_chunk = 64;
 
@@ -98,7 +136,10 @@ struct GpuBuilder::Impl {
     std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags want) const;
     void ensure(DeviceBuffer& b, VkDeviceSize bytes, bool host_access, bool prefer_cached);
     void check_limits(const GridLayout& L) const;
+    double limit() const;
     void ensure_buffers(const GridLayout& L, bool staging);
+    bool all_mapped() const;
+    void allocate_sets();
     void write_sets();
 
     // --- recording helpers ----------------------------------------------
@@ -160,21 +201,38 @@ void GpuBuilder::Impl::create_layouts()
     HBIG_VK_CHECK(vkCreatePipelineLayout(device, &pl, nullptr, &layout));
     pipeline_layout = {device, layout};
 
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 * g::kBindingCount};
-    auto dp = vk::make<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
-    dp.maxSets = 6;
-    dp.poolSizeCount = 1;
-    dp.pPoolSizes = &size;
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    HBIG_VK_CHECK(vkCreateDescriptorPool(device, &dp, nullptr, &pool));
-    descriptor_pool = {device, pool};
-    std::array<VkDescriptorSetLayout, 6> layouts;
-    layouts.fill(set);
+}
+
+/// Two parity sets and one per part, from a pool that is replaced (freeing
+/// every set) when the parts outgrow it.
+void GpuBuilder::Impl::allocate_sets()
+{
+    const auto need = std::uint32_t(2 + parts.size());
+    if (need > pool_sets) {
+        descriptor_pool.reset();
+        const std::uint32_t capacity = std::max(need, 8u);
+        VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, capacity * g::kBindingCount};
+        auto dp = vk::make<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+        dp.maxSets = capacity;
+        dp.poolSizeCount = 1;
+        dp.pPoolSizes = &size;
+        VkDescriptorPool pool = VK_NULL_HANDLE;
+        HBIG_VK_CHECK(vkCreateDescriptorPool(device, &dp, nullptr, &pool));
+        descriptor_pool = {device, pool};
+        pool_sets = capacity;
+    } else {
+        HBIG_VK_CHECK(vkResetDescriptorPool(device, descriptor_pool.get(), 0));
+    }
+    std::vector<VkDescriptorSetLayout> layouts(need, set_layout.get());
+    std::vector<VkDescriptorSet> out(need);
     auto ai = vk::make<VkDescriptorSetAllocateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO);
-    ai.descriptorPool = pool;
-    ai.descriptorSetCount = 6;
+    ai.descriptorPool = descriptor_pool.get();
+    ai.descriptorSetCount = need;
     ai.pSetLayouts = layouts.data();
-    HBIG_VK_CHECK(vkAllocateDescriptorSets(device, &ai, &sets[0][0]));
+    HBIG_VK_CHECK(vkAllocateDescriptorSets(device, &ai, out.data()));
+    sets[0] = out[0];
+    sets[1] = out[1];
+    for (std::size_t i = 0; i < parts.size(); ++i) parts[i].set = out[2 + i];
 }
 
 void GpuBuilder::Impl::create_pipelines()
@@ -299,7 +357,17 @@ void GpuBuilder::Impl::ensure(DeviceBuffer& b, VkDeviceSize bytes, bool host_acc
     b.capacity = bytes;
 }
 
-/// Refuses, naming the sizes, a build whose buffers exceed the device limits.
+/// The largest buffer the builder binds: maxStorageBufferRange, and
+/// maxMemoryAllocationSize where that is smaller.
+double GpuBuilder::Impl::limit() const
+{
+    const double range = double(c.info.max_storage_buffer_range);
+    return c.info.max_allocation > 0 ? std::min(range, double(c.info.max_allocation)) : range;
+}
+
+/// Refuses, naming the sizes, a build whose unsplittable buffers exceed the
+/// device limits: the per-entry buffers, or a single slab row of the bitmask
+/// (a part holds at least one). The per-axis bitmask and hierarchy split.
 void GpuBuilder::Impl::check_limits(const GridLayout& L) const
 {
     const double n = L.entries;
@@ -309,17 +377,16 @@ void GpuBuilder::Impl::check_limits(const GridLayout& L) const
     } need[] = {
         {"entry-box", n * 24.0},
         {"slab-range", n * 12.0},
-        {"bitmask (one axis)", double(L.resolution) * double(L.row_words()) * 4.0},
-        {"hierarchy (one axis)", double(L.resolution) * double(L.unit_row_words()) * 4.0},
+        {"bitmask slab row", double(L.row_words()) * 4.0},
     };
     const double range = double(c.info.max_storage_buffer_range);
     const double alloc = c.info.max_allocation > 0 ? double(c.info.max_allocation) : range;
     for (const auto& b : need) {
-        if (b.bytes > range || b.bytes > alloc)
-            throw GpuError("GPU build of " + std::to_string(L.entries) + " entries at resolution " +
-                        std::to_string(L.resolution) + " needs a " + b.what + " buffer of " + mib_string(b.bytes) +
-                        ", more than " + c.info.name + " allows (maxStorageBufferRange " + mib_string(range) +
-                        ", maxMemoryAllocationSize " + mib_string(alloc) + "); lower the resolution or build on the CPU");
+        if (b.bytes > limit())
+            throw GpuError("GPU build of " + std::to_string(L.entries) + " entries needs a " + b.what + " buffer of " +
+                        mib_string(b.bytes) + ", more than " + c.info.name + " allows (maxStorageBufferRange " +
+                        mib_string(range) + ", maxMemoryAllocationSize " + mib_string(alloc) +
+                        "); build on the CPU (--build cpu)");
     }
 }
 
@@ -332,41 +399,69 @@ void GpuBuilder::Impl::ensure_buffers(const GridLayout& L, bool staging)
     ensure(buffers[kCounts], blocks * g::kSortBins * u, false, false);
     ensure(buffers[kScratch], g::kScratchWords * u, false, false);
     ensure(buffers[kRanges], 3 * n * u, false, false);
-    const VkDeviceSize axis_words = VkDeviceSize(L.resolution) * L.row_words();
-    const VkDeviceSize unit_words = VkDeviceSize(L.resolution) * L.unit_row_words();
-    for (std::uint32_t a = 0; a < 3; ++a) {
-        ensure(buffers[kBitmask0 + a], axis_words * u, false, false);
-        ensure(buffers[kHierarchy0 + a], unit_words * u, false, false);
+
+    const PartPlan plan = plan_parts(L, limit());  // check_limits made sure a row fits
+    if (parts.size() != 3 * plan.per_axis) {
+        parts.resize(3 * plan.per_axis);  // kept parts keep their buffers
+        sets_dirty = true;
     }
+    for (std::uint32_t a = 0; a < 3; ++a)
+        for (std::uint32_t k = 0; k < plan.per_axis; ++k) {
+            AxisPart& part = parts[a * plan.per_axis + k];
+            part.axis = a;
+            part.slab_begin = k * plan.slabs;
+            part.slab_count = std::min(plan.slabs, L.resolution - part.slab_begin);
+            const VkDeviceSize rows = part.slab_count;
+            ensure(part.bitmask, rows * L.row_words() * u, false, false);
+            ensure(part.hierarchy, rows * L.unit_row_words() * u, false, false);
+            if (staging) {
+                ensure(part.bitmask_staging, rows * L.row_words() * u, true, true);
+                ensure(part.hierarchy_staging, rows * L.unit_row_words() * u, true, true);
+            }
+        }
     if (staging) {
         ensure(upload_staging, n * 6 * u, true, false);
-        ensure(readback_staging, (n + 3 * axis_words + 3 * unit_words) * u, true, true);
+        ensure(order_staging, n * u, true, true);
     }
-    if (sets_dirty) write_sets();
+    if (sets_dirty) {
+        allocate_sets();
+        write_sets();
+    }
+}
+
+bool GpuBuilder::Impl::all_mapped() const
+{
+    return std::all_of(buffers.begin(), buffers.end(), [](const DeviceBuffer& b) { return b.mapped; }) &&
+           std::all_of(parts.begin(), parts.end(),
+                       [](const AxisPart& p) { return p.bitmask.mapped && p.hierarchy.mapped; });
 }
 
 void GpuBuilder::Impl::write_sets()
 {
-    std::array<VkDescriptorBufferInfo, 6 * g::kBindingCount> infos{};
-    std::array<VkWriteDescriptorSet, 6 * g::kBindingCount> writes{};
+    const std::size_t count = (2 + parts.size()) * g::kBindingCount;
+    std::vector<VkDescriptorBufferInfo> infos(count);
+    std::vector<VkWriteDescriptorSet> writes(count);
     std::size_t w = 0;
-    for (std::uint32_t parity = 0; parity < 2; ++parity)
-        for (std::uint32_t axis = 0; axis < 3; ++axis) {
-            const std::uint32_t in_keys = parity ? kKeysB : kKeysA, in_values = parity ? kValuesB : kValuesA;
-            const std::uint32_t out_keys = parity ? kKeysA : kKeysB, out_values = parity ? kValuesA : kValuesB;
-            const std::uint32_t table[g::kBindingCount] = {kBoxes,  in_keys,  in_values,          out_keys,
-                                                           out_values, kCounts, kScratch, kRanges,
-                                                           kBitmask0 + axis, kHierarchy0 + axis};
-            for (std::uint32_t b = 0; b < g::kBindingCount; ++b, ++w) {
-                infos[w] = {buffers[table[b]].buffer.get(), 0, VK_WHOLE_SIZE};
-                writes[w].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-                writes[w].dstSet = sets[parity][axis];
-                writes[w].dstBinding = b;
-                writes[w].descriptorCount = 1;
-                writes[w].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-                writes[w].pBufferInfo = &infos[w];
-            }
+    auto write = [&](VkDescriptorSet set, std::uint32_t parity, const AxisPart& part) {
+        const std::uint32_t in_keys = parity ? kKeysB : kKeysA, in_values = parity ? kValuesB : kValuesA;
+        const std::uint32_t out_keys = parity ? kKeysA : kKeysB, out_values = parity ? kValuesA : kValuesB;
+        const VkBuffer table[g::kBindingCount] = {
+            buffers[kBoxes].buffer.get(),   buffers[in_keys].buffer.get(), buffers[in_values].buffer.get(),
+            buffers[out_keys].buffer.get(), buffers[out_values].buffer.get(), buffers[kCounts].buffer.get(),
+            buffers[kScratch].buffer.get(), buffers[kRanges].buffer.get(), part.bitmask.buffer.get(),
+            part.hierarchy.buffer.get()};
+        for (std::uint32_t b = 0; b < g::kBindingCount; ++b, ++w) {
+            infos[w] = {table[b], 0, VK_WHOLE_SIZE};
+            writes[w] = vk::make<VkWriteDescriptorSet>(VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET);
+            writes[w].dstSet = set;
+            writes[w].dstBinding = b;
+            writes[w].descriptorCount = 1;
+            writes[w].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            writes[w].pBufferInfo = &infos[w];
         }
+    };
+    for (std::uint32_t parity = 0; parity < 2; ++parity) write(sets[parity], parity, parts.front());
+    for (const AxisPart& part : parts) write(part.set, 0, part);
     vkUpdateDescriptorSets(device, std::uint32_t(w), writes.data(), 0, nullptr);
     sets_dirty = false;
 }
@@ -443,14 +538,14 @@ void GpuBuilder::Impl::record_morton(std::uint32_t n)
     const std::uint32_t groups = (n + g::kLinearGroup - 1) / g::kLinearGroup;
     const std::uint32_t per_group = g::kLinearGroup * g::kBoundsItems;
     const g::MortonParams bp{n, (n + per_group - 1) / per_group};
-    bind(g::Shader::CentroidBounds, sets[0][0]);
+    bind(g::Shader::CentroidBounds, sets[0]);
     push(bp);
     dispatch(bp.groups);
     barrier();
-    bind(g::Shader::MortonScale, sets[0][0]);
+    bind(g::Shader::MortonScale, sets[0]);
     dispatch(1);
     barrier();
-    bind(g::Shader::Morton, sets[0][0]);
+    bind(g::Shader::Morton, sets[0]);
     push(g::MortonParams{n, groups});
     dispatch(groups);
     barrier();
@@ -461,7 +556,7 @@ void GpuBuilder::Impl::record_sort(std::uint32_t n)
 {
     const std::uint32_t blocks = (n + g::kSortBlock - 1) / g::kSortBlock;
     for (std::uint32_t pass = 0; pass < g::kSortPasses; ++pass) {
-        const VkDescriptorSet set = sets[pass % 2][0];
+        const VkDescriptorSet set = sets[pass % 2];
         const std::uint32_t flags = (pass == 0 ? g::kSortFirstPass : 0u) |
                                     (pass + 1 == g::kSortPasses ? g::kSortLastPass : 0u);
         const g::SortParams sp{n, pass * g::kSortDigitBits, blocks, blocks, flags};
@@ -487,16 +582,17 @@ void GpuBuilder::Impl::record_ranges(const GridLayout& L, const Box& b, Vec3 inv
                              b.lo.x,    b.lo.y,       b.lo.z,             b.hi.x,
                              b.hi.y,    b.hi.z,       inv.x,              inv.y,
                              inv.z};
-    bind(g::Shader::Ranges, sets[kOrderParity][0]);
+    bind(g::Shader::Ranges, sets[kOrderParity]);
     push(rp);
     dispatch(groups);
     barrier();
 }
 
 namespace {
-g::AxisParams axis_params(const GridLayout& L, std::uint32_t axis, std::uint32_t groups)
+g::AxisParams axis_params(const GridLayout& L, const AxisPart& part, std::uint32_t groups)
 {
-    return {L.entries, L.resolution, axis, L.sectors, std::uint32_t(L.unit_row_words()), groups};
+    return {L.entries, L.resolution, part.axis, L.sectors, std::uint32_t(L.unit_row_words()), groups,
+            part.slab_begin, part.slab_count};
 }
 }  // namespace
 
@@ -505,24 +601,25 @@ void GpuBuilder::Impl::record_bitmask(const GridLayout& L, BitmaskKernel kernel,
     const bool fused = kernel == BitmaskKernel::Sweep && hierarchy_in_sweep && L.hierarchy;
     if (fused) {
         // The sweep ORs the hierarchy bits in: start from zero.
-        const VkDeviceSize bytes = VkDeviceSize(L.resolution) * L.unit_row_words() * sizeof(std::uint32_t);
-        for (std::uint32_t a = 0; a < 3; ++a)
-            vkCmdFillBuffer(cmd, buffers[kHierarchy0 + a].buffer.get(), 0, bytes, 0u);
+        for (const AxisPart& part : parts) {
+            const VkDeviceSize bytes = VkDeviceSize(part.slab_count) * L.unit_row_words() * sizeof(std::uint32_t);
+            vkCmdFillBuffer(cmd, part.hierarchy.buffer.get(), 0, bytes, 0u);
+        }
         barrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     }
-    for (std::uint32_t a = 0; a < 3; ++a) {
+    for (const AxisPart& part : parts) {
         if (kernel == BitmaskKernel::Paper) {
-            const std::uint32_t slab_blocks = (L.resolution + g::kPaperSlabs - 1) / g::kPaperSlabs;
+            const std::uint32_t slab_blocks = (part.slab_count + g::kPaperSlabs - 1) / g::kPaperSlabs;
             const std::uint64_t groups = std::uint64_t(slab_blocks) * L.sectors;
-            bind(g::Shader::BitmaskPaper, sets[0][a]);
-            push(axis_params(L, a, std::uint32_t(groups)));
+            bind(g::Shader::BitmaskPaper, part.set);
+            push(axis_params(L, part, std::uint32_t(groups)));
             dispatch(std::uint32_t(groups));
         } else {
             const std::uint64_t columns = (L.row_words() + g::kSweepGroup - 1) / g::kSweepGroup;
-            const std::uint64_t segments = (L.resolution + g::kSweepSegment - 1) / g::kSweepSegment;
+            const std::uint64_t segments = (part.slab_count + g::kSweepSegment - 1) / g::kSweepSegment;
             const auto groups = std::uint32_t(columns * segments);
-            bind(g::Shader::BitmaskSweep, sets[0][a]);
-            g::AxisParams ap = axis_params(L, a, groups);
+            bind(g::Shader::BitmaskSweep, part.set);
+            g::AxisParams ap = axis_params(L, part, groups);
             if (!fused) ap.unit_words = 0;  // tells the sweep to leave the hierarchy alone
             push(ap);
             dispatch(groups);
@@ -534,35 +631,33 @@ void GpuBuilder::Impl::record_bitmask(const GridLayout& L, BitmaskKernel kernel,
 void GpuBuilder::Impl::record_hierarchy(const GridLayout& L, bool done_in_sweep)
 {
     if (!L.hierarchy || done_in_sweep) return;
-    const std::uint64_t words = std::uint64_t(L.resolution) * L.unit_row_words();
-    const std::uint32_t groups = std::uint32_t((words + g::kLinearGroup - 1) / g::kLinearGroup);
-    for (std::uint32_t a = 0; a < 3; ++a) {
-        bind(g::Shader::Hierarchy, sets[0][a]);
-        push(axis_params(L, a, groups));
+    for (const AxisPart& part : parts) {
+        const std::uint64_t words = std::uint64_t(part.slab_count) * L.unit_row_words();
+        const std::uint32_t groups = std::uint32_t((words + g::kLinearGroup - 1) / g::kLinearGroup);
+        bind(g::Shader::Hierarchy, part.set);
+        push(axis_params(L, part, groups));
         dispatch(groups);
     }
     barrier();
 }
 
-/// Staging path: order, then the three bitmask and hierarchy axes, packed.
+/// Staging path: order, and every part's bitmask and hierarchy, into their
+/// host-visible twins.
 void GpuBuilder::Impl::record_readback_copy(const GridLayout& L)
 {
     barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
             VK_ACCESS_TRANSFER_READ_BIT);
     const VkDeviceSize u = sizeof(std::uint32_t);
-    const VkDeviceSize axis = VkDeviceSize(L.resolution) * L.row_words() * u;
-    const VkDeviceSize units = VkDeviceSize(L.resolution) * L.unit_row_words() * u;
-    VkDeviceSize at = 0;
-    const VkBuffer dst = readback_staging.buffer.get();
-    auto copy = [&](BufferId id, VkDeviceSize bytes) {
+    auto copy = [&](const DeviceBuffer& from, const DeviceBuffer& to, VkDeviceSize bytes) {
         if (bytes == 0) return;
-        const VkBufferCopy region{0, at, bytes};
-        vkCmdCopyBuffer(cmd, buffers[id].buffer.get(), dst, 1, &region);
-        at += bytes;
+        const VkBufferCopy region{0, 0, bytes};
+        vkCmdCopyBuffer(cmd, from.buffer.get(), to.buffer.get(), 1, &region);
     };
-    if (L.sorted) copy(kOrder, L.entries * u);
-    for (std::uint32_t a = 0; a < 3; ++a) copy(BufferId(kBitmask0 + a), axis);
-    for (std::uint32_t a = 0; a < 3; ++a) copy(BufferId(kHierarchy0 + a), units);
+    if (L.sorted) copy(buffers[kOrder], order_staging, L.entries * u);
+    for (const AxisPart& part : parts) {
+        copy(part.bitmask, part.bitmask_staging, VkDeviceSize(part.slab_count) * L.row_words() * u);
+        copy(part.hierarchy, part.hierarchy_staging, VkDeviceSize(part.slab_count) * L.unit_row_words() * u);
+    }
 }
 
 void GpuBuilder::Impl::submit()
@@ -582,25 +677,24 @@ double GpuBuilder::Impl::readback(Grid& grid, bool staging)
     const Stopwatch t0;
     const GridLayout& L = grid.layout();
     const std::size_t u = sizeof(std::uint32_t);
-    const std::size_t axis = std::size_t(L.resolution) * L.row_words();
-    const std::size_t units = std::size_t(L.resolution) * L.unit_row_words();
+    const std::size_t row = L.row_words(), unit_row = L.unit_row_words();
     std::span<std::uint32_t> order = grid.order_words(), bitmask = grid.bitmask_words(),
                              hierarchy = grid.hierarchy_words();
-    auto words = [&](BufferId id) { return static_cast<const std::uint32_t*>(buffers[id].mapped); };
-    const std::uint32_t* packed = static_cast<const std::uint32_t*>(readback_staging.mapped);
-    if (L.sorted) {
-        std::memcpy(order.data(), staging ? packed : words(kOrder), order.size() * u);
-        if (staging) packed += order.size();
-    } else {
+    auto words = [&](const DeviceBuffer& device_buffer, const DeviceBuffer& staged) {
+        return static_cast<const std::uint32_t*>(staging ? staged.mapped : device_buffer.mapped);
+    };
+    if (L.sorted)
+        std::memcpy(order.data(), words(buffers[kOrder], order_staging), order.size() * u);
+    else
         std::iota(order.begin(), order.end(), 0u);
-    }
-    for (std::uint32_t a = 0; a < 3; ++a) {
-        std::memcpy(bitmask.data() + a * axis, staging ? packed : words(BufferId(kBitmask0 + a)), axis * u);
-        if (staging) packed += axis;
-    }
-    for (std::uint32_t a = 0; a < 3 && units > 0; ++a) {
-        std::memcpy(hierarchy.data() + a * units, staging ? packed : words(BufferId(kHierarchy0 + a)), units * u);
-        if (staging) packed += units;
+    for (const AxisPart& part : parts) {
+        // Slab s of axis a starts at word (a R + s) * row in the grid (axis-major, then slab).
+        const std::size_t first = std::size_t(part.axis) * L.resolution + part.slab_begin;
+        std::memcpy(bitmask.data() + first * row, words(part.bitmask, part.bitmask_staging),
+                    part.slab_count * row * u);
+        if (unit_row > 0)
+            std::memcpy(hierarchy.data() + first * unit_row, words(part.hierarchy, part.hierarchy_staging),
+                        part.slab_count * unit_row * u);
     }
     return t0.ms();
 }
@@ -650,10 +744,11 @@ void GpuBuilder::Impl::build(std::span<const Box> entries, const BuildOptions& o
     timings.prepare_ms = t0.ms();
     bool staging = gpu.force_staging || !c.info.unified_memory;
     ensure_buffers(L, staging);
-    if (!staging && !std::all_of(buffers.begin(), buffers.end(), [](const DeviceBuffer& b) { return b.mapped; })) {
+    if (!staging && !all_mapped()) {
         staging = true;  // some buffer landed in memory the host cannot map
         ensure_buffers(L, staging);
     }
+    timings.axis_parts = std::uint32_t(parts.size() / 3);
     timings.upload_ms = upload(entries, staging);
 
     HBIG_VK_CHECK(vkResetCommandBuffer(cmd, 0));
@@ -710,7 +805,8 @@ GpuBuilder::GpuBuilder(GpuContext& context) : impl_(std::make_unique<Impl>(conte
     // One small build runs every pipeline once: drivers (lavapipe among them)
     // finish compiling and start their threads on first use, which would
     // otherwise land in the first real build's step times.
-    std::vector<Box> warm(2 * g::kSortBlock);
+    // Within the per-entry buffers' limit (a capped range may be small).
+    std::vector<Box> warm(std::min<std::size_t>(2 * g::kSortBlock, std::size_t(impl_->limit() / sizeof(Box))));
     for (std::size_t i = 0; i < warm.size(); ++i) {
         const float x = float(i % 37), y = float(i % 11), z = float(i % 5);
         warm[i] = {{x, y, z}, {x + 1.5f, y + 2.5f, z + 0.5f}};

@@ -145,6 +145,19 @@ std::uint32_t choose_device(const std::vector<VkPhysicalDevice>& devices, const 
     throw Error("no Vulkan device matches \"" + selector + "\"; devices: " + device_list(names));
 }
 
+/// HBIG_VK_MAX_STORAGE_RANGE: a byte count, with an optional K, M or G
+/// suffix (powers of 1024). A malformed value is an Error naming it.
+std::uint64_t parse_byte_count(const std::string& text)
+{
+    std::size_t digits = 0;
+    while (digits < text.size() && std::isdigit(static_cast<unsigned char>(text[digits]))) ++digits;
+    const std::string suffix = lower(text.substr(digits));
+    const int shift = suffix.empty() ? 0 : suffix == "k" ? 10 : suffix == "m" ? 20 : suffix == "g" ? 30 : -1;
+    if (digits == 0 || digits > 12 || shift < 0)
+        throw Error("HBIG_VK_MAX_STORAGE_RANGE=\"" + text + "\" is not a byte count (digits, then K, M or G)");
+    return std::stoull(text.substr(0, digits)) << shift;
+}
+
 bool has_extension(VkPhysicalDevice device, const char* name)
 {
     std::uint32_t count = 0;
@@ -250,6 +263,10 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     info.max_workgroup_count_y = lim.maxComputeWorkGroupCount[1];
     info.max_shared_memory = lim.maxComputeSharedMemorySize;
     info.max_storage_buffer_range = lim.maxStorageBufferRange;
+    std::uint64_t cap = options.max_storage_buffer_range;
+    if (cap == 0)
+        if (const char* env = std::getenv("HBIG_VK_MAX_STORAGE_RANGE")) cap = parse_byte_count(env);
+    if (cap > 0) info.max_storage_buffer_range = std::min<std::uint64_t>(info.max_storage_buffer_range, cap);
     info.max_allocation = maint3.maxMemoryAllocationSize;
     c.timestamp_period_ns = lim.timestampPeriod;
     c.min_storage_offset_alignment = lim.minStorageBufferOffsetAlignment;

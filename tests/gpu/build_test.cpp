@@ -268,22 +268,179 @@ TEST_F(Gpu, ReportsStepTimings)
     EXPECT_GE(t.total_ms, t.submit_ms + t.readback_ms);
 }
 
-TEST_F(Gpu, RefusesBuffersBeyondTheStorageRangeNamingTheSizes)
+// --- per-axis buffers split at maxStorageBufferRange (issue 15) ---------------
+
+/// A validated context whose storage range is capped at `cap` bytes (as a
+/// device with that limit would report), its builder and its messages.
+class CappedBuilder {
+public:
+    explicit CappedBuilder(std::uint64_t cap) : context_(options(cap, messages_)), builder_(context_) {}
+    GpuBuilder& builder() { return builder_; }
+    const std::vector<std::string>& messages() const { return messages_; }
+
+    /// Builds into a grid that holds another build's words first (so a slab
+    /// no part writes keeps stale words) and compares with the CPU mirror.
+    void expect_same(const std::vector<Box>& entries, const BuildOptions& o, const GpuBuildOptions& gpu,
+                     std::uint32_t want_parts, const std::string& what)
+    {
+        Grid g;
+        builder_.build(room_boxes(std::uint32_t(entries.size()), 99), o, g, gpu);
+        builder_.build(entries, o, g, gpu);
+        EXPECT_EQ(first_difference(Grid::build(entries, o), g), "")
+            << what << " (n = " << entries.size() << ", R = " << o.resolution << ")";
+        EXPECT_EQ(builder_.timings().axis_parts, want_parts) << what;
+    }
+
+private:
+    static GpuContextOptions options(std::uint64_t cap, std::vector<std::string>& log)
+    {
+        GpuContextOptions o;
+        o.validation = true;
+        o.on_validation_message = [&log](const std::string& m) { log.push_back(m); };
+        o.max_storage_buffer_range = cap;
+        return o;
+    }
+    std::vector<std::string> messages_;  // before the context, which writes to it
+    GpuContext context_;
+    GpuBuilder builder_;
+};
+
+/// Bytes of one slab row of the bitmask for n entries: ceil(n / 128) sectors of 16 bytes.
+std::uint64_t row_bytes(std::uint32_t n) { return std::uint64_t(sectors_for(n)) * 16; }
+
+TEST_F(Gpu, ACappedStorageRangeIsReportedAndObeyed)
 {
-    // R = 65536 with 70,000 entries: 573 MiB of bitmask per axis.
+    CappedBuilder capped(1u << 20);
+    EXPECT_EQ(capped.builder().context().device().max_storage_buffer_range, 1u << 20);
+    const std::uint64_t device = builder().context().device().max_storage_buffer_range;
+    GpuContextOptions above;
+    above.max_storage_buffer_range = device + 1;  // a cap above the device's limit changes nothing
+    EXPECT_EQ(GpuContext(above).device().max_storage_buffer_range, device);
+    EXPECT_TRUE(capped.messages().empty());
+}
+
+TEST_F(Gpu, SplitAxesGiveTheCpuBytesForEveryPartShape)
+{
+    // n = 1000: rows of 8 sectors, 128 bytes, and 24,000 bytes of boxes, so
+    // a 24,000-byte range (the least these entries need) holds 187 slabs.
+    const std::uint32_t n = 1000;
+    CappedBuilder capped(24 * n);
+    GpuBuildOptions paper, separate, staging;
+    paper.bitmask = BitmaskKernel::Paper;
+    separate.hierarchy_in_sweep = false;
+    staging.force_staging = true;
+    const std::vector<Box> boxes = room_boxes(n, 81), mixed = mixed_boxes(n, 82, 1e6f, 1.0f);
+    for (const auto& [gpu, what] : {std::pair{GpuBuildOptions{}, "sweep"}, {paper, "paper kernel"},
+                                    {separate, "sweep, separate hierarchy"}, {staging, "staging"}}) {
+        capped.expect_same(boxes, options(187), gpu, 1, what);   // fits exactly
+        capped.expect_same(boxes, options(188), gpu, 2, what);   // one slab more: 2 x 94
+        capped.expect_same(boxes, options(561), gpu, 3, what);   // 3 x 187
+        capped.expect_same(boxes, options(1000), gpu, 6, what);  // 5 x 167 and 165
+        capped.expect_same(mixed, options(4096, Toggle::On, Toggle::On), gpu, 22, what);  // 21 x 187 and 169
+        // No sort, no hierarchy; sort without hierarchy.
+        capped.expect_same(boxes, options(300, Toggle::Off, Toggle::Off), gpu, 2, what);
+        capped.expect_same(mixed, options(300, Toggle::On, Toggle::Off), gpu, 2, what);
+    }
+    EXPECT_TRUE(capped.messages().empty()) << capped.messages().front();
+}
+
+TEST_F(Gpu, SplitPartsAndSweepSegmentsJoinExactly)
+{
+    // Bounds [0, 4096] at R = 4096: slab(x) = floor(x). n = 300 (48-byte
+    // rows) under a 72,000-byte range: parts of 1366 slabs, so part
+    // boundaries (1366, 2732) fall between the sweep's 1024-slab segments
+    // (which restart at each part: 1024, 2390, 3756). Entries start, end and
+    // cross every kind of boundary exactly.
+    const std::uint32_t n = 300;
+    BuildOptions o = options(4096, Toggle::Off, Toggle::On);
+    o.bounds = Box{{0, 0, 0}, {4096, 4096, 4096}};
+    std::vector<Box> boxes;
+    for (float b : {1024.0f, 1366.0f, 2048.0f, 2390.0f, 2732.0f, 3756.0f}) {
+        for (auto [lo, hi] : {std::pair{b - 0.5f, b - 0.5f}, {b - 0.5f, b + 0.5f}, {b + 0.5f, b + 0.5f},
+                              {b - 1000.5f, b - 0.5f}, {b, b + 999.5f}, {b - 3.5f, b + 1600.5f}})
+            boxes.push_back({{lo, 0, lo}, {std::min(hi, 4096.0f), 4096, std::min(hi, 4096.0f)}});
+    }
+    boxes.push_back({{0, 0, 0}, {4096, 4096, 4096}});
+    boxes.push_back({{4095.5f, 0, 4095.5f}, {4095.5f, 1, 4095.5f}});
+    const std::size_t distinct = boxes.size();
+    while (boxes.size() < n) boxes.push_back(boxes[boxes.size() % distinct]);
+    CappedBuilder capped(1500 * row_bytes(n));
+    GpuBuildOptions separate, paper;
+    separate.hierarchy_in_sweep = false;
+    paper.bitmask = BitmaskKernel::Paper;
+    capped.expect_same(boxes, o, {}, 3, "parts of 1366 slabs");
+    capped.expect_same(boxes, o, separate, 3, "parts of 1366 slabs, separate hierarchy");
+    capped.expect_same(boxes, o, paper, 3, "parts of 1366 slabs, paper kernel");
+    EXPECT_TRUE(capped.messages().empty()) << capped.messages().front();
+}
+
+TEST_F(Gpu, PartsShrinkAndGrowAcrossBuildsOnOneBuilder)
+{
+    // n = 2000 (256-byte rows) under a 64 KiB range: 256 slabs per part.
+    // Part counts 1 -> 8 -> 2 -> 8 on one builder: sets and buffers are
+    // reallocated or kept as needed, every build still the CPU's bytes.
+    const std::uint32_t n = 2000;
+    CappedBuilder capped(256 * row_bytes(n));
+    const std::vector<Box> boxes = room_boxes(n, 83);
+    capped.expect_same(boxes, options(256), {}, 1, "1 part");
+    capped.expect_same(boxes, options(2048), {}, 8, "8 parts");
+    capped.expect_same(boxes, options(512), {}, 2, "2 parts");
+    capped.expect_same(room_boxes(n / 2, 84), options(4096), {}, 8, "fewer entries, 8 parts");
+    EXPECT_TRUE(capped.messages().empty()) << capped.messages().front();
+}
+
+// lavapipe's own 128 MiB range: 16,640 entries at R = 65536 need 136 MiB of
+// bitmask per axis, built in two parts per axis (on a device with a larger
+// range in one), the CPU's bytes either way.
+TEST_F(Gpu, MatchesTheCpuBeyondTheStorageRange)
+{
+    const GpuDeviceInfo& d = builder().context().device();
+    const std::uint64_t limit = d.max_allocation ? std::min(d.max_storage_buffer_range, d.max_allocation)
+                                                 : d.max_storage_buffer_range;
+    const std::uint32_t n = 16640;
+    const std::uint64_t slabs_per_part = std::min<std::uint64_t>(65536, limit / row_bytes(n));
+    Grid g;
+    const std::vector<Box> boxes = room_boxes(n, 61);
+    builder().build(boxes, options(65536), g);
+    EXPECT_EQ(builder().timings().axis_parts, (65536 + slabs_per_part - 1) / slabs_per_part);
+    if (limit < 65536ull * row_bytes(n)) {
+        EXPECT_GE(builder().timings().axis_parts, 2u);
+    }
+    EXPECT_EQ(first_difference(Grid::build(boxes, options(65536)), g), "");
+}
+
+// A million entries at R = 2048 (issue 15): 256 MiB of bitmask per axis, two
+// parts per axis on lavapipe.
+TEST_F(Gpu, MatchesTheCpuFor1048576EntriesBeyondTheStorageRange)
+{
+    const std::vector<Box> boxes = room_boxes(1048576, 9);
+    Grid g;
+    builder().build(boxes, options(2048), g);
     const std::uint64_t range = builder().context().device().max_storage_buffer_range;
-    const std::uint32_t n = std::uint32_t(std::min<std::uint64_t>(range / (65536ull * 16) * 128 + 256, 1u << 24));
+    if (range < 2048ull * row_bytes(1048576)) {
+        EXPECT_GE(builder().timings().axis_parts, 2u);
+    }
+    EXPECT_EQ(first_difference(Grid::build(boxes, options(2048)), g), "");
+}
+
+TEST_F(Gpu, RefusesWhatCannotBeSplitNamingTheSizes)
+{
+    // The box buffer (24 bytes per entry) is not split: 400 entries need
+    // 9,600 bytes, beyond an 8 KiB range. Refused, naming the limit and sizes.
+    CappedBuilder capped(8192);
     try {
         Grid g;
-        builder().build(room_boxes(n, 61), options(65536), g);
-        ADD_FAILURE() << "a bitmask beyond maxStorageBufferRange was accepted";
-    } catch (const Error& e) {
+        capped.builder().build(room_boxes(400, 61), options(512), g);
+        ADD_FAILURE() << "a box buffer beyond maxStorageBufferRange was accepted";
+    } catch (const GpuError& e) {
         const std::string what = e.what();
         EXPECT_NE(what.find("maxStorageBufferRange"), std::string::npos) << what;
+        EXPECT_NE(what.find("entry-box"), std::string::npos) << what;
         EXPECT_NE(what.find("MiB"), std::string::npos) << what;
     }
-    // The builder is still usable.
-    expect_same(room_boxes(1000, 62), options(512), {}, "after a refusal");
+    // The builder is still usable: 300 entries, 48-byte rows, 170 slabs a part.
+    capped.expect_same(room_boxes(300, 62), options(512), {}, 4, "after a refusal");
+    EXPECT_TRUE(capped.messages().empty()) << capped.messages().front();
 }
 
 TEST_F(Gpu, RejectsInvalidEntriesLikeTheCpu)

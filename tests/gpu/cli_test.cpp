@@ -63,24 +63,46 @@ TEST_F(Gpu, QueryBuildGpuPrintsWhatBuildCpuPrints)
 
 TEST_F(Gpu, ADeviceLimitIsARunFailureNotBadInput)
 {
-    // Valid boxes whose R = 65536 bitmask exceeds the device's storage range
-    // (as RefusesBuffersBeyondTheStorageRangeNamingTheSizes): exit 1, naming
-    // the limit, no output file; the same input builds on the CPU.
+    // Valid boxes whose 24-byte-per-entry box buffer exceeds the device's
+    // storage range (capped with HBIG_VK_MAX_STORAGE_RANGE, as a smaller
+    // device would report it): exit 1, naming the limit, no output file. The
+    // same input builds on the GPU without the cap, and on the CPU.
     const auto dir = scratch_dir("gpu_limit");
-    const std::uint64_t range = builder().context().device().max_storage_buffer_range;
-    const std::uint32_t n = std::uint32_t(std::min<std::uint64_t>(range / (65536ull * 16) * 128 + 256, 1u << 24));
     std::ostringstream boxes;
     boxes.precision(9);
-    for (const Box& b : room_boxes(n, 61))
+    for (const Box& b : room_boxes(400, 61))
         boxes << b.lo.x << ' ' << b.lo.y << ' ' << b.lo.z << ' ' << b.hi.x << ' ' << b.hi.y << ' ' << b.hi.z << '\n';
     write_text(dir / "boxes.txt", boxes.str());
-    write_text(dir / "points.txt", "1 1 1\n");
+    std::ostringstream points;
+    for (int i = 0; i < 30; ++i)
+        for (int j = 0; j < 13; ++j) points << i + 0.5 << ' ' << j + 0.25 << ' ' << (i * 7 + j) % 14 + 0.5 << '\n';
+    write_text(dir / "points.txt", points.str());
     const std::string args = "query --boxes '" + (dir / "boxes.txt").string() + "' --points '" + (dir / "points.txt").string() +
-                             "' --resolution 65536 -o '" + (dir / "out.txt").string() + "'";
-    const RunResult gpu = run_hbig(args + " --build gpu", dir);
-    EXPECT_EQ(gpu.status, 1) << gpu.err;
-    EXPECT_NE(gpu.err.find("maxStorageBufferRange"), std::string::npos) << gpu.err;
+                             "' --resolution 4096 -o '" + (dir / "out.txt").string() + "'";
+    // The child hbig inherits the variable; this process's context is made already.
+    const auto with_cap = [&](const char* cap, const std::string& a) {
+        setenv("HBIG_VK_MAX_STORAGE_RANGE", cap, 1);
+        const RunResult r = run_hbig(a, dir);
+        unsetenv("HBIG_VK_MAX_STORAGE_RANGE");
+        return r;
+    };
+    const RunResult capped = with_cap("8K", args + " --build gpu");
+    EXPECT_EQ(capped.status, 1) << capped.err;
+    EXPECT_NE(capped.err.find("maxStorageBufferRange"), std::string::npos) << capped.err;
+    EXPECT_NE(capped.err.find("entry-box"), std::string::npos) << capped.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "out.txt"));
+    const RunResult bad = with_cap("lots", args + " --build gpu");
+    EXPECT_NE(bad.status, 0);
+    EXPECT_NE(bad.err.find("HBIG_VK_MAX_STORAGE_RANGE=\"lots\""), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.txt"));
+    // 40 KiB: the boxes fit, each axis's bitmask (4096 rows of 64 bytes) splits in 7.
+    const RunResult split = with_cap("40K", args + " --build gpu --stats");
+    ASSERT_EQ(split.status, 0) << split.err;
+    ASSERT_NE(split.err.find("\"axis_parts\": 7"), std::string::npos) << split.err;
+    const std::string split_out = slurp(dir / "out.txt");
+    ASSERT_EQ(run_hbig(args + " --build cpu", dir).status, 0);
+    EXPECT_EQ(first_line_difference(split_out, slurp(dir / "out.txt")), "");
+    EXPECT_NE(split_out.find(' '), std::string::npos) << "no point had candidates";
 }
 
 TEST_F(Gpu, BenchGpuQuickRunsAndFindsTheSameBytes)

@@ -91,6 +91,7 @@ int run_query(const QueryOptions& o)
             j["build_phases_ms"]["readback"] = s.readback_ms;
             j["pipeline_ms"] = s.pipeline_ms;  // once per process, not part of build_ms
             j["device"] = s.device;
+            j["axis_parts"] = s.axis_parts;
         }
         j["query_ns_per_point"] = points.empty() ? 0.0 : query_ms * 1e6 / double(points.size());
         j["candidates_per_point"] = double(total_candidates) / double(points.size());

@@ -41,6 +41,7 @@ struct LookupStats {
     double readback_ms = 0;        ///< GPU build: words back into the grid
     double pipeline_ms = 0;        ///< GPU build: creating the pipelines (once per process)
     std::string device;            ///< GPU build: the Vulkan device's name
+    std::uint32_t axis_parts = 0;  ///< GPU build: buffers each axis was split into (maxStorageBufferRange)
 };
 
 class Lookup {

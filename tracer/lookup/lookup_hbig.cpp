@@ -98,6 +98,7 @@ private:
         stats_.readback_ms = t.readback_ms;
         stats_.pipeline_ms = builder->pipeline_ms();
         stats_.device = builder->context().device().name;
+        stats_.axis_parts = t.axis_parts;
         return true;
     }
 

@@ -55,6 +55,12 @@ struct GpuContextOptions {
     bool validation = false;
     /// Receives every validation message (default with validation on: stderr).
     std::function<void(const std::string&)> on_validation_message;
+    /// Lowers the maxStorageBufferRange the builder obeys to this many bytes
+    /// (0: the HBIG_VK_MAX_STORAGE_RANGE environment variable, and without it
+    /// the device's own limit; a value above the device's limit is ignored).
+    /// Simulates a device with a smaller limit: the builder splits its
+    /// per-axis buffers at this size, so small builds exercise the split.
+    std::uint64_t max_storage_buffer_range = 0;
 };
 
 /// What the chosen device is and the limits the builder obeys.
@@ -66,7 +72,7 @@ struct GpuDeviceInfo {
     std::uint32_t max_workgroup_count_x = 0;
     std::uint32_t max_workgroup_count_y = 0;
     std::uint32_t max_shared_memory = 0;    ///< bytes per workgroup
-    std::uint64_t max_storage_buffer_range = 0;
+    std::uint64_t max_storage_buffer_range = 0;  ///< the device's, or the lower cap of GpuContextOptions
     std::uint64_t max_allocation = 0;       ///< maxMemoryAllocationSize
     bool unified_memory = false;            ///< device-local memory is host-visible
     bool timestamps = false;                ///< the queue supports timestamp queries
@@ -126,6 +132,9 @@ struct GpuTimings {
     double submit_ms = 0;     ///< host: submit to fence signalled (device work plus driver latency)
     double device_ms = 0;     ///< first to last timestamp of the four steps
     double total_ms = 0;      ///< the whole build() call, validation and bounds included
+    /// Parts each axis's bitmask and hierarchy were split into, by slabs, to
+    /// stay within maxStorageBufferRange (1: no split; 0: nothing built).
+    std::uint32_t axis_parts = 0;
 };
 
 /// Builds HBIGs on one GpuContext. Pipelines are created in the constructor
@@ -139,9 +148,13 @@ public:
     GpuBuilder& operator=(const GpuBuilder&) = delete;
 
     /// Builds into grid (its storage is reused where large enough). Same
-    /// validation, options and result as Grid::build; throws Error naming the
-    /// sizes when a buffer would exceed the device's maxStorageBufferRange or
-    /// allocation limit.
+    /// validation, options and result as Grid::build. Each axis's bitmask and
+    /// hierarchy are split by slabs into as many buffers (bindings, one
+    /// dispatch each) as maxStorageBufferRange and maxMemoryAllocationSize
+    /// need, so any resolution the device has memory for builds; throws
+    /// GpuError naming the sizes when a per-entry buffer (24 bytes per entry
+    /// for the boxes) or one slab row exceeds those limits, or when the
+    /// device cannot allocate a buffer.
     void build(std::span<const Box> entries, const BuildOptions& options, Grid& grid,
                const GpuBuildOptions& gpu = {});
 
