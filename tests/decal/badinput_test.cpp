@@ -18,6 +18,25 @@
 namespace hbig::test {
 namespace {
 
+/// read_decal over the HBIG_decal object written as JSON text (the node 0,
+/// unnamed, at the identity).
+std::optional<DecalDesc> read(const tinygltf::Model& model, const std::string& ext, std::string* why = nullptr)
+{
+    simdjson::dom::parser parser;
+    const simdjson::dom::element e = parser.parse(ext).value();  // the parser owns the DOM while read_decal reads it
+    std::string w;
+    std::optional<DecalDesc> d = read_decal(model, e, 0, "", glm::dmat4(1.0), &w);
+    if (why) *why = w;
+    return d;
+}
+
+/// Why read_decal refuses ext ("" when it accepts it).
+std::string read_why(const tinygltf::Model& model, const std::string& ext)
+{
+    std::string why;
+    return read(model, ext, &why) ? "" : why;
+}
+
 /// Loads m with one good decal after the bad one: the bad one must be
 /// skipped with a warning that names its node and says why.
 void expect_skipped(const std::filesystem::path& file, const std::string& why)
@@ -77,38 +96,53 @@ TEST(BadDecal, NonFiniteFactorIsSkipped)
     std::string err;
     EXPECT_EQ(run_hbig("render " + (dir / "overflow.gltf").string() + " -o " + (dir / "o.exr").string(), &err), 2);
     EXPECT_NE(err.find("overflow.gltf"), std::string::npos) << err;
-    // NaN and Inf through the reader itself.
+    // Beyond float range through the reader itself, for every numeric field.
     tinygltf::Model model;
-    model.nodes.emplace_back();
-    for (double bad : {std::nan(""), double(INFINITY)}) {
-        for (const char* key : {"roughnessFactor", "metallicFactor", "order"}) {
-            tinygltf::Value::Object ext;
-            ext[key] = tinygltf::Value(bad);
-            std::string why;
-            EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, "", glm::dmat4(1.0), &why)) << key;
-            EXPECT_NE(why.find("not finite"), std::string::npos) << why;
-        }
+    for (const char* key : {"roughnessFactor", "metallicFactor", "order"}) {
+        const std::string why = read_why(model, std::string("{\"") + key + "\": -1e300}");
+        EXPECT_NE(why.find(std::string(key) + " is not finite"), std::string::npos) << why;
     }
 }
 
 TEST(BadDecal, MalformedFieldsAreSkipped)
 {
-    const auto dir = fresh_dir();
     tinygltf::Model model;
-    model.nodes.emplace_back();
-    const auto why = [&](tinygltf::Value::Object ext) {
-        std::string w;
-        EXPECT_FALSE(read_decal(model, tinygltf::Value(ext), 0, "", glm::dmat4(1.0), &w));
-        return w;
-    };
-    EXPECT_NE(why({{"baseColorFactor", tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(1.0)})}}).find("4 numbers"),
+    model.textures.emplace_back();
+    model.textures[0].source = 0;
+    const auto why = [&](const std::string& ext) { return read_why(model, ext); };
+    EXPECT_NE(why(R"({"baseColorFactor": [1.0]})").find("4 numbers"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorFactor": [1, 1, 1, 1, 1]})").find("4 numbers"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorFactor": {"r": 1}})").find("4 numbers"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorFactor": [1, "1", 1, 1]})").find("baseColorFactor must be a number"), std::string::npos);
+    EXPECT_NE(why(R"({"roughnessFactor": true})").find("roughnessFactor must be a number"), std::string::npos);
+    EXPECT_NE(why(R"({"order": "first"})").find("order"), std::string::npos);
+    EXPECT_NE(why(R"({"order": 1.5})").find("integer"), std::string::npos);
+    EXPECT_NE(why(R"({"order": 3000000000})").find("integer"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": 3})").find("index"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": {"index": 0.0}})").find("integer index"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": {"index": 1}})").find("names no texture (1 defined)"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": {"index": -1}})").find("names no texture"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": {"index": 18446744073709551615}})").find("index 18446744073709551615 names no texture"), std::string::npos);
+    EXPECT_NE(why(R"({"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"rotation": "x"}}}})")
+                  .find("KHR_texture_transform.rotation"),
               std::string::npos);
-    EXPECT_NE(why({{"order", tinygltf::Value(std::string("first"))}}).find("order"), std::string::npos);
-    EXPECT_NE(why({{"order", tinygltf::Value(1.5)}}).find("integer"), std::string::npos);
-    EXPECT_NE(why({{"baseColorTexture", tinygltf::Value(3)}}).find("index"), std::string::npos);
-    std::string w;
-    EXPECT_FALSE(read_decal(model, tinygltf::Value(2.0), 0, "", glm::dmat4(1.0), &w));
-    EXPECT_NE(w.find("object"), std::string::npos);
+    EXPECT_NE(why("2.0").find("object"), std::string::npos);
+    // As tinygltf reads a Value: null, [] and {} are absent (so are such
+    // entries of the factor); the rest is a valid decal.
+    for (const char* ok : {R"({})", R"({"order": null, "roughnessFactor": [], "baseColorTexture": {}})",
+                           R"({"baseColorFactor": [0.5, null, 1, [], 1, 1], "order": -7})",
+                           R"({"baseColorTexture": {"index": 0, "texCoord": 1}, "metallicFactor": 7})"})
+        EXPECT_EQ(why(ok), "") << ok;
+    const std::optional<DecalDesc> d =
+        read(model, R"({"baseColorFactor": [0.5, null, 1, [], 1, 0.25], "order": -7, "metallicFactor": 7,
+                        "baseColorTexture": {"index": 0, "texCoord": 1}})");
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->decal.base_color, glm::vec4(0.5f, 1.0f, 1.0f, 0.25f));
+    EXPECT_EQ(d->decal.order, -7);
+    EXPECT_EQ(d->decal.metallic, 1.0f);
+    EXPECT_FALSE(d->decal.roughness);
+    EXPECT_EQ(d->texture, 0);
+    EXPECT_EQ(d->tex_coord, 1);
 }
 
 TEST(BadDecal, UnknownTextureIsSkipped)

@@ -50,6 +50,49 @@ TEST(DecalLoad, FieldsAndDefaults)
     EXPECT_EQ(e.base_color_texture, -1);
 }
 
+TEST(DecalLoad, ManyDecalsKeepNodeOrderWithInvalidOnesSkippedAndWarnedInOrder)
+{
+    // 5000 decals (read in parallel blocks of 1024): every 7th has a
+    // singular transform, every 5th a texture.
+    // The loaded decals are the valid ones in node order, each with its own
+    // fields; one warning per invalid decal, in node order.
+    const auto dir = fresh_dir();
+    tinygltf::Model m = plane_model();
+    const int tex = add_quadrant_texture(m);
+    std::vector<int> nodes, valid;
+    for (int i = 0; i < 5000; ++i) {
+        DecalNode d{"d" + std::to_string(i), plane_decal(float(i % 19) - 9.0f, float(i % 17) - 8.0f, 0.25f),
+                    glm::vec4(float(i % 10) / 10.0f, 1, 1, 1), i % 5 == 0 ? tex : -1, {}, {}, i % 13};
+        if (i % 7 == 3) d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(1, 0, 1));
+        const int node = add_decal_node(m, d);
+        nodes.push_back(node);
+        if (i % 7 != 3) valid.push_back(i);
+    }
+    write_gltf_model(m, dir / "many.glb");
+    const Scene s = load_scene(dir / "many.glb");
+    ASSERT_EQ(s.decals.size(), valid.size());
+    for (std::size_t k = 0; k < valid.size(); ++k) {
+        const int i = valid[k];
+        const Decal& d = s.decals[k];
+        ASSERT_EQ(d.name, "d" + std::to_string(i)) << k;
+        EXPECT_EQ(d.node, std::uint32_t(nodes[std::size_t(i)]));
+        EXPECT_EQ(d.order, i % 13);
+        EXPECT_FLOAT_EQ(d.base_color.r, float(i % 10) / 10.0f);
+        EXPECT_EQ(d.base_color_texture >= 0, i % 5 == 0) << i;
+    }
+    std::vector<std::string> skipped;
+    for (const std::string& w : s.warnings)
+        if (w.find("skipped") != std::string::npos) skipped.push_back(w);
+    ASSERT_EQ(skipped.size(), nodes.size() - valid.size());
+    for (std::size_t k = 0; k < skipped.size(); ++k) {
+        const int i = int(7 * k + 3);
+        EXPECT_NE(skipped[k].find("nodes[" + std::to_string(nodes[std::size_t(i)]) + "].extensions.HBIG_decal"),
+                  std::string::npos)
+            << skipped[k];
+        EXPECT_NE(skipped[k].find("decal 'd" + std::to_string(i) + "' skipped"), std::string::npos) << skipped[k];
+    }
+}
+
 TEST(DecalLoad, WorldBoxOfARotatedChildNode)
 {
     const auto dir = fresh_dir();

@@ -8,6 +8,7 @@
 #include "scene/gltf_validate.h"
 
 #include "util/atomic_file.h"
+#include "util/prefault.h"
 
 #include <nlohmann/json.hpp>
 #include <stb_image.h>
@@ -41,9 +42,9 @@ constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(1) << 32;  // glTF's own
 
 /// A file's bytes in memory followed by at least simdjson's padding of
 /// zeros, which the parser may read past the JSON's end. The memory is
-/// mapped populated (MAP_POPULATE: every page in one call, not a fault per
-/// page as fresh memory takes on first touch) and the file read into it: a
-/// copy, so a file changed meanwhile cannot fault the reader.
+/// mapped, asked for in huge pages and touched on every thread first
+/// (util/prefault.h), and the file read into it: a copy, so a file changed
+/// meanwhile cannot fault the reader.
 class FileBytes {
 public:
     explicit FileBytes(const fs::path& file)
@@ -55,9 +56,10 @@ public:
         size_ = std::size_t(size);
         const long page = sysconf(_SC_PAGESIZE);
         mapped_ = (size_ + simdjson::SIMDJSON_PADDING + std::size_t(page) - 1) / std::size_t(page) * std::size_t(page);
-        void* base = mmap(nullptr, mapped_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+        void* base = mmap(nullptr, mapped_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
         if (base == MAP_FAILED) throw SceneError(file.string() + ": cannot read (no memory for " + std::to_string(size_) + " bytes)");
         data_ = static_cast<char*>(base);
+        prefault(data_, mapped_);  // huge pages, touched on every thread, before pread copies into them
         const int fd = open(file.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd < 0) throw SceneError(file.string() + ": cannot read");
         std::size_t at = 0;
@@ -530,6 +532,15 @@ element parse_json(simdjson::dom::parser& parser, std::string_view json, const s
 {
     if (const auto e = parser.allocate(json.size(), kMaxJsonDepth); e)
         throw SceneError(name + ": cannot parse " + std::to_string(json.size()) + " bytes of JSON (" + simdjson::error_message(e) + ")");
+    // The DOM takes about 1.5 times the text in fresh memory (structural
+    // indexes, tape, strings): asked for in huge pages, a million decals
+    // parse in about half the time. simdjson 3 allocates the document on the
+    // first parse; allocated here, its buffers can be advised first.
+    if (const auto e = parser.doc.allocate(json.size()); e)
+        throw SceneError(name + ": cannot parse " + std::to_string(json.size()) + " bytes of JSON (" + simdjson::error_message(e) + ")");
+    advise_huge_pages(parser.doc.tape.get(), json.size() * sizeof(std::uint64_t));  // within each buffer's capacity
+    advise_huge_pages(parser.doc.string_buf.get(), json.size());
+    advise_huge_pages(parser.implementation->structural_indexes.get(), json.size() * sizeof(std::uint32_t));
     element doc;
     if (const auto e = parser.parse(json.data(), json.size(), false).get(doc); e) {
         if (e == simdjson::DEPTH_ERROR)

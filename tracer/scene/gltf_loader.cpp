@@ -8,6 +8,7 @@
 #include "scene/texture_transform.h"
 
 #include "scene/decal_gltf.h"
+#include "util/prefault.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -20,6 +21,9 @@
 #include <map>
 #include <unistd.h>
 #include <set>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace hbig {
 namespace {
@@ -70,7 +74,7 @@ public:
         }
         world_transforms();
         check_flattened_size(roots);
-        s_.lights.reserve(t_.lights.size());  // as many as defined, usually
+        reserve_prefaulted(s_.lights, t_.lights.size());  // as many as defined, usually
         // Iterative walk: node trees were validated (no cycles, one parent).
         std::vector<int> stack(roots.rbegin(), roots.rend());
         while (!stack.empty()) {
@@ -80,6 +84,7 @@ public:
             visit(std::size_t(index), n, world_[std::size_t(index)]);
             for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(*it);
         }
+        decals();
         bounds();
     }
 
@@ -122,28 +127,36 @@ private:
 
     /// world_[i]: node i's default-pose world transform, for every node
     /// (skins need their joints' whether or not the scene draws them).
+    /// Each root's tree in a task of its own: the trees are disjoint (the
+    /// validator refused a node with two parents, and cycles).
     void world_transforms()
     {
         std::vector<bool> child(t_.nodes.size(), false);
         for (const GltfNode& n : t_.nodes)
             for (int c : n.children) child[std::size_t(c)] = true;
-        world_.resize(t_.nodes.size());
-        // A root's world is its local transform; a child's, its parent's
-        // times its own (set when the parent is).
-        std::vector<std::size_t> stack;
+        std::vector<std::size_t> roots;
         for (std::size_t i = 0; i < t_.nodes.size(); ++i)
-            if (!child[i]) {
-                world_[i] = glm::dmat4(1.0) * t_.nodes[i].local;  // as every world, a product (exactly so, signed zeros too)
-                stack.push_back(i);
+            if (!child[i]) roots.push_back(i);
+        reserve_prefaulted(world_, t_.nodes.size());
+        world_.resize(t_.nodes.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, roots.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            std::vector<std::size_t> stack;
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                // A root's world is its local transform; a child's, its
+                // parent's times its own (set when the parent is).
+                const std::size_t root = roots[k];
+                world_[root] = glm::dmat4(1.0) * t_.nodes[root].local;  // as every world, a product (exactly so, signed zeros too)
+                stack.assign(1, root);
+                while (!stack.empty()) {
+                    const std::size_t index = stack.back();
+                    stack.pop_back();
+                    for (int c : t_.nodes[index].children) {
+                        world_[std::size_t(c)] = world_[index] * t_.nodes[std::size_t(c)].local;
+                        stack.push_back(std::size_t(c));
+                    }
+                }
             }
-        while (!stack.empty()) {
-            const std::size_t index = stack.back();
-            stack.pop_back();
-            for (int c : t_.nodes[index].children) {
-                world_[std::size_t(c)] = world_[index] * t_.nodes[std::size_t(c)].local;
-                stack.push_back(std::size_t(c));
-            }
-        }
+        });
     }
 
     [[noreturn]] void fail(const std::string& path, const std::string& what) const
@@ -157,21 +170,53 @@ private:
         if (n.mesh >= 0) mesh(index, n, world);
         if (n.camera >= 0) camera(index, n, world);
         if (n.light >= 0) light(index, n.light, world);
-        if (n.decal) decal(index, *n.decal, n.name, world);
+        if (n.decal) decal_nodes_.push_back(std::uint32_t(index));
     }
 
-    /// An HBIG_decal node: an invalid one is skipped with a warning naming the node.
-    void decal(std::size_t node, const tinygltf::Value& ext, std::string_view name, const glm::dmat4& world)
+    /// The HBIG_decal nodes, in the order the walk met them: read in
+    /// parallel straight into Scene::decals, then, in that order, the
+    /// invalid ones skipped with a warning naming the node, the textures
+    /// registered (their order is the scene's) and the valid ones packed.
+    void decals()
     {
-        // The path is spelled only for a warning: a scene may have a million decals.
-        const auto path = [&] { return at("nodes", node) + ".extensions." + kDecalExtension; };
-        std::string why;
-        std::optional<DecalDesc> d = read_decal(m_, ext, node, name, world, &why);
-        if (!d) return warn(path(), why + "; decal '" + (name.empty() ? at("nodes", node) : std::string(name)) + "' skipped");
-        if (d->texture >= 0 && d->tex_coord != 0)
-            warn(path() + ".baseColorTexture", "texCoord " + std::to_string(d->tex_coord) + " ignored (a decal projects its own UV)");
-        d->decal.base_color_texture = d->texture >= 0 ? texture(d->texture, true) : -1;
-        s_.decals.push_back(std::move(d->decal));
+        const std::size_t count = decal_nodes_.size();
+        if (count == 0) return;
+        struct Read {
+            int texture = -1, tex_coord = 0;
+            bool ok = false;
+            std::string why;
+        };
+        std::vector<Read> read(count);
+        s_.decals.resize(count);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const std::size_t node = decal_nodes_[i];
+                const GltfNode& n = t_.nodes[node];
+                std::optional<DecalDesc> d = read_decal(m_, *n.decal, node, n.name, world_[node], &read[i].why);
+                if (!d) continue;
+                read[i] = {d->texture, d->tex_coord, true, {}};
+                s_.decals[i] = std::move(d->decal);
+            }
+        });
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < count; ++i) {
+            // The path is spelled only for a warning: a scene may have a million decals.
+            const std::size_t node = decal_nodes_[i];
+            const auto path = [&] { return at("nodes", node) + ".extensions." + kDecalExtension; };
+            const Read& d = read[i];
+            if (!d.ok) {
+                const std::string_view name = t_.nodes[node].name;
+                warn(path(), d.why + "; decal '" + (name.empty() ? at("nodes", node) : std::string(name)) + "' skipped");
+                continue;
+            }
+            if (d.texture >= 0 && d.tex_coord != 0)
+                warn(path() + ".baseColorTexture", "texCoord " + std::to_string(d.tex_coord) + " ignored (a decal projects its own UV)");
+            Decal& decal = s_.decals[i];
+            decal.base_color_texture = d.texture >= 0 ? texture(d.texture, true) : -1;
+            if (kept != i) s_.decals[kept] = std::move(decal);
+            ++kept;
+        }
+        s_.decals.resize(kept);
     }
 
     // --- accessors -------------------------------------------------------
@@ -714,7 +759,7 @@ private:
             if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
             sun.direction = glm::vec3(dir / len);
             if (l.range > 0) warn(where(), "a directional light's range is ignored");
-            s_.directional_lights.push_back(sun);
+            s_.directional_lights.push_back(std::move(sun));
             return;
         }
         PunctualLight out;
@@ -733,7 +778,7 @@ private:
             out.cos_inner = float(std::cos(l.inner_cone));
             out.cos_outer = float(std::cos(l.outer_cone));
         }
-        s_.lights.push_back(out);
+        s_.lights.push_back(std::move(out));
     }
 
     /// c clamped to kMaxRadiance per channel, with one warning at path(field) when it was above.
@@ -767,6 +812,7 @@ private:
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
     std::vector<glm::dmat4> world_;  ///< every node's world transform
+    std::vector<std::uint32_t> decal_nodes_;  ///< HBIG_decal nodes met by the walk, in its order
     std::set<int> untextured_;  ///< textures warned about by untextured()
 };
 

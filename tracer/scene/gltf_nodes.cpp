@@ -202,10 +202,7 @@ void read_table_node(const object& o, GltfNode& n)
         else if (k == "extensions" && v.is_object()) {
             for (const auto ext : json::as_object(v)) {
                 if (ext.key == "KHR_lights_punctual") n.light = to_int(ext.value["light"].value_unsafe());
-                else if (ext.key == kDecalExtension) {
-                    tinygltf::Value d = to_value(ext.value);  // an empty object stays one, as in an ExtensionMap
-                    n.decal = std::make_unique<tinygltf::Value>(d.Type() == tinygltf::NULL_TYPE ? tinygltf::Value(tinygltf::Value::Object{}) : std::move(d));
-                }
+                else if (ext.key == kDecalExtension) n.decal = ext.value;  // the schema: an object
             }
         }
     }
@@ -491,6 +488,8 @@ GltfNodes read_gltf_node_table(const element& doc)
     });
     return t;
 }
+
+tinygltf::Value gltf_value(const element& e) { return to_value(e); }
 
 void read_gltf_nodes(const element& doc, tinygltf::Model& model)
 {

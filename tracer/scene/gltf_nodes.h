@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -42,7 +43,8 @@ struct GltfDocument {
 /// file and glTF path. Warnings about unknown extensions go to *warnings.
 GltfDocument read_gltf_document(const std::filesystem::path& file, std::vector<std::string>* warnings);
 
-/// A node as the scene converter reads it. name views the document's text.
+/// A node as the scene converter reads it. name and decal view the parsed
+/// document, which must outlive it.
 struct GltfNode {
     glm::dmat4 local{1.0};  ///< its matrix, or translation * rotation * scale
     int mesh = -1, skin = -1, camera = -1;
@@ -50,7 +52,7 @@ struct GltfNode {
     std::string_view name;
     std::vector<int> children;
     std::vector<double> weights;               ///< its own morph weights (empty: the mesh's)
-    std::unique_ptr<tinygltf::Value> decal;    ///< its HBIG_decal object, as tinygltf's Value
+    std::optional<simdjson::dom::element> decal;  ///< its HBIG_decal object (read_decal reads it)
 };
 
 /// A KHR_lights_punctual light, glTF's defaults where a field is absent.
@@ -68,6 +70,11 @@ struct GltfNodes {
     std::vector<GltfLight> lights;
     std::vector<std::vector<int>> scenes;
 };
+
+/// e as tinygltf 2.7's ParseJsonAsValue reads it: integers as int
+/// (wrapping as its cast does), null and empty arrays or objects as no
+/// value, their entries dropped.
+tinygltf::Value gltf_value(const simdjson::dom::element& e);
 
 /// Reads the table from doc (in parallel over nodes and lights).
 GltfNodes read_gltf_node_table(const simdjson::dom::element& doc);

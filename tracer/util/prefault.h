@@ -1,10 +1,14 @@
-// util/prefault.h - first touch of a large fresh array on every thread.
+// util/prefault.h - first touch of a large fresh array on every thread, in
+// transparent huge pages where the kernel has them.
 //
-// A fresh page costs a fault when first written (about 4-5 us on the
-// virtual machines this project is measured on: filling 100 MB of fresh
-// memory costs more in faults than in work). Faults on different pages are
-// served in parallel, so touching the pages of an array about to be filled
-// from all threads first takes a fraction of the serial fill's faults.
+// A fresh page costs a fault when first written, and the kernel zeroes it
+// (4-12 us a 4 KiB page on the virtual machines this project is measured
+// on: 1 GiB of fresh memory takes 3 s to touch, more than a million
+// decals' work). Two things cut that: transparent huge pages (one fault and
+// one zeroing per 2 MiB: the same GiB in 1.6 s), which Debian's kernels give
+// to memory that asks for them (madvise mode), and faults on different
+// pages served in parallel, so touching the pages of an array about to be
+// filled from all threads first takes a fraction of the serial fill's.
 #pragma once
 
 #include <cstddef>
@@ -12,9 +16,16 @@
 
 namespace hbig {
 
-/// Writes a zero to every page of [p, p + bytes), in parallel. The memory
-/// must be writable and hold no object yet (a buffer before it is filled,
-/// a vector's reserved capacity before it is constructed).
+/// Asks for transparent huge pages (madvise MADV_HUGEPAGE) for the 2 MiB
+/// pages that lie wholly inside [p, p + bytes), where that is at least
+/// 4 MiB and not yet touched. Harmless where the kernel has no THP, or has
+/// them always (then it is what already happens).
+void advise_huge_pages(void* p, std::size_t bytes);
+
+/// advise_huge_pages, then writes a zero to every page of [p, p + bytes),
+/// in parallel. The memory must be writable and hold no object yet (a
+/// buffer before it is filled, a vector's reserved capacity before it is
+/// constructed).
 void prefault(void* p, std::size_t bytes);
 
 /// v.reserve(n) and prefault of the new storage: for an empty vector about
