@@ -145,6 +145,9 @@ TEST(BenchStudies, ScaleRunsEveryCountAndStrategyInItsOwnProcess)
         EXPECT_GT(row["peak_mib"].get<double>(), 1.0) << row.dump();
         EXPECT_GT(row["file_mib"].get<double>(), 0.0) << row.dump();
         EXPECT_NEAR(row["load_per_render"].get<double>(), row["load_ms"].get<double>() / row["render_ms"].get<double>(), 1e-9);
+        EXPECT_GT(row["render_cpu_ms"].get<double>(), 0.0) << row.dump();
+        // Every strategy here is exact: the first renders the reference, the others its very image.
+        EXPECT_EQ(row["same_image_as"], row["strategy"] == "hbig" ? "(reference)" : "hbig") << row.dump();
         if (row["kind"] == "lights") {
             EXPECT_GT(row["candidates_per_point"].get<double>(), 0.0) << row.dump();
         }

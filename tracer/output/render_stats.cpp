@@ -62,6 +62,7 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["lookup_bytes"] = ls ? ls->memory_bytes : 0;
     j["time_ms"] = {{"load", r.times.load}, {"bvh", r.times.bvh}, {"lights_build", r.times.lights}, {"render", r.times.render},
                     {"total", r.times.total}};
+    j["cpu_time_ms"] = {{"render", r.times.render_cpu}};
     if (ls) j["lookup_phases_ms"] = phases(*ls);
     j["decals"] = r.decals_in_scene;
     j["decal_strategy"] = r.decals_in_scene ? job.lookups.decals : "none";

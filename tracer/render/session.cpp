@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace hbig {
@@ -182,6 +183,15 @@ EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsig
 
 namespace {
 
+/// User and system CPU time of this process so far, every thread's.
+double process_cpu_ms()
+{
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    const auto ms = [](const timeval& t) { return double(t.tv_sec) * 1e3 + double(t.tv_usec) * 1e-3; };
+    return ms(u.ru_utime) + ms(u.ru_stime);
+}
+
 /// render(job, sets) after validation.
 RenderResult render_validated(const RenderJob& job, const EntrySets& sets);
 
@@ -264,10 +274,12 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.world_to_camera = unshifted.world_to_camera();
     r.world_to_ndc = unshifted.world_to_ndc();
     Stopwatch clock;
+    const double cpu0 = process_cpu_ms();
     SceneLookups lookups = sets.lookups();
     lookups.environment = env.get();
     r.image = render_image(scene, job.scene->geometry(), lookups, views, settings, r.counters);
     r.times.render = clock.ms();
+    r.times.render_cpu = process_cpu_ms() - cpu0;
     r.times.total = total.ms();
     return r;
 }

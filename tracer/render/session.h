@@ -125,6 +125,9 @@ struct EntryReport {
 struct PhaseTimes {
     double load = 0;  ///< the scene, and the environment image
     double bvh = 0, lights = 0, decals = 0, render = 0, total = 0;
+    /// CPU time of the render phase, every thread's (getrusage of the
+    /// process: user and system), where `render` is its wall time.
+    double render_cpu = 0;
 };
 
 struct RenderResult {

@@ -5,10 +5,14 @@
 // phase is what a user waits for and its peak memory is its own (its
 // --stats' peak_memory_mib: VmHWM, which counts its own address space
 // only; wait4's maxrss starts from this process's size at the exec). Columns: load, lookup build,
-// render, peak memory, candidates per shading point, file size. Writes
+// render (wall and CPU time), peak memory, candidates per shading point,
+// file size, and whether the image equals, value for value, the first
+// exact strategy's of the same scene (every exact strategy must). Writes
 // PREFIX.csv, PREFIX.json and PREFIX_time.png, PREFIX_memory.png. Scenes
 // are scattered once into --work and reused.
 #include "bench/frames.h"
+#include "lookup/registry.h"
+#include "output/exr_output.h"
 
 #include <hbig/error.h>
 
@@ -77,12 +81,15 @@ int run_scale(ScaleOptions o)
     std::cout << "hbig bench scale: " << machine << ", " << o.threads() << " threads, " << res << ", 1 spp, max depth 1, " << builder
               << " builds\n\n";
     Table table({"machine", "threads", "kind", "count", "strategy", "builder", "resolution", "file_mib", "load_ms", "build_ms",
-                 "render_ms", "load_per_render", "peak_mib", "candidates_per_point", "in_range_per_point"});
+                 "render_ms", "render_cpu_ms", "load_per_render", "load_per_render_cpu", "peak_mib", "candidates_per_point",
+                 "in_range_per_point", "same_image_as"});
+    std::size_t differing = 0;
     std::map<std::string, Curves> curves;  // plot -> title -> points
     std::cout << std::left << std::setw(7) << "kind" << std::right << std::setw(9) << "count" << "  " << std::left << std::setw(8)
               << "strategy" << std::right << std::setw(9) << "file MiB" << std::setw(10) << "load ms" << std::setw(10) << "build ms"
-              << std::setw(11) << "render ms" << std::setw(11) << "load/rend." << std::setw(10) << "peak MiB" << std::setw(8)
-              << "cand." << "\n";
+              << std::setw(11) << "render ms" << std::setw(11) << "load/rend." << std::setw(10) << "load/cpu" << std::setw(10)
+              << "peak MiB" << std::setw(8) << "cand." << "  same image as\n"
+              << "(load/rend.: load over the render's wall time; load/cpu: over its CPU time, every thread's)\n";
     const std::filesystem::path tmp = std::filesystem::path(o.work) / "scale_run";
     for (const std::string kind : {"lights", "decals"}) {
         for (const std::uint32_t n : kind == std::string("lights") ? o.lights : o.decals) {
@@ -90,6 +97,8 @@ int run_scale(ScaleOptions o)
             const std::filesystem::path scene =
                 scattered_scene(o.work, o.scene, lights ? n : o.decal_scene_lights, lights ? 0 : n);
             const double file_mib = double(std::filesystem::file_size(scene)) / (1024.0 * 1024.0);
+            std::optional<ExrImage> reference;  // the first exact strategy's image of this scene
+            std::string reference_spec;
             for (const std::string& spec : o.strategies) {
                 std::vector<std::string> args{"render", scene.string(), "-o", tmp.string() + ".exr", "--res", res, "--spp", "1",
                                               "--max-depth", "1", "--threads", std::to_string(o.threads()), "--build", builder,
@@ -98,16 +107,33 @@ int run_scale(ScaleOptions o)
                 const Run r = run_render(args, tmp.string() + ".json");
                 const nlohmann::json& t = r.stats["time_ms"];
                 const double load = t["load"].get<double>(), render = t["render"].get<double>();
+                const double render_cpu = r.stats["cpu_time_ms"]["render"].get<double>();
+                // Exact strategies render the same image, value for value.
+                std::string same = "-";
+                if (parse_strategy(spec).info->exact) {
+                    ExrImage image = read_exr(tmp.string() + ".exr");
+                    if (!reference) {
+                        reference = std::move(image);
+                        reference_spec = spec;
+                        same = "(reference)";
+                    } else if (image.pixels == reference->pixels && image.channels == reference->channels) {
+                        same = reference_spec;
+                    } else {
+                        same = "DIFFERS from " + reference_spec;
+                        ++differing;
+                    }
+                }
                 const double build = lights ? t["lights_build"].get<double>() : t.value("decals_build", 0.0);
                 const double cand = lights ? r.stats["candidates_per_shading_point"].get<double>()
                                            : r.stats.value("decal_candidates_per_shading_point", 0.0);
                 table.add({machine, o.threads(), kind, n, spec, builder, o.lookup.hbig.resolution, file_mib, load, build, render,
-                           load / render, r.peak_mib, cand, r.stats.value("in_range_per_shading_point", 0.0)});
+                           render_cpu, load / render, load / render_cpu, r.peak_mib, cand,
+                           r.stats.value("in_range_per_shading_point", 0.0), same});
                 std::cout << std::left << std::setw(7) << kind << std::right << std::setw(9) << n << "  " << std::left << std::setw(8)
                           << spec << std::right << std::fixed << std::setprecision(1) << std::setw(9) << file_mib << std::setw(10)
                           << load << std::setw(10) << build << std::setw(11) << render << std::setprecision(2) << std::setw(11)
-                          << load / render << std::setprecision(0) << std::setw(10) << r.peak_mib << std::setprecision(1)
-                          << std::setw(8) << cand << "\n";
+                          << load / render << std::setw(10) << load / render_cpu << std::setprecision(0) << std::setw(10)
+                          << r.peak_mib << std::setprecision(1) << std::setw(8) << cand << "  " << same << "\n";
                 if (spec == o.strategies.front()) {
                     curves[kind + "_time"]["load"].push_back({double(n), load});
                     curves[kind + "_time"][spec + " render"].push_back({double(n), render});
@@ -131,6 +157,10 @@ int run_scale(ScaleOptions o)
     out.plot("decals_time", "Scattered decals: load, decal lookup build and render", "decals", "ms", curves["decals_time"], true, true);
     out.plot("decals_memory", "Scattered decals: peak memory of hbig render", "decals", "MiB", curves["decals_memory"], true, true);
     out.write(table, context);
+    if (differing > 0) {
+        std::cerr << "hbig bench scale: " << differing << " exact strategies rendered a different image (see same_image_as)\n";
+        return 1;
+    }
     return 0;
 }
 
