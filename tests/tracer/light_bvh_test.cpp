@@ -5,6 +5,7 @@
 // to the no-cutoff reference.
 #include "tracer_util.h"
 
+#include "render/integrator.h"
 #include "render/light_bvh.h"
 #include "scene/light.h"
 #include "scene/gltf_loader.h"
@@ -676,6 +677,27 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
     ASSERT_EQ(hybrid.rgba.size(), all.rgba.size());
     for (std::size_t i = 0; i < all.rgba.size(); ++i)
         ASSERT_NEAR(hybrid.rgba[i], all.rgba[i], 1e-5f * (1.0f + std::fabs(all.rgba[i]))) << "value " << i;
+}
+
+TEST(LightBvhRender, AnIntegratorAskedForBvhSamplingWithoutABvhIsRefused)
+{
+    // A library user who builds an Integrator by hand without the BVH gets
+    // an Error at construction, not a null dereference at the first hit.
+    const Scene scene = load_scene(kCornell);
+    const EmbreeDevice device(1);
+    const SceneGeometry geometry(scene, device);
+    for (LightSampling s : {LightSampling::Bvh, LightSampling::Hybrid}) {
+        IntegratorSettings settings;
+        settings.light_sampling = s;
+        try {
+            const Integrator integrator(scene, geometry, SceneLookups{}, settings);
+            ADD_FAILURE() << light_sampling_name(s) << " without a light BVH was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("needs a light BVH"), std::string::npos) << e.what();
+        }
+    }
+    IntegratorSettings all;
+    EXPECT_NO_THROW(Integrator(scene, geometry, SceneLookups{}, all));
 }
 
 TEST(LightBvhRender, OptionsAreChecked)

@@ -110,6 +110,15 @@ std::optional<LightSampling> parse_light_sampling(std::string_view name)
     return std::nullopt;
 }
 
+Integrator::Integrator(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups, const IntegratorSettings& settings)
+    : scene_(scene), geometry_(geometry), lookups_(lookups), settings_(settings)
+{
+    const bool needs_bvh = settings.light_sampling == LightSampling::Bvh || settings.light_sampling == LightSampling::Hybrid;
+    if (needs_bvh && !lookups.light_bvh)
+        throw Error(std::string("--light-sampling ") + std::string(light_sampling_name(settings.light_sampling)) +
+                    " needs a light BVH, and the scene's lookups have none (SceneLookups::light_bvh)");
+}
+
 bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const
 {
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);

@@ -105,10 +105,9 @@ struct PathScratch {
 
 class Integrator {
 public:
-    Integrator(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups, const IntegratorSettings& settings)
-        : scene_(scene), geometry_(geometry), lookups_(lookups), settings_(settings)
-    {
-    }
+    /// Throws Error when the settings ask for bvh or hybrid light sampling
+    /// and lookups has no light BVH (it would be dereferenced at the first hit).
+    Integrator(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups, const IntegratorSettings& settings);
     /// Traces one camera ray; rng streams are keyed by (seed, pixel, sample).
     PathSample trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
                      std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const;
