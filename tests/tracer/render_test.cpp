@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
 namespace hbig::test {
@@ -423,6 +425,45 @@ TEST(ExrOutput, MetadataAndLayersAreWritten)
 
 namespace hbig::test {
 namespace {
+
+TEST(Determinism, ProfilingChangesNoPixelAndItsSharesAddUp)
+{
+    // --profile times the parts of every path: the image is the same, and
+    // the shares of the path tracing time are each in [0, 1] and sum to 1.
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    RenderRequest r;
+    r.strategy = "hbig";
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 2;
+    const RenderImage plain = render_file(scene, r);
+    r.settings.integrator.profile = true;
+    const RenderResult profiled = render(render_job(scene, r));
+    expect_same_image(profiled.image, plain, "profiled");
+    const FrameProfile& p = profiled.counters.paths.profile;
+    ASSERT_GT(p.total, 0u);
+    EXPECT_GT(p.rays, 0u);
+    EXPECT_GT(p.lookup, 0u);
+    EXPECT_GT(p.shadows, 0u);
+    EXPECT_EQ(p.decals, 0u) << "the scene has no decals";
+    EXPECT_LE(p.rays + p.lookup + p.shadows + p.decals, p.total);
+    EXPECT_EQ(p.rays + p.lookup + p.shadows + p.decals + p.shading(), p.total);
+    // Off, nothing is timed.
+    r.settings.integrator.profile = false;
+    EXPECT_EQ(render(render_job(scene, r)).counters.paths.profile.total, 0u);
+    // The command line prints the shares and writes them to --stats.
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + scene.string() + " -o " + (dir / "p.exr").string() + " --res 24x24 --spp 1 --build cpu --profile --stats " +
+                           (dir / "s.json").string(),
+                       &err),
+              0)
+        << err;
+    EXPECT_NE(err.find("hbig render: profile (share of path tracing, every thread): rays "), std::string::npos) << err;
+    std::ifstream in(dir / "s.json");
+    const std::string stats((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const char* key : {"\"profile_share\"", "\"light_lookup\"", "\"shadow_rays\"", "\"shading\""})
+        EXPECT_NE(stats.find(key), std::string::npos) << key << " in " << stats;
+}
 
 TEST(RenderCli, PlainProgressLinesAndATimeSummaryOffATerminal)
 {

@@ -35,7 +35,7 @@ struct RenderOptions {
     int spp = 16, max_depth = 5, light_samples = 1;
     std::uint64_t seed = 0;
     float cutoff = kDefaultLightCutoff, view_offset = 0.1f, env_intensity = 1.0f;
-    bool quiet = false, half = false, shade_candidates = false;
+    bool quiet = false, half = false, shade_candidates = false, profile = false;
 };
 
 void print_notice(const std::string& s) { std::cerr << "hbig render: " << s << "\n"; }
@@ -172,6 +172,7 @@ RenderJob make_job(const RenderOptions& o)
     job.integrator.light_samples = o.light_samples;
     job.integrator.shadows = o.shadows == "on";
     job.integrator.shade_candidates = o.shade_candidates;
+    job.integrator.profile = o.profile;
     job.lookups.lights = o.lights;
     job.lookups.decals = o.decals;
     job.lookups.light_cutoff = o.cutoff;
@@ -197,6 +198,12 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
               << r.times.lights / 1000 << "s, render " << r.times.render / 1000 << "s, write " << write_ms / 1000 << "s, total "
               << total_ms / 1000 << "s; " << std::setprecision(2) << r.per_shading_point(c.candidates) << " candidates, "
               << r.per_shading_point(c.in_range) << " in range per shading point\n";
+    if (const FrameProfile& p = c.profile; p.total > 0) {
+        const double t = double(p.total) / 100.0;
+        std::cerr << std::setprecision(1) << "hbig render: profile (share of path tracing, every thread): rays "
+                  << double(p.rays) / t << "%, light lookup " << double(p.lookup) / t << "%, shadow rays " << double(p.shadows) / t
+                  << "%, decals " << double(p.decals) / t << "%, shading and the rest " << double(p.shading()) / t << "%\n";
+    }
     if (r.decals_in_scene)
         std::cerr << "hbig render: decals " << r.decals.entries << " of " << r.decals_in_scene << " (" << o.decals << "), build "
                   << std::setprecision(3) << r.times.decals / 1000 << "s (structure " << r.decals.structure_ms / 1000 << "s); "
@@ -255,6 +262,9 @@ void add_render_command(CLI::App& app, int& status)
     r->add_flag("--shade-candidates", o->shade_candidates,
                 "Evaluate every candidate the light lookup returns, not only the lights in range (same image; the time shows the "
                 "lookup's false positives)");
+    r->add_flag("--profile", o->profile,
+                "Time the parts of every path (rays, light lookup, shadow rays, decals, shading) and print their shares of the "
+                "path tracing time (also --stats' profile_share); the same image, a few percent slower");
     r->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     r->add_option("--camera", o->camera, "Camera name or index (default: the scene's first)");
     add_strategy_option(r, "--lights", o->lights, EntryUse::Lights, "Light lookup strategy");

@@ -87,6 +87,13 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["shadow_rays"] = c.shadow_rays;
     j["candidates_per_shading_point"] = double(c.candidates) / shading;
     j["in_range_per_shading_point"] = double(c.in_range) / shading;
+    if (const FrameProfile& p = c.profile; p.total > 0) {
+        // Shares of the path tracing time (--profile), every thread's.
+        const double t = double(p.total);
+        j["profile_share"] = {{"rays", double(p.rays) / t},       {"light_lookup", double(p.lookup) / t},
+                              {"decals", double(p.decals) / t},   {"shadow_rays", double(p.shadows) / t},
+                              {"shading", double(p.shading()) / t}};
+    }
     if (const double peak = peak_memory_mib(); peak > 0) j["peak_memory_mib"] = peak;
     return j;
 }

@@ -4,7 +4,12 @@
 #include "scene/light.h"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
+
+#if defined(__x86_64__)
+#include <x86intrin.h>
+#endif
 
 namespace hbig {
 namespace {
@@ -119,14 +124,41 @@ Integrator::Integrator(const Scene& scene, const SceneGeometry& geometry, const 
                     " needs a light BVH, and the scene's lookups have none (SceneLookups::light_bvh)");
 }
 
-bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const
+std::uint64_t profile_ticks()
 {
+#if defined(__x86_64__)
+    return __rdtsc();
+#else
+    return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+#endif
+}
+
+/// Adds the ticks from construction to destruction to *into (nothing when into is null).
+class ProfileScope {
+public:
+    explicit ProfileScope(std::uint64_t* into) : into_(into), t0_(into ? profile_ticks() : 0) {}
+    ~ProfileScope()
+    {
+        if (into_) *into_ += profile_ticks() - t0_;
+    }
+    ProfileScope(const ProfileScope&) = delete;
+    ProfileScope& operator=(const ProfileScope&) = delete;
+
+private:
+    std::uint64_t* into_;
+    std::uint64_t t0_;
+};
+
+bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key, PathCounters& counters) const
+{
+    const ProfileScope timed(settings_.profile ? &counters.profile.shadows : nullptr);
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
     return !geometry_.occluded(o, target - o, kShadowEnd, key);
 }
 
-bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key) const
+bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key, PathCounters& counters) const
 {
+    const ProfileScope timed(settings_.profile ? &counters.profile.shadows : nullptr);
     return !geometry_.occluded(offset_ray_origin(hit, w), w, std::numeric_limits<float>::infinity(), key);
 }
 
@@ -142,7 +174,7 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
         if (!(weight(c) > 0.0f)) continue;
         if (settings_.shadows) {
             ++counters.shadow_rays;
-            if (!escapes(hit, wi, rng.ray_key(kSunRays + k))) continue;
+            if (!escapes(hit, wi, rng.ray_key(kSunRays + k), counters)) continue;
         }
         sun += c;
     }
@@ -157,7 +189,7 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
     if (!(weight(c) > 0.0f)) return;
     if (settings_.shadows) {
         ++counters.shadow_rays;
-        if (!escapes(hit, s.wi, rng.ray_key(kEnvironmentRay))) return;
+        if (!escapes(hit, s.wi, rng.ray_key(kEnvironmentRay), counters)) return;
     }
     const float w = mis ? power_heuristic(s.pdf, bsdf.pdf(wo, s.wi)) : 1.0f;
     env += c * (w / s.pdf);
@@ -192,7 +224,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
                 continue;
             }
             ++counters.shadow_rays;
-            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position, shadow_key(rng, s.in_range[k]))) sum += s.contributions[k];
+            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position, shadow_key(rng, s.in_range[k]), counters)) sum += s.contributions[k];
         }
         return sum;
     }
@@ -211,7 +243,7 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         if (chosen == s.in_range.size()) continue;
         const float pmf = weight(s.contributions[chosen]) / total;
         if (settings_.shadows) ++counters.shadow_rays;
-        if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen])))
+        if (!settings_.shadows || visible(hit, lookups_.lights->shading(s.in_range[chosen]).position, shadow_key(rng, s.in_range[chosen]), counters))
             sum += s.contributions[chosen] / pmf;
     }
     return sum / float(settings_.light_samples);
@@ -237,7 +269,7 @@ glm::vec3 Integrator::bvh_light(const SurfaceHit& hit, glm::vec3 wo, const Metal
                 last = unshadowed(l, hit, wo, bsdf);
                 if (weight(last) > 0.0f && settings_.shadows) {
                     ++counters.shadow_rays;
-                    if (!visible(hit, l.position, shadow_key(rng, choice.light))) last = glm::vec3(0.0f);
+                    if (!visible(hit, l.position, shadow_key(rng, choice.light), counters)) last = glm::vec3(0.0f);
                 }
                 if (!(weight(last) > 0.0f)) last = glm::vec3(0.0f);
             }
@@ -260,7 +292,7 @@ glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const Me
         if (!(weight(c) > 0.0f)) continue;
         if (settings_.shadows) {
             ++counters.shadow_rays;
-            if (!visible(hit, l.position, shadow_key(rng, i))) continue;
+            if (!visible(hit, l.position, shadow_key(rng, i), counters)) continue;
         }
         near += c;
     }
@@ -271,6 +303,8 @@ glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const Me
 PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
                              std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const
 {
+    const ProfileScope timed(settings_.profile ? &counters.profile.total : nullptr);
+    FrameProfile* const profile = settings_.profile ? &counters.profile : nullptr;
     PathSample out;
     Ray ray = camera_ray;
     glm::vec3 beta(1.0f);
@@ -278,7 +312,12 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     for (int depth = 0;; ++depth) {
         Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
         SurfaceHit hit;
-        if (!geometry_.intersect(ray, hit, rng.ray_key(kPathRay))) {
+        bool found = false;
+        {
+            const ProfileScope timed_ray(profile ? &profile->rays : nullptr);
+            found = geometry_.intersect(ray, hit, rng.ray_key(kPathRay));
+        }
+        if (!found) {
             if (const Environment* e = lookups_.environment) {
                 const glm::vec3 L = e->radiance(ray.direction);
                 const float w = bsdf_pdf > 0.0f ? power_heuristic(bsdf_pdf, e->pdf(ray.direction)) : 1.0f;
@@ -292,12 +331,19 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
         ShadingValues v = shade(scene_, hit);
-        const DecalQuery decals = lookups_.decals ? apply_decals(*lookups_.decals, hit, v, scratch, counters) : DecalQuery{};
+        DecalQuery decals;
+        if (lookups_.decals) {
+            const ProfileScope timed_decals(profile ? &profile->decals : nullptr);
+            decals = apply_decals(*lookups_.decals, hit, v, scratch, counters);
+        }
 
         scratch.in_range.clear();
-        const std::size_t candidates = !lookups_.lights          ? 0
-                                       : settings_.shade_candidates ? lookups_.lights->candidates(hit.p, scratch.in_range)
-                                                                    : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
+        std::size_t candidates = 0;
+        if (lookups_.lights) {
+            const ProfileScope timed_lookup(profile ? &profile->lookup : nullptr);
+            candidates = settings_.shade_candidates ? lookups_.lights->candidates(hit.p, scratch.in_range)
+                                                    : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
+        }
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());
         glm::vec3 direct = settings_.light_sampling == LightSampling::Hybrid ? hybrid_light(hit, wo, bsdf, rng, scratch, counters)

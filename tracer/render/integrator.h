@@ -73,7 +73,40 @@ struct IntegratorSettings {
     /// of range contributes exactly zero, so the image is the same and only
     /// the time shows the lookup's false positives.
     bool shade_candidates = false;
+    /// true: time the parts of every path (FrameProfile), at the cost of a
+    /// time-stamp read around each part (--profile).
+    bool profile = false;
 };
+
+/// Where a frame's path tracing time went, in time-stamp ticks summed over
+/// every thread (IntegratorSettings::profile). Shares of `total` are what
+/// compare; `shading()` is the rest: materials, the BSDF, each light's
+/// unshadowed term, sampling, and the timing's own cost.
+struct FrameProfile {
+    std::uint64_t total = 0;    ///< Integrator::trace, whole
+    std::uint64_t rays = 0;     ///< camera and bounce rays (closest hit)
+    std::uint64_t lookup = 0;   ///< the light lookup: candidates and the in-range test
+    std::uint64_t decals = 0;   ///< the decal lookup and blending
+    std::uint64_t shadows = 0;  ///< shadow rays (occlusion)
+    std::uint64_t shading() const
+    {
+        const std::uint64_t parts = rays + lookup + decals + shadows;
+        return total > parts ? total - parts : 0;
+    }
+    FrameProfile& operator+=(const FrameProfile& o)
+    {
+        total += o.total;
+        rays += o.rays;
+        lookup += o.lookup;
+        decals += o.decals;
+        shadows += o.shadows;
+        return *this;
+    }
+};
+
+/// A time stamp for FrameProfile: the CPU's time-stamp counter on x86-64,
+/// else steady_clock's nanoseconds.
+std::uint64_t profile_ticks();
 
 /// What one camera sample found.
 struct PathSample {
@@ -92,6 +125,7 @@ struct PathSample {
 struct PathCounters {
     std::uint64_t shading_points = 0, candidates = 0, in_range = 0, shadow_rays = 0;
     std::uint64_t decal_candidates = 0, decals_applied = 0, decals_dropped = 0;
+    FrameProfile profile;  ///< with IntegratorSettings::profile
 };
 
 /// Per-thread scratch space, reused across samples.
@@ -132,9 +166,9 @@ private:
     void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
                          PathCounters& counters, glm::vec3& sun, glm::vec3& env) const;
     /// No occluder between the hit and target; alpha decisions keyed by key.
-    bool visible(const SurfaceHit& hit, glm::vec3 target, RayKey key) const;
+    bool visible(const SurfaceHit& hit, glm::vec3 target, RayKey key, PathCounters& counters) const;
     /// True when a ray from the hit along the unit direction w leaves the scene.
-    bool escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key) const;
+    bool escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key, PathCounters& counters) const;
 
     const Scene& scene_;
     const SceneGeometry& geometry_;

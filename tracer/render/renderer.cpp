@@ -64,6 +64,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     std::atomic<std::uint64_t> shading{0}, cand{0}, inr{0}, shadow{0};
     std::atomic<std::uint64_t> decal_cand{0}, decals_applied{0}, decals_dropped{0};
     std::mutex progress_mutex;
+    FrameProfile profile;  // under progress_mutex
 
     const auto render_tile = [&](int tile) {
         PathScratch scratch;
@@ -123,9 +124,10 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         decals_applied += pc.decals_applied;
         decals_dropped += pc.decals_dropped;
         const int d = ++done;
-        if (settings.progress) {
+        if (settings.progress || settings.integrator.profile) {
             std::lock_guard<std::mutex> lock(progress_mutex);
-            settings.progress(double(d) / double(tiles));
+            profile += pc.profile;
+            if (settings.progress) settings.progress(double(d) / double(tiles));
         }
     };
 
@@ -135,10 +137,15 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
             for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
         });
     });
-    counters.paths = {shading.load(), cand.load(), inr.load(), shadow.load()};
+    counters.paths = PathCounters{};
+    counters.paths.shading_points = shading.load();
+    counters.paths.candidates = cand.load();
+    counters.paths.in_range = inr.load();
+    counters.paths.shadow_rays = shadow.load();
     counters.paths.decal_candidates = decal_cand.load();
     counters.paths.decals_applied = decals_applied.load();
     counters.paths.decals_dropped = decals_dropped.load();
+    counters.paths.profile = profile;
     counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
     return img;
 }
