@@ -87,11 +87,16 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
 
 std::uint32_t EntrySet::sorted_candidates(Vec3 p, std::vector<std::uint32_t>& out) const
 {
-    out.clear();
-    if (!lookup_) return 0;
-    const std::uint32_t dropped = lookup_->candidates_counting_drops(p, out);
+    const std::uint32_t dropped = candidates(p, out);
     std::sort(out.begin(), out.end());
     return dropped;
+}
+
+std::uint32_t EntrySet::candidates(Vec3 p, std::vector<std::uint32_t>& out) const
+{
+    out.clear();
+    if (!lookup_) return 0;
+    return lookup_->candidates_counting_drops(p, out);
 }
 
 }  // namespace hbig

@@ -47,6 +47,9 @@ public:
     /// Fills out with p's candidates as ascending entry numbers; returns how
     /// many containing entries a lossy strategy dropped (0 for exact ones).
     std::uint32_t sorted_candidates(Vec3 p, std::vector<std::uint32_t>& out) const;
+    /// The same candidates in the strategy's own order (for callers that
+    /// filter them first and sort only what is left).
+    std::uint32_t candidates(Vec3 p, std::vector<std::uint32_t>& out) const;
 
     /// True when entry e's (cut) box contains p: the first part of every in-range test.
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }

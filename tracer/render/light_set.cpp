@@ -2,6 +2,7 @@
 
 #include "scene/light.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hbig {
@@ -28,9 +29,11 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
 {
     out.clear();
     const Vec3 q{p.x, p.y, p.z};
-    entries_.sorted_candidates(q, scratch);
-    // Ascending entry order is ascending light order: sums are then the same
-    // whatever order the strategy reported candidates in.
+    entries_.candidates(q, scratch);
+    // Tested in the strategy's order, then sorted: ascending light order (and
+    // entries are numbered in light order), so sums are the same whatever
+    // order the strategy reported candidates in; sorting the ~40% in range
+    // costs a fraction of sorting every candidate.
     for (std::uint32_t e : scratch) {
         if (!entries_.contains(e, q)) continue;
         const std::uint32_t i = entries_.item(e);
@@ -41,6 +44,7 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
         if (l.spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
         out.push_back(i);
     }
+    std::sort(out.begin(), out.end());
     return scratch.size();
 }
 
