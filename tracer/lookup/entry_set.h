@@ -53,6 +53,8 @@ public:
 
     /// True when entry e's (cut) box contains p: the first part of every in-range test.
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }
+    /// Asks for entry e's box in cache ahead of contains(e, p).
+    void prefetch(std::uint32_t e) const { __builtin_prefetch(boxes_.data() + e); }
     /// The item entry e stands for.
     std::uint32_t item(std::uint32_t e) const { return identity_ ? e : entry_item_[e]; }
     /// True when entry e is item e for every e (nothing culled, identity order).

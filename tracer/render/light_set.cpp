@@ -34,6 +34,12 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
     // entries are numbered in light order), so sums are the same whatever
     // order the strategy reported candidates in; sorting the ~40% in range
     // costs a fraction of sorting every candidate.
+    // The tests' loads miss the cache (a box and a shading record a
+    // candidate, in random order): asked for all at once, they overlap.
+    for (std::uint32_t e : scratch) {
+        entries_.prefetch(e);
+        __builtin_prefetch(&shading_[entries_.item(e)]);
+    }
     for (std::uint32_t e : scratch) {
         if (!entries_.contains(e, q)) continue;
         const std::uint32_t i = entries_.item(e);
