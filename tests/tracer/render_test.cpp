@@ -18,6 +18,7 @@
 #include <fstream>
 #include <iterator>
 #include <numbers>
+#include <random>
 
 namespace hbig::test {
 namespace {
@@ -351,6 +352,42 @@ TEST(LightSet, CullsLightsThatMissTheGeometryAndCutsTheBounds)
     EXPECT_EQ(in, (std::vector<std::uint32_t>{0}));
     set.in_range({8, 0, 8}, scratch, in);
     EXPECT_EQ(in, (std::vector<std::uint32_t>{3}));  // light 0's box contains it, its sphere does not
+}
+
+TEST(LightSet, TheCandidateCacheGivesWhatAFreshLookupGives)
+{
+    // Runs of points in one cell, cell changes, points outside the bounds
+    // and a second light set on the same cache: the cached in_range equals
+    // the uncached one at every point, for every strategy (cell keys:
+    // hbig and grid:N; embree and brute ask every time).
+    const auto dir = fresh_dir();
+    const Scene scene = load_scene(many_lights_scene(dir));
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<glm::vec3> points;
+    const Box b = scene.bounds;
+    for (int run = 0; run < 400; ++run) {
+        const glm::vec3 p(b.lo.x + (b.hi.x - b.lo.x) * (1.3f * u(rng) - 0.15f), b.lo.y + (b.hi.y - b.lo.y) * u(rng),
+                          b.lo.z + (b.hi.z - b.lo.z) * u(rng));
+        for (int k = 0; k < 4; ++k) points.push_back(p + glm::vec3(1e-3f * float(k), 0.0f, -1e-3f * float(k)));  // mostly one cell
+    }
+    for (const char* spec : {"hbig", "grid:8", "grid:64", "embree", "brute"}) {
+        const LightSet set(scene, 5.0f / 256.0f, spec, lo), other(scene, 1.0f / 256.0f, spec, lo);
+        CandidateCache cache;
+        std::vector<std::uint32_t> scratch, fresh, cached;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            const LightSet& s = i % 97 == 0 ? other : set;  // now and then another set on the same cache
+            const std::size_t n_fresh = s.in_range(points[i], scratch, fresh);
+            const std::size_t n_cached = s.in_range(points[i], cache, cached);
+            ASSERT_EQ(cached, fresh) << spec << " at point " << i;
+            ASSERT_EQ(n_cached, n_fresh) << spec << " at point " << i;
+        }
+        const bool keyed = std::string(spec) == "hbig" || std::string(spec).rfind("grid:", 0) == 0;
+        EXPECT_EQ(cache.hits > 0, keyed) << spec << ": " << cache.hits << " hits";
+        EXPECT_EQ(cache.hits + cache.misses, points.size()) << spec;
+    }
 }
 
 TEST(LightSet, NothingIsBuiltWithoutLightsInTheScene)

@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -34,6 +35,8 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
                    LookupOptions options)
     : items_(boxes.size())
 {
+    static std::atomic<std::uint64_t> next_id{1};
+    id_ = next_id++;
     Stopwatch clock;
     const Box geometry = padded_geometry_box(where.geometry);
     const std::size_t n = order.size();
@@ -90,6 +93,20 @@ std::uint32_t EntrySet::sorted_candidates(Vec3 p, std::vector<std::uint32_t>& ou
     const std::uint32_t dropped = candidates(p, out);
     std::sort(out.begin(), out.end());
     return dropped;
+}
+
+const std::vector<std::uint32_t>& EntrySet::candidates(Vec3 p, CandidateCache& cache) const
+{
+    const std::uint64_t cell = lookup_ ? lookup_->cell_key(p) : Lookup::kNoCell;
+    if (cell != Lookup::kNoCell && cell == cache.cell && cache.owner == id_) {
+        ++cache.hits;
+        return cache.candidates;
+    }
+    ++cache.misses;
+    candidates(p, cache.candidates);
+    cache.owner = id_;
+    cache.cell = cell;
+    return cache.candidates;
 }
 
 std::uint32_t EntrySet::candidates(Vec3 p, std::vector<std::uint32_t>& out) const

@@ -26,6 +26,15 @@ namespace hbig {
 /// stray a few ulps outside the vertices' box).
 Box padded_geometry_box(const Box& b);
 
+/// A point's candidates, kept for the next point of the same cell
+/// (EntrySet::candidates with a cache): one per thread and entry set.
+struct CandidateCache {
+    std::vector<std::uint32_t> candidates;
+    std::uint64_t owner = 0;  ///< the id of the EntrySet whose candidates these are (0: none)
+    std::uint64_t cell = Lookup::kNoCell;
+    std::uint64_t hits = 0, misses = 0;  ///< points served from the cache, and asked for
+};
+
 /// Where the entries may be: the scene geometry's box, when there is geometry.
 struct EntryBounds {
     Box geometry{};             ///< the scene's (unpadded) geometry box
@@ -50,6 +59,10 @@ public:
     /// The same candidates in the strategy's own order (for callers that
     /// filter them first and sort only what is left).
     std::uint32_t candidates(Vec3 p, std::vector<std::uint32_t>& out) const;
+    /// The candidates of p in the strategy's own order, kept in cache: asked
+    /// for only when p's cell (Lookup::cell_key) is not the one the cache
+    /// holds from this entry set. For a thread's run of shading points.
+    const std::vector<std::uint32_t>& candidates(Vec3 p, CandidateCache& cache) const;
 
     /// True when entry e's (cut) box contains p: the first part of every in-range test.
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }
@@ -80,6 +93,7 @@ private:
     std::size_t items_ = 0;
     bool identity_ = false;
     double prepare_ms_ = 0, build_ms_ = 0;
+    std::uint64_t id_ = 0;  ///< unique per built set, never 0 (CandidateCache::owner)
 };
 
 }  // namespace hbig

@@ -63,6 +63,15 @@ public:
     /// True when candidates() reports exactly the boxes that contain p
     /// (embree-anyhit:K is not: it may drop some).
     virtual bool exact() const = 0;
+    /// No cell key (cell_key): the candidates must be asked for every point.
+    static constexpr std::uint64_t kNoCell = ~std::uint64_t(0);
+    /// For strategies whose candidates are a function of a cell (hbig: the
+    /// point's three slabs; grid:N: its cell; a point outside the bounds:
+    /// one key of its own): two points with the same key, other than
+    /// kNoCell, have the same candidates in the same order, so a caller may
+    /// keep the last point's (neighbouring shading points often share a
+    /// cell). kNoCell for the others.
+    virtual std::uint64_t cell_key(Vec3) const { return kNoCell; }
     virtual const LookupStats& stats() const = 0;
 };
 

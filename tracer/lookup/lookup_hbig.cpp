@@ -70,6 +70,12 @@ public:
         grid_.for_each_candidate(p, [&](std::uint32_t i) { out.push_back(i); });
     }
     bool exact() const override { return false; }
+    std::uint64_t cell_key(Vec3 p) const override
+    {
+        if (grid_.entries() == 0 || !grid_.bounds().contains(p)) return std::uint64_t(1) << 63;  // no candidates
+        return std::uint64_t(grid_.slab(0, p.x)) | std::uint64_t(grid_.slab(1, p.y)) << 16 |
+               std::uint64_t(grid_.slab(2, p.z)) << 32;  // slabs < 65536
+    }
     const LookupStats& stats() const override { return stats_; }
 
 private:

@@ -87,6 +87,7 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["shadow_rays"] = c.shadow_rays;
     j["candidates_per_shading_point"] = double(c.candidates) / shading;
     j["in_range_per_shading_point"] = double(c.in_range) / shading;
+    j["light_lookups_reused"] = double(c.lookups_reused) / shading;  // the previous point's cell: its candidates kept
     if (const FrameProfile& p = c.profile; p.total > 0) {
         // Shares of the path tracing time (--profile), every thread's.
         const double t = double(p.total);

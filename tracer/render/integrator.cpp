@@ -342,7 +342,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         if (lookups_.lights) {
             const ProfileScope timed_lookup(profile ? &profile->lookup : nullptr);
             candidates = settings_.shade_candidates ? lookups_.lights->candidates(hit.p, scratch.in_range)
-                                                    : lookups_.lights->in_range(hit.p, scratch.candidates, scratch.in_range);
+                                                    : lookups_.lights->in_range(hit.p, scratch.candidates[depth == 0 ? 0 : 1], scratch.in_range);
         }
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
         std::uint32_t in_range = settings_.shade_candidates ? 0u : std::uint32_t(scratch.in_range.size());

@@ -125,12 +125,18 @@ struct PathSample {
 struct PathCounters {
     std::uint64_t shading_points = 0, candidates = 0, in_range = 0, shadow_rays = 0;
     std::uint64_t decal_candidates = 0, decals_applied = 0, decals_dropped = 0;
+    /// Light lookups answered by the previous point's candidates (same cell).
+    std::uint64_t lookups_reused = 0;
     FrameProfile profile;  ///< with IntegratorSettings::profile
 };
 
 /// Per-thread scratch space, reused across samples.
 struct PathScratch {
-    std::vector<std::uint32_t> candidates, in_range;
+    /// The light lookup's candidates, kept for the next point of their cell:
+    /// one for camera hits (neighbouring pixels' hits share cells), one for
+    /// the bounces (which would otherwise evict them every path).
+    CandidateCache candidates[2];
+    std::vector<std::uint32_t> in_range;
     std::vector<std::uint32_t> decal_candidates;
     std::vector<glm::vec3> contributions;
     std::vector<float> strata;              ///< the light BVH's stratified numbers

@@ -27,20 +27,33 @@ LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, cons
 
 std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
 {
+    entries_.candidates(Vec3{p.x, p.y, p.z}, scratch);
+    test(p, scratch, out);
+    return scratch.size();
+}
+
+std::size_t LightSet::in_range(glm::vec3 p, CandidateCache& cache, std::vector<std::uint32_t>& out) const
+{
+    const std::vector<std::uint32_t>& candidates = entries_.candidates(Vec3{p.x, p.y, p.z}, cache);
+    test(p, candidates, out);
+    return candidates.size();
+}
+
+void LightSet::test(glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
+{
     out.clear();
     const Vec3 q{p.x, p.y, p.z};
-    entries_.candidates(q, scratch);
     // Tested in the strategy's order, then sorted: ascending light order (and
     // entries are numbered in light order), so sums are the same whatever
     // order the strategy reported candidates in; sorting the ~40% in range
     // costs a fraction of sorting every candidate.
     // The tests' loads miss the cache (a box and a shading record a
     // candidate, in random order): asked for all at once, they overlap.
-    for (std::uint32_t e : scratch) {
+    for (std::uint32_t e : candidates) {
         entries_.prefetch(e);
         __builtin_prefetch(&shading_[entries_.item(e)]);
     }
-    for (std::uint32_t e : scratch) {
+    for (std::uint32_t e : candidates) {
         if (!entries_.contains(e, q)) continue;
         const std::uint32_t i = entries_.item(e);
         const ShadingLight& l = shading_[i];
@@ -51,7 +64,6 @@ std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch,
         out.push_back(i);
     }
     std::sort(out.begin(), out.end());
-    return scratch.size();
 }
 
 std::size_t LightSet::candidates(glm::vec3 p, std::vector<std::uint32_t>& out) const

@@ -14,6 +14,7 @@
 
 #include <glm/glm.hpp>
 
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -40,6 +41,9 @@ public:
     /// Fills out with the lights in range of p (ascending indices into
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.
     std::size_t in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
+    /// The same, the candidates kept in cache for the next point of the same
+    /// lookup cell (EntrySet::candidates): a thread's run of shading points.
+    std::size_t in_range(glm::vec3 p, CandidateCache& cache, std::vector<std::uint32_t>& out) const;
 
     /// Fills out with every candidate the lookup returns for p, as ascending
     /// light indices, untested (--shade-candidates). Returns their count.
@@ -50,6 +54,9 @@ public:
     const EntrySet& entries() const { return entries_; }
 
 private:
+    /// The in-range test of candidates (entries) at p, into out, ascending.
+    void test(glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const;
+
     std::vector<ShadingLight> shading_;  ///< per light
     EntrySet entries_;
 };

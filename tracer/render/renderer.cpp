@@ -62,7 +62,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};
     std::atomic<std::uint64_t> shading{0}, cand{0}, inr{0}, shadow{0};
-    std::atomic<std::uint64_t> decal_cand{0}, decals_applied{0}, decals_dropped{0};
+    std::atomic<std::uint64_t> decal_cand{0}, decals_applied{0}, decals_dropped{0}, reused{0};
     std::mutex progress_mutex;
     FrameProfile profile;  // under progress_mutex
 
@@ -123,6 +123,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         decal_cand += pc.decal_candidates;
         decals_applied += pc.decals_applied;
         decals_dropped += pc.decals_dropped;
+        reused += scratch.candidates[0].hits + scratch.candidates[1].hits;
         const int d = ++done;
         if (settings.progress || settings.integrator.profile) {
             std::lock_guard<std::mutex> lock(progress_mutex);
@@ -146,6 +147,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     counters.paths.decals_applied = decals_applied.load();
     counters.paths.decals_dropped = decals_dropped.load();
     counters.paths.profile = profile;
+    counters.paths.lookups_reused = reused.load();
     counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
     return img;
 }
