@@ -88,18 +88,26 @@ DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>&
 {
     DecalQuery q;
     const Vec3 v{p.x, p.y, p.z};
-    q.dropped = entries_.sorted_candidates(v, scratch);
+    q.dropped = entries_.candidates(v, scratch);
     q.candidates = std::uint32_t(scratch.size());
-    // Entry order is blend order: the same for every strategy.
+    // The decals that apply, tested in the strategy's order and kept in
+    // place; then sorted, since entry order is blend order (the same for
+    // every strategy), and blended. Sorting what applies, not every
+    // candidate, is most of a decal lookup's saving.
+    std::size_t kept = 0;
     for (std::uint32_t e : scratch) {
         if (!entries_.contains(e, v)) continue;
         const Decal& d = scene_->decals[entries_.item(e)];
-        if (!d.faces(n)) continue;
-        const glm::vec3 local = d.to_local(p);
-        if (!Decal::inside(local)) continue;
-        blend(d, local, surface);
-        ++q.applied;
+        if (!d.faces(n) || !Decal::inside(d.to_local(p))) continue;
+        scratch[kept++] = e;
     }
+    scratch.resize(kept);
+    std::sort(scratch.begin(), scratch.end());
+    for (std::uint32_t e : scratch) {
+        const Decal& d = scene_->decals[entries_.item(e)];
+        blend(d, d.to_local(p), surface);
+    }
+    q.applied = std::uint32_t(kept);
     return q;
 }
 
