@@ -150,14 +150,22 @@ TEST(Determinism, EveryExactStrategyGivesTheSameImage)
     expect_same_image(render_file(scene, r), one, "hbig, one light sampled");
 }
 
-TEST(Determinism, ThreadCountDoesNotChangeTheImage)
+/// The hbig render of many_lights_scene at 32x32, 2 spp, that the
+/// determinism tests vary one setting of.
+RenderRequest small_hbig_request()
 {
-    const auto dir = fresh_dir();
-    const auto scene = many_lights_scene(dir);
     RenderRequest r;
     r.strategy = "hbig";
     r.settings.width = r.settings.height = 32;
     r.settings.spp = 2;
+    return r;
+}
+
+TEST(Determinism, ThreadCountDoesNotChangeTheImage)
+{
+    const auto dir = fresh_dir();
+    const auto scene = many_lights_scene(dir);
+    RenderRequest r = small_hbig_request();
     r.settings.integrator.light_sampling = LightSampling::One;
     r.settings.threads = 1;
     const RenderImage one = render_file(scene, r);
@@ -469,10 +477,7 @@ TEST(Determinism, ProfilingChangesNoPixelAndItsSharesAddUp)
     // the shares of the path tracing time are each in [0, 1] and sum to 1.
     const auto dir = fresh_dir();
     const auto scene = many_lights_scene(dir);
-    RenderRequest r;
-    r.strategy = "hbig";
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 2;
+    RenderRequest r = small_hbig_request();
     const RenderImage plain = render_file(scene, r);
     r.settings.integrator.profile = true;
     const RenderResult profiled = render(render_job(scene, r));
