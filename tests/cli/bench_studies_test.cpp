@@ -129,6 +129,14 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     ASSERT_EQ(j["headline"].size(), 2u);
     EXPECT_TRUE(j["headline"][1].contains("default_cutoff_bias"));
     EXPECT_EQ(j["headline"][1]["hybrid_method"], "hybrid 4");
+    // The references are cached in --work: a second run renders none and
+    // measures every error against the very same reference.
+    for (const auto& s : j["structures"]) EXPECT_FALSE(s["reference_cached"].get<bool>()) << s.dump();
+    const nlohmann::json again = run_study("sampling", dir);
+    for (const auto& s : again["structures"]) EXPECT_TRUE(s["reference_cached"].get<bool>()) << s.dump();
+    ASSERT_EQ(again["rows"].size(), j["rows"].size());
+    for (std::size_t i = 0; i < j["rows"].size(); ++i)
+        EXPECT_EQ(again["rows"][i]["relative_rmse"], j["rows"][i]["relative_rmse"]) << j["rows"][i].dump();
     EXPECT_TRUE(std::filesystem::exists(dir / "sampling_512_ranged.png") || std::system("command -v gnuplot >/dev/null") != 0);
 }
 

@@ -11,7 +11,9 @@
 //   - a converged reference with its own noise stated: ranged, `all` (exact)
 //     at --reference-spp; unranged, `bvh` with 32 light samples (unbiased) at
 //     --reference-spp; two independent halves give the noise (the RMSE of
-//     their mean against the truth is RMSE(A, B) / 2);
+//     their mean against the truth is RMSE(A, B) / 2); cached in --work by
+//     what they are a function of (the scene file, this program, the frame,
+//     the strategy and cutoff), so a rerun does not render them again;
 //   - curves of relative RMSE (RMSE over the reference's mean) against render
 //     time for HBIG `all` (unranged: the default cutoff, 4x and 1/4 of it),
 //     HBIG `one`, `bvh` at 1, 2, 4, 8, 16 light samples and (unranged)
@@ -32,15 +34,70 @@
 
 #include <hbig/stopwatch.h>
 
+#include "util/atomic_file.h"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace hbig::bench {
 namespace {
+
+/// FNV-1a, 64 bits: the reference cache's key of its description.
+std::uint64_t fnv1a(std::string_view text)
+{
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (const unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+    return h;
+}
+
+/// A file's identity for the cache: path, size and modification time.
+std::string file_identity(const std::filesystem::path& file)
+{
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    const auto time = std::filesystem::last_write_time(file, ec).time_since_epoch().count();
+    return file.string() + ":" + std::to_string(ec ? 0 : size) + ":" + std::to_string(ec ? 0 : time);
+}
+
+constexpr char kReferenceMagic[8] = {'h', 'b', 'i', 'g', 'r', 'e', 'f', '1'};
+
+/// A cached half: magic, the description's length and text, the pixel
+/// count, then the RGBA floats. nullopt when missing or not this description's.
+std::optional<std::vector<float>> read_reference(const std::filesystem::path& file, const std::string& description, std::size_t floats)
+{
+    std::ifstream in(file, std::ios::binary);
+    char magic[8];
+    std::uint64_t length = 0, count = 0;
+    if (!in.read(magic, 8) || std::memcmp(magic, kReferenceMagic, 8) != 0) return std::nullopt;
+    if (!in.read(reinterpret_cast<char*>(&length), 8) || length != description.size()) return std::nullopt;
+    std::string text(length, '\0');
+    if (!in.read(text.data(), std::streamsize(length)) || text != description) return std::nullopt;
+    if (!in.read(reinterpret_cast<char*>(&count), 8) || count != floats) return std::nullopt;
+    std::vector<float> rgba(floats);
+    if (!in.read(reinterpret_cast<char*>(rgba.data()), std::streamsize(floats * sizeof(float)))) return std::nullopt;
+    if (in.peek() != std::char_traits<char>::eof()) return std::nullopt;
+    return rgba;
+}
+
+void write_reference(const std::filesystem::path& file, const std::string& description, const std::vector<float>& rgba)
+{
+    std::string bytes(kReferenceMagic, 8);
+    const std::uint64_t length = description.size(), count = rgba.size();
+    bytes.append(reinterpret_cast<const char*>(&length), 8);
+    bytes += description;
+    bytes.append(reinterpret_cast<const char*>(&count), 8);
+    bytes.append(reinterpret_cast<const char*>(rgba.data()), rgba.size() * sizeof(float));
+    write_file_atomically(file.string(), bytes);
+}
 
 struct SamplingOptions : RenderStudyOptions {
     std::vector<std::uint32_t> counts{4096, 65536};
@@ -264,15 +321,47 @@ int run_sampling(SamplingOptions o)
                 ref.integrator.light_sampling = LightSampling::Bvh;
                 ref.integrator.light_samples = kReferenceLightSamples;
             }
-            ref.seed = 1000;
-            const RenderRun half_a = render_with(scene, st, ref);
-            ref.seed = 2000;
-            const RenderRun half_b = render_with(scene, st, ref);
-            const RenderImage reference = average(half_a.image, half_b.image);
-            const double reference_noise = relative_rmse(half_a.image, half_b.image) / 2.0;
+            // Cached by what the halves are a function of: the scene file,
+            // this program (a rebuilt renderer renders a new reference), the
+            // frame, its seeds and the lights' strategy and cutoff.
+            const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, count, 0, ranged);
+            nlohmann::json what = frame_json(ref);
+            what["scene"] = file_identity(scene_file);
+            what["program"] = file_identity(std::filesystem::read_symlink("/proc/self/exe"));
+            what["lights"] = st.lights;
+            what["cutoff"] = st.cutoff;
+            what["resolution"] = st.hbig.resolution;
+            std::array<RenderImage, 2> halves;
+            bool cached = true;
+            double reference_ms = 0;
+            for (int h = 0; h < 2; ++h) {
+                ref.seed = h == 0 ? 1000 : 2000;
+                what["seed"] = ref.seed;
+                const std::string description = what.dump();
+                const std::filesystem::path file =
+                    std::filesystem::path(o.work) / ("reference_" + std::to_string(fnv1a(description)) + ".bin");
+                const std::size_t floats = std::size_t(ref.width) * std::size_t(ref.height) * std::size_t(ref.cols * ref.rows) * 4;
+                if (std::optional<std::vector<float>> rgba = read_reference(file, description, floats)) {
+                    halves[std::size_t(h)].rgba = std::move(*rgba);
+                    continue;
+                }
+                cached = false;
+                RenderRun run = render_with(scene, st, ref);
+                reference_ms += run.render_ms;
+                write_reference(file, description, run.image.rgba);
+                halves[std::size_t(h)] = std::move(run.image);
+            }
+            structures.back()["reference_cached"] = cached;
+            const RenderImage reference = average(halves[0], halves[1]);
+            const double reference_noise = relative_rmse(halves[0], halves[1]) / 2.0;
             std::cout << "  reference: " << (ranged ? "all (exact)" : "bvh, 32 light samples") << ", " << 2 * ref.spp
                       << " spp, its own relative RMSE " << std::setprecision(4) << reference_noise << " ("
-                      << std::setprecision(0) << half_a.render_ms + half_b.render_ms << " ms)\n";
+                      << (cached ? std::string("cached in ") + o.work : [&] {
+                             std::ostringstream ms;
+                             ms << std::setprecision(0) << std::fixed << reference_ms << " ms";
+                             return ms.str();
+                         }())
+                      << ")\n";
 
             struct Method {
                 std::string name;
