@@ -98,15 +98,19 @@ std::uint32_t EntrySet::sorted_candidates(Vec3 p, std::vector<std::uint32_t>& ou
 const std::vector<std::uint32_t>& EntrySet::candidates(Vec3 p, CandidateCache& cache) const
 {
     const std::uint64_t cell = lookup_ ? lookup_->cell_key(p) : Lookup::kNoCell;
-    if (cell != Lookup::kNoCell && cell == cache.cell && cache.owner == id_) {
+    // A multiplicative hash's top bits pick the slot (cells of one row differ in their low bits).
+    const std::size_t slot = cell == Lookup::kNoCell ? 0 : std::size_t((cell * 0x9e3779b97f4a7c15ull) >> 58);
+    static_assert(CandidateCache::kSlots == 64, "the shift above picks 6 bits");
+    CandidateCache::Slot& s = cache.slots[slot];
+    if (cell != Lookup::kNoCell && cell == s.cell && s.owner == id_) {
         ++cache.hits;
-        return cache.candidates;
+        return s.candidates;
     }
     ++cache.misses;
-    candidates(p, cache.candidates);
-    cache.owner = id_;
-    cache.cell = cell;
-    return cache.candidates;
+    candidates(p, s.candidates);
+    s.owner = id_;
+    s.cell = cell;
+    return s.candidates;
 }
 
 std::uint32_t EntrySet::candidates(Vec3 p, std::vector<std::uint32_t>& out) const

@@ -13,6 +13,7 @@
 
 #include "lookup/lookup.h"
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -26,12 +27,18 @@ namespace hbig {
 /// stray a few ulps outside the vertices' box).
 Box padded_geometry_box(const Box& b);
 
-/// A point's candidates, kept for the next point of the same cell
-/// (EntrySet::candidates with a cache): one per thread and entry set.
+/// The candidates of recent cells, kept for later points of the same cell
+/// (EntrySet::candidates with a cache): one per thread. Direct-mapped by
+/// cell, with enough slots to hold a tile row's cells, so a point finds
+/// the cells of its left neighbour and of the row above.
 struct CandidateCache {
-    std::vector<std::uint32_t> candidates;
-    std::uint64_t owner = 0;  ///< the id of the EntrySet whose candidates these are (0: none)
-    std::uint64_t cell = Lookup::kNoCell;
+    static constexpr std::size_t kSlots = 64;
+    struct Slot {
+        std::vector<std::uint32_t> candidates;
+        std::uint64_t owner = 0;  ///< the id of the EntrySet whose candidates these are (0: none)
+        std::uint64_t cell = Lookup::kNoCell;
+    };
+    std::array<Slot, kSlots> slots;
     std::uint64_t hits = 0, misses = 0;  ///< points served from the cache, and asked for
 };
 
