@@ -86,28 +86,45 @@ DecalSet::DecalSet(const Scene& scene, std::string_view spec, const LookupOption
 
 DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>& scratch, DecalSurface& surface) const
 {
+    thread_local std::vector<std::uint32_t> candidates;
+    const std::uint32_t dropped = entries_.candidates(Vec3{p.x, p.y, p.z}, candidates);
+    DecalQuery q = apply_candidates(p, n, candidates, scratch, surface);
+    q.dropped = dropped;
+    return q;
+}
+
+DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, CandidateCache& cache, std::vector<std::uint32_t>& kept, DecalSurface& surface) const
+{
+    std::uint32_t dropped = 0;
+    const std::vector<std::uint32_t>& candidates = entries_.candidates(Vec3{p.x, p.y, p.z}, cache, &dropped);
+    DecalQuery q = apply_candidates(p, n, candidates, kept, surface);
+    q.dropped = dropped;
+    return q;
+}
+
+DecalQuery DecalSet::apply_candidates(glm::vec3 p, glm::vec3 n, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& kept,
+                                      DecalSurface& surface) const
+{
     DecalQuery q;
     const Vec3 v{p.x, p.y, p.z};
-    q.dropped = entries_.candidates(v, scratch);
-    q.candidates = std::uint32_t(scratch.size());
-    // The decals that apply, tested in the strategy's order and kept in
-    // place; then sorted, since entry order is blend order (the same for
-    // every strategy), and blended. Sorting what applies, not every
-    // candidate, is most of a decal lookup's saving.
-    std::size_t kept = 0;
-    for (std::uint32_t e : scratch) {
+    q.candidates = std::uint32_t(candidates.size());
+    // The decals that apply, tested in the strategy's order, then sorted,
+    // since entry order is blend order (the same for every strategy), and
+    // blended. Sorting what applies, not every candidate, is most of a
+    // decal lookup's saving.
+    kept.clear();
+    for (std::uint32_t e : candidates) {
         if (!entries_.contains(e, v)) continue;
         const Decal& d = scene_->decals[entries_.item(e)];
         if (!d.faces(n) || !Decal::inside(d.to_local(p))) continue;
-        scratch[kept++] = e;
+        kept.push_back(e);
     }
-    scratch.resize(kept);
-    std::sort(scratch.begin(), scratch.end());
-    for (std::uint32_t e : scratch) {
+    std::sort(kept.begin(), kept.end());
+    for (std::uint32_t e : kept) {
         const Decal& d = scene_->decals[entries_.item(e)];
         blend(d, d.to_local(p), surface);
     }
-    q.applied = std::uint32_t(kept);
+    q.applied = std::uint32_t(kept.size());
     return q;
 }
 

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string_view>
+#include <span>
 #include <vector>
 
 namespace hbig {
@@ -45,6 +46,9 @@ public:
     /// reused. Base colour: lerp to factor * texel by its alpha; roughness
     /// and metallic, where the decal sets them, likewise.
     DecalQuery apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>& scratch, DecalSurface& surface) const;
+    /// The same, the candidates kept in cache for later points of the same
+    /// lookup cell (EntrySet::candidates); kept receives the decals that apply.
+    DecalQuery apply(glm::vec3 p, glm::vec3 n, CandidateCache& cache, std::vector<std::uint32_t>& kept, DecalSurface& surface) const;
 
     /// The decals as entries: counts, bounds, the strategy and its build time.
     const EntrySet& entries() const { return entries_; }
@@ -53,6 +57,9 @@ public:
     double prepare_ms() const { return prepare_ms_; }
 
 private:
+    /// Blends, in entry order, the candidates that apply at (p, n) (copied into kept).
+    DecalQuery apply_candidates(glm::vec3 p, glm::vec3 n, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& kept,
+                                DecalSurface& surface) const;
     void blend(const Decal& d, glm::vec3 local, DecalSurface& surface) const;
 
     const Scene* scene_;

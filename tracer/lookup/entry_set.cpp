@@ -95,8 +95,9 @@ std::uint32_t EntrySet::sorted_candidates(Vec3 p, std::vector<std::uint32_t>& ou
     return dropped;
 }
 
-const std::vector<std::uint32_t>& EntrySet::candidates(Vec3 p, CandidateCache& cache) const
+const std::vector<std::uint32_t>& EntrySet::candidates(Vec3 p, CandidateCache& cache, std::uint32_t* dropped) const
 {
+    if (dropped) *dropped = 0;
     const std::uint64_t cell = lookup_ ? lookup_->cell_key(p) : Lookup::kNoCell;
     // A multiplicative hash's top bits pick the slot (cells of one row differ in their low bits).
     const std::size_t slot = cell == Lookup::kNoCell ? 0 : std::size_t((cell * 0x9e3779b97f4a7c15ull) >> 58);
@@ -107,7 +108,8 @@ const std::vector<std::uint32_t>& EntrySet::candidates(Vec3 p, CandidateCache& c
         return s.candidates;
     }
     ++cache.misses;
-    candidates(p, s.candidates);
+    const std::uint32_t lost = candidates(p, s.candidates);  // only strategies without cell keys drop
+    if (dropped) *dropped = lost;
     s.owner = id_;
     s.cell = cell;
     return s.candidates;

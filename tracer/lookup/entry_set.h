@@ -69,7 +69,8 @@ public:
     /// The candidates of p in the strategy's own order, kept in cache: asked
     /// for only when p's cell (Lookup::cell_key) is not the one the cache
     /// holds from this entry set. For a thread's run of shading points.
-    const std::vector<std::uint32_t>& candidates(Vec3 p, CandidateCache& cache) const;
+    /// *dropped (when given) receives what a lossy strategy dropped, as above.
+    const std::vector<std::uint32_t>& candidates(Vec3 p, CandidateCache& cache, std::uint32_t* dropped = nullptr) const;
 
     /// True when entry e's (cut) box contains p: the first part of every in-range test.
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }

@@ -65,10 +65,11 @@ ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
 }
 
 /// Blends the decals at the hit into v (DESIGN.md §6) and counts them.
-DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingValues& v, PathScratch& s, PathCounters& counters)
+DecalQuery apply_decals(const DecalSet& decals, const SurfaceHit& hit, ShadingValues& v, PathScratch& s, PathCounters& counters,
+                        bool camera_hit)
 {
     DecalSurface surface{v.base_color, v.roughness, v.metallic};
-    const DecalQuery q = decals.apply(hit.p, hit.ng, s.decal_candidates, surface);
+    const DecalQuery q = decals.apply(hit.p, hit.ng, s.decal_cells[camera_hit ? 0 : 1], s.decal_candidates, surface);
     v.base_color = surface.base_color;
     v.roughness = surface.roughness;
     v.metallic = surface.metallic;
@@ -334,7 +335,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         DecalQuery decals;
         if (lookups_.decals) {
             const ProfileScope timed_decals(profile ? &profile->decals : nullptr);
-            decals = apply_decals(*lookups_.decals, hit, v, scratch, counters);
+            decals = apply_decals(*lookups_.decals, hit, v, scratch, counters, depth == 0);
         }
 
         scratch.in_range.clear();

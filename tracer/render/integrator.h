@@ -137,7 +137,8 @@ struct PathScratch {
     /// the bounces (which would otherwise evict them every path).
     CandidateCache candidates[2];
     std::vector<std::uint32_t> in_range;
-    std::vector<std::uint32_t> decal_candidates;
+    CandidateCache decal_cells[2];  ///< the decal lookup's, as candidates[]
+    std::vector<std::uint32_t> decal_candidates;  ///< the decals that apply at a point
     std::vector<glm::vec3> contributions;
     std::vector<float> strata;              ///< the light BVH's stratified numbers
     std::vector<LightChoice> light_choices;  ///< and what they chose
