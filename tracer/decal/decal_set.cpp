@@ -81,7 +81,18 @@ DecalSet::DecalSet(const Scene& scene, std::string_view spec, const LookupOption
     for (std::size_t k = 0; k < n; ++k) order[k] = rank[k].decal;
     const double ranking_ms = clock.ms();
     entries_ = EntrySet({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, spec, options);
-    prepare_ms_ = ranking_ms + entries_.prepare_ms();
+    clock.restart();
+    tests_.resize(entries_.size());
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tests_.size(), kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t e = r.begin(); e != r.end(); ++e) {
+                const Decal& d = decals[entries_.item(std::uint32_t(e))];
+                const glm::mat4& m = d.world_to_local;
+                tests_[e] = {glm::vec3(m[0]), glm::vec3(m[1]), glm::vec3(m[2]), glm::vec3(m[3]), d.projector_axis};
+            }
+        });
+    });
+    prepare_ms_ = ranking_ms + entries_.prepare_ms() + clock.ms();
 }
 
 DecalQuery DecalSet::apply(glm::vec3 p, glm::vec3 n, std::vector<std::uint32_t>& scratch, DecalSurface& surface) const
@@ -113,11 +124,20 @@ DecalQuery DecalSet::apply_candidates(glm::vec3 p, glm::vec3 n, std::span<const 
     // blended. Sorting what applies, not every candidate, is most of a
     // decal lookup's saving.
     kept.clear();
+    // Every load below misses the cache in random order: asked for at once, the misses overlap.
+    for (std::uint32_t e : candidates) {
+        entries_.prefetch(e);
+        __builtin_prefetch(&tests_[e]);
+    }
     for (std::uint32_t e : candidates) {
         if (!entries_.contains(e, v)) continue;
-        const Decal& d = scene_->decals[entries_.item(e)];
-        if (!d.faces(n) || !Decal::inside(d.to_local(p))) continue;
+        const DecalTest& t = tests_[e];
+        // Decal::faces and Decal::inside(Decal::to_local), from the entry's line.
+        if (!(glm::dot(n, t.axis) > 0.0f) || !Decal::inside(t.to_local(p))) continue;
         kept.push_back(e);
+        // The blend reads the Decal record (208 bytes): its lines, ahead of the sort.
+        const char* d = reinterpret_cast<const char*>(&scene_->decals[entries_.item(e)]);
+        for (std::size_t line = 0; line < sizeof(Decal); line += 64) __builtin_prefetch(d + line);
     }
     std::sort(kept.begin(), kept.end());
     for (std::uint32_t e : kept) {

@@ -62,8 +62,21 @@ private:
                                 DecalSurface& surface) const;
     void blend(const Decal& d, glm::vec3 local, DecalSurface& surface) const;
 
+    /// What the test of a candidate reads, in one 64-byte line, per entry:
+    /// the first three rows of world_to_local as its four columns (the local
+    /// point is (c0 x + c1 y) + (c2 z + c3), the very sums of glm's mat4 *
+    /// vec4, whose fourth row only makes w), and the projector axis. The
+    /// Decal record (208 bytes, its matrix across two lines) is read only
+    /// for the decals that apply.
+    struct alignas(64) DecalTest {
+        glm::vec3 c0, c1, c2, c3;
+        glm::vec3 axis;
+        glm::vec3 to_local(glm::vec3 p) const { return (c0 * p.x + c1 * p.y) + (c2 * p.z + c3); }
+    };
+
     const Scene* scene_;
     EntrySet entries_;
+    std::vector<DecalTest> tests_;  ///< per entry
     double prepare_ms_ = 0;
 };
 
