@@ -65,6 +65,8 @@ public:
     virtual bool exact() const = 0;
     /// No cell key (cell_key): the candidates must be asked for every point.
     static constexpr std::uint64_t kNoCell = ~std::uint64_t(0);
+    /// The cell key of every point outside a keyed strategy's bounds (no candidates).
+    static constexpr std::uint64_t kOutsideCell = std::uint64_t(1) << 63;
     /// For strategies whose candidates are a function of a cell (hbig: the
     /// point's three slabs; grid:N: its cell; a point outside the bounds:
     /// one key of its own): two points with the same key, other than

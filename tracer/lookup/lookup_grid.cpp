@@ -48,7 +48,7 @@ public:
     bool exact() const override { return false; }
     std::uint64_t cell_key(Vec3 p) const override
     {
-        if (!bounds_.contains(p)) return std::uint64_t(1) << 63;  // no candidates
+        if (!bounds_.contains(p)) return kOutsideCell;
         return cell(slab_of(p.x, bounds_.lo.x, inv_.x, n_), slab_of(p.y, bounds_.lo.y, inv_.y, n_),
                     slab_of(p.z, bounds_.lo.z, inv_.z, n_));
     }

@@ -72,7 +72,7 @@ public:
     bool exact() const override { return false; }
     std::uint64_t cell_key(Vec3 p) const override
     {
-        if (grid_.entries() == 0 || !grid_.bounds().contains(p)) return std::uint64_t(1) << 63;  // no candidates
+        if (grid_.entries() == 0 || !grid_.bounds().contains(p)) return kOutsideCell;
         return std::uint64_t(grid_.slab(0, p.x)) | std::uint64_t(grid_.slab(1, p.y)) << 16 |
                std::uint64_t(grid_.slab(2, p.z)) << 32;  // slabs < 65536
     }

@@ -229,7 +229,8 @@ int run_sampling(SamplingOptions o)
     Output out(o);
     for (std::uint32_t count : o.counts)
         for (bool ranged : {true, false}) {
-            const LoadedScene scene(scattered_scene(o.work, o.scene, count, 0, ranged), o.threads());
+            const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, count, 0, ranged);
+            const LoadedScene scene(scene_file, o.threads());
             const std::string kind = ranged ? "ranged" : "unranged";
             std::cout << "\n" << count << " lights, " << kind << "\n";
 
@@ -324,7 +325,6 @@ int run_sampling(SamplingOptions o)
             // Cached by what the halves are a function of: the scene file,
             // this program (a rebuilt renderer renders a new reference), the
             // frame, its seeds and the lights' strategy and cutoff.
-            const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, count, 0, ranged);
             nlohmann::json what = frame_json(ref);
             what["scene"] = file_identity(scene_file);
             what["program"] = file_identity(std::filesystem::read_symlink("/proc/self/exe"));
@@ -355,13 +355,11 @@ int run_sampling(SamplingOptions o)
             const RenderImage reference = average(halves[0], halves[1]);
             const double reference_noise = relative_rmse(halves[0], halves[1]) / 2.0;
             std::cout << "  reference: " << (ranged ? "all (exact)" : "bvh, 32 light samples") << ", " << 2 * ref.spp
-                      << " spp, its own relative RMSE " << std::setprecision(4) << reference_noise << " ("
-                      << (cached ? std::string("cached in ") + o.work : [&] {
-                             std::ostringstream ms;
-                             ms << std::setprecision(0) << std::fixed << reference_ms << " ms";
-                             return ms.str();
-                         }())
-                      << ")\n";
+                      << " spp, its own relative RMSE " << std::setprecision(4) << reference_noise << " (";
+            if (cached)
+                std::cout << "cached in " << o.work << ")\n";
+            else
+                std::cout << std::setprecision(0) << reference_ms << " ms)\n";
 
             struct Method {
                 std::string name;
