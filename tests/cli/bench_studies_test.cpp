@@ -1,4 +1,4 @@
-// The rendering studies of `hbig bench` (lights, decals, ablation, error, sampling, scale)
+// The rendering studies of `hbig bench` (lights, decals, ablation, error, sampling, scale, rays)
 // run with --quick, write their tables and plots, and report what they must:
 // every exact strategy renders the reference's image, embree-anyhit:K's
 // error falls as K grows, the ablation's variants see the same candidates.
@@ -77,6 +77,30 @@ TEST(BenchStudies, AblationVariantsSeeTheSameCandidates)
         EXPECT_EQ(row["total_ms"].get<double>() > row["render_ms"].get<double>(), true) << row.dump();
     }
     EXPECT_EQ(j["context"]["render_ratios"]["multiview"].size(), 3u);
+}
+
+TEST(BenchStudies, RaysTheTracerFindsWhatEmbreeAloneFinds)
+{
+    // The study exits 1 when the tracer's hits or occluders differ from a
+    // bare Embree loop's; here the rows say the same: every tracer row
+    // agrees with its bare loop, and the shadow rays exist.
+    const auto dir = scratch_dir("bench_rays");
+    const nlohmann::json j = run_study("rays", dir);
+    ASSERT_EQ(j["rows"].size(), 7u);
+    std::size_t shadow = 0;
+    for (const auto& row : j["rows"]) {
+        const std::string v = row["variant"];
+        EXPECT_GT(row["rays"].get<std::size_t>(), 0u) << row.dump();
+        if (v.find("tracer") != std::string::npos || v.find("bare") != std::string::npos) {
+            EXPECT_EQ(row["same_as_bare"], 1.0) << row.dump();
+        }
+        if (v.starts_with("shadow")) shadow = row["rays"];
+        if (v.find("packets") != std::string::npos) {
+            EXPECT_GT(row["same_as_bare"].get<double>(), 0.9) << row.dump();
+        }
+    }
+    EXPECT_GT(shadow, j["context"]["shadow_points"].get<std::size_t>());  // several lights in range a point
+    EXPECT_GT(j["context"]["camera_hits"].get<std::size_t>(), 0u);
 }
 
 TEST(BenchStudies, ErrorStudiesShowErrorFallingWithCostAndNoneForAnExactLookup)

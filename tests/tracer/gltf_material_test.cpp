@@ -426,6 +426,70 @@ TEST(Alpha, BlendLetsThroughOneMinusAlphaDeterministically)
     EXPECT_NE(render_scene(prepared, o).rgba, four.rgba) << "another seed decides afresh";
 }
 
+TEST(Alpha, BatchedShadowRaysAnswerAsRaysOneByOne)
+{
+    // A BLEND quad (alpha 0.5, decided by each ray's key), a one-sided MASK
+    // quad with holes and an opaque backdrop; rays from points in front of
+    // them to points behind, traced in batches of 1 to 40 (single rays,
+    // packets of 4, 8 and 16, and their remainders): every batch answers as
+    // SceneGeometry::occluded does ray by ray, each ray by its own key.
+    std::vector<Material> mats = alpha_materials(AlphaMode::Blend, 0.5f, false);
+    Material mask = alpha_materials(AlphaMode::Mask, 1.0f, true)[0];
+    mask.double_sided = false;
+    mats.push_back(mask);
+    TriangleMesh masked = facing_quad(0.25f, 1, 2);
+    masked.positions = {{-1, 0, 0.25f}, {1, 0, 0.25f}, {1, 2, 0.25f}, {-1, 2, 0.25f}};
+    Scene s = make_scene({facing_quad(0.5f, 1, 0), facing_quad(-1, 1.5f, 1), masked}, mats,
+                         {texture(4, 4, Wrap::Repeat, Wrap::Repeat, true, mask_alpha())});
+    const auto prepared = std::make_shared<const PreparedScene>(std::move(s));
+    const SceneGeometry& g = prepared->geometry();
+    ASSERT_EQ(g.alpha_tested_geometries(), 2u);
+    Rng rng(11, 0, 0, 0);
+    const auto point = [&](float z0, float z1) {
+        return glm::vec3(3.0f * rng.uniform() - 1.5f, 3.0f * rng.uniform() - 1.5f, z0 + (z1 - z0) * rng.uniform());
+    };
+    std::size_t rays = 0, blocked = 0;
+    std::vector<SceneGeometry::ShadowRay> batch;
+    std::vector<std::uint8_t> answers;
+    for (std::size_t n = 1; n <= 40; ++n)
+        for (int repeat = 0; repeat < 8; ++repeat) {
+            batch.clear();
+            for (std::size_t i = 0; i < n; ++i) {
+                // Odd repeats start between the backdrop and the mask and
+                // meet the mask's back; every third ray shares the previous one's target.
+                const bool back = repeat % 2 == 1;
+                const glm::vec3 o = back ? point(-0.5f, 0.2f) : point(1.0f, 2.0f);
+                const glm::vec3 target = i % 3 == 2 ? batch[i - 1].origin + batch[i - 1].d : back ? point(0.3f, 2.0f) : point(-2.0f, 2.0f);
+                batch.push_back({o, target - o, 1.0f - 1e-4f, rng.ray_key(i)});
+            }
+            answers.assign(n, 2);
+            g.occluded(batch, answers.data());
+            for (std::size_t i = 0; i < n; ++i) {
+                const SceneGeometry::ShadowRay& r = batch[i];
+                ASSERT_EQ(bool(answers[i]), g.occluded(r.origin, r.d, r.tfar, r.key)) << "batch of " << n << ", ray " << i;
+                ASSERT_LE(answers[i], 1u);
+                blocked += answers[i];
+                ++rays;
+            }
+        }
+    // Neither answer is rare, so both were compared often.
+    EXPECT_GT(blocked, rays / 5);
+    EXPECT_LT(blocked, rays * 4 / 5);
+    // Keys matter: one ray through the BLEND quad alone, under 64 keys in one
+    // batch, is blocked under some and not others, as one by one.
+    batch.clear();
+    for (std::uint64_t k = 0; k < 64; ++k) batch.push_back({{0.1f, -0.5f, 2.0f}, {0.0f, 0.0f, -2.0f}, 1.0f, rng.ray_key(k + 100)});  // ends at z = 0
+    answers.assign(batch.size(), 2);
+    g.occluded(batch, answers.data());
+    std::size_t through = 0;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        EXPECT_EQ(bool(answers[i]), g.occluded(batch[i].origin, batch[i].d, batch[i].tfar, batch[i].key));
+        through += answers[i] ? 0 : 1;
+    }
+    EXPECT_GT(through, 10u);
+    EXPECT_LT(through, 54u);
+}
+
 TEST(Alpha, ShadowsPassThroughMaskHoles)
 {
     // A floor y = 0 under a masked card at y = 2 (|x|, |z| <= 1) and a light

@@ -157,6 +157,29 @@ bool Integrator::visible(const SurfaceHit& hit, glm::vec3 target, RayKey key, Pa
     return !geometry_.occluded(o, target - o, kShadowEnd, key);
 }
 
+void Integrator::begin_shadow_batch(PathScratch& s)
+{
+    s.shadow_rays.clear();
+    s.shadow_lights.clear();
+}
+
+void Integrator::add_shadow_ray(const SurfaceHit& hit, glm::vec3 target, std::uint32_t light, std::uint32_t place, const Rng& rng,
+                                PathScratch& s)
+{
+    // As visible(): the same origin, direction, end and key.
+    const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
+    s.shadow_rays.push_back({o, target - o, kShadowEnd, shadow_key(rng, light)});
+    s.shadow_lights.push_back(place);
+}
+
+void Integrator::trace_shadow_batch(PathScratch& s, PathCounters& counters) const
+{
+    counters.shadow_rays += s.shadow_rays.size();
+    s.occluded.resize(s.shadow_rays.size());
+    const ProfileScope timed(settings_.profile ? &counters.profile.shadows : nullptr);
+    geometry_.occluded(s.shadow_rays, s.occluded.data());
+}
+
 bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key, PathCounters& counters) const
 {
     const ProfileScope timed(settings_.profile ? &counters.profile.shadows : nullptr);
@@ -218,15 +241,19 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     glm::vec3 sum(0.0f);
     if (!(total > 0.0f)) return sum;
     if (settings_.light_sampling == LightSampling::All) {
-        for (std::size_t k = 0; k < s.in_range.size(); ++k) {
-            if (weight(s.contributions[k]) <= 0.0f) continue;
-            if (!settings_.shadows) {
-                sum += s.contributions[k];
-                continue;
-            }
-            ++counters.shadow_rays;
-            if (visible(hit, lookups_.lights->shading(s.in_range[k]).position, shadow_key(rng, s.in_range[k]), counters)) sum += s.contributions[k];
+        if (!settings_.shadows) {
+            for (std::size_t k = 0; k < s.in_range.size(); ++k)
+                if (weight(s.contributions[k]) > 0.0f) sum += s.contributions[k];
+            return sum;
         }
+        // One shadow ray per light that contributes, traced as one batch.
+        begin_shadow_batch(s);
+        for (std::size_t k = 0; k < s.in_range.size(); ++k)
+            if (weight(s.contributions[k]) > 0.0f)
+                add_shadow_ray(hit, lookups_.lights->shading(s.in_range[k]).position, s.in_range[k], std::uint32_t(k), rng, s);
+        trace_shadow_batch(s, counters);
+        for (std::size_t j = 0; j < s.shadow_rays.size(); ++j)
+            if (!s.occluded[j]) sum += s.contributions[s.shadow_lights[j]];
         return sum;
     }
     // light_samples lights, each chosen in proportion to its unshadowed contribution.
@@ -287,15 +314,23 @@ glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     // range or none), not the cutoff's window.
     const LightBvh& bvh = *lookups_.light_bvh;
     glm::vec3 near(0.0f);
-    for (std::uint32_t i : scratch.in_range) {
+    scratch.contributions.resize(scratch.in_range.size());
+    begin_shadow_batch(scratch);
+    for (std::size_t k = 0; k < scratch.in_range.size(); ++k) {
+        const std::uint32_t i = scratch.in_range[k];
         const ShadingLight& l = bvh.shading(i);
         const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
+        scratch.contributions[k] = c;
         if (!(weight(c) > 0.0f)) continue;
-        if (settings_.shadows) {
-            ++counters.shadow_rays;
-            if (!visible(hit, l.position, shadow_key(rng, i), counters)) continue;
-        }
-        near += c;
+        if (settings_.shadows)
+            add_shadow_ray(hit, l.position, i, std::uint32_t(k), rng, scratch);
+        else
+            near += c;
+    }
+    if (settings_.shadows) {
+        trace_shadow_batch(scratch, counters);
+        for (std::size_t j = 0; j < scratch.shadow_rays.size(); ++j)
+            if (!scratch.occluded[j]) near += scratch.contributions[scratch.shadow_lights[j]];
     }
     // Far: the BVH's draws, those in range dropped (counted above).
     return near + bvh_light(hit, wo, bsdf, rng, scratch, counters, scratch.in_range);

@@ -140,6 +140,9 @@ struct PathScratch {
     CandidateCache decal_cells[2];  ///< the decal lookup's, as candidates[]
     std::vector<std::uint32_t> decal_candidates;  ///< the decals that apply at a point
     std::vector<glm::vec3> contributions;
+    std::vector<SceneGeometry::ShadowRay> shadow_rays;  ///< a point's shadow rays, traced as one batch
+    std::vector<std::uint32_t> shadow_lights;           ///< each one's place in in_range
+    std::vector<std::uint8_t> occluded;                 ///< and its answer
     std::vector<float> strata;              ///< the light BVH's stratified numbers
     std::vector<LightChoice> light_choices;  ///< and what they chose
 };
@@ -174,6 +177,14 @@ private:
                          PathCounters& counters, glm::vec3& sun, glm::vec3& env) const;
     /// No occluder between the hit and target; alpha decisions keyed by key.
     bool visible(const SurfaceHit& hit, glm::vec3 target, RayKey key, PathCounters& counters) const;
+    /// A batch of shadow rays in scratch (shadow_rays, shadow_lights,
+    /// occluded): emptied; one more, from the hit to target (light's key,
+    /// place: what the caller reads back in shadow_lights); all traced at
+    /// once into occluded and counted (the answers visible() gives one by one).
+    static void begin_shadow_batch(PathScratch& scratch);
+    static void add_shadow_ray(const SurfaceHit& hit, glm::vec3 target, std::uint32_t light, std::uint32_t place, const Rng& rng,
+                               PathScratch& scratch);
+    void trace_shadow_batch(PathScratch& scratch, PathCounters& counters) const;
     /// True when a ray from the hit along the unit direction w leaves the scene.
     bool escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key, PathCounters& counters) const;
 

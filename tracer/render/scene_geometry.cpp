@@ -3,6 +3,7 @@
 #include "render/rng.h"
 #include "scene/tangents.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -24,6 +25,8 @@ constexpr float gamma(int n)
 struct KeyedContext {
     RTCIntersectContext context;  // first: Embree sees only this part
     RayKey key;
+    /// A batch's keys, indexed by the ray's id; nullptr: every ray has key.
+    const SceneGeometry::ShadowRay* rays = nullptr;
 };
 
 KeyedContext keyed_context(RayKey key)
@@ -40,9 +43,10 @@ void alpha_filter(const RTCFilterFunctionNArguments* args)
     const auto& g = *static_cast<const SceneGeometry::AlphaGeometry*>(args->geometryUserPtr);
     const TriangleMesh& mesh = g.scene->meshes[g.mesh];
     const Material& m = g.scene->materials[mesh.material];
-    const RayKey key = reinterpret_cast<const KeyedContext*>(args->context)->key;
+    const auto* context = reinterpret_cast<const KeyedContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] == 0) continue;
+        const RayKey key = context->rays ? context->rays[RTCRayN_id(args->ray, args->N, i)].key : context->key;
         const std::uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
         if (!m.double_sided) {
             const glm::uvec3 t = mesh.triangles[prim];
@@ -212,6 +216,68 @@ bool SceneGeometry::occluded(glm::vec3 origin, glm::vec3 d, float tfar, RayKey k
     r.mask = ~0u;
     rtcOccluded1(rtc_.get(), &context.context, &r);
     return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+}
+
+namespace {
+
+/// Traces rays [first, first + n) of batch (n <= W) as one packet of width
+/// W; a ray's id is its place in batch (the alpha filter's key).
+template <class Packet, int W>
+void occluded_packet(RTCScene scene, KeyedContext& context, const SceneGeometry::ShadowRay* batch, std::size_t first, std::size_t n,
+                     std::uint8_t* occluded, void (*trace)(const int*, RTCScene, RTCIntersectContext*, Packet*))
+{
+    alignas(64) int valid[W];
+    alignas(64) Packet r;
+    for (int i = 0; i < W; ++i) {
+        const bool on = std::size_t(i) < n;
+        valid[i] = on ? -1 : 0;
+        const SceneGeometry::ShadowRay& s = batch[first + (on ? std::size_t(i) : 0)];
+        r.org_x[i] = s.origin.x;
+        r.org_y[i] = s.origin.y;
+        r.org_z[i] = s.origin.z;
+        r.dir_x[i] = s.d.x;
+        r.dir_y[i] = s.d.y;
+        r.dir_z[i] = s.d.z;
+        r.tnear[i] = 0.0f;
+        r.tfar[i] = s.tfar;
+        r.time[i] = 0.0f;
+        r.mask[i] = ~0u;
+        r.id[i] = unsigned(first + (on ? std::size_t(i) : 0));
+        r.flags[i] = 0;
+    }
+    trace(valid, scene, &context.context, &r);
+    for (std::size_t i = 0; i < n; ++i) occluded[first + i] = r.tfar[i] < 0.0f;
+}
+
+}  // namespace
+
+void SceneGeometry::occluded(std::span<const ShadowRay> rays, std::uint8_t* occluded) const
+{
+    // Packets of 16, the rest in one packet of 8 or 4 (the fewest lanes left
+    // idle), a last single ray alone. Measured on the atrium's shading
+    // points (about 6 shadow rays each): 4/8/16 with Embree's incoherent
+    // flag beat packets of 4 alone, the coherent flag and rays one by one.
+    KeyedContext context = keyed_context(0);
+    context.rays = rays.data();
+    std::size_t i = 0;
+    while (i < rays.size()) {
+        const std::size_t left = rays.size() - i;
+        if (left == 1) {
+            const ShadowRay& s = rays[i];
+            occluded[i] = this->occluded(s.origin, s.d, s.tfar, s.key);
+            ++i;
+        } else if (left <= 4) {
+            occluded_packet<RTCRay4, 4>(rtc_.get(), context, rays.data(), i, left, occluded, rtcOccluded4);
+            i += left;
+        } else if (left <= 8) {
+            occluded_packet<RTCRay8, 8>(rtc_.get(), context, rays.data(), i, left, occluded, rtcOccluded8);
+            i += left;
+        } else {
+            const std::size_t n = std::min<std::size_t>(left, 16);
+            occluded_packet<RTCRay16, 16>(rtc_.get(), context, rays.data(), i, n, occluded, rtcOccluded16);
+            i += n;
+        }
+    }
 }
 
 }  // namespace hbig

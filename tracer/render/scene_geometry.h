@@ -23,6 +23,7 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace hbig {
@@ -74,6 +75,21 @@ public:
     /// True when anything lies along origin + t * d for t in (0, tfar);
     /// alpha-tested surfaces decide by key.
     bool occluded(glm::vec3 origin, glm::vec3 d, float tfar, RayKey key) const;
+    /// One shadow ray of a batch: origin + t * d for t in (0, tfar), its
+    /// alpha decisions keyed by key.
+    struct ShadowRay {
+        glm::vec3 origin, d;
+        float tfar;
+        RayKey key;
+    };
+    /// occluded[i] = occluded(rays[i]...) for every ray, traced in Embree
+    /// packets (the rays of one shading point share their origin, so they
+    /// traverse the top of the BVH together); the answers are the ones
+    /// rtcOccluded1 gives ray by ray.
+    void occluded(std::span<const ShadowRay> rays, std::uint8_t* occluded) const;
+    /// The Embree scene (geomID = mesh index), for tools that trace against
+    /// Embree directly (hbig bench rays).
+    RTCScene rtc() const { return rtc_.get(); }
     /// Geometries with an alpha filter attached (0 for an opaque scene).
     std::size_t alpha_tested_geometries() const { return alpha_.size(); }
 
