@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <tuple>
 
 namespace hbig::test {
@@ -27,6 +28,24 @@ void expect_matches_predicate(const Grid& g, const std::vector<Box>& boxes, cons
         const std::vector<std::uint32_t> inside = containing(boxes, p);
         ASSERT_TRUE(std::includes(got.begin(), got.end(), inside.begin(), inside.end()))
             << what << ": false negative at " << str(p) << ": " << first_difference(inside, got);
+    }
+}
+
+/// The batched query over pts gives every point its one-point candidates,
+/// in the same order, and visits the points in ascending order.
+void expect_batch_matches_single(const Grid& g, const std::vector<Vec3>& pts, const std::string& what)
+{
+    std::vector<std::vector<std::uint32_t>> batch(pts.size());
+    std::size_t last = 0;
+    g.for_each_candidate(std::span<const Vec3>(pts), [&](std::size_t k, std::uint32_t e) {
+        ASSERT_GE(k, last) << what;
+        last = k;
+        batch[k].push_back(e);
+    });
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+        std::vector<std::uint32_t> one;
+        g.for_each_candidate(pts[k], [&](std::uint32_t e) { one.push_back(e); });
+        ASSERT_EQ(one, batch[k]) << what << ": batched query differs at point " << k << " " << str(pts[k]);
     }
 }
 
@@ -52,6 +71,7 @@ TEST_P(Candidates, EqualPredicateForEverySortAndHierarchyVariant)
                                      (hierarchy == Toggle::On ? " hierarchy" : " flat");
             const std::vector<Vec3> pts = probe_points(boxes, g.bounds(), R, point_budget(n), 7 * n + R);
             expect_matches_predicate(g, boxes, pts, what);
+            expect_batch_matches_single(g, pts, what);
         }
 }
 
@@ -129,6 +149,45 @@ TEST(CandidatesAuto, ThreadCountDoesNotChangeTheWords)
     EXPECT_TRUE(std::equal(a.bitmask().begin(), a.bitmask().end(), b.bitmask().begin(), b.bitmask().end()));
     EXPECT_TRUE(std::equal(a.hierarchy().begin(), a.hierarchy().end(), b.hierarchy().begin(), b.hierarchy().end()));
     EXPECT_TRUE(std::equal(a.order().begin(), a.order().end(), b.order().begin(), b.order().end()));
+}
+
+}  // namespace
+}  // namespace hbig::test
+
+namespace hbig::test {
+namespace {
+
+TEST(CandidatesBatch, PointsWithMoreSectorsThanTheQueueHoldsOutsidePointsAndNanAreAnsweredAsOneByOne)
+{
+    // 20,000 small boxes plus every 50th box spanning the whole scene: each
+    // point's hierarchy lets through every sector (157 > the 48 a pending
+    // query holds), so the batch falls back to the one-point query there;
+    // points outside the bounds and NaN sit between them in the span.
+    std::vector<Box> boxes = mixed_boxes(20000, kScene, 99);
+    for (std::size_t i = 0; i < boxes.size(); i += 50) boxes[i] = kScene;
+    for (Toggle hierarchy : {Toggle::On, Toggle::Off}) {
+        BuildOptions o;
+        o.resolution = 64;
+        o.hierarchy = hierarchy;
+        o.sort = Toggle::Off;  // sorted, the scene-wide boxes would share a few sectors
+        const Grid g = Grid::build(boxes, o);
+        std::vector<Vec3> pts = probe_points(boxes, g.bounds(), 64, 3000, 5);
+        std::set<std::uint32_t> sectors;
+        g.for_each_candidate(pts[1], [&](std::uint32_t e) { sectors.insert(e / 128); });
+        ASSERT_GT(sectors.size(), 48u);  // more than a pending query holds
+        for (std::size_t k = 0; k < pts.size(); k += 7) pts[k] = Vec3{-100.0f, 1.0f, 3.0f};
+        for (std::size_t k = 3; k < pts.size(); k += 11) pts[k] = Vec3{NAN, 1.0f, 3.0f};
+        expect_batch_matches_single(g, pts, hierarchy == Toggle::On ? "overflow, hierarchy" : "overflow, flat");
+        // Short spans: none, one, two (the pipeline's start and end).
+        for (std::size_t n : {0u, 1u, 2u, 3u})
+            expect_batch_matches_single(g, std::vector<Vec3>(pts.begin() + 1, pts.begin() + 1 + long(n)), "short span");
+    }
+    // An empty grid has no candidates anywhere.
+    const Grid empty = Grid::build({}, {});
+    std::size_t calls = 0;
+    const std::vector<Vec3> pts{{1, 2, 3}, {4, 5, 6}};
+    empty.for_each_candidate(std::span<const Vec3>(pts), [&](std::size_t, std::uint32_t) { ++calls; });
+    EXPECT_EQ(calls, 0u);
 }
 
 }  // namespace

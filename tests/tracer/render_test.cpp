@@ -7,6 +7,7 @@
 #include "output/exr_output.h"
 #include "render/camera.h"
 #include "render/light_set.h"
+#include "scene/light.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
@@ -396,6 +397,59 @@ TEST(LightSet, TheCandidateCacheGivesWhatAFreshLookupGives)
         EXPECT_EQ(cache.hits > 0, keyed) << spec << ": " << cache.hits << " hits";
         EXPECT_EQ(cache.hits + cache.misses, points.size()) << spec;
     }
+}
+
+TEST(LightSet, InRangeIsEveryLightWhoseBoxSphereAndConeHoldThePointInLightOrder)
+{
+    // 400 point and spot lights crowded over one corner of the floor, so a
+    // point has from none to over a hundred lights in range (the short
+    // rank sort and std::sort both run): every strategy's in_range is,
+    // list for list, the lights whose box holds the point, that it is nearer
+    // than their radius to and inside their outer cone, ascending.
+    Scene s = two_quads_with_lights();
+    s.lights.clear();
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int i = 0; i < 400; ++i) {
+        PunctualLight l;
+        l.position = {3.0f * u(rng), 0.2f + 1.5f * u(rng), 3.0f * u(rng)};
+        l.range = 0.3f + 3.0f * u(rng);
+        if (i % 3 == 0) {
+            l.type = LightType::Spot;
+            l.direction = glm::normalize(glm::vec3(u(rng) - 0.5f, -1.0f, u(rng) - 0.5f));
+            l.cos_outer = std::cos(0.2f + 1.2f * u(rng));
+            l.cos_inner = std::min(1.0f, l.cos_outer + 0.05f);
+        }
+        s.lights.push_back(l);
+    }
+    constexpr float kCutoff = 5.0f / 256.0f;
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    std::size_t most = 0, some = 0;
+    for (const char* spec : {"hbig", "grid:16", "embree", "brute"}) {
+        const LightSet set(s, kCutoff, spec, lo);
+        std::vector<std::uint32_t> scratch, in, want;
+        std::mt19937 prng(3);
+        for (int k = 0; k < 3000; ++k) {
+            const glm::vec3 p(5.0f * u(prng), 0.0f, 5.0f * u(prng));
+            want.clear();
+            for (std::uint32_t i = 0; i < s.lights.size(); ++i) {
+                const PunctualLight& l = s.lights[i];
+                const float r = light_radius(l, kCutoff);
+                const glm::vec3 v = p - l.position;
+                const float d2 = glm::dot(v, v);
+                if (!light_box(l, r).contains(Vec3{p.x, p.y, p.z}) || !(d2 < r * r)) continue;
+                if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
+                want.push_back(i);
+            }
+            set.in_range(p, scratch, in);
+            ASSERT_EQ(in, want) << spec << " at (" << p.x << ", " << p.z << ")";
+            most = std::max(most, in.size());
+            some += in.empty() ? 0 : 1;
+        }
+    }
+    EXPECT_GT(most, 64u);     // past the short sort
+    EXPECT_GT(some, 1000u);   // and most points have some
 }
 
 TEST(LightSet, NothingIsBuiltWithoutLightsInTheScene)

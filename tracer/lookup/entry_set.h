@@ -74,6 +74,8 @@ public:
 
     /// True when entry e's (cut) box contains p: the first part of every in-range test.
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }
+    /// Entry e's (cut) box.
+    const Box& box(std::uint32_t e) const { return boxes_[e]; }
     /// Asks for entry e's box in cache ahead of contains(e, p).
     void prefetch(std::uint32_t e) const { __builtin_prefetch(boxes_.data() + e); }
     /// The item entry e stands for.

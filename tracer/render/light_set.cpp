@@ -39,6 +39,31 @@ std::size_t LightSet::in_range(glm::vec3 p, CandidateCache& cache, std::vector<s
     return candidates.size();
 }
 
+namespace {
+
+/// Sorts distinct values ascending: a short list (the usual handful of
+/// lights in range) by rank, each value's place being how many are smaller
+/// (compares the compiler vectorizes, no branch to mispredict); a long one
+/// with std::sort.
+void sort_distinct(std::vector<std::uint32_t>& v)
+{
+    constexpr std::size_t kShort = 32;
+    const std::size_t n = v.size();
+    if (n > kShort) {
+        std::sort(v.begin(), v.end());
+        return;
+    }
+    std::uint32_t in[kShort];
+    std::copy(v.begin(), v.end(), in);
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint32_t rank = 0;
+        for (std::size_t j = 0; j < n; ++j) rank += in[j] < in[i] ? 1u : 0u;
+        v[rank] = in[i];
+    }
+}
+
+}  // namespace
+
 void LightSet::test(glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
 {
     out.clear();
@@ -53,17 +78,26 @@ void LightSet::test(glm::vec3 p, std::span<const std::uint32_t> candidates, std:
         entries_.prefetch(e);
         __builtin_prefetch(&shading_[entries_.item(e)]);
     }
+    // Without branches: about half the candidates pass each test, in no
+    // order a predictor could learn, so every light is tested whole and
+    // written, and the count moves on only for those in range.
+    out.resize(candidates.size());
+    std::size_t n = 0;
     for (std::uint32_t e : candidates) {
-        if (!entries_.contains(e, q)) continue;
+        const Box& b = entries_.box(e);
         const std::uint32_t i = entries_.item(e);
         const ShadingLight& l = shading_[i];
         const glm::vec3 v = p - l.position;
         const float d2 = glm::dot(v, v);
-        if (!(d2 < l.radius * l.radius)) continue;
-        if (l.spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
-        out.push_back(i);
+        // The box test of Box::contains, the range and the spot's cone, as
+        // one expression of non-short-circuit ANDs.
+        const bool in = (q.x >= b.lo.x) & (q.x <= b.hi.x) & (q.y >= b.lo.y) & (q.y <= b.hi.y) & (q.z >= b.lo.z) & (q.z <= b.hi.z) &
+                        (d2 < l.radius * l.radius) & (!l.spot | !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)));
+        out[n] = i;
+        n += in;
     }
-    std::sort(out.begin(), out.end());
+    out.resize(n);
+    sort_distinct(out);
 }
 
 std::size_t LightSet::candidates(glm::vec3 p, std::vector<std::uint32_t>& out) const

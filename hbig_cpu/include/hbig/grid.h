@@ -118,6 +118,15 @@ public:
     template <class Fn>
     void for_each_candidate(Vec3 p, Fn&& fn) const;
 
+    /// Calls fn(k, entry) for every candidate of points[k], k ascending, each
+    /// point's candidates exactly as for_each_candidate(points[k], ...)
+    /// gives them. The queries overlap: while point k's sectors are
+    /// visited, point k + 1's sectors and point k + 2's hierarchy rows are
+    /// already being fetched, so a run of points (a wave of shading points)
+    /// costs less than the same queries one by one. Never allocates.
+    template <class Fn>
+    void for_each_candidate(std::span<const Vec3> points, Fn&& fn) const;
+
     /// The cell (slab per axis) of a point inside the bounds.
     std::uint32_t slab(unsigned axis, float x) const
     {
@@ -151,6 +160,21 @@ private:
                           std::uint32_t out[kWordsPerSector]);
     template <class Fn>
     void visit_sector(const std::uint32_t* const rows[3], std::uint32_t sector, Fn& fn) const;
+
+    /// A point's query in flight (for_each_candidate over points): its rows
+    /// and, once its hierarchy rows are ANDed, the sectors to visit.
+    struct PendingQuery {
+        static constexpr unsigned kSectors = 48;  ///< more: visited by the one-point query instead
+        const std::uint32_t* rows[3];
+        const std::uint32_t* units[3];
+        bool inside = false, overflow = false;
+        unsigned count = 0;
+        std::uint32_t sectors[kSectors];
+    };
+    /// Finds p's rows and asks for its hierarchy rows (its first lines).
+    void start_query(Vec3 p, PendingQuery& q) const;
+    /// ANDs q's hierarchy rows into its sector list, asking for their rows.
+    void collect_sectors(PendingQuery& q) const;
 
     GridLayout layout_;
     Box bounds_{{0, 0, 0}, {1, 1, 1}};
@@ -241,6 +265,69 @@ inline void Grid::for_each_candidate(Vec3 p, Fn&& fn) const
         }
     }
     flush();
+}
+
+inline void Grid::start_query(Vec3 p, PendingQuery& q) const
+{
+    q.inside = layout_.entries != 0 && bounds_.contains(p);
+    q.count = 0;
+    q.overflow = false;
+    if (!q.inside) return;
+    for (unsigned a = 0; a < kAxes; ++a) {
+        const std::uint32_t s = slab(a, p[int(a)]);
+        q.rows[a] = bitmask_.data() + layout_.row_offset(a, s);
+        q.units[a] = hierarchy_.data() + layout_.unit_row_offset(a, s);
+        // The first two lines of each hierarchy row (all of it up to 32,768 entries).
+        __builtin_prefetch(q.units[a]);
+        if (layout_.unit_row_words() > 16) __builtin_prefetch(q.units[a] + 16);
+    }
+}
+
+inline void Grid::collect_sectors(PendingQuery& q) const
+{
+    if (!q.inside) return;
+    const std::size_t unit_words = layout_.unit_row_words();
+    for (std::size_t u = 0; u < unit_words; u += kWordsPerSector) {
+        std::uint32_t m[kWordsPerSector];
+        if (!and_words(q.units[0] + u, q.units[1] + u, q.units[2] + u, m)) continue;
+        for (unsigned j = 0; j < kWordsPerSector; ++j)
+            for (std::uint32_t bits = m[j]; bits != 0; bits &= bits - 1) {
+                if (q.count == PendingQuery::kSectors) {
+                    q.overflow = true;
+                    return;
+                }
+                const std::uint32_t sector = std::uint32_t((u + j) * kWordBits) + unsigned(std::countr_zero(bits));
+                for (unsigned a = 0; a < kAxes; ++a) __builtin_prefetch(q.rows[a] + std::size_t(sector) * kWordsPerSector);
+                q.sectors[q.count++] = sector;
+            }
+    }
+}
+
+template <class Fn>
+inline void Grid::for_each_candidate(std::span<const Vec3> points, Fn&& fn) const
+{
+    if (!layout_.hierarchy || layout_.entries == 0) {
+        for (std::size_t k = 0; k < points.size(); ++k) for_each_candidate(points[k], [&](std::uint32_t e) { fn(k, e); });
+        return;
+    }
+    // Three queries in flight: k visited, k + 1 collected, k + 2 started.
+    PendingQuery q[3];
+    const std::size_t n = points.size();
+    if (n > 0) start_query(points[0], q[0]);
+    if (n > 1) start_query(points[1], q[1]);
+    if (n > 0) collect_sectors(q[0]);
+    for (std::size_t k = 0; k < n; ++k) {
+        if (k + 2 < n) start_query(points[k + 2], q[(k + 2) % 3]);
+        if (k + 1 < n) collect_sectors(q[(k + 1) % 3]);
+        const PendingQuery& c = q[k % 3];
+        if (!c.inside) continue;
+        const auto emit = [&](std::uint32_t e) { fn(k, e); };
+        if (c.overflow) {
+            for_each_candidate(points[k], emit);
+            continue;
+        }
+        for (unsigned i = 0; i < c.count; ++i) visit_sector(c.rows, c.sectors[i], emit);
+    }
 }
 
 }  // namespace hbig
