@@ -31,6 +31,18 @@ TEST(BenchCli, LookupQuickWritesCsvAndJson)
         EXPECT_GT(row["candidates_per_point"].get<double>(), 0.0);
     }
     EXPECT_FALSE(j["ratios"].empty());
+    // The renderer points: every exact strategy but the oracle over the
+    // scattered atrium, all finding the same lights in range.
+    const nlohmann::json& renderer = j["renderer_points"];
+    ASSERT_EQ(renderer.size(), 4u);
+    for (const auto& row : renderer) {
+        EXPECT_GT(row["points"].get<std::size_t>(), 0u) << row.dump();
+        EXPECT_GT(row["ns_per_point"].get<double>(), 0.0) << row.dump();
+        EXPECT_GE(row["candidates_per_point"].get<double>(), row["in_range_per_point"].get<double>()) << row.dump();
+        EXPECT_EQ(row["in_range_per_point"], renderer[0]["in_range_per_point"]) << row.dump();
+        EXPECT_GT(row["in_range_per_point"].get<double>(), 0.0) << row.dump();
+    }
+    EXPECT_TRUE(std::filesystem::exists(dir / "b_renderer.csv"));
 }
 
 }  // namespace

@@ -12,7 +12,7 @@
 namespace hbig {
 namespace {
 
-constexpr int kTile = 16;
+constexpr int kTile = kRenderTile;
 
 struct Accumulator {
     glm::vec3 radiance{0.0f}, albedo{0.0f}, normal{0.0f}, sun{0.0f}, environment{0.0f};

@@ -13,6 +13,10 @@
 
 namespace hbig {
 
+/// The renderer's tiles are kRenderTile x kRenderTile pixels (from the
+/// crop's corner); each is rendered by one thread, its pixels row by row.
+inline constexpr int kRenderTile = 16;
+
 struct RenderSettings {
     int width = 640, height = 360;  ///< the full frame (a quilt: all its views)
     /// A quilt of view_cols x view_rows views, each (width / view_cols) x

@@ -1,10 +1,16 @@
 // hbig bench lookup: build and query figures of every lookup strategy on
 // light-like boxes in a 30 x 13 x 14 m room, measured side by side in one
-// run (DESIGN.md §11). A benchmark, not a test: it prints a table, writes
-// CSV/JSON and reports ratios, never pass/fail.
+// run (DESIGN.md §11); then each strategy's in-range lookup (query + exact
+// test, as LightSet::in_range pays it) at the renderer's points: the
+// atrium's scattered lights, and the shading points of its path-traced frame
+// in the tracer's order (bench/render.h, renderer_points). A benchmark, not
+// a test: it prints tables, writes CSV/JSON and reports ratios, never
+// pass/fail.
+#include "bench/frames.h"
 #include "bench/study.h"
 
 #include "lookup/registry.h"
+#include "render/light_set.h"
 #include <hbig/stopwatch.h>
 
 #include <algorithm>
@@ -19,7 +25,62 @@ namespace {
 struct LookupStudyOptions : StudyOptions {
     RoomOptions room{{1024, 4096, 16384, 65536}};
     std::size_t points = 100000;
+    std::string work = "bench_work";   ///< --work: the scattered atrium, made once
+    std::uint32_t scene_lights = 65536;  ///< --scene-lights: its lights
 };
+
+/// The renderer's points: every studied light strategy's LightSet over the
+/// atrium with o.scene_lights lights, in_range timed at the frame's shading
+/// points (one thread, the median of the repeats). Adds to ratios, writes
+/// PREFIX_renderer.csv; returns the table's rows as JSON.
+nlohmann::json renderer_points_section(const LookupStudyOptions& o, Ratios& ratios, Output& out)
+{
+    RenderStudyOptions ro;
+    static_cast<StudyOptions&>(ro) = o;
+    ro.work = o.work;
+    const Frame frame = path_frame(ro);
+    const LoadedScene scene(scattered_scene(o.work, "", o.scene_lights, 0), o.threads());
+    const std::vector<glm::vec3> points = renderer_points(scene, frame);
+    const std::string machine = machine_name();
+    std::cout << "renderer points: the atrium with " << o.scene_lights << " lights, " << points.size() << " shading points of its "
+              << frame.width << "x" << frame.height << " frame (first hit, then one bounce, in the renderer's tiles); query + exact test\n";
+    std::cout << std::left << std::setw(10) << "strategy" << std::right << std::setw(11) << "build ms" << std::setw(13) << "ns / point"
+              << std::setw(9) << "cand." << std::setw(9) << "in rng" << "\n";
+    Table table({"machine", "threads", "resolution", "strategy", "builder", "lights", "entries", "points", "build_ms", "ns_per_point",
+                 "candidates_per_point", "in_range_per_point"});
+    std::map<std::string, double> ns;
+    LookupOptions lo = o.lookup;
+    lo.backend = Backend::Cpu;
+    for (const std::string& spec : studied_strategies(EntryUse::Lights)) {
+        if (spec == kOracle) continue;  // every entry a point: minutes at 65,536
+        const LightSet set(scene.scene, kDefaultLightCutoff, spec, lo);
+        std::vector<std::uint32_t> scratch, in;
+        std::size_t candidates = 0, in_range = 0;
+        std::vector<double> times;
+        for (int r = 0; r < o.room.repeats; ++r) {
+            candidates = in_range = 0;
+            Stopwatch clock;
+            for (const glm::vec3& p : points) {
+                candidates += set.in_range(p, scratch, in);
+                in_range += in.size();
+            }
+            times.push_back(clock.ms() * 1e6 / double(std::max<std::size_t>(points.size(), 1)));
+        }
+        const double per = median(times), m = double(std::max<std::size_t>(points.size(), 1));
+        ns[spec] = per;
+        const double build = set.entries().build_ms();
+        table.add({machine, 1, o.lookup.hbig.resolution, spec, "cpu", o.scene_lights, set.entries().size(), points.size(), build, per,
+                   double(candidates) / m, double(in_range) / m});
+        std::cout << std::left << std::setw(10) << spec << std::right << std::fixed << std::setprecision(2) << std::setw(11) << build
+                  << std::setprecision(1) << std::setw(13) << per << std::setw(9) << double(candidates) / m << std::setw(9)
+                  << double(in_range) / m << "\n";
+    }
+    for (const auto& [spec, v] : ns)
+        if (spec != kSubject && ns.count(std::string(kSubject)))
+            ratios.add(o.scene_lights, "query + exact test, renderer points: " + spec + " / " + std::string(kSubject), v / ns[std::string(kSubject)]);
+    out.table("renderer", table);
+    return table.json({})["rows"];
+}
 
 struct QueryFigures {
     double ns_per_point = 0, candidates = 0, in_range = 0;
@@ -81,6 +142,7 @@ int run_lookup(LookupStudyOptions o)
         o.room.counts = {1024, 4096};
         o.points = 5000;
         o.room.repeats = 2;
+        o.scene_lights = 2048;
     }
     const RoomOptions& room = o.room;
     const std::string machine = machine_name();
@@ -187,11 +249,13 @@ int run_lookup(LookupStudyOptions o)
     }
 
     Output out(o);
+    const nlohmann::json renderer = renderer_points_section(o, ratios, out);
     out.plot("query", "Query + exact test per point, uniform points", "entries", "ns per point", curves, true, true);
     nlohmann::json context = o.context();
     context["points"] = o.points;
     context["candidates_per_point"] = room.candidates;
-    out.write(table, context, {{"ratios", ratios.json()}});
+    context["scene_lights"] = o.scene_lights;
+    out.write(table, context, {{"ratios", ratios.json()}, {"renderer_points", renderer}});
     return 0;
 }
 
@@ -205,6 +269,8 @@ void add_lookup_study(CLI::App* cmd, int& status)
     add_study_options(cmd, o, {LookupOptionSet::Resolution, "Build threads"});
     add_room_options(cmd, o.room);
     cmd->add_option("--points", o.points, "Query points per set")->capture_default_str();
+    cmd->add_option("--work", o.work, "Folder for the scattered atrium of the renderer points (made once, reused)")->capture_default_str();
+    cmd->add_option("--scene-lights", o.scene_lights, "Lights scattered into the atrium for the renderer points")->capture_default_str();
 }
 
 }  // namespace hbig::bench

@@ -15,6 +15,7 @@
 #include <hbig/stopwatch.h>
 
 #include "render/camera.h"
+#include "render/renderer.h"
 #include "render/light_set.h"
 #include "render/scene_geometry.h"
 
@@ -35,7 +36,7 @@ struct RaysOptions : RenderStudyOptions {
     int repeats = 5;
 };
 
-constexpr int kTile = 16;  // the renderer's (render/renderer.cpp)
+constexpr int kTile = kRenderTile;
 
 /// Pixel centres in the renderer's order: 16 x 16 tiles, rows within a tile.
 std::vector<glm::vec2> tiled_pixels(int width, int height)

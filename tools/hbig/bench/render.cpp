@@ -1,5 +1,8 @@
 #include "bench/render.h"
 
+#include "render/renderer.h"
+#include "render/rng.h"
+
 #include <hbig/stopwatch.h>
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
@@ -8,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace hbig::bench {
 namespace {
@@ -161,6 +165,31 @@ std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame)
                     // Key 0: the query points need not match any render's alpha decisions.
                     if (s.prepared->geometry().intersect(views[std::size_t(r * frame.cols + c)].generate(float(x) + 0.5f, float(y) + 0.5f), hit, 0))
                         points.push_back(hit.p);
+                }
+    return points;
+}
+
+std::vector<glm::vec3> renderer_points(const LoadedScene& s, const Frame& frame)
+{
+    const SceneGeometry& geometry = s.prepared->geometry();
+    const PerspectiveCamera camera(s.camera, frame.width, frame.height);
+    std::vector<glm::vec3> points;
+    for (int ty = 0; ty < frame.height; ty += kRenderTile)
+        for (int tx = 0; tx < frame.width; tx += kRenderTile)
+            for (int y = ty; y < std::min(frame.height, ty + kRenderTile); ++y)
+                for (int x = tx; x < std::min(frame.width, tx + kRenderTile); ++x) {
+                    const Ray ray = camera.generate(float(x) + 0.5f, float(y) + 0.5f);
+                    SurfaceHit hit;
+                    if (!geometry.intersect(ray, hit, 0)) continue;
+                    points.push_back(hit.p);
+                    const glm::vec3 n = glm::dot(hit.ng, ray.direction) > 0.0f ? -hit.ng : hit.ng;
+                    Rng rng(frame.seed, std::uint64_t(y) * std::uint64_t(frame.width) + std::uint64_t(x), 0, 1);
+                    const float u0 = rng.uniform(), u1 = rng.uniform();
+                    const float r = std::sqrt(u0), phi = 2.0f * std::numbers::pi_v<float> * u1;
+                    const glm::vec3 t = glm::normalize(std::fabs(n.x) > 0.5f ? glm::cross(n, glm::vec3(0, 1, 0)) : glm::cross(n, glm::vec3(1, 0, 0)));
+                    const glm::vec3 w = r * std::cos(phi) * t + r * std::sin(phi) * glm::cross(n, t) + std::sqrt(std::max(0.0f, 1.0f - u0)) * n;
+                    SurfaceHit bounce;
+                    if (geometry.intersect({offset_ray_origin(hit, w), w}, bounce, 0)) points.push_back(bounce.p);
                 }
     return points;
 }

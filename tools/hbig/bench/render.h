@@ -78,6 +78,12 @@ struct RenderRun {
 /// The first hits of the frame's camera rays through pixel centres (every view).
 std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame);
 
+/// The shading points of a path-traced frame as the tracer visits them at
+/// depth 1, one sample through each pixel centre: the renderer's tiles in
+/// order, each pixel's first hit followed by the hit of one cosine-sampled
+/// bounce from it (seeded; the tracer's own bounce follows its BSDF).
+std::vector<glm::vec3> renderer_points(const LoadedScene& s, const Frame& frame);
+
 /// Builds the strategies over s (timed, build_repeats times) and renders
 /// frame once through the render session.
 RenderRun render_with(const LoadedScene& s, const Strategies& strategies, const Frame& frame);
