@@ -155,9 +155,8 @@ SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : s
     device.check("Embree scene build");
 }
 
-bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
+RTCRayHit closest_hit_query(const Ray& ray)
 {
-    KeyedContext context = keyed_context(key);
     RTCRayHit rh{};
     rh.ray.org_x = ray.origin.x;
     rh.ray.org_y = ray.origin.y;
@@ -169,6 +168,13 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
     rh.ray.tfar = std::numeric_limits<float>::infinity();
     rh.ray.mask = ~0u;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    return rh;
+}
+
+bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
+{
+    KeyedContext context = keyed_context(key);
+    RTCRayHit rh = closest_hit_query(ray);
     rtcIntersect1(rtc_.get(), &context.context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 

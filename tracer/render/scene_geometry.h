@@ -64,6 +64,11 @@ float surface_alpha(const Scene& scene, const TriangleMesh& mesh, std::uint32_t 
 /// triangle (geom, prim): true with probability alpha over keys.
 bool blend_keeps(RayKey key, std::uint32_t geom, std::uint32_t prim, float alpha);
 
+/// The Embree query of ray over (0, inf), no hit yet, every mask bit: what
+/// SceneGeometry::intersect passes to rtcIntersect1 (tools that time Embree
+/// alone build the same query).
+RTCRayHit closest_hit_query(const Ray& ray);
+
 class SceneGeometry {
 public:
     /// Builds the BVH (robust, high quality); throws Error from Embree.

@@ -69,22 +69,6 @@ struct Found {
     bool operator==(const Found&) const = default;
 };
 
-void set_ray(RTCRayHit& rh, const Ray& ray)
-{
-    rh.ray.org_x = ray.origin.x;
-    rh.ray.org_y = ray.origin.y;
-    rh.ray.org_z = ray.origin.z;
-    rh.ray.dir_x = ray.direction.x;
-    rh.ray.dir_y = ray.direction.y;
-    rh.ray.dir_z = ray.direction.z;
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.mask = ~0u;
-    rh.ray.time = 0.0f;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-}
-
 int run_rays(RaysOptions o)
 {
     if (o.quick) {
@@ -110,8 +94,7 @@ int run_rays(RaysOptions o)
     const double bare_ms = timed(o.repeats, [&] {
         for (std::size_t i = 0; i < rays.size(); ++i) {
             rtcInitIntersectContext(&rtc_context);
-            RTCRayHit rh;
-            set_ray(rh, rays[i]);
+            RTCRayHit rh = closest_hit_query(rays[i]);
             rtcIntersect1(rtc, &rtc_context, &rh);
             bare[i] = {rh.hit.geomID, rh.hit.primID, rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar};
         }
