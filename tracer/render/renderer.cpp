@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -66,8 +67,12 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     std::mutex progress_mutex;
     FrameProfile profile;  // under progress_mutex
 
+    // One scratch per thread, kept across its tiles: no allocation per tile,
+    // and the candidate caches stay warm (they are exact whatever they hold).
+    tbb::enumerable_thread_specific<PathScratch> scratches;
     const auto render_tile = [&](int tile) {
-        PathScratch scratch;
+        PathScratch& scratch = scratches.local();
+        const std::uint64_t hits_before = scratch.candidates[0].hits + scratch.candidates[1].hits;
         PathCounters pc;
         const int tx = tile % tiles_x, ty = tile / tiles_x;
         for (int y = b.y0 + ty * kTile; y < std::min(b.y1, b.y0 + (ty + 1) * kTile); ++y)
@@ -123,7 +128,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         decal_cand += pc.decal_candidates;
         decals_applied += pc.decals_applied;
         decals_dropped += pc.decals_dropped;
-        reused += scratch.candidates[0].hits + scratch.candidates[1].hits;
+        reused += scratch.candidates[0].hits + scratch.candidates[1].hits - hits_before;
         const int d = ++done;
         if (settings.progress || settings.integrator.profile) {
             std::lock_guard<std::mutex> lock(progress_mutex);

@@ -87,10 +87,13 @@ public:
         float tfar;
         RayKey key;
     };
-    /// occluded[i] = occluded(rays[i]...) for every ray, traced in Embree
-    /// packets (the rays of one shading point share their origin, so they
-    /// traverse the top of the BVH together); the answers are the ones
-    /// rtcOccluded1 gives ray by ray.
+    /// occluded[i] = whether anything blocks rays[i], for every ray, traced
+    /// in Embree packets (the rays of one shading point share their origin,
+    /// so they traverse the top of the BVH together). The packets depend on
+    /// the batch alone, so the answers are as reproducible as the batch;
+    /// they equal rtcOccluded1's ray by ray in the tests and on every shadow
+    /// ray of the atrium frame (hbig bench rays), though Embree does not
+    /// promise it.
     void occluded(std::span<const ShadowRay> rays, std::uint8_t* occluded) const;
     /// The Embree scene (geomID = mesh index), for tools that trace against
     /// Embree directly (hbig bench rays).
