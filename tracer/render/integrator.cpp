@@ -15,7 +15,6 @@ namespace hbig {
 namespace {
 
 constexpr int kRouletteDepth = 2;        // bounces before Russian roulette starts
-constexpr float kShadowEnd = 1.0f - 1e-4f;  // shadow rays stop just short of the light
 
 float weight(glm::vec3 c) { return c.r + c.g + c.b; }
 

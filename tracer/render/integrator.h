@@ -36,6 +36,9 @@
 
 namespace hbig {
 
+/// Shadow rays end at this fraction of the way to the light (just short of it).
+inline constexpr float kShadowEnd = 1.0f - 1e-4f;
+
 /// Hybrid: every light the lookup finds in range exactly, as All but
 /// without the cutoff's window (the light's own falloff), plus
 /// light_samples drawn from the light BVH for the lights beyond it (a draw

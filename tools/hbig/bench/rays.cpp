@@ -15,7 +15,7 @@
 #include <hbig/stopwatch.h>
 
 #include "render/camera.h"
-#include "render/renderer.h"
+#include "render/integrator.h"
 #include "render/light_set.h"
 #include "render/scene_geometry.h"
 
@@ -35,19 +35,6 @@ struct RaysOptions : RenderStudyOptions {
     std::uint32_t lights = 65536;
     int repeats = 5;
 };
-
-constexpr int kTile = kRenderTile;
-
-/// Pixel centres in the renderer's order: 16 x 16 tiles, rows within a tile.
-std::vector<glm::vec2> tiled_pixels(int width, int height)
-{
-    std::vector<glm::vec2> px;
-    for (int ty = 0; ty < height; ty += kTile)
-        for (int tx = 0; tx < width; tx += kTile)
-            for (int y = ty; y < std::min(height, ty + kTile); ++y)
-                for (int x = tx; x < std::min(width, tx + kTile); ++x) px.push_back({float(x) + 0.5f, float(y) + 0.5f});
-    return px;
-}
 
 /// The median over repeats of the milliseconds run() takes.
 template <class F>
@@ -81,15 +68,15 @@ int run_rays(RaysOptions o)
     const SceneGeometry& geometry = scene.prepared->geometry();
     const RTCScene rtc = geometry.rtc();
     const PerspectiveCamera camera(scene.camera, frame.width, frame.height);
-    const std::vector<glm::vec2> pixels = tiled_pixels(frame.width, frame.height);
+    const std::vector<glm::ivec2> pixels = tiled_pixels(frame.width, frame.height);
     std::vector<Ray> rays;
     rays.reserve(pixels.size());
-    for (glm::vec2 p : pixels) rays.push_back(camera.generate(p.x, p.y));
+    for (glm::ivec2 p : pixels) rays.push_back(camera.generate(float(p.x) + 0.5f, float(p.y) + 0.5f));
     std::cout << "hbig bench rays: " << machine << ", one thread, " << o.lights << " lights, " << frame.width << "x" << frame.height
               << " camera rays in 16x16 tiles, median of " << o.repeats << "\n";
 
     // --- camera rays ---
-    std::vector<Found> bare(rays.size()), packets(rays.size()), tracer(rays.size());
+    std::vector<Found> bare(rays.size()), packets(rays.size());
     RTCIntersectContext rtc_context;
     const double bare_ms = timed(o.repeats, [&] {
         for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -103,10 +90,9 @@ int run_rays(RaysOptions o)
     // four consecutive rows' runs of four (frame edges: fewer lanes).
     const std::vector<std::array<std::int32_t, 16>> groups = [&] {
         std::vector<std::array<std::int32_t, 16>> g;
-        std::vector<int> tile_of(rays.size());
         std::map<std::tuple<int, int>, std::size_t> index;
         for (std::size_t i = 0; i < pixels.size(); ++i) {
-            const int x = int(pixels[i].x), y = int(pixels[i].y);
+            const int x = pixels[i].x, y = pixels[i].y;
             const auto key = std::tuple(y / 4, x / 4);
             auto [it, fresh] = index.try_emplace(key, g.size());
             if (fresh) {
@@ -154,7 +140,8 @@ int run_rays(RaysOptions o)
         for (std::size_t i = 0; i < rays.size(); ++i) hit[i] = geometry.intersect(rays[i], hits[i], 0);
     });
     const double camera_ms = timed(o.repeats, [&] {
-        for (std::size_t i = 0; i < rays.size(); ++i) hit[i] = geometry.intersect(camera.generate(pixels[i].x, pixels[i].y), hits[i], 0);
+        for (std::size_t i = 0; i < rays.size(); ++i)
+            hit[i] = geometry.intersect(camera.generate(float(pixels[i].x) + 0.5f, float(pixels[i].y) + 0.5f), hits[i], 0);
     });
     std::size_t same_packets = 0, same_tracer = 0, camera_hits = 0;
     for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -164,14 +151,8 @@ int run_rays(RaysOptions o)
     }
 
     // --- shadow rays: the first hits' lights in range above the surface ---
-    Strategies st = strategies(o);
-    LookupChoice lookups;
-    lookups.lights = st.lights;
-    lookups.options.backend = st.backend;
-    lookups.options.vk_device = st.vk_device;
-    lookups.options.hbig = st.hbig;
-    lookups.light_cutoff = st.cutoff;
-    const EntrySets sets = build_entry_sets(scene.scene, lookups, o.threads(), LightSampling::All);
+    const Strategies st = strategies(o);
+    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(st), o.threads(), LightSampling::All);
     std::vector<SceneGeometry::ShadowRay> shadow;
     std::vector<std::size_t> point_begin{0};
     {
@@ -185,7 +166,7 @@ int run_rays(RaysOptions o)
                 const glm::vec3 target = sets.lights->shading(l).position;
                 if (!(glm::dot(h.ng, target - h.p) > 0.0f)) continue;
                 const glm::vec3 org = offset_ray_origin(h, target - h.p);
-                shadow.push_back({org, target - org, 1.0f - 1e-4f, RayKey(shadow.size())});
+                shadow.push_back({org, target - org, kShadowEnd, RayKey(shadow.size())});
             }
             point_begin.push_back(shadow.size());
         }

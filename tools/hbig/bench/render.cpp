@@ -107,12 +107,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     job.frame.seed = frame.seed;
     job.integrator = frame.integrator;
     job.threads = frame.threads;
-    job.lookups.lights = st.lights;
-    job.lookups.decals = st.decals;  // empty: no decal structure
-    job.lookups.options.backend = st.backend;
-    job.lookups.options.vk_device = st.vk_device;
-    job.lookups.options.hbig = st.hbig;
-    job.lookups.light_cutoff = st.cutoff;
+    job.lookups = lookup_choice(st);
     // Builds: the median of build_repeats, then the one the render uses.
     std::vector<double> light_ms, decal_ms;
     EntrySets sets;
@@ -169,28 +164,48 @@ std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame)
     return points;
 }
 
+LookupChoice lookup_choice(const Strategies& st)
+{
+    LookupChoice c;
+    c.lights = st.lights;
+    c.decals = st.decals;  // empty: no decal structure
+    c.options.backend = st.backend;
+    c.options.vk_device = st.vk_device;
+    c.options.hbig = st.hbig;
+    c.light_cutoff = st.cutoff;
+    return c;
+}
+
+std::vector<glm::ivec2> tiled_pixels(int width, int height)
+{
+    std::vector<glm::ivec2> px;
+    px.reserve(std::size_t(std::max(width, 0)) * std::size_t(std::max(height, 0)));
+    for (int ty = 0; ty < height; ty += kRenderTile)
+        for (int tx = 0; tx < width; tx += kRenderTile)
+            for (int y = ty; y < std::min(height, ty + kRenderTile); ++y)
+                for (int x = tx; x < std::min(width, tx + kRenderTile); ++x) px.push_back({x, y});
+    return px;
+}
+
 std::vector<glm::vec3> renderer_points(const LoadedScene& s, const Frame& frame)
 {
     const SceneGeometry& geometry = s.prepared->geometry();
     const PerspectiveCamera camera(s.camera, frame.width, frame.height);
     std::vector<glm::vec3> points;
-    for (int ty = 0; ty < frame.height; ty += kRenderTile)
-        for (int tx = 0; tx < frame.width; tx += kRenderTile)
-            for (int y = ty; y < std::min(frame.height, ty + kRenderTile); ++y)
-                for (int x = tx; x < std::min(frame.width, tx + kRenderTile); ++x) {
-                    const Ray ray = camera.generate(float(x) + 0.5f, float(y) + 0.5f);
-                    SurfaceHit hit;
-                    if (!geometry.intersect(ray, hit, 0)) continue;
-                    points.push_back(hit.p);
-                    const glm::vec3 n = glm::dot(hit.ng, ray.direction) > 0.0f ? -hit.ng : hit.ng;
-                    Rng rng(frame.seed, std::uint64_t(y) * std::uint64_t(frame.width) + std::uint64_t(x), 0, 1);
-                    const float u0 = rng.uniform(), u1 = rng.uniform();
-                    const float r = std::sqrt(u0), phi = 2.0f * std::numbers::pi_v<float> * u1;
-                    const glm::vec3 t = glm::normalize(std::fabs(n.x) > 0.5f ? glm::cross(n, glm::vec3(0, 1, 0)) : glm::cross(n, glm::vec3(1, 0, 0)));
-                    const glm::vec3 w = r * std::cos(phi) * t + r * std::sin(phi) * glm::cross(n, t) + std::sqrt(std::max(0.0f, 1.0f - u0)) * n;
-                    SurfaceHit bounce;
-                    if (geometry.intersect({offset_ray_origin(hit, w), w}, bounce, 0)) points.push_back(bounce.p);
-                }
+    for (const glm::ivec2 px : tiled_pixels(frame.width, frame.height)) {
+        const Ray ray = camera.generate(float(px.x) + 0.5f, float(px.y) + 0.5f);
+        SurfaceHit hit;
+        if (!geometry.intersect(ray, hit, 0)) continue;
+        points.push_back(hit.p);
+        const glm::vec3 n = glm::dot(hit.ng, ray.direction) > 0.0f ? -hit.ng : hit.ng;
+        Rng rng(frame.seed, std::uint64_t(px.y) * std::uint64_t(frame.width) + std::uint64_t(px.x), 0, 1);
+        const float u0 = rng.uniform(), u1 = rng.uniform();
+        const float r = std::sqrt(u0), phi = 2.0f * std::numbers::pi_v<float> * u1;
+        const glm::vec3 t = glm::normalize(std::fabs(n.x) > 0.5f ? glm::cross(n, glm::vec3(0, 1, 0)) : glm::cross(n, glm::vec3(1, 0, 0)));
+        const glm::vec3 w = r * std::cos(phi) * t + r * std::sin(phi) * glm::cross(n, t) + std::sqrt(std::max(0.0f, 1.0f - u0)) * n;
+        SurfaceHit bounce;
+        if (geometry.intersect({offset_ray_origin(hit, w), w}, bounce, 0)) points.push_back(bounce.p);
+    }
     return points;
 }
 

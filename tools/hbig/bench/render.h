@@ -78,6 +78,15 @@ struct RenderRun {
 /// The first hits of the frame's camera rays through pixel centres (every view).
 std::vector<glm::vec3> first_hits(const LoadedScene& s, const Frame& frame);
 
+/// What the session builds for these strategies: lights and decals specs,
+/// builder, Vulkan device, HBIG options and the light cutoff.
+LookupChoice lookup_choice(const Strategies& strategies);
+
+/// The pixels of a width x height frame in the order the renderer visits
+/// them: its kRenderTile x kRenderTile tiles row by row, each tile's pixels
+/// row by row.
+std::vector<glm::ivec2> tiled_pixels(int width, int height);
+
 /// The shading points of a path-traced frame as the tracer visits them at
 /// depth 1, one sample through each pixel centre: the renderer's tiles in
 /// order, each pixel's first hit followed by the hit of one cosine-sampled

@@ -272,14 +272,7 @@ int run_sampling(SamplingOptions o)
                 const double samples16 = double(rounds16) * double(hits.p.size()) * double(kStrata);
                 const double sample16_ns = samples16 > 0 ? clock16.ms() * 1e6 / samples16 : 0.0;
                 // HBIG: the in-range query at the same points.
-                Strategies st = strategies(o);
-                LookupChoice choice;
-                choice.decals.clear();  // lights only
-                choice.options.backend = st.backend;
-                choice.options.vk_device = st.vk_device;
-                choice.options.hbig = st.hbig;
-                choice.light_cutoff = st.cutoff;
-                const EntrySets sets = build_entry_sets(scene.scene, choice, o.threads());
+                const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads());  // lights only
                 const LightSet& hbig = *sets.lights;
                 std::vector<std::uint32_t> scratch, in_range;
                 std::size_t found = 0;
