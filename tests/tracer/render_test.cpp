@@ -452,6 +452,122 @@ TEST(LightSet, InRangeIsEveryLightWhoseBoxSphereAndConeHoldThePointInLightOrder)
     EXPECT_GT(some, 1000u);   // and most points have some
 }
 
+TEST(LightSet, APointNearerThanAPointLightsRadiusIsInsideItsBoxInFloatArithmetic)
+{
+    // LightSet::test skips a point light's own box (it tests the cut box
+    // instead): exact only if, in float arithmetic, d^2 < r^2 never holds
+    // outside light_box. Lights from 1e-3 to 1e6 from the origin, radii from
+    // 1e-4 to 1e4, points on and a few ulps either side of each box face and
+    // of the sphere's extreme along each axis, plus random points near the box.
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const auto log_uniform = [&](float lo, float hi) { return lo * std::pow(hi / lo, u(rng)); };
+    const auto sign = [&] { return u(rng) < 0.5f ? -1.0f : 1.0f; };
+    std::size_t near_face = 0;
+    for (int k = 0; k < 20000; ++k) {
+        PunctualLight l;
+        const float far = log_uniform(1e-3f, 1e6f);
+        l.position = {sign() * far * u(rng), sign() * far * u(rng), sign() * far * u(rng)};
+        const float r = log_uniform(1e-4f, 1e4f);
+        const Box box = light_box(l, r);
+        const auto check = [&](glm::vec3 p) {
+            const glm::vec3 v = p - l.position;
+            const float d2 = glm::dot(v, v);
+            if (d2 < r * r) {
+                ASSERT_TRUE(box.contains(Vec3{p.x, p.y, p.z}))
+                    << "light (" << l.position.x << ", " << l.position.y << ", " << l.position.z << ") r " << r << " point (" << p.x
+                    << ", " << p.y << ", " << p.z << ")";
+                ++near_face;
+            }
+        };
+        for (int a = 0; a < 3; ++a) {
+            for (float end : {box.lo[a], box.hi[a], l.position[a] - r, l.position[a] + r}) {
+                glm::vec3 p = l.position;
+                p[a] = end;
+                for (int step = 0; step < 6; ++step) {
+                    check(p);
+                    p[a] = std::nextafter(p[a], l.position[a]);  // inwards, ulp by ulp
+                }
+                p[a] = end;
+                for (int step = 0; step < 6; ++step) {
+                    p[a] = std::nextafter(p[a], end < l.position[a] ? -INFINITY : INFINITY);  // outwards
+                    check(p);
+                }
+            }
+        }
+        for (int j = 0; j < 8; ++j)
+            check(l.position + r * glm::vec3(2.0f * u(rng) - 1.0f, 2.0f * u(rng) - 1.0f, 2.0f * u(rng) - 1.0f) * 1.0001f);
+    }
+    EXPECT_GT(near_face, 100000u);  // the claim was put to the test
+}
+
+TEST(LightSet, InRangeHoldsOnlyInsideTheCutBoxForPointAndSpotLights)
+{
+    // Lights whose spheres reach past the floor's padded box: points inside
+    // a sphere but outside the cut box (above the floor, beside it, on its
+    // faces and an ulp either side) are in range exactly when the entry box
+    // holds them, as the definition has it, for every strategy.
+    Scene s = two_quads_with_lights();
+    s.lights.clear();
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int i = 0; i < 60; ++i) {
+        PunctualLight l;
+        l.position = {12.0f * u(rng) - 1.0f, 0.5f * u(rng) - 0.25f, 12.0f * u(rng) - 1.0f};
+        l.range = 0.5f + 4.0f * u(rng);
+        if (i % 4 == 0) {
+            l.type = LightType::Spot;
+            l.direction = glm::normalize(glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
+            l.cos_outer = std::cos(0.3f + 1.2f * u(rng));
+            l.cos_inner = std::min(1.0f, l.cos_outer + 0.05f);
+        }
+        s.lights.push_back(l);
+    }
+    constexpr float kCutoff = 5.0f / 256.0f;
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    const LightSet brute(s, kCutoff, "brute", lo);
+    const EntrySet& entries = brute.entries();
+    const Box cut = entries.cut_box();
+    std::vector<glm::vec3> points;
+    for (int k = 0; k < 4000; ++k) {
+        glm::vec3 p(12.0f * u(rng) - 1.0f, 0.0f, 12.0f * u(rng) - 1.0f);
+        const int a = k % 3;
+        const float face = (k / 3) % 2 ? cut.hi[a] : cut.lo[a];
+        switch ((k / 6) % 4) {
+        case 0: p[a] = face; break;                                 // on a face of the cut box
+        case 1: p[a] = std::nextafter(face, -INFINITY); break;      // an ulp below it
+        case 2: p[a] = std::nextafter(face, INFINITY); break;       // and above it
+        default: p.y = 0.1f * u(rng) - 0.05f; break;                // just off the floor
+        }
+        points.push_back(p);
+    }
+    std::size_t outside_in_sphere = 0;
+    for (const char* spec : {"hbig", "grid:16", "embree", "brute"}) {
+        const LightSet set(s, kCutoff, spec, lo);
+        std::vector<std::uint32_t> scratch, in, want;
+        for (const glm::vec3 p : points) {
+            want.clear();
+            for (std::uint32_t e = 0; e < entries.size(); ++e) {
+                const std::uint32_t i = entries.item(e);
+                const PunctualLight& l = s.lights[i];
+                const float r = light_radius(l, kCutoff);
+                const glm::vec3 v = p - l.position;
+                const float d2 = glm::dot(v, v);
+                const bool sphere = d2 < r * r;
+                if (sphere && !cut.contains(Vec3{p.x, p.y, p.z})) ++outside_in_sphere;
+                if (!entries.box(e).contains(Vec3{p.x, p.y, p.z}) || !sphere) continue;
+                if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
+                want.push_back(i);
+            }
+            std::sort(want.begin(), want.end());
+            set.in_range(p, scratch, in);
+            ASSERT_EQ(in, want) << spec << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
+        }
+    }
+    EXPECT_GT(outside_in_sphere, 1000u);  // the cut box decided some
+}
+
 TEST(LightSet, NothingIsBuiltWithoutLightsInTheScene)
 {
     Scene s = two_quads_with_lights();

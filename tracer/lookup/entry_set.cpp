@@ -39,6 +39,7 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
     id_ = next_id++;
     Stopwatch clock;
     const Box geometry = padded_geometry_box(where.geometry);
+    cut_box_ = geometry;
     const std::size_t n = order.size();
     // One parallel pass in entry order: kept or culled, and the box cut to
     // the geometry. PodBuffers are not value-initialised, so they reuse the

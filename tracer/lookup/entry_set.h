@@ -76,6 +76,10 @@ public:
     bool contains(std::uint32_t e, Vec3 p) const { return boxes_[e].contains(p); }
     /// Entry e's (cut) box.
     const Box& box(std::uint32_t e) const { return boxes_[e]; }
+    /// The padded geometry box every entry's box is cut to
+    /// (padded_geometry_box of EntryBounds::geometry): entry e's box is its
+    /// item's box intersected with this one.
+    const Box& cut_box() const { return cut_box_; }
     /// Asks for entry e's box in cache ahead of contains(e, p).
     void prefetch(std::uint32_t e) const { __builtin_prefetch(boxes_.data() + e); }
     /// The item entry e stands for.
@@ -100,6 +104,7 @@ private:
     PodBuffer<std::uint32_t> entry_item_;  ///< entry -> item
     std::unique_ptr<Lookup> lookup_;
     Box bounds_{};
+    Box cut_box_{};
     std::size_t items_ = 0;
     bool identity_ = false;
     double prepare_ms_ = 0, build_ms_ = 0;
