@@ -167,7 +167,13 @@ void Integrator::add_shadow_ray(const SurfaceHit& hit, glm::vec3 target, std::ui
 {
     // As visible(): the same origin, direction, end and key.
     const glm::vec3 o = offset_ray_origin(hit, target - hit.p);
-    s.shadow_rays.push_back({o, target - o, kShadowEnd, shadow_key(rng, light)});
+    // Field by field into the batch: a ray built aside and copied in whole
+    // reads back its own fresh partial stores (a store-forwarding stall a ray).
+    SceneGeometry::ShadowRay& r = s.shadow_rays.emplace_back();
+    r.origin = o;
+    r.d = target - o;
+    r.tfar = kShadowEnd;
+    r.key = shadow_key(rng, light);
     s.shadow_lights.push_back(place);
 }
 
