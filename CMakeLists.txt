@@ -42,6 +42,10 @@ if(HBIG_FUZZ)
   target_compile_options(hbig_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
+# Every program of the build tree finds the OpenImageIO plugin (tracer/,
+# util/image_io.h) through its run path; installed, bin/hbig looks in lib/hbig.
+list(APPEND CMAKE_BUILD_RPATH ${PROJECT_BINARY_DIR}/tracer)
+
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CLI11 REQUIRED)

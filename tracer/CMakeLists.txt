@@ -6,7 +6,7 @@
 #
 # Dependencies: Embree 3, TBB, tinygltf (Debian ships it as a shared
 # library), OpenImageIO through pkg-config (DESIGN.md §10: Debian's CMake
-# target is broken), glm, nlohmann-json, simdjson (the glTF document's one
+# target is broken; linked only into the plugin hbig_oiio, util/image_io.h), glm, nlohmann-json, simdjson (the glTF document's one
 # parse, scene/gltf_nodes.h), and stb's folder for tinygltf.
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
@@ -17,8 +17,19 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
+# OpenImageIO's one home: a plugin that util/image_io.cpp loads on first use
+# (found through the programs' run path: this folder in the build tree,
+# lib/hbig when installed), so a process that touches no image does not pay
+# for OpenImageIO's 260 libraries at start.
+add_library(hbig_oiio MODULE util/oiio_plugin.cpp)
+target_include_directories(hbig_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hbig_oiio PRIVATE PkgConfig::OIIO glm::glm hbig_options)
+set_target_properties(hbig_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME hbig_oiio CXX_VISIBILITY_PRESET hidden)
+install(TARGETS hbig_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/hbig)
+
 add_library(hbig_tracer STATIC
   util/atomic_file.cpp
+  util/image_io.cpp
   util/prefault.cpp
   embree/embree.cpp
   scene/decal.cpp
@@ -56,5 +67,7 @@ add_library(hbig_tracer STATIC
 target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb)
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer
-  PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm PkgConfig::OIIO nlohmann_json::nlohmann_json
-  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson)
+  PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json
+  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson ${CMAKE_DL_LIBS})
+# Whatever links the tracer can load the plugin: built first.
+add_dependencies(hbig_tracer hbig_oiio)

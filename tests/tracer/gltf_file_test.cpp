@@ -10,7 +10,6 @@
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -137,11 +136,8 @@ TEST(SchemaSet, ManifestListsEveryFileAndBothVerdicts)
 void write_png(const std::filesystem::path& file, unsigned char r, unsigned char g, unsigned char b)
 {
     const unsigned char pixels[12] = {r, g, b, r, g, b, r, g, b, r, g, b};
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    ASSERT_TRUE(out->open(file.string(), OIIO::ImageSpec(2, 2, 3, OIIO::TypeDesc::UINT8)));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels));
-    ASSERT_TRUE(out->close());
+    std::string why;
+    ASSERT_TRUE(write_test_image(file, 2, 2, 3, PixelFormat::UInt8, pixels, &why)) << why;
 }
 
 /// A triangle with UVs and a base-colour texture; the texture's JSON is given.

@@ -10,7 +10,6 @@
 #include "scene/gltf_loader.h"
 #include "scene/texture_transform.h"
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -577,9 +576,8 @@ TEST(Alpha, OpaqueScenesAttachNoFilter)
 void write_png(const std::filesystem::path& file)
 {
     const unsigned char texels[4][4] = {{255, 0, 0, 255}, {0, 255, 0, 128}, {0, 0, 255, 0}, {255, 255, 255, 255}};
-    OIIO::ImageSpec spec(2, 2, 4, OIIO::TypeDesc::UINT8);
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out && out->open(file.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, texels) && out->close());
+    std::string why;
+    ASSERT_TRUE(write_test_image(file, 2, 2, 4, PixelFormat::UInt8, texels, &why)) << why;
 }
 
 /// A glTF with tex.png as textures[0] (sampler 0) and the given materials

@@ -10,8 +10,9 @@
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <numbers>
@@ -85,12 +86,8 @@ double plane_mean(const RenderImage& img, const Scene& scene, int size)
 
 void write_env_exr(const std::filesystem::path& file, int w, int h, const std::vector<glm::vec3>& texels)
 {
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out);
-    OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::FLOAT);
-    ASSERT_TRUE(out->open(file.string(), spec));
-    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
-    out->close();
+    std::string why;
+    ASSERT_TRUE(write_test_image(file, w, h, 3, PixelFormat::Float, texels.data(), &why)) << why;
 }
 
 TEST(DirectionalLight, SunOverDiffusePlaneIsExactAndBuildsNoLightStructure)
@@ -387,14 +384,16 @@ TEST(Environment, CliWritesLayersAndMetadata)
                        &err),
               0)
         << err;
-    auto in = OIIO::ImageInput::open(out.string());
-    ASSERT_TRUE(in);
-    const OIIO::ImageSpec& spec = in->spec();
-    EXPECT_EQ(spec.get_string_attribute("hbig:environment"), "color 0.2,0.4,0.6");
-    EXPECT_FLOAT_EQ(spec.get_float_attribute("hbig:environmentIntensity"), 2.0f);
-    EXPECT_EQ(spec.get_int_attribute("hbig:directionalLights"), 1);
+    const ExrImage image = read_exr(out.string());
+    const ExrMetadata& meta = image.attributes;
+    ASSERT_NE(meta.string("hbig:environment"), nullptr);
+    EXPECT_EQ(*meta.string("hbig:environment"), "color 0.2,0.4,0.6");
+    ASSERT_NE(meta.real("hbig:environmentIntensity"), nullptr);
+    EXPECT_FLOAT_EQ(*meta.real("hbig:environmentIntensity"), 2.0f);
+    ASSERT_NE(meta.integer("hbig:directionalLights"), nullptr);
+    EXPECT_EQ(*meta.integer("hbig:directionalLights"), 1);
     for (const char* ch : {"Sun.R", "Sun.G", "Sun.B", "Environment.R", "Environment.G", "Environment.B"})
-        EXPECT_GE(spec.channelindex(ch), 0) << ch;
+        EXPECT_NE(std::find(image.channels.begin(), image.channels.end(), ch), image.channels.end()) << ch;
 }
 
 }  // namespace

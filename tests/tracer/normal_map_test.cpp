@@ -9,7 +9,6 @@
 #include "scene/gltf_model.h"
 #include "scene/tangents.h"
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <glm/gtc/quaternion.hpp>
@@ -50,9 +49,8 @@ void write_constant_png(const std::filesystem::path& file, const std::uint16_t r
 {
     std::uint16_t texels[4][3];
     for (auto& t : texels) std::memcpy(t, rgb, sizeof(t));
-    OIIO::ImageSpec spec(2, 2, 3, OIIO::TypeDesc::UINT16);
-    auto out = OIIO::ImageOutput::create(file.string());
-    ASSERT_TRUE(out && out->open(file.string(), spec) && out->write_image(OIIO::TypeDesc::UINT16, texels) && out->close());
+    std::string why;
+    ASSERT_TRUE(write_test_image(file, 2, 2, 3, PixelFormat::UInt16, texels, &why)) << why;
 }
 
 /// Makes image file (in the scene's folder) material 0's normal map.

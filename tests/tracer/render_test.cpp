@@ -12,9 +12,9 @@
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -215,9 +215,8 @@ TEST(Materials, BaseColorTextureReachesTheAlbedo)
     const auto dir = fresh_dir();
     const unsigned char texels[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {188, 188, 188}};
     {
-        OIIO::ImageSpec spec(2, 2, 3, OIIO::TypeDesc::UINT8);
-        auto out = OIIO::ImageOutput::create((dir / "tex.png").string());
-        ASSERT_TRUE(out && out->open((dir / "tex.png").string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, texels) && out->close());
+        std::string why;
+        ASSERT_TRUE(write_test_image(dir / "tex.png", 2, 2, 3, PixelFormat::UInt8, texels, &why)) << why;
     }
     GltfBuilder g;
     MeshBuilder quad;
@@ -621,17 +620,20 @@ TEST(ExrOutput, MetadataAndLayersAreWritten)
                        &err),
               0)
         << err;
-    auto in = OIIO::ImageInput::open(out.string());
-    ASSERT_TRUE(in);
-    const OIIO::ImageSpec& spec = in->spec();
+    const ExrImage image = read_exr(out.string());
+    const ExrMetadata& meta = image.attributes;
     for (const char* key : {"renderTimeSeconds", "samplesPerPixel", "worldToCamera", "worldToNDC", "hbig:version", "hbig:scene",
                             "hbig:lights", "hbig:build", "hbig:seed", "hbig:time:render_s", "hbig:time:lights_build_s"})
-        EXPECT_NE(spec.find_attribute(key), nullptr) << key;
-    EXPECT_EQ(spec.get_int_attribute("samplesPerPixel"), 2);
-    EXPECT_EQ(spec.get_string_attribute("hbig:seed"), "9");
-    EXPECT_EQ(spec.get_string_attribute("hbig:lights"), "hbig");
+        EXPECT_TRUE(meta.has(key)) << key;
+    ASSERT_NE(meta.integer("samplesPerPixel"), nullptr);
+    EXPECT_EQ(*meta.integer("samplesPerPixel"), 2);
+    ASSERT_NE(meta.string("hbig:seed"), nullptr);
+    EXPECT_EQ(*meta.string("hbig:seed"), "9");
+    ASSERT_NE(meta.string("hbig:lights"), nullptr);
+    EXPECT_EQ(*meta.string("hbig:lights"), "hbig");
+    ASSERT_NE(meta.matrix("worldToCamera"), nullptr);
     for (const char* ch : {"R", "G", "B", "A", "Albedo.R", "Albedo.G", "Albedo.B", "N.X", "N.Y", "N.Z", "Z", "LightCandidates", "LightsInRange"})
-        EXPECT_GE(spec.channelindex(ch), 0) << ch;
+        EXPECT_NE(std::find(image.channels.begin(), image.channels.end(), ch), image.channels.end()) << ch;
     EXPECT_TRUE(std::filesystem::exists(dir / "s.json"));
 }
 

@@ -51,6 +51,21 @@ void write_bytes(const std::filesystem::path& file, const std::vector<unsigned c
     std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
+bool write_test_image(const std::filesystem::path& file, int width, int height, int channels, PixelFormat format, const void* data,
+                      std::string* why)
+{
+    ImageWrite w;
+    w.path = file.string();
+    w.width = width;
+    w.height = height;
+    w.channels = channels;
+    w.data_format = format;
+    w.data = data;
+    const std::string error = write_image(w);
+    if (why) *why = error;
+    return error.empty();
+}
+
 std::string base64(const std::vector<unsigned char>& b)
 {
     static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -5,6 +5,7 @@
 #include "render/camera.h"
 #include "render/session.h"
 #include "scenegen/mesh_builder.h"
+#include "util/image_io.h"
 
 #include <cmath>
 #include <filesystem>
@@ -21,6 +22,12 @@ int run_hbig(const std::string& args, std::string* err = nullptr);
 
 void write_text(const std::filesystem::path& file, const std::string& text);
 void write_bytes(const std::filesystem::path& file, const std::vector<unsigned char>& bytes);
+
+/// Writes a width x height image of channels interleaved values (format
+/// from the file's extension, through util/image_io.h); false, with
+/// OpenImageIO's reason in *why, when it fails.
+bool write_test_image(const std::filesystem::path& file, int width, int height, int channels, PixelFormat format, const void* data,
+                      std::string* why = nullptr);
 
 /// Base64 of bytes (for data: URIs).
 std::string base64(const std::vector<unsigned char>& bytes);

@@ -10,6 +10,7 @@
 #include "output/render_stats.h"
 #include "render/session.h"
 #include "util/atomic_file.h"
+#include "util/image_io.h"
 
 #include <hbig/error.h>
 #include <hbig/stopwatch.h>
@@ -185,7 +186,7 @@ RenderJob make_job(const RenderOptions& o)
 }
 
 /// The time summary on standard error.
-void print_summary(const RenderOptions& o, const RenderJob& job, const RenderResult& r, double write_ms, double total_ms)
+void print_summary(const RenderOptions& o, const RenderJob& job, const RenderResult& r, double image_io_ms, double write_ms, double total_ms)
 {
     const PathCounters& c = r.counters.paths;
     const PixelBounds& w = r.image.bounds;
@@ -195,7 +196,8 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
               << (r.directional_lights ? ", " + std::to_string(r.directional_lights) + " directional" : std::string())
               << (r.environment.empty() ? std::string() : ", environment " + r.environment) << ")\n"
               << "hbig render: time load " << r.times.load / 1000 << "s, bvh " << r.times.bvh / 1000 << "s, lights "
-              << r.times.lights / 1000 << "s, render " << r.times.render / 1000 << "s, write " << write_ms / 1000 << "s, total "
+              << r.times.lights / 1000 << "s, render " << r.times.render / 1000 << "s, write " << write_ms / 1000 << "s, image i/o load "
+              << image_io_ms / 1000 << "s, total "
               << total_ms / 1000 << "s; " << std::setprecision(2) << r.per_shading_point(c.candidates) << " candidates, "
               << r.per_shading_point(c.in_range) << " in range per shading point\n";
     if (const FrameProfile& p = c.profile; p.total > 0) {
@@ -221,6 +223,11 @@ int run_render(const RenderOptions& o)
     AtomicOutput out(o.output);  // an unwritable output fails now, before any work
     if (!out.direct() && std::filesystem::path(o.output).extension() != ".exr")
         throw Error(o.output + ": the output must end in .exr (or be -, a device or a pipe)");
+    // OpenImageIO (util/image_io.h) is loaded now: a missing plugin fails
+    // before the work, and its load is not part of the write's time.
+    Stopwatch image_io;
+    image_io_plugin_path();
+    const double image_io_ms = image_io.ms();
 
     Progress progress(o.quiet);
     job.progress = [&progress](double f) { progress(f); };
@@ -236,10 +243,11 @@ int run_render(const RenderOptions& o)
         nlohmann::json j = render_stats(job, result);
         j["output"] = o.output;
         j["time_ms"]["write"] = write_ms;
+        j["time_ms"]["image_io"] = image_io_ms;
         j["time_ms"]["total"] = total.ms();
         write_file_atomically(o.stats, j.dump(2) + "\n");
     }
-    if (!o.quiet) print_summary(o, job, result, write_ms, total.ms());
+    if (!o.quiet) print_summary(o, job, result, image_io_ms, write_ms, total.ms());
     return 0;
 }
 

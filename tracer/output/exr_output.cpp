@@ -1,8 +1,6 @@
 #include "output/exr_output.h"
 
-#include <OpenImageIO/imageio.h>
-
-#include <glm/gtc/type_ptr.hpp>
+#include "util/image_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -113,32 +111,29 @@ std::size_t write_exr(AtomicOutput& out, const RenderImage& image, const ExrLaye
             }
     }
 
-    OIIO::ImageSpec spec(b.width(), b.height(), int(nch), OIIO::TypeDesc::FLOAT);
+    ImageWrite w;
+    w.path = out.temp_path();
+    w.format = "openexr";  // by name: the temporary of `-` has no extension
+    w.width = b.width();
+    w.height = b.height();
+    w.channels = int(nch);
+    w.x = b.x0;
+    w.y = b.y0;
+    w.full_width = image.full_width;
+    w.full_height = image.full_height;
+    w.channel_names = names;
     if (layers.half_beauty) {
-        spec.channelformats.assign(nch, OIIO::TypeDesc::FLOAT);
-        for (std::size_t c = 0; c < 4; ++c) spec.channelformats[c] = OIIO::TypeDesc::HALF;
+        w.channel_formats.assign(nch, PixelFormat::Float);
+        for (std::size_t c = 0; c < 4; ++c) w.channel_formats[c] = PixelFormat::Half;
     }
-    spec.x = b.x0;
-    spec.y = b.y0;
-    spec.full_x = 0;
-    spec.full_y = 0;
-    spec.full_width = image.full_width;
-    spec.full_height = image.full_height;
-    spec.channelnames = names;
-    spec.alpha_channel = 3;
-    spec.z_channel = layers.depth ? int(std::find(names.begin(), names.end(), "Z") - names.begin()) : -1;
-    spec.attribute("compression", "zip");
-    for (const auto& [k, v] : metadata.strings) spec.attribute(k, v);
-    for (const auto& [k, v] : metadata.floats) spec.attribute(k, v);
-    for (const auto& [k, v] : metadata.ints) spec.attribute(k, v);
-    // glm's column-major storage is Imath's row-vector M44f layout.
-    for (const auto& [k, m] : metadata.matrices) spec.attribute(k, OIIO::TypeMatrix44, glm::value_ptr(m));
-
-    const std::string& path = out.temp_path();
-    auto file = OIIO::ImageOutput::create("openexr");  // by name: the temporary of `-` has no extension
-    if (!file) throw OutputError(out.target().string() + ": cannot write EXR (" + OIIO::geterror() + ")");
-    if (!file->open(path, spec) || !file->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !file->close())
-        throw OutputError(out.target().string() + ": cannot write EXR (" + file->geterror() + ")");
+    w.alpha_channel = 3;
+    w.z_channel = layers.depth ? int(std::find(names.begin(), names.end(), "Z") - names.begin()) : -1;
+    w.compression = "zip";
+    w.attributes = &metadata;
+    w.data_format = PixelFormat::Float;
+    w.data = data.data();
+    if (const std::string why = write_image(w); !why.empty())
+        throw OutputError(out.target().string() + ": cannot write EXR (" + why + ")");
     out.commit();
     return clamped;
 }
@@ -152,20 +147,18 @@ float ExrImage::at(int i, int j, const std::string& name) const
 
 ExrImage read_exr(const std::string& path)
 {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw OutputError(path + ": cannot read (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec& spec = in->spec();
+    ImageRead r;
+    if (const std::string why = read_image(path, nullptr, r); !why.empty()) throw OutputError(path + ": cannot read (" + why + ")");
     ExrImage img;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.x = spec.x;
-    img.y = spec.y;
-    img.full_width = spec.full_width;
-    img.full_height = spec.full_height;
-    img.channels = spec.channelnames;
-    img.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-        throw OutputError(path + ": cannot read (" + in->geterror() + ")");
+    img.width = r.info.width;
+    img.height = r.info.height;
+    img.x = r.info.x;
+    img.y = r.info.y;
+    img.full_width = r.info.full_width;
+    img.full_height = r.info.full_height;
+    img.channels = r.info.channel_names;
+    img.pixels = std::move(r.pixels);
+    img.attributes = std::move(r.info.attributes);
     return img;
 }
 

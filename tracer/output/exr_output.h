@@ -8,6 +8,7 @@
 #include "render/image.h"
 #include "render/session.h"
 #include "util/atomic_file.h"
+#include "util/image_io.h"
 
 #include <glm/glm.hpp>
 
@@ -27,12 +28,8 @@ struct ExrLayers {
     bool half_beauty = false;
 };
 
-struct ExrMetadata {
-    std::vector<std::pair<std::string, std::string>> strings;
-    std::vector<std::pair<std::string, float>> floats;
-    std::vector<std::pair<std::string, int>> ints;
-    std::vector<std::pair<std::string, glm::mat4>> matrices;
-};
+/// The header's metadata (util/image_io.h).
+using ExrMetadata = ImageAttributes;
 
 /// "all" or "one", as --light-sampling and the metadata name it.
 /// "CxR", as --views and the metadata name a quilt.
@@ -53,6 +50,7 @@ struct ExrImage {
     int width = 0, height = 0, x = 0, y = 0, full_width = 0, full_height = 0;
     std::vector<std::string> channels;
     std::vector<float> pixels;  ///< interleaved, channels.size() per pixel
+    ExrMetadata attributes;     ///< the header's string, float, int and matrix attributes
     /// The value of channel name at data-window pixel (i, j); throws if absent.
     float at(int i, int j, const std::string& name) const;
 };

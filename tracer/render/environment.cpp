@@ -2,7 +2,7 @@
 
 #include <hbig/error.h>
 
-#include <OpenImageIO/imageio.h>
+#include "util/image_io.h"
 
 #include <glm/gtc/constants.hpp>
 
@@ -88,21 +88,25 @@ std::shared_ptr<const Environment> Environment::load(const std::filesystem::path
     if (!std::isfinite(intensity) || intensity < 0) throw Error("--env-intensity: must be finite and non-negative");
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec)) throw Error(name + ": environment image not found");
-    auto in = OIIO::ImageInput::open(name);
-    if (!in) throw Error(name + ": cannot read the environment image (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec& spec = in->spec();
-    const int nch = spec.nchannels;
-    if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)
-        throw Error(name + ": environment image must be a 2D image");
-    if (std::uint64_t(spec.width) * std::uint64_t(spec.height) > kMaxTexels)
-        throw Error(name + ": environment image " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                    " is larger than " + std::to_string(kMaxTexels) + " texels");
-    if (nch != 1 && nch != 3 && nch != 4) throw Error(name + ": environment image must have 1, 3 or 4 channels, not " + std::to_string(nch));
-    const int used = std::min(nch, 3);
-    std::vector<float> pixels(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(used));
-    if (!in->read_image(0, 0, 0, used, OIIO::TypeDesc::FLOAT, pixels.data()))
-        throw Error(name + ": cannot read the environment image (" + in->geterror() + ")");
-    in->close();
+    // The header is checked before any pixel is decoded.
+    ImageRead image;
+    const std::string why = read_image(
+        name,
+        [&](const ImageInfo& info) {
+            if (info.width <= 0 || info.height <= 0 || info.depth != 1) throw Error(name + ": environment image must be a 2D image");
+            if (std::uint64_t(info.width) * std::uint64_t(info.height) > kMaxTexels)
+                throw Error(name + ": environment image " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                            " is larger than " + std::to_string(kMaxTexels) + " texels");
+            const int nch = info.channels;
+            if (nch != 1 && nch != 3 && nch != 4)
+                throw Error(name + ": environment image must have 1, 3 or 4 channels, not " + std::to_string(nch));
+            return std::min(nch, 3);
+        },
+        image);
+    if (!why.empty()) throw Error(name + ": cannot read the environment image (" + why + ")");
+    const ImageInfo& spec = image.info;
+    const int used = image.read;
+    const std::vector<float>& pixels = image.pixels;
 
     std::vector<glm::vec3> texels(std::size_t(spec.width) * std::size_t(spec.height));
     std::size_t negative = 0;

@@ -4,7 +4,7 @@
 #include "scene/decal.h"
 #include "util/atomic_file.h"
 
-#include <OpenImageIO/imageio.h>
+#include "util/image_io.h"
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -164,10 +164,16 @@ void write_decal_textures(const std::filesystem::path& dir, int size)
         const DecalImage im = make_decal_image(p, size);
         const std::filesystem::path file = dir / (std::string("decal_") + decal_pattern_name(p) + ".png");
         AtomicOutput out(file);
-        auto png = OIIO::ImageOutput::create(out.temp_path());
-        const OIIO::ImageSpec spec(im.width, im.height, 4, OIIO::TypeDesc::UINT8);
-        if (!png || !png->open(out.temp_path(), spec) || !png->write_image(OIIO::TypeDesc::UINT8, im.rgba.data()) || !png->close())
-            throw OutputError(file.string() + ": cannot write PNG (" + (png ? png->geterror() : OIIO::geterror()) + ")");
+        ImageWrite w;
+        w.path = out.temp_path();
+        w.format = "png";
+        w.width = im.width;
+        w.height = im.height;
+        w.channels = 4;
+        w.alpha_channel = 3;
+        w.data_format = PixelFormat::UInt8;
+        w.data = im.rgba.data();
+        if (const std::string why = write_image(w); !why.empty()) throw OutputError(file.string() + ": cannot write PNG (" + why + ")");
         out.commit();
     }
 }

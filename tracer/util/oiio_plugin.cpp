@@ -1,0 +1,121 @@
+// util/oiio_plugin.cpp - libhbig_oiio.so, the one place that links
+// OpenImageIO: image writes and reads for util/image_io.h, which loads it.
+#include "util/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cstring>
+
+namespace hbig {
+namespace {
+
+OIIO::TypeDesc type_of(PixelFormat f)
+{
+    switch (f) {
+    case PixelFormat::UInt8: return OIIO::TypeDesc::UINT8;
+    case PixelFormat::UInt16: return OIIO::TypeDesc::UINT16;
+    case PixelFormat::Half: return OIIO::TypeDesc::HALF;
+    case PixelFormat::Float: break;
+    }
+    return OIIO::TypeDesc::FLOAT;
+}
+
+std::string write(const ImageWrite& w)
+{
+    if (!w.data || w.width <= 0 || w.height <= 0 || w.channels <= 0) return "nothing to write";
+    if (!w.channel_names.empty() && int(w.channel_names.size()) != w.channels) return "channel names do not match the channel count";
+    if (!w.channel_formats.empty() && int(w.channel_formats.size()) != w.channels) return "channel formats do not match the channel count";
+    OIIO::ImageSpec spec(w.width, w.height, w.channels, type_of(w.data_format));
+    if (!w.channel_formats.empty()) {
+        spec.channelformats.clear();
+        for (PixelFormat f : w.channel_formats) spec.channelformats.push_back(type_of(f));
+        spec.format = spec.channelformats.front();
+    }
+    spec.x = w.x;
+    spec.y = w.y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = w.full_width > 0 ? w.full_width : w.width;
+    spec.full_height = w.full_height > 0 ? w.full_height : w.height;
+    if (!w.channel_names.empty()) spec.channelnames = w.channel_names;
+    if (w.alpha_channel >= 0) spec.alpha_channel = w.alpha_channel;
+    spec.z_channel = w.z_channel;
+    if (!w.compression.empty()) spec.attribute("compression", w.compression);
+    if (const ImageAttributes* a = w.attributes) {
+        for (const auto& [k, v] : a->strings) spec.attribute(k, v);
+        for (const auto& [k, v] : a->floats) spec.attribute(k, v);
+        for (const auto& [k, v] : a->ints) spec.attribute(k, v);
+        for (const auto& [k, m] : a->matrices) spec.attribute(k, OIIO::TypeMatrix44, glm::value_ptr(m));
+    }
+    auto file = w.format.empty() ? OIIO::ImageOutput::create(w.path) : OIIO::ImageOutput::create(w.format);
+    if (!file) {
+        const std::string why = OIIO::geterror();
+        return why.empty() ? "no writer for this format" : why;
+    }
+    if (!file->open(w.path, spec) || !file->write_image(type_of(w.data_format), w.data) || !file->close()) {
+        const std::string why = file->geterror();
+        return why.empty() ? "the write failed" : why;
+    }
+    return {};
+}
+
+void copy_attributes(const OIIO::ImageSpec& spec, ImageAttributes& out)
+{
+    for (const OIIO::ParamValue& p : spec.extra_attribs) {
+        const std::string name = p.name().string();
+        const OIIO::TypeDesc t = p.type();
+        if (t == OIIO::TypeDesc::STRING)
+            out.strings.emplace_back(name, p.get_string());
+        else if (t == OIIO::TypeDesc::FLOAT)
+            out.floats.emplace_back(name, p.get_float());
+        else if (t == OIIO::TypeDesc::INT)
+            out.ints.emplace_back(name, p.get_int());
+        else if (t == OIIO::TypeMatrix44) {
+            glm::mat4 m;
+            std::memcpy(glm::value_ptr(m), p.data(), sizeof(m));
+            out.matrices.emplace_back(name, m);
+        }
+    }
+}
+
+std::string read(const std::string& path, const std::function<int(const ImageInfo&)>& channels_to_read, ImageRead& out)
+{
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        const std::string why = OIIO::geterror();
+        return why.empty() ? "cannot open" : why;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    out = {};
+    ImageInfo& info = out.info;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.depth = spec.depth;
+    info.channels = spec.nchannels;
+    info.x = spec.x;
+    info.y = spec.y;
+    info.full_width = spec.full_width;
+    info.full_height = spec.full_height;
+    info.channel_names = spec.channelnames;
+    copy_attributes(spec, info.attributes);
+    const int wanted = channels_to_read ? channels_to_read(info) : spec.nchannels;
+    out.read = std::clamp(wanted, 0, spec.nchannels);
+    if (out.read == 0 || spec.width <= 0 || spec.height <= 0) return {};
+    out.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(std::max(spec.depth, 1)) * std::size_t(out.read));
+    if (!in->read_image(0, 0, 0, out.read, OIIO::TypeDesc::FLOAT, out.pixels.data())) {
+        const std::string why = in->geterror();
+        return why.empty() ? "cannot read the pixels" : why;
+    }
+    in->close();
+    return {};
+}
+
+const ImageIoPlugin kPlugin{kImageIoAbi, &write, &read};
+
+}  // namespace
+}  // namespace hbig
+
+extern "C" __attribute__((visibility("default"))) const hbig::ImageIoPlugin* hbig_image_io_plugin() { return &hbig::kPlugin; }
