@@ -9,10 +9,11 @@
 // processes that read or write an image pay (`hbig render` loads it before
 // it renders, so that a missing plugin fails before the work).
 //
-// The plugin is found, in this order: at $HBIG_OIIO_PLUGIN when that is set;
-// through the program's run path (the build tree's tracer folder, or
-// lib/hbig beside an installed bin/hbig). A missing plugin is an Error
-// naming what was tried.
+// The plugin is found at $HBIG_OIIO_PLUGIN when that is set, else in the
+// first folder of the program's library search path that holds it: its run
+// path (the build tree's tracer folder, or lib/hbig beside an installed
+// bin/hbig), LD_LIBRARY_PATH, the system's folders. A missing or foreign
+// plugin is an Error naming the file and the variable.
 #pragma once
 
 #include <glm/glm.hpp>
