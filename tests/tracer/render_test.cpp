@@ -398,6 +398,35 @@ TEST(LightSet, TheCandidateCacheGivesWhatAFreshLookupGives)
     }
 }
 
+/// The definition of "in range" the light set must meet: box holds p,
+/// p nearer than the radius, and for a spot inside its outer cone.
+bool in_range_by_definition(const PunctualLight& l, const Box& box, float radius, glm::vec3 p)
+{
+    const glm::vec3 v = p - l.position;
+    const float d2 = glm::dot(v, v);
+    if (!box.contains(Vec3{p.x, p.y, p.z}) || !(d2 < radius * radius)) return false;
+    return l.type != LightType::Spot || !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2));
+}
+
+/// A light at position with the given range; every spot_every-th one
+/// (counting from 0) a spot with its axis from axis() and a half-angle in
+/// [min_angle, min_angle + 1.2).
+template <class Rng, class Axis>
+PunctualLight test_light(int i, int spot_every, glm::vec3 position, float range, float min_angle, Rng& rng, Axis axis)
+{
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    PunctualLight l;
+    l.position = position;
+    l.range = range;
+    if (i % spot_every == 0) {
+        l.type = LightType::Spot;
+        l.direction = glm::normalize(axis());
+        l.cos_outer = std::cos(min_angle + 1.2f * u(rng));
+        l.cos_inner = std::min(1.0f, l.cos_outer + 0.05f);
+    }
+    return l;
+}
+
 TEST(LightSet, InRangeIsEveryLightWhoseBoxSphereAndConeHoldThePointInLightOrder)
 {
     // 400 point and spot lights crowded over one corner of the floor, so a
@@ -410,16 +439,9 @@ TEST(LightSet, InRangeIsEveryLightWhoseBoxSphereAndConeHoldThePointInLightOrder)
     std::mt19937 rng(17);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (int i = 0; i < 400; ++i) {
-        PunctualLight l;
-        l.position = {3.0f * u(rng), 0.2f + 1.5f * u(rng), 3.0f * u(rng)};
-        l.range = 0.3f + 3.0f * u(rng);
-        if (i % 3 == 0) {
-            l.type = LightType::Spot;
-            l.direction = glm::normalize(glm::vec3(u(rng) - 0.5f, -1.0f, u(rng) - 0.5f));
-            l.cos_outer = std::cos(0.2f + 1.2f * u(rng));
-            l.cos_inner = std::min(1.0f, l.cos_outer + 0.05f);
-        }
-        s.lights.push_back(l);
+        const glm::vec3 position(3.0f * u(rng), 0.2f + 1.5f * u(rng), 3.0f * u(rng));
+        const float range = 0.3f + 3.0f * u(rng);
+        s.lights.push_back(test_light(i, 3, position, range, 0.2f, rng, [&] { return glm::vec3(u(rng) - 0.5f, -1.0f, u(rng) - 0.5f); }));
     }
     constexpr float kCutoff = 5.0f / 256.0f;
     LookupOptions lo;
@@ -435,11 +457,7 @@ TEST(LightSet, InRangeIsEveryLightWhoseBoxSphereAndConeHoldThePointInLightOrder)
             for (std::uint32_t i = 0; i < s.lights.size(); ++i) {
                 const PunctualLight& l = s.lights[i];
                 const float r = light_radius(l, kCutoff);
-                const glm::vec3 v = p - l.position;
-                const float d2 = glm::dot(v, v);
-                if (!light_box(l, r).contains(Vec3{p.x, p.y, p.z}) || !(d2 < r * r)) continue;
-                if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
-                want.push_back(i);
+                if (in_range_by_definition(l, light_box(l, r), r, p)) want.push_back(i);
             }
             set.in_range(p, scratch, in);
             ASSERT_EQ(in, want) << spec << " at (" << p.x << ", " << p.z << ")";
@@ -511,16 +529,10 @@ TEST(LightSet, InRangeHoldsOnlyInsideTheCutBoxForPointAndSpotLights)
     std::mt19937 rng(31);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (int i = 0; i < 60; ++i) {
-        PunctualLight l;
-        l.position = {12.0f * u(rng) - 1.0f, 0.5f * u(rng) - 0.25f, 12.0f * u(rng) - 1.0f};
-        l.range = 0.5f + 4.0f * u(rng);
-        if (i % 4 == 0) {
-            l.type = LightType::Spot;
-            l.direction = glm::normalize(glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
-            l.cos_outer = std::cos(0.3f + 1.2f * u(rng));
-            l.cos_inner = std::min(1.0f, l.cos_outer + 0.05f);
-        }
-        s.lights.push_back(l);
+        const glm::vec3 position(12.0f * u(rng) - 1.0f, 0.5f * u(rng) - 0.25f, 12.0f * u(rng) - 1.0f);
+        const float range = 0.5f + 4.0f * u(rng);
+        s.lights.push_back(
+            test_light(i, 4, position, range, 0.3f, rng, [&] { return glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f); }));
     }
     constexpr float kCutoff = 5.0f / 256.0f;
     LookupOptions lo;
@@ -552,12 +564,8 @@ TEST(LightSet, InRangeHoldsOnlyInsideTheCutBoxForPointAndSpotLights)
                 const PunctualLight& l = s.lights[i];
                 const float r = light_radius(l, kCutoff);
                 const glm::vec3 v = p - l.position;
-                const float d2 = glm::dot(v, v);
-                const bool sphere = d2 < r * r;
-                if (sphere && !cut.contains(Vec3{p.x, p.y, p.z})) ++outside_in_sphere;
-                if (!entries.box(e).contains(Vec3{p.x, p.y, p.z}) || !sphere) continue;
-                if (l.type == LightType::Spot && glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)) continue;
-                want.push_back(i);
+                if (glm::dot(v, v) < r * r && !cut.contains(Vec3{p.x, p.y, p.z})) ++outside_in_sphere;
+                if (in_range_by_definition(l, entries.box(e), r, p)) want.push_back(i);
             }
             std::sort(want.begin(), want.end());
             set.in_range(p, scratch, in);

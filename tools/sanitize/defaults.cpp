@@ -15,7 +15,13 @@ extern "C" {
 
 __attribute__((visibility("default"), used)) const char* __asan_default_options()
 {
-    return "exitcode=99:halt_on_error=1:abort_on_error=0:detect_leaks=1:check_initialization_order=1";
+    // intercept_tls_get_addr=0: GCC 12's LeakSanitizer misreads glibc 2.36's
+    // dynamic TLS blocks (those of libraries loaded with dlopen: the
+    // OpenImageIO plugin's, util/image_io.h) and its tracer dies of SIGSEGV
+    // at exit (exit 99, "LeakSanitizer has encountered a fatal error"). Not
+    // intercepting __tls_get_addr leaves dynamic TLS unscanned; static TLS,
+    // stacks and globals are scanned as before.
+    return "exitcode=99:halt_on_error=1:abort_on_error=0:detect_leaks=1:check_initialization_order=1:intercept_tls_get_addr=0";
 }
 
 __attribute__((visibility("default"), used)) const char* __ubsan_default_options()
