@@ -7,15 +7,8 @@
 namespace hbig {
 namespace {
 
-constexpr float kPi = std::numbers::pi_v<float>;
+using bsdf_detail::kPi;
 constexpr float kMinAlpha = 1e-3f;  // keeps the GGX lobe a density (no delta)
-
-float schlick_weight(float cos_t)
-{
-    const float m = std::clamp(1.0f - cos_t, 0.0f, 1.0f);
-    const float m2 = m * m;
-    return m2 * m2 * m;
-}
 
 }  // namespace
 
@@ -40,45 +33,12 @@ MetallicRoughnessBsdf::MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, 
 {
 }
 
-float MetallicRoughnessBsdf::d(float cos_h) const
-{
-    const float a2 = alpha_ * alpha_;
-    const float k = cos_h * cos_h * (a2 - 1.0f) + 1.0f;
-    return a2 / (kPi * k * k);
-}
-
-float MetallicRoughnessBsdf::lambda(float cos_t) const
-{
-    const float c2 = cos_t * cos_t;
-    const float tan2 = std::max(0.0f, 1.0f - c2) / std::max(c2, 1e-12f);
-    return 0.5f * (-1.0f + std::sqrt(1.0f + alpha_ * alpha_ * tan2));
-}
-
-glm::vec3 MetallicRoughnessBsdf::f_local(glm::vec3 wo, glm::vec3 wi) const
-{
-    if (wo.z <= 0.0f || wi.z <= 0.0f) return glm::vec3(0.0f);
-    const glm::vec3 h = glm::normalize(wo + wi);
-    const float w = schlick_weight(glm::dot(wo, h));
-    const float f_dielectric = specular_ * (0.04f + 0.96f * w);
-    const glm::vec3 f_metal = base_ + (glm::vec3(1.0f) - base_) * w;
-    const glm::vec3 fresnel = glm::mix(glm::vec3(f_dielectric), f_metal, metallic_);
-    const float g = 1.0f / (1.0f + lambda(wo.z) + lambda(wi.z));
-    const glm::vec3 spec = fresnel * (d(h.z) * g / (4.0f * wo.z * wi.z));
-    const glm::vec3 diffuse = base_ * ((1.0f - metallic_) * (1.0f - f_dielectric) / kPi);
-    return diffuse + spec;
-}
-
 float MetallicRoughnessBsdf::pdf_local(glm::vec3 wo, glm::vec3 wi) const
 {
     if (wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
     const glm::vec3 h = glm::normalize(wo + wi);
     const float spec = d(h.z) * h.z / (4.0f * std::max(glm::dot(wo, h), 1e-12f));
     return p_specular_ * spec + (1.0f - p_specular_) * wi.z / kPi;
-}
-
-glm::vec3 MetallicRoughnessBsdf::f(glm::vec3 wo, glm::vec3 wi) const
-{
-    return f_local(frame_.to_local(wo), frame_.to_local(wi));
 }
 
 float MetallicRoughnessBsdf::pdf(glm::vec3 wo, glm::vec3 wi) const

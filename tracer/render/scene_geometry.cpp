@@ -94,24 +94,6 @@ bool blend_keeps(RayKey key, std::uint32_t geom, std::uint32_t prim, float alpha
     return float(h >> 40) * 0x1p-24f < alpha;
 }
 
-glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w)
-{
-    // Past the hit point's own error bound (pbrt), then past the intersector's:
-    // Embree's hit distance is not bounded tightly enough for a bare
-    // ulp-rounded origin, so step 256 ulps along n (Wächter and Binder,
-    // Ray Tracing Gems ch. 6), or 2^-16 absolute near the origin.
-    const glm::vec3 n = glm::dot(w, hit.ng) < 0.0f ? -hit.ng : hit.ng;
-    const glm::vec3 p = hit.p + glm::dot(glm::abs(n), hit.p_error) * n;
-    constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
-    glm::vec3 po;
-    for (int a = 0; a < 3; ++a) {
-        const std::int32_t step = std::int32_t(kIntScale * n[a]);
-        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]) + (p[a] < 0.0f ? -step : step);
-        po[a] = std::fabs(p[a]) < kOrigin ? p[a] + kFloatScale * n[a] : std::bit_cast<float>(bits);
-    }
-    return po;
-}
-
 glm::vec3 normal_mapped(glm::vec3 n, glm::vec4 tangent, glm::vec3 texel, float scale)
 {
     const glm::vec3 t = orthogonal_tangent(n, glm::vec3(tangent));

@@ -22,6 +22,8 @@
 
 #include <glm/glm.hpp>
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -43,7 +45,23 @@ struct SurfaceHit {
 /// The origin of a ray leaving the hit in direction w: moved along the
 /// geometric normal, to w's side, past the hit point's float error bound
 /// and the intersector's (see the definition).
-glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w);
+inline glm::vec3 offset_ray_origin(const SurfaceHit& hit, glm::vec3 w)
+{
+    // Past the hit point's own error bound (pbrt), then past the intersector's:
+    // Embree's hit distance is not bounded tightly enough for a bare
+    // ulp-rounded origin, so step 256 ulps along n (Wächter and Binder,
+    // Ray Tracing Gems ch. 6), or 2^-16 absolute near the origin.
+    const glm::vec3 n = glm::dot(w, hit.ng) < 0.0f ? -hit.ng : hit.ng;
+    const glm::vec3 p = hit.p + glm::dot(glm::abs(n), hit.p_error) * n;
+    constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
+    glm::vec3 po;
+    for (int a = 0; a < 3; ++a) {
+        const std::int32_t step = std::int32_t(kIntScale * n[a]);
+        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]) + (p[a] < 0.0f ? -step : step);
+        po[a] = std::fabs(p[a]) < kOrigin ? p[a] + kFloatScale * n[a] : std::bit_cast<float>(bits);
+    }
+    return po;
+}
 
 /// The shading normal a tangent-space normal map gives (glTF normalTexture):
 /// texel is the map's linear RGB, n_ts = (2 texel - 1) * (scale, scale, 1),
