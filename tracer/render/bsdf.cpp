@@ -12,7 +12,7 @@ constexpr float kMinAlpha = 1e-3f;  // keeps the GGX lobe a density (no delta)
 
 }  // namespace
 
-Frame::Frame(glm::vec3 normal) : n(normal)
+ShadingFrame::ShadingFrame(glm::vec3 normal) : n(normal)
 {
     // Duff et al. 2017, "Building an orthonormal basis, revisited".
     const float sign = std::copysign(1.0f, n.z);

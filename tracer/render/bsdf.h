@@ -14,10 +14,11 @@
 
 namespace hbig {
 
-/// An orthonormal frame around a unit normal.
-struct Frame {
+/// An orthonormal frame around a unit normal (not session.h's Frame, the
+/// image's: two classes of one name would break the one-definition rule).
+struct ShadingFrame {
     glm::vec3 t, b, n;
-    explicit Frame(glm::vec3 normal);
+    explicit ShadingFrame(glm::vec3 normal);
     glm::vec3 to_local(glm::vec3 v) const { return {glm::dot(v, t), glm::dot(v, b), glm::dot(v, n)}; }
     glm::vec3 to_world(glm::vec3 v) const { return v.x * t + v.y * b + v.z * n; }
 };
@@ -46,7 +47,7 @@ private:
     float d(float cos_h) const;
     float lambda(float cos_t) const;
 
-    Frame frame_;
+    ShadingFrame frame_;
     glm::vec3 base_;
     float metallic_, alpha_, specular_;
     float p_specular_;  ///< probability of sampling the GGX lobe

@@ -1,5 +1,6 @@
 #include "bench/render.h"
 
+#include "render/bsdf.h"
 #include "render/renderer.h"
 #include "render/rng.h"
 
@@ -201,8 +202,7 @@ std::vector<glm::vec3> renderer_points(const LoadedScene& s, const Frame& frame)
         Rng rng(frame.seed, std::uint64_t(px.y) * std::uint64_t(frame.width) + std::uint64_t(px.x), 0, 1);
         const float u0 = rng.uniform(), u1 = rng.uniform();
         const float r = std::sqrt(u0), phi = 2.0f * std::numbers::pi_v<float> * u1;
-        const glm::vec3 t = glm::normalize(std::fabs(n.x) > 0.5f ? glm::cross(n, glm::vec3(0, 1, 0)) : glm::cross(n, glm::vec3(1, 0, 0)));
-        const glm::vec3 w = r * std::cos(phi) * t + r * std::sin(phi) * glm::cross(n, t) + std::sqrt(std::max(0.0f, 1.0f - u0)) * n;
+        const glm::vec3 w = ShadingFrame(n).to_world({r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1.0f - u0))});
         SurfaceHit bounce;
         if (geometry.intersect({offset_ray_origin(hit, w), w}, bounce, 0)) points.push_back(bounce.p);
     }
