@@ -5,7 +5,9 @@
 #include "lookup/registry.h"
 
 #include "output/exr_output.h"
+#include "render/bsdf.h"
 #include "render/camera.h"
+#include "render/integrator.h"
 #include "render/light_set.h"
 #include "scene/light.h"
 #include "scene/gltf_loader.h"
@@ -15,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -573,6 +576,58 @@ TEST(LightSet, InRangeHoldsOnlyInsideTheCutBoxForPointAndSpotLights)
         }
     }
     EXPECT_GT(outside_in_sphere, 1000u);  // the cut box decided some
+}
+
+TEST(Shading, LightsFourAtATimeAreBitIdenticalToOneByOne)
+{
+    // unshadowed_batch (SSE2 lanes) against unshadowed, bit for bit: point
+    // and spot lights in front of, behind and exactly at the hit, inside and
+    // past their range, over BSDFs from rough dielectrics to mirror-like
+    // metals, and lists of 0 to 13 lights (full lanes and the rest).
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const auto unit = [&] {
+        const glm::vec3 v(2.0f * u(rng) - 1.0f, 2.0f * u(rng) - 1.0f, 2.0f * u(rng) - 1.0f);
+        return glm::length(v) > 1e-3f ? glm::normalize(v) : glm::vec3(0, 0, 1);
+    };
+    const auto bits = [](float x) { return std::bit_cast<std::uint32_t>(x); };
+    std::size_t lit = 0, dark = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        SurfaceHit hit;
+        hit.p = glm::vec3(20.0f * u(rng) - 10.0f, 20.0f * u(rng) - 10.0f, 20.0f * u(rng) - 10.0f);
+        hit.ng = unit();
+        hit.ns = glm::normalize(hit.ng + 0.3f * unit());
+        if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
+        glm::vec3 wo = unit();
+        if (glm::dot(wo, hit.ng) < 0.0f && trial % 5 != 0) wo = -wo;  // now and then from below: f is zero
+        const float metallic = trial % 3 == 0 ? 0.0f : trial % 3 == 1 ? 1.0f : u(rng);
+        const float roughness = trial % 4 == 0 ? 0.0f : trial % 4 == 1 ? 0.02f : u(rng);
+        const MetallicRoughnessBsdf bsdf(hit.ns, glm::vec3(u(rng), u(rng), u(rng)), metallic, roughness, trial % 7 == 0 ? 0.0f : u(rng));
+        std::vector<ShadingLight> lights(std::size_t(trial % 14));
+        for (std::size_t k = 0; k < lights.size(); ++k) {
+            ShadingLight& l = lights[k];
+            l.position = k % 9 == 8 ? hit.p : hit.p + (0.05f + 5.0f * u(rng)) * unit();  // one at the hit: d = 0
+            l.radius = 0.1f + 6.0f * u(rng);
+            l.intensity = glm::vec3(10.0f * u(rng), 10.0f * u(rng), 10.0f * u(rng));
+            l.spot = u(rng) < 0.4f;
+            l.direction = unit();
+            l.cos_outer = std::cos(0.1f + 1.4f * u(rng));
+            l.cos_inner = std::min(1.0f, l.cos_outer + 0.3f * u(rng));
+        }
+        std::vector<const ShadingLight*> ptrs;
+        for (const ShadingLight& l : lights) ptrs.push_back(&l);
+        std::vector<glm::vec3> batch(lights.size());
+        unshadowed_batch(ptrs, hit, wo, bsdf, batch.data());
+        for (std::size_t k = 0; k < lights.size(); ++k) {
+            const glm::vec3 one = unshadowed(lights[k], hit, wo, bsdf);
+            for (int c = 0; c < 3; ++c)
+                ASSERT_EQ(bits(batch[k][c]), bits(one[c])) << "trial " << trial << " light " << k << " channel " << c << ": "
+                                                           << batch[k][c] << " against " << one[c];
+            (one.r + one.g + one.b > 0.0f ? lit : dark) += 1;
+        }
+    }
+    EXPECT_GT(lit, 2000u);   // contributions of every kind were compared,
+    EXPECT_GT(dark, 2000u);  // and the zeros of every early return
 }
 
 TEST(LightSet, NothingIsBuiltWithoutLightsInTheScene)

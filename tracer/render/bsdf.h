@@ -12,6 +12,10 @@
 #include <numbers>
 #include <optional>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace hbig {
 
 /// An orthonormal frame around a unit normal (not session.h's Frame, the
@@ -38,6 +42,12 @@ public:
     /// light in range.
     glm::vec3 f(glm::vec3 wo, glm::vec3 wi) const { return f_local(frame_.to_local(wo), frame_.to_local(wi)); }
     float pdf(glm::vec3 wo, glm::vec3 wi) const;
+#if defined(__SSE2__)
+    /// f(wo, wi) for four directions at once (wi's x, y and z, a lane each)
+    /// into out's r, g and b: lane for lane bit-identical to f (the same
+    /// operations in the same order; tests/tracer/render_test.cpp checks it).
+    void f4(glm::vec3 wo, const __m128 wi[3], __m128 out[3]) const;
+#endif
     /// Samples wi with three uniforms; nullopt when the sample is below the surface.
     std::optional<BsdfSample> sample(glm::vec3 wo, float u0, float u1, float u2) const;
 
@@ -80,6 +90,72 @@ inline float MetallicRoughnessBsdf::lambda(float cos_t) const
     const float tan2 = std::max(0.0f, 1.0f - c2) / std::max(c2, 1e-12f);
     return 0.5f * (-1.0f + std::sqrt(1.0f + alpha_ * alpha_ * tan2));
 }
+
+#if defined(__SSE2__)
+namespace bsdf_detail {
+
+/// a where mask is set, else b.
+inline __m128 select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+/// std::clamp(x, 0, 1) lane by lane (NaN passes, as there).
+inline __m128 clamp01(__m128 x)
+{
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    return select(_mm_cmplt_ps(x, zero), zero, select(_mm_cmplt_ps(one, x), one, x));
+}
+/// std::max(a, b) lane by lane: (a < b) ? b : a.
+inline __m128 max_of(__m128 a, __m128 b) { return select(_mm_cmplt_ps(a, b), b, a); }
+/// glm::dot of two vec3s lane by lane: (x x' + y y') + z z'.
+inline __m128 dot3(__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz)
+{
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+}
+
+}  // namespace bsdf_detail
+
+inline void MetallicRoughnessBsdf::f4(glm::vec3 wo_world, const __m128 wi_world[3], __m128 out[3]) const
+{
+    using namespace bsdf_detail;
+    const glm::vec3 wo = frame_.to_local(wo_world);
+    const auto set = [](float x) { return _mm_set1_ps(x); };
+    // to_local: (dot(v, t), dot(v, b), dot(v, n)), v's components times the frame's.
+    const __m128 wx = dot3(wi_world[0], wi_world[1], wi_world[2], set(frame_.t.x), set(frame_.t.y), set(frame_.t.z));
+    const __m128 wy = dot3(wi_world[0], wi_world[1], wi_world[2], set(frame_.b.x), set(frame_.b.y), set(frame_.b.z));
+    const __m128 wz = dot3(wi_world[0], wi_world[1], wi_world[2], set(frame_.n.x), set(frame_.n.y), set(frame_.n.z));
+    // f_local's early return (wo.z <= 0 || wi.z <= 0) as a mask.
+    const __m128 valid = _mm_and_ps(_mm_cmpnle_ps(set(wo.z), _mm_setzero_ps()), _mm_cmpnle_ps(wz, _mm_setzero_ps()));
+    // h = normalize(wo + wi) = (wo + wi) * (1 / sqrt(dot)).
+    const __m128 sx = _mm_add_ps(set(wo.x), wx), sy = _mm_add_ps(set(wo.y), wy), sz = _mm_add_ps(set(wo.z), wz);
+    const __m128 inv = _mm_div_ps(set(1.0f), _mm_sqrt_ps(dot3(sx, sy, sz, sx, sy, sz)));
+    const __m128 hx = _mm_mul_ps(sx, inv), hy = _mm_mul_ps(sy, inv), hz = _mm_mul_ps(sz, inv);
+    // schlick_weight(dot(wo, h)).
+    const __m128 m = clamp01(_mm_sub_ps(set(1.0f), dot3(set(wo.x), set(wo.y), set(wo.z), hx, hy, hz)));
+    const __m128 m2 = _mm_mul_ps(m, m);
+    const __m128 w = _mm_mul_ps(_mm_mul_ps(m2, m2), m);
+    const __m128 f_dielectric = _mm_mul_ps(set(specular_), _mm_add_ps(set(0.04f), _mm_mul_ps(set(0.96f), w)));
+    // lambda(wi.z) (wo's is one number).
+    const __m128 c2 = _mm_mul_ps(wz, wz);
+    const __m128 tan2 = _mm_div_ps(max_of(_mm_setzero_ps(), _mm_sub_ps(set(1.0f), c2)), max_of(c2, set(1e-12f)));
+    const __m128 lambda_i =
+        _mm_mul_ps(set(0.5f), _mm_add_ps(set(-1.0f), _mm_sqrt_ps(_mm_add_ps(set(1.0f), _mm_mul_ps(set(alpha_ * alpha_), tan2)))));
+    const __m128 g = _mm_div_ps(set(1.0f), _mm_add_ps(set(1.0f + lambda(wo.z)), lambda_i));
+    // d(h.z) = a2 / ((pi k) k), k = (h.z h.z)(a2 - 1) + 1.
+    const float a2 = alpha_ * alpha_;
+    const __m128 k = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(hz, hz), set(a2 - 1.0f)), set(1.0f));
+    const __m128 d = _mm_div_ps(set(a2), _mm_mul_ps(_mm_mul_ps(set(kPi), k), k));
+    const __m128 spec_scale = _mm_div_ps(_mm_mul_ps(d, g), _mm_mul_ps(_mm_mul_ps(set(4.0f), set(wo.z)), wz));
+    const __m128 diffuse_scale =
+        _mm_div_ps(_mm_mul_ps(set(1.0f - metallic_), _mm_sub_ps(set(1.0f), f_dielectric)), set(kPi));
+    const __m128 fd_mixed = _mm_mul_ps(f_dielectric, set(1.0f - metallic_));
+    for (int c = 0; c < 3; ++c) {
+        const float base = base_[c];
+        // f_metal = base + (1 - base) w; fresnel = mix(f_dielectric, f_metal, metallic).
+        const __m128 f_metal = _mm_add_ps(set(base), _mm_mul_ps(set(1.0f - base), w));
+        const __m128 fresnel = _mm_add_ps(fd_mixed, _mm_mul_ps(f_metal, set(metallic_)));
+        const __m128 value = _mm_add_ps(_mm_mul_ps(set(base), diffuse_scale), _mm_mul_ps(fresnel, spec_scale));
+        out[c] = _mm_and_ps(valid, value);
+    }
+}
+#endif
 
 inline glm::vec3 MetallicRoughnessBsdf::f_local(glm::vec3 wo, glm::vec3 wi) const
 {

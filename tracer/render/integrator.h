@@ -111,6 +111,19 @@ struct FrameProfile {
 /// else steady_clock's nanoseconds.
 std::uint64_t profile_ticks();
 
+class MetallicRoughnessBsdf;
+
+/// A punctual light's unshadowed contribution at a hit (normals facing
+/// wo): its intensity times the range window (none for an infinite
+/// radius), the spot falloff, the BSDF and the cosine; zero behind the
+/// surface.
+glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf);
+/// unshadowed for every light, into out: four lights at a time in SSE2
+/// lanes where the machine has them, each lane bit-identical to unshadowed
+/// (the same operations in the same order; the early returns as masks).
+void unshadowed_batch(std::span<const ShadingLight* const> lights, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf,
+                      glm::vec3* out);
+
 /// What one camera sample found.
 struct PathSample {
     glm::vec3 radiance{0.0f};
