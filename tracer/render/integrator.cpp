@@ -389,12 +389,14 @@ glm::vec3 Integrator::hybrid_light(const SurfaceHit& hit, glm::vec3 wo, const Me
     const LightBvh& bvh = *lookups_.light_bvh;
     glm::vec3 near(0.0f);
     scratch.contributions.resize(scratch.in_range.size());
+    scratch.lights.clear();
+    for (const std::uint32_t i : scratch.in_range) scratch.lights.push_back(&bvh.shading(i));
+    unshadowed_batch(scratch.lights, hit, wo, bsdf, scratch.contributions.data());
     begin_shadow_batch(scratch);
     for (std::size_t k = 0; k < scratch.in_range.size(); ++k) {
         const std::uint32_t i = scratch.in_range[k];
         const ShadingLight& l = bvh.shading(i);
-        const glm::vec3 c = unshadowed(l, hit, wo, bsdf);
-        scratch.contributions[k] = c;
+        const glm::vec3 c = scratch.contributions[k];
         if (!(weight(c) > 0.0f)) continue;
         if (settings_.shadows)
             add_shadow_ray(hit, l.position, i, std::uint32_t(k), rng, scratch);
