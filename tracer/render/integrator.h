@@ -119,8 +119,9 @@ class MetallicRoughnessBsdf;
 /// surface.
 glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf);
 /// unshadowed for every light, into out: four lights at a time in SSE2
-/// lanes where the machine has them, each lane bit-identical to unshadowed
-/// (the same operations in the same order; the early returns as masks).
+/// lanes where the build targets SSE2 (every x86-64 build; elsewhere one
+/// by one), each lane bit-identical to unshadowed (the same operations in
+/// the same order; the early returns as masks).
 void unshadowed_batch(std::span<const ShadingLight* const> lights, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf,
                       glm::vec3* out);
 
