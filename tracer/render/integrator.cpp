@@ -127,21 +127,6 @@ void unshadowed4(const ShadingLight* const lights[4], const SurfaceHit& hit, glm
 }
 #endif
 
-/// unshadowed for every light of ids (indices into set), into out.
-void unshadowed_all(const LightSet& set, std::span<const std::uint32_t> ids, const SurfaceHit& hit, glm::vec3 wo,
-                    const MetallicRoughnessBsdf& bsdf, glm::vec3* out)
-{
-    std::size_t k = 0;
-#if defined(__SSE2__)
-    for (; k + 4 <= ids.size(); k += 4) {
-        const ShadingLight* const four[4] = {&set.shading(ids[k]), &set.shading(ids[k + 1]), &set.shading(ids[k + 2]),
-                                             &set.shading(ids[k + 3])};
-        unshadowed4(four, hit, wo, bsdf, out + k);
-    }
-#endif
-    for (; k < ids.size(); ++k) out[k] = unshadowed(set.shading(ids[k]), hit, wo, bsdf);
-}
-
 }  // namespace
 
 glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf)
@@ -308,8 +293,10 @@ glm::vec3 Integrator::direct_light(const SurfaceHit& hit, glm::vec3 wo, const Me
             const float d2 = glm::dot(v, v);
             in_range += d2 < l.radius * l.radius && (!l.spot || -glm::dot(l.direction, v) >= l.cos_outer * std::sqrt(d2));
         }
-    // Four lights at a time (unshadowed4), summed one by one in order.
-    unshadowed_all(*lookups_.lights, s.in_range, hit, wo, bsdf, s.contributions.data());
+    // Four lights at a time (unshadowed_batch), summed one by one in order.
+    s.lights.clear();
+    for (const std::uint32_t i : s.in_range) s.lights.push_back(&lookups_.lights->shading(i));
+    unshadowed_batch(s.lights, hit, wo, bsdf, s.contributions.data());
     float total = 0.0f;
     for (const glm::vec3& c : s.contributions) total += weight(c);
     glm::vec3 sum(0.0f);

@@ -157,7 +157,7 @@ struct PathScratch {
     CandidateCache decal_cells[2];  ///< the decal lookup's, as candidates[]
     std::vector<std::uint32_t> decal_candidates;  ///< the decals that apply at a point
     std::vector<glm::vec3> contributions;
-    std::vector<const ShadingLight*> lights;  ///< the records unshadowed_batch reads (hybrid: the light BVH's)
+    std::vector<const ShadingLight*> lights;  ///< the records unshadowed_batch reads (the light set's, or the light BVH's)
     std::vector<SceneGeometry::ShadowRay> shadow_rays;  ///< a point's shadow rays, traced as one batch
     std::vector<std::uint32_t> shadow_lights;           ///< each one's place in in_range
     std::vector<std::uint8_t> occluded;                 ///< and its answer
