@@ -33,6 +33,10 @@ if(HBIG_SANITIZE)
   # finding exits 99, leaks in third-party libraries are suppressed by name.
   target_sources(hbig_options INTERFACE
     $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${PROJECT_SOURCE_DIR}/tools/sanitize/defaults.cpp>)
+  # defaults.cpp interposes dlclose (it keeps lavapipe loaded: the reason is
+  # written there); exported so that the Vulkan loader's calls reach it.
+  target_link_options(hbig_options INTERFACE
+    $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:LINKER:--export-dynamic-symbol=dlclose>)
   target_compile_definitions(hbig_options INTERFACE
     HBIG_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tools/sanitize/lsan.supp")
 endif()

@@ -1,5 +1,6 @@
 # Test suites: GoogleTest executables run by CTest, one test per case, with
-# labels (unit, gpu, golden, stress, badinput, cli, install).
+# labels (unit, gpu, golden, stress, badinput, cli, install; sanitize in
+# sanitized builds only).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -48,3 +49,4 @@ add_subdirectory(gpu)
 add_subdirectory(tracer)
 add_subdirectory(decal)
 add_subdirectory(layering)
+add_subdirectory(sanitize)
