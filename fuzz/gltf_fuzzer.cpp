@@ -6,7 +6,7 @@
 #include "fuzz_file.h"
 
 #include "scene/gltf_loader.h"
-#include "scene/light.h"
+#include "lights/light.h"
 
 #include <hbig/error.h>
 

@@ -1,8 +1,9 @@
 # hbig_tracer: the Embree path tracer as a library (tracer/README.md), its
 # folders listed bottom-up in the order they may include each other
 # (tests/layering checks it). Lookup strategies are one file each
-# (lookup/lookup_NAME.cpp) plus a row of lookup/registry.cpp, so their
-# sources are found by pattern.
+# (lookup/lookup_NAME.cpp) plus a row of lookup/registry.cpp, and light
+# samplers likewise (lights/sampler_NAME.cpp plus a row of
+# lights/sampler_registry.cpp), so their sources are found by pattern.
 #
 # Dependencies: Embree 3, TBB, tinygltf (Debian ships it as a shared
 # library), OpenImageIO through pkg-config (DESIGN.md §10: Debian's CMake
@@ -17,6 +18,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
+file(GLOB sampler_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lights/sampler_*.cpp)
 # OpenImageIO's one home: a plugin that util/image_io.cpp loads on first use
 # (found through the programs' run path: this folder in the build tree,
 # lib/hbig when installed), so a process that touches no image does not pay
@@ -40,19 +42,22 @@ add_library(hbig_tracer STATIC
   scene/gltf_nodes.cpp
   scene/gltf_schema.cpp
   scene/gltf_validate.cpp
-  scene/light.cpp
   scene/tangents.cpp
   scene/texture_transform.cpp
+  shading/bsdf.cpp
   lookup/entry_set.cpp
   lookup/registry.cpp
   ${strategy_sources}
+  lights/light.cpp
+  lights/light_bvh.cpp
+  lights/light_eval.cpp
+  lights/light_sampler.cpp
+  lights/light_set.cpp
+  ${sampler_sources}
   decal/decal_set.cpp
-  render/bsdf.cpp
   render/camera.cpp
   render/environment.cpp
   render/integrator.cpp
-  render/light_bvh.cpp
-  render/light_set.cpp
   render/renderer.cpp
   render/scene_geometry.cpp
   render/session.cpp

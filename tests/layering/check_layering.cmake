@@ -1,11 +1,11 @@
 # The include direction of DESIGN.md §2, checked on the sources: modules
 # tools -> tracer -> hbig_gpu -> hbig_cpu, and inside tracer/ each folder
 # includes only itself and the folders below it in this order (bottom first):
-#   util embree scene lookup decal render output scenegen
+#   util embree scene shading lookup lights decal render output scenegen
 # Run: cmake -DSOURCE_DIR=<repo> -P check_layering.cmake (fails listing every
 # include that runs upwards).
 cmake_minimum_required(VERSION 3.25)
-set(tracer_layers util embree scene lookup decal render output scenegen)
+set(tracer_layers util embree scene shading lookup lights decal render output scenegen)
 set(violations "")
 
 function(check_file file allowed_regex forbidden_regex what)
@@ -27,11 +27,11 @@ endfunction()
 # Modules: hbig_cpu knows nothing of the GPU builder or the tracer; hbig_gpu nothing of the tracer.
 file(GLOB_RECURSE cpu_sources "${SOURCE_DIR}/hbig_cpu/*.h" "${SOURCE_DIR}/hbig_cpu/*.cpp")
 foreach(f IN LISTS cpu_sources)
-  check_file("${f}" "" "hbig/gpu\\.h|vulkan|embree|\"(lookup|render|scene|decal|output|util|embree|scenegen)/" "hbig_cpu must not include it")
+  check_file("${f}" "" "hbig/gpu\\.h|vulkan|embree|\"(lookup|lights|shading|render|scene|decal|output|util|embree|scenegen)/" "hbig_cpu must not include it")
 endforeach()
 file(GLOB_RECURSE gpu_sources "${SOURCE_DIR}/hbig_gpu/*.h" "${SOURCE_DIR}/hbig_gpu/*.cpp")
 foreach(f IN LISTS gpu_sources)
-  check_file("${f}" "" "embree|\"(lookup|render|scene|decal|output|util|embree|scenegen)/" "hbig_gpu must not include the tracer")
+  check_file("${f}" "" "embree|\"(lookup|lights|shading|render|scene|decal|output|util|embree|scenegen)/" "hbig_gpu must not include the tracer")
 endforeach()
 
 # Inside tracer/: only downward.

@@ -1,4 +1,4 @@
-// The light BVH sampler (render/light_bvh.h, DESIGN.md §7 --light-sampling
+// The light BVH sampler (lights/light_bvh.h, DESIGN.md §7 --light-sampling
 // bvh): its probabilities against a brute walk of the whole tree, the
 // sampler's frequencies against them, unbiasedness on closed-form
 // configurations, its bounds, degenerate inputs, and images that converge
@@ -6,8 +6,9 @@
 #include "tracer_util.h"
 
 #include "render/integrator.h"
-#include "render/light_bvh.h"
-#include "scene/light.h"
+#include "lights/light_bvh.h"
+#include "lights/light.h"
+#include "lights/sampler_registry.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scenegen/mesh_builder.h"
@@ -590,10 +591,10 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
     const RenderImage reference = render_file(scene, r);
     r.cutoff = 5.0f / 256.0f;
     const RenderImage cut = render_file(scene, r);
-    r.settings.integrator.light_sampling = LightSampling::Bvh;
+    r.sampling.sampler = "bvh";
     std::vector<double> errors;
     for (int n : {4, 16, 64}) {
-        r.settings.integrator.light_samples = n;
+        r.sampling.samples = n;
         const RenderImage img = render_file(scene, r);
         errors.push_back(rmse(img, reference));
         std::cout << n << " light samples: RMSE " << errors.back() << ", mean " << mean_red(img) << " against " << mean_red(reference)
@@ -629,8 +630,8 @@ TEST(LightBvhRender, RangedLightsMatchAllLightsInRange)
     r.settings.integrator.max_depth = 0;
     r.strategy = "hbig";
     const RenderImage reference = render_file(dir / "ranged.glb", r);
-    r.settings.integrator.light_sampling = LightSampling::Bvh;
-    r.settings.integrator.light_samples = 256;
+    r.sampling.sampler = "bvh";
+    r.sampling.samples = 256;
     const RenderImage img = render_file(dir / "ranged.glb", r);
     EXPECT_NEAR(mean_red(img), mean_red(reference), 0.02 * mean_red(reference));
     EXPECT_LT(rmse(img, reference), 0.1 * mean_red(reference));
@@ -650,10 +651,10 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
     r.cutoff = 5.0f / 256.0f;
     std::vector<double> errors;
     for (int n : {4, 16}) {
-        r.settings.integrator.light_samples = n;
-        r.settings.integrator.light_sampling = LightSampling::Hybrid;
+        r.sampling.samples = n;
+        r.sampling.sampler = "hybrid";
         const RenderImage hybrid = render_file(scene, r);
-        r.settings.integrator.light_sampling = LightSampling::Bvh;
+        r.sampling.sampler = "bvh";
         const RenderImage bvh = render_file(scene, r);
         errors.push_back(rmse(hybrid, reference));
         std::cout << n << " draws: hybrid RMSE " << errors.back() << ", bvh " << rmse(bvh, reference) << "\n";
@@ -671,33 +672,60 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
     q.settings.integrator.max_depth = 0;
     q.strategy = "hbig";
     const RenderImage all = render_file(dir / "ranged.glb", q);
-    q.settings.integrator.light_sampling = LightSampling::Hybrid;
-    q.settings.integrator.light_samples = 4;
+    q.sampling.sampler = "hybrid";
+    q.sampling.samples = 4;
     const RenderImage hybrid = render_file(dir / "ranged.glb", q);
     ASSERT_EQ(hybrid.rgba.size(), all.rgba.size());
     for (std::size_t i = 0; i < all.rgba.size(); ++i)
         ASSERT_NEAR(hybrid.rgba[i], all.rgba[i], 1e-5f * (1.0f + std::fabs(all.rgba[i]))) << "value " << i;
 }
 
-TEST(LightBvhRender, AnIntegratorAskedForBvhSamplingWithoutABvhIsRefused)
+TEST(LightSamplerRegistry, EachSamplerBuildsWhatItsRowSays)
 {
-    // A library user who builds an Integrator by hand without the BVH gets
-    // an Error at construction, not a null dereference at the first hit.
+    // A sampler owns the structures it draws from: a light set exactly when
+    // its row says it looks lights up, a light BVH for those drawing from one.
     const Scene scene = load_scene(kCornell);
-    const EmbreeDevice device(1);
-    const SceneGeometry geometry(scene, device);
-    for (LightSampling s : {LightSampling::Bvh, LightSampling::Hybrid}) {
-        IntegratorSettings settings;
-        settings.light_sampling = s;
-        try {
-            const Integrator integrator(scene, geometry, SceneLookups{}, settings);
-            ADD_FAILURE() << light_sampling_name(s) << " without a light BVH was accepted";
-        } catch (const Error& e) {
-            EXPECT_NE(std::string(e.what()).find("needs a light BVH"), std::string::npos) << e.what();
-        }
+    LookupOptions lo;
+    lo.backend = Backend::Cpu;
+    for (const LightSamplerRow& row : light_sampler_table()) {
+        LightSamplerInputs in;
+        in.choice.sampler = std::string(row.name);
+        in.choice.samples = row.reads_samples ? 3 : 1;
+        in.options = lo;
+        in.cutoff = kDefaultLightCutoff;
+        in.threads = 1;
+        const std::unique_ptr<LightSampler> s = make_light_sampler(scene, in);
+        ASSERT_TRUE(s) << row.name;
+        EXPECT_EQ(s->name(), row.name);
+        EXPECT_EQ(&s->row(), &row);
+        EXPECT_EQ(s->light_set() != nullptr, row.needs_lookup) << row.name;
+        EXPECT_TRUE(s->light_set() || s->light_bvh()) << row.name << " has nothing to draw lights from";
     }
-    IntegratorSettings all;
-    EXPECT_NO_THROW(Integrator(scene, geometry, SceneLookups{}, all));
+    EXPECT_EQ(light_sampler_names(), "all, one, bvh, hybrid");
+    ASSERT_NE(find_light_sampler("bvh"), nullptr);
+    EXPECT_TRUE(find_light_sampler("bvh")->unbiased_without_range);
+    EXPECT_FALSE(find_light_sampler("all")->unbiased_without_range);
+    EXPECT_EQ(find_light_sampler("nope"), nullptr);
+}
+
+TEST(LightSamplerRegistry, ChoicesASamplerCannotHonourAreRefusedNamingTheOption)
+{
+    const auto message = [](const LightSamplingChoice& c) {
+        try {
+            check_light_sampling(c);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(message({"nope", 1, false}).find("--light-sampling nope: unknown sampler (known: all, one, bvh, hybrid)"), std::string::npos);
+    EXPECT_NE(message({"all", 2, false}).find("--light-samples 2"), std::string::npos);
+    EXPECT_NE(message({"one", 0, false}).find("--light-samples: expected 1..65536"), std::string::npos);
+    EXPECT_NE(message({"bvh", 65537, false}).find("--light-samples: expected 1..65536"), std::string::npos);
+    EXPECT_NE(message({"bvh", 1, true}).find("--shade-candidates"), std::string::npos);
+    EXPECT_NE(message({"hybrid", 1, true}).find("--shade-candidates"), std::string::npos);
+    EXPECT_EQ(message({"one", 4, true}), "");
+    EXPECT_EQ(message({"all", 1, true}), "");
 }
 
 TEST(LightBvhRender, OptionsAreChecked)

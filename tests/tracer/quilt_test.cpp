@@ -8,7 +8,7 @@
 #include "embree/embree.h"
 #include "output/exr_output.h"
 #include "render/camera.h"
-#include "render/light_set.h"
+#include "lights/light_set.h"
 #include "scene/gltf_loader.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -24,10 +24,19 @@ struct Fixture {
     Scene scene;
     EmbreeDevice device{2};
     SceneGeometry geometry;
-    LightSet lights;
+    std::unique_ptr<LightSampler> lights;  ///< --light-sampling all over the strategy
     Fixture(const std::filesystem::path& file, const std::string& strategy)
-        : scene(load_scene(file)), geometry(scene, device), lights(scene, 5.0f / 256.0f, strategy, cpu_options())
+        : scene(load_scene(file)), geometry(scene, device), lights(make_light_sampler(scene, inputs(strategy)))
     {
+    }
+    static LightSamplerInputs inputs(const std::string& strategy)
+    {
+        LightSamplerInputs in;
+        in.lookup = strategy;
+        in.options = cpu_options();
+        in.cutoff = 5.0f / 256.0f;
+        in.threads = 2;
+        return in;
     }
     static LookupOptions cpu_options()
     {
@@ -61,7 +70,7 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
     const std::vector<PerspectiveCamera> views = quilt_cameras(base, kViewW, kViewH, kCols, kRows, kOffset);
     ASSERT_EQ(views.size(), std::size_t(kCols * kRows));
     RenderCounters counters;
-    const RenderImage quilt = render_image(f.scene, f.geometry, {&f.lights, nullptr}, views, s, counters);
+    const RenderImage quilt = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, views, s, counters);
     EXPECT_EQ(counters.camera_rays, std::uint64_t(kViewW * kCols * kViewH * kRows));
 
     bool views_differ = false;
@@ -74,7 +83,7 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
             const PerspectiveCamera cam(moved, kViewW, kViewH);
             RenderCounters single_counters;
             const RenderImage single =
-                render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, direct_settings(kViewW, kViewH), single_counters);
+                render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, direct_settings(kViewW, kViewH), single_counters);
             for (int y = 0; y < kViewH; ++y)
                 for (int x = 0; x < kViewW; ++x) {
                     const std::size_t q = std::size_t(r * kViewH + y) * std::size_t(kViewW * kCols) + std::size_t(c * kViewW + x);
@@ -99,7 +108,7 @@ TEST(Quilt, ZeroOffsetRepeatsOneView)
     s.view_cols = s.view_rows = 2;
     const std::vector<PerspectiveCamera> views = quilt_cameras(f.scene.cameras.at(0), kViewW, kViewH, 2, 2, 0.0f);
     RenderCounters counters;
-    const RenderImage quilt = render_image(f.scene, f.geometry, {&f.lights, nullptr}, views, s, counters);
+    const RenderImage quilt = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, views, s, counters);
     for (int y = 0; y < kViewH; ++y)
         for (int x = 0; x < kViewW; ++x) {
             const auto at = [&](int vx, int vy) {
@@ -123,7 +132,7 @@ TEST(ForwardShading, ShadingEveryCandidateGivesTheSameImageForEveryStrategy)
     r.sort_on = r.hierarchy_on = true;
     r.strategy = "brute";
     const RenderImage in_range_only = render_file(file, r);
-    r.settings.integrator.shade_candidates = true;
+    r.sampling.shade_candidates = true;
     for (const std::string& s : studied_strategies(EntryUse::Lights, /*exact_only=*/true)) {
         r.strategy = s;
         expect_same_image(render_file(file, r), in_range_only, s + " shading every candidate");
@@ -137,11 +146,11 @@ TEST(ForwardShading, ShadingEveryCandidateGivesTheSameImageForEveryStrategy)
         exact_candidates += in_range_only.candidates[i];
     }
     EXPECT_GT(grid_candidates, 1.5 * exact_candidates);
-    r.settings.integrator.light_sampling = LightSampling::One;
-    r.settings.integrator.shade_candidates = false;
+    r.sampling.sampler = "one";
+    r.sampling.shade_candidates = false;
     r.strategy = "brute";
     const RenderImage one = render_file(file, r);
-    r.settings.integrator.shade_candidates = true;
+    r.sampling.shade_candidates = true;
     r.strategy = "hbig";
     expect_same_image(render_file(file, r), one, "hbig shading every candidate, one light sampled");
 }
@@ -154,9 +163,9 @@ TEST(ForwardShading, NoShadowsLetsEveryLightThrough)
     RenderSettings s = direct_settings(24, 24);
     RenderCounters shadowed_counters, open_counters;
     const PerspectiveCamera cam(f.scene.cameras.at(0), 24, 24);
-    const RenderImage shadowed = render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, s, shadowed_counters);
+    const RenderImage shadowed = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, s, shadowed_counters);
     s.integrator.shadows = false;
-    const RenderImage open = render_image(f.scene, f.geometry, {&f.lights, nullptr}, cam, s, open_counters);
+    const RenderImage open = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, s, open_counters);
     EXPECT_GT(shadowed_counters.paths.shadow_rays, 0u);
     EXPECT_EQ(open_counters.paths.shadow_rays, 0u);
     // Occlusion only removes light: never darker without shadows, brighter somewhere.

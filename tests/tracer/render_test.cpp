@@ -5,11 +5,12 @@
 #include "lookup/registry.h"
 
 #include "output/exr_output.h"
-#include "render/bsdf.h"
+#include "shading/bsdf.h"
 #include "render/camera.h"
+#include "lights/light_eval.h"
 #include "render/integrator.h"
-#include "render/light_set.h"
-#include "scene/light.h"
+#include "lights/light_set.h"
+#include "lights/light.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
@@ -90,7 +91,7 @@ TEST(ClosedForm, OneLightSamplingMatchesAllForOneLight)
     r.settings.integrator.max_depth = 0;
     const auto scene = plane_scene(dir, 0.5f, 3.0f, 1.5f, 8.0f);
     const RenderImage all = render_file(scene, r);
-    r.settings.integrator.light_sampling = LightSampling::One;
+    r.sampling.sampler = "one";
     EXPECT_EQ(render_file(scene, r).rgba, all.rgba);
 }
 
@@ -147,7 +148,7 @@ TEST(Determinism, EveryExactStrategyGivesTheSameImage)
     expect_same_image(render_file(scene, r), reference, "hbig at R = 37");
     r.sort_on = r.hierarchy_on = false;
     expect_same_image(render_file(scene, r), reference, "hbig without sort and hierarchy");
-    r.settings.integrator.light_sampling = LightSampling::One;
+    r.sampling.sampler = "one";
     r.strategy = "brute";
     const RenderImage one = render_file(scene, r);
     r.strategy = "hbig";
@@ -170,7 +171,7 @@ TEST(Determinism, ThreadCountDoesNotChangeTheImage)
     const auto dir = fresh_dir();
     const auto scene = many_lights_scene(dir);
     RenderRequest r = small_hbig_request();
-    r.settings.integrator.light_sampling = LightSampling::One;
+    r.sampling.sampler = "one";
     r.settings.threads = 1;
     const RenderImage one = render_file(scene, r);
     r.settings.threads = 2;
@@ -661,7 +662,7 @@ TEST(LightSampling, OneLightIsUnbiasedAgainstAll)
     r.settings.spp = 32;
     r.settings.integrator.max_depth = 0;
     const RenderImage all = render_file(scene, r);
-    r.settings.integrator.light_sampling = LightSampling::One;
+    r.sampling.sampler = "one";
     const RenderImage one = render_file(scene, r);
     double a = 0, o = 0;
     for (std::size_t i = 0; i < all.rgba.size(); ++i)

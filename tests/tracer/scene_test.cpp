@@ -4,7 +4,7 @@
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
-#include "scene/light.h"
+#include "lights/light.h"
 #include "scenegen/scenes.h"
 
 #include <gtest/gtest.h>

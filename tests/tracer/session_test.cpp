@@ -117,7 +117,7 @@ TEST(Session, MetadataAndStatsComeFromTheResult)
     const auto dir = fresh_dir();
     RenderJob job = small_job(many_lights_scene(dir), "grid:16");
     job.frame.view_cols = 2;
-    job.integrator.light_sampling = LightSampling::One;
+    job.light_sampling.sampler = "one";
     const RenderResult r = render(job);
     EXPECT_EQ(r.image.full_width, 48);
     const ExrMetadata meta = render_metadata(job, r);

@@ -117,6 +117,7 @@ RenderJob render_job(const std::filesystem::path& file, const RenderRequest& r)
     job.frame.seed = r.settings.seed;
     job.frame.jitter = r.settings.jitter;
     job.integrator = r.settings.integrator;
+    job.light_sampling = r.sampling;
     job.threads = r.settings.threads;
     job.lookups.lights = r.strategy;
     job.lookups.light_cutoff = r.cutoff;

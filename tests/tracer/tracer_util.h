@@ -40,6 +40,7 @@ std::vector<unsigned char> make_glb(const std::string& json, const std::vector<u
 struct RenderRequest {
     std::string strategy = "brute";
     RenderSettings settings;
+    LightSamplingChoice sampling;  ///< the light sampler and its options
     float cutoff = 5.0f / 256.0f;
     std::uint32_t resolution = 512;
     bool sort_on = false, hierarchy_on = false;

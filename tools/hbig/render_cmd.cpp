@@ -169,10 +169,10 @@ RenderJob make_job(const RenderOptions& o)
     f.seed = o.seed;
     job.threads = o.lookup.hbig.threads;
     job.integrator.max_depth = o.max_depth;
-    job.integrator.light_sampling = *parse_light_sampling(o.light_sampling);  // checked by IsMember
-    job.integrator.light_samples = o.light_samples;
+    job.light_sampling.sampler = o.light_sampling;  // checked by the session against the registry
+    job.light_sampling.samples = o.light_samples;
+    job.light_sampling.shade_candidates = o.shade_candidates;
     job.integrator.shadows = o.shadows == "on";
-    job.integrator.shade_candidates = o.shade_candidates;
     job.integrator.profile = o.profile;
     job.lookups.lights = o.lights;
     job.lookups.decals = o.decals;
@@ -282,13 +282,12 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--max-depth", o->max_depth, "Bounces (0 = direct light at the first hit only)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
-    r->add_option("--light-sampling", o->light_sampling,
-                  "NEE to every light in range (all), to one chosen among them by its estimated contribution (one), to one "
-                  "drawn from a light BVH over every light, lights without range not cut off (bvh), or to every light in range "
-                  "plus draws from the light BVH for the lights beyond (hybrid)")
-        ->check(CLI::IsMember({"all", "one", "bvh", "hybrid"}))
+    std::vector<std::string> samplers;
+    for (const LightSamplerRow& row : light_sampler_table()) samplers.emplace_back(row.name);
+    r->add_option("--light-sampling", o->light_sampling, "Which lights next-event estimation evaluates at a shading point:\n" + light_sampler_help())
+        ->check(CLI::IsMember(samplers))
         ->capture_default_str();
-    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point by --light-sampling one, bvh and hybrid")
+    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point, by the samplers that draw")
         ->check(CLI::Range(1, 65536))
         ->capture_default_str();
     r->add_option("--env", o->env,

@@ -6,7 +6,7 @@
 #include "util/atomic_file.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
-#include "scene/light.h"
+#include "lights/light.h"
 #include "scenegen/decals.h"
 #include "scenegen/scenes.h"
 

@@ -25,15 +25,15 @@ struct Accumulator {
 
 }  // namespace
 
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
                          const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters)
 {
     RenderSettings one = settings;
     one.view_cols = one.view_rows = 1;
-    return render_image(scene, geometry, lookups, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
+    return render_image(scene, geometry, sources, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
 }
 
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
                          std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters)
 {
     const int view_w = settings.width / settings.view_cols, view_h = settings.height / settings.view_rows;
@@ -51,29 +51,29 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     img.depth.assign(pixels, 0.0f);
     img.candidates.assign(pixels, 0.0f);
     img.in_range.assign(pixels, 0.0f);
-    if (lookups.decals) {
+    if (sources.decals) {
         img.decals.assign(pixels, 0.0f);
         img.decals_dropped.assign(pixels, 0.0f);
     }
     if (!scene.directional_lights.empty()) img.sun.assign(pixels * 3, 0.0f);
-    if (lookups.environment) img.environment.assign(pixels * 3, 0.0f);
+    if (sources.environment) img.environment.assign(pixels * 3, 0.0f);
 
-    const Integrator integrator(scene, geometry, lookups, settings.integrator);
+    const Integrator integrator(scene, geometry, sources, settings.integrator);
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};
-    std::atomic<std::uint64_t> shading{0}, cand{0}, inr{0}, shadow{0};
-    std::atomic<std::uint64_t> decal_cand{0}, decals_applied{0}, decals_dropped{0}, reused{0};
     std::mutex progress_mutex;
-    FrameProfile profile;  // under progress_mutex
 
     // One scratch per thread, kept across its tiles: no allocation per tile,
     // and the candidate caches stay warm (they are exact whatever they hold).
+    // Counters likewise, one per thread, summed once at the end.
     tbb::enumerable_thread_specific<PathScratch> scratches;
+    tbb::enumerable_thread_specific<PathCounters> thread_counters;
     const auto render_tile = [&](int tile) {
         PathScratch& scratch = scratches.local();
-        const std::uint64_t hits_before = scratch.candidates[0].hits + scratch.candidates[1].hits;
-        PathCounters pc;
+        PathCounters& pc = thread_counters.local();
+        const CandidateCache* caches = scratch.lights.candidates;
+        const std::uint64_t hits_before = caches[0].hits + caches[1].hits;
         const int tx = tile % tiles_x, ty = tile / tiles_x;
         for (int y = b.y0 + ty * kTile; y < std::min(b.y1, b.y0 + (ty + 1) * kTile); ++y)
             for (int x = b.x0 + tx * kTile; x < std::min(b.x1, b.x0 + (tx + 1) * kTile); ++x) {
@@ -121,19 +121,11 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                     img.decals_dropped[i] = float(acc.decals_dropped) * inv;
                 }
             }
-        shading += pc.shading_points;
-        cand += pc.candidates;
-        inr += pc.in_range;
-        shadow += pc.shadow_rays;
-        decal_cand += pc.decal_candidates;
-        decals_applied += pc.decals_applied;
-        decals_dropped += pc.decals_dropped;
-        reused += scratch.candidates[0].hits + scratch.candidates[1].hits - hits_before;
+        pc.lookups_reused += caches[0].hits + caches[1].hits - hits_before;
         const int d = ++done;
-        if (settings.progress || settings.integrator.profile) {
+        if (settings.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
-            profile += pc.profile;
-            if (settings.progress) settings.progress(double(d) / double(tiles));
+            settings.progress(double(d) / double(tiles));
         }
     };
 
@@ -144,15 +136,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         });
     });
     counters.paths = PathCounters{};
-    counters.paths.shading_points = shading.load();
-    counters.paths.candidates = cand.load();
-    counters.paths.in_range = inr.load();
-    counters.paths.shadow_rays = shadow.load();
-    counters.paths.decal_candidates = decal_cand.load();
-    counters.paths.decals_applied = decals_applied.load();
-    counters.paths.decals_dropped = decals_dropped.load();
-    counters.paths.profile = profile;
-    counters.paths.lookups_reused = reused.load();
+    for (const PathCounters& pc : thread_counters) counters.paths += pc;
     counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
     return img;
 }

@@ -39,14 +39,14 @@ struct RenderCounters {
 };
 
 /// Renders one view; throws nothing but std::bad_alloc.
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
                          const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters);
 
 /// Renders a quilt: views holds view_cols x view_rows cameras (row-major,
 /// e.g. from quilt_cameras), each made for one view's frame; width and
 /// height are multiples of view_cols and view_rows. The random streams are
 /// keyed by the pixel's place in the whole quilt.
-RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const SceneLookups& lookups,
+RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
                          std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters);
 
 }  // namespace hbig

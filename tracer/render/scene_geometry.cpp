@@ -1,6 +1,6 @@
 #include "render/scene_geometry.h"
 
-#include "render/rng.h"
+#include "shading/rng.h"
 #include "scene/tangents.h"
 
 #include <algorithm>

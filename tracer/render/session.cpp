@@ -16,7 +16,6 @@ namespace hbig {
 namespace {
 
 constexpr int kMaxFrame = 65536;  ///< pixels across a whole quilt, each way
-constexpr int kMaxLightSamples = 65536;  ///< --light-samples
 /// Cameras within kMaxCoordinate (the loader's bound) plus a quilt of at most
 /// this extent start every ray inside the +-1.8e18 Embree traces.
 constexpr float kMaxQuiltExtent = 5e17f, kMaxRayOrigin = 1.5e18f;
@@ -125,16 +124,7 @@ void validate(const RenderJob& job)
                     std::to_string(f.full_height()) + " frame");
     if (!(job.lookups.light_cutoff >= 0.0f) || !std::isfinite(job.lookups.light_cutoff))
         throw Error("light cutoff: expected a finite number, 0 (no cutoff) or more");
-    const IntegratorSettings& in = job.integrator;
-    if (in.light_samples < 1 || in.light_samples > kMaxLightSamples)
-        throw Error("--light-samples: expected 1.." + std::to_string(kMaxLightSamples));
-    if (in.light_samples != 1 && in.light_sampling == LightSampling::All)
-        throw Error("--light-samples " + std::to_string(in.light_samples) +
-                    ": --light-sampling all samples every light in range once (use one or bvh)");
-    if (in.shade_candidates && in.light_sampling == LightSampling::Bvh)
-        throw Error("--shade-candidates: --light-sampling bvh draws lights from its tree and has no lookup candidates to shade");
-    if (in.shade_candidates && in.light_sampling == LightSampling::Hybrid)
-        throw Error("--shade-candidates: --light-sampling hybrid needs the lights in range exactly (its draws beyond them skip them)");
+    check_light_sampling(job.light_sampling);
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
     const EnvironmentChoice& env = job.environment;
     if (!env.file.empty() && env.color) throw Error("--env and --env-color: give one environment, not both");
@@ -166,14 +156,13 @@ std::shared_ptr<const Environment> make_environment(const EnvironmentChoice& cho
     return nullptr;
 }
 
-EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads, LightSampling sampling)
+EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads, const LightSamplingChoice& sampling)
 {
     LookupOptions options = choice.options;
     options.hbig.threads = threads;
     EntrySets sets;
     Stopwatch clock;
-    if (sampling == LightSampling::Bvh || sampling == LightSampling::Hybrid) sets.light_bvh = std::make_unique<LightBvh>(scene, threads);
-    if (sampling != LightSampling::Bvh) sets.lights = std::make_unique<LightSet>(scene, choice.light_cutoff, choice.lights, options);
+    sets.lights = make_light_sampler(scene, {sampling, choice.lights, options, choice.light_cutoff, threads});
     sets.lights_ms = clock.ms();
     clock.restart();
     if (!choice.decals.empty()) sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
@@ -203,7 +192,7 @@ RenderResult render(const RenderJob& job)
     validate(job);
     RenderJob loaded = job;
     if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads);
-    const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads, job.integrator.light_sampling);
+    const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads, job.light_sampling);
     RenderResult r = render_validated(loaded, sets);
     if (!job.scene) {
         r.times.load += loaded.scene->load_ms();
@@ -252,8 +241,14 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
                              ": nothing emits light (no light with intensity, no emissive material, no environment): the image is black");
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
-    if (sets.lights) r.lights = report(sets.lights->entries(), job.lookups.lights, sets.lights->entries().prepare_ms());
-    if (sets.light_bvh && !sets.lights) r.lights = report(*sets.light_bvh);  // hybrid reports its lookup (times.lights holds both builds)
+    if (sets.lights) {
+        r.light_sampling = sets.lights->name();
+        // A sampler with a lookup reports it (times.lights holds every build), one with only a light BVH the BVH.
+        if (const LightSet* set = sets.lights->light_set())
+            r.lights = report(set->entries(), job.lookups.lights, set->entries().prepare_ms());
+        else if (const LightBvh* bvh = sets.lights->light_bvh())
+            r.lights = report(*bvh);
+    }
     if (sets.decals) r.decals = report(sets.decals->entries(), job.lookups.decals, sets.decals->prepare_ms());
 
     RenderSettings settings;
@@ -275,9 +270,9 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.world_to_ndc = unshifted.world_to_ndc();
     Stopwatch clock;
     const double cpu0 = process_cpu_ms();
-    SceneLookups lookups = sets.lookups();
-    lookups.environment = env.get();
-    r.image = render_image(scene, job.scene->geometry(), lookups, views, settings, r.counters);
+    ShadingSources sources = sets.sources();
+    sources.environment = env.get();
+    r.image = render_image(scene, job.scene->geometry(), sources, views, settings, r.counters);
     r.times.render = clock.ms();
     r.times.render_cpu = process_cpu_ms() - cpu0;
     r.times.total = total.ms();

@@ -14,11 +14,11 @@
 #include "render/camera.h"
 #include "render/environment.h"
 #include "render/image.h"
+#include "lights/light.h"
+#include "lights/sampler_registry.h"
 #include "render/integrator.h"
-#include "render/light_set.h"
 #include "render/renderer.h"
 #include "render/scene_geometry.h"
-#include "scene/light.h"
 #include "scene/scene.h"
 
 #include <hbig/stopwatch.h>
@@ -67,10 +67,10 @@ struct LookupChoice {
     /// Builder, HBIG resolution, sort and hierarchy, Vulkan device, notices;
     /// the bounds and threads are set by the session.
     LookupOptions options;
-    /// Radius of a light without `range`: sqrt(max(color * intensity) /
-    /// cutoff); 0: no cutoff, such a light reaches every point unwindowed
-    /// (the converged reference; every light is then a candidate everywhere).
-    /// Light BVH sampling never cuts such lights off.
+    /// Radius of a light without `range` for the samplers that look lights
+    /// up: sqrt(max(color * intensity) / cutoff); 0: no cutoff, such a light
+    /// reaches every point unwindowed (the converged reference; every light
+    /// is then a candidate everywhere). The light BVH never cuts such lights off.
     float light_cutoff = kDefaultLightCutoff;
 };
 
@@ -104,6 +104,7 @@ struct RenderJob {
     std::string camera;  ///< a camera's name or index; empty: the first, or one framing the scene
     Frame frame;
     LookupChoice lookups;
+    LightSamplingChoice light_sampling;  ///< the light sampler (lights/sampler_registry.h) and its options
     EnvironmentChoice environment;
     IntegratorSettings integrator;
     unsigned threads = 0;  ///< for the BVH, the lookup builds and the render; 0: all cores
@@ -134,7 +135,9 @@ struct RenderResult {
     RenderImage image;  ///< beauty and AOVs of the window
     RenderCounters counters;
     PhaseTimes times;
+    /// lights: the light sampler's lookup, or its light BVH ("light-bvh").
     EntryReport lights, decals;
+    std::string light_sampling;  ///< the light sampler's name
     std::string scene;   ///< the scene's source
     std::string camera;  ///< the chosen camera's name
     /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).
@@ -148,18 +151,18 @@ struct RenderResult {
     double per_shading_point(std::uint64_t n) const;
 };
 
-/// The entry sets of a render, built from a scene by a job's choice; the
-/// decal set is null for a scene without decals (no structure, no query).
-/// LightSampling::Bvh builds the light BVH instead of the light set.
+/// The entry sets of a render, built from a scene by a job's choice: the
+/// light sampler (with the light set and or light BVH it needs), and the
+/// decal set, null for a scene without decals (no structure, no query).
 struct EntrySets {
-    std::unique_ptr<LightSet> lights;
+    std::unique_ptr<LightSampler> lights;
     std::unique_ptr<DecalSet> decals;
-    std::unique_ptr<LightBvh> light_bvh;
-    double lights_ms = 0, decals_ms = 0;  ///< lights: the light set's or the light BVH's
-    SceneLookups lookups() const { return {lights.get(), decals.get(), light_bvh.get()}; }
+    double lights_ms = 0, decals_ms = 0;  ///< lights: the sampler's builds, all of them
+    ShadingSources sources() const { return {lights.get(), decals.get(), nullptr}; }
 };
 
-/// The light-strategy name of a render: the lookup's spec, or "light-bvh".
+/// The light-strategy name of a render whose sampler has no lookup, only a
+/// light BVH (EntryReport::strategy).
 inline constexpr const char* kLightBvhName = "light-bvh";
 
 /// Throws Error for a job that cannot render: a strategy that is unknown
@@ -173,10 +176,10 @@ void validate(const RenderJob& job);
 /// framing the scene). Throws Error naming the scene's cameras.
 Camera choose_camera(const Scene& scene, const std::string& wanted);
 
-/// Builds the job's entry sets over scene with threads: the light set, or
-/// the light BVH when sampling is LightSampling::Bvh, and the decal set.
+/// Builds the job's entry sets over scene with threads: the light sampler
+/// (what it needs of a light set and a light BVH) and the decal set.
 EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads,
-                           LightSampling sampling = LightSampling::All);
+                           const LightSamplingChoice& sampling = {});
 
 /// The job's environment: choice.loaded, or loaded from its file (throws
 /// Error naming it), or the constant colour; nullptr for none.

@@ -8,7 +8,7 @@
 #include "bench/frames.h"
 
 #include "lookup/registry.h"
-#include "scene/light.h"
+#include "lights/light.h"
 
 #include <iomanip>
 #include <iostream>
@@ -75,14 +75,14 @@ int run_error(ErrorOptions o)
         f.spp = o.quick ? 8 : 64;
         const RenderRun reference = render_with(lit, st, f);
         const std::vector<int> spps = o.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 4, 8, 16};
-        for (LightSampling sampling : {LightSampling::All, LightSampling::One})
+        for (const std::string sampling : {"all", "one"})
             for (int spp : spps) {
                 f.spp = spp;
                 f.seed = 1;  // independent of the reference's samples
-                f.integrator.light_sampling = sampling;
+                f.light_sampling.sampler = sampling;
                 const RenderRun r = render_with(lit, st, f);
                 const ImageError e = image_error(r.image, reference.image);
-                const std::string name = sampling == LightSampling::All ? "all" : "one";
+                const std::string& name = sampling;
                 row("sampling", subject, name, spp, f, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
                 sampling_curves["--light-sampling " + name].push_back({r.render_ms, e.rmse});
             }

@@ -47,7 +47,7 @@ std::string frame_name(const Frame& f)
     std::ostringstream s;
     if (f.cols * f.rows > 1) s << f.cols << "x" << f.rows << " views of ";
     s << f.width << "x" << f.height << ", " << f.spp << " spp, max depth " << f.integrator.max_depth
-      << (f.integrator.shadows ? "" : ", no shadows") << (f.integrator.shade_candidates ? ", every candidate shaded" : "");
+      << (f.integrator.shadows ? "" : ", no shadows") << (f.light_sampling.shade_candidates ? ", every candidate shaded" : "");
     return s.str();
 }
 
@@ -55,9 +55,9 @@ nlohmann::json frame_json(const Frame& f)
 {
     return {{"view_width", f.width},   {"view_height", f.height}, {"views", {f.cols, f.rows}},
             {"view_offset", f.offset}, {"spp", f.spp},            {"max_depth", f.integrator.max_depth},
-            {"shadows", f.integrator.shadows}, {"shade_candidates", f.integrator.shade_candidates},
-            {"light_sampling", light_sampling_name(f.integrator.light_sampling)},
-            {"light_samples", f.integrator.light_samples}};
+            {"shadows", f.integrator.shadows}, {"shade_candidates", f.light_sampling.shade_candidates},
+            {"light_sampling", f.light_sampling.sampler},
+            {"light_samples", f.light_sampling.samples}};
 }
 
 }  // namespace hbig::bench

@@ -10,7 +10,7 @@
 #include "bench/study.h"
 
 #include "lookup/registry.h"
-#include "render/light_set.h"
+#include "lights/light_set.h"
 #include <hbig/stopwatch.h>
 
 #include <algorithm>

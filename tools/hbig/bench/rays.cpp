@@ -16,7 +16,7 @@
 
 #include "render/camera.h"
 #include "render/integrator.h"
-#include "render/light_set.h"
+#include "lights/light_set.h"
 #include "render/scene_geometry.h"
 
 #include <embree3/rtcore.h>
@@ -152,18 +152,19 @@ int run_rays(RaysOptions o)
 
     // --- shadow rays: the first hits' lights in range above the surface ---
     const Strategies st = strategies(o);
-    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(st), o.threads(), LightSampling::All);
+    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(st), o.threads());
+    const LightSet* set = sets.lights->light_set();  // the default sampler's
     std::vector<SceneGeometry::ShadowRay> shadow;
     std::vector<std::size_t> point_begin{0};
     {
         std::vector<std::uint32_t> scratch, in_range;
         for (std::size_t i = 0; i < rays.size(); ++i) {
-            if (!hit[i] || !sets.lights) continue;
+            if (!hit[i] || !set) continue;
             SurfaceHit h = hits[i];
             if (glm::dot(h.ng, rays[i].direction) > 0.0f) h.ng = -h.ng;
-            sets.lights->in_range(h.p, scratch, in_range);
+            set->in_range(h.p, scratch, in_range);
             for (std::uint32_t l : in_range) {
-                const glm::vec3 target = sets.lights->shading(l).position;
+                const glm::vec3 target = set->shading(l).position;
                 if (!(glm::dot(h.ng, target - h.p) > 0.0f)) continue;
                 const glm::vec3 org = offset_ray_origin(h, target - h.p);
                 shadow.push_back({org, target - org, kShadowEnd, RayKey(shadow.size())});
@@ -198,7 +199,7 @@ int run_rays(RaysOptions o)
     Table table({"machine", "threads", "strategy", "builder", "resolution", "lights", "rays", "variant", "ms", "mrays_per_s", "over_bare",
                  "same_as_bare"});
     const auto mrays = [](std::size_t n, double ms) { return ms > 0 ? double(n) / ms / 1e3 : 0.0; };
-    const std::string builder = sets.lights && sets.lights->entries().lookup() ? sets.lights->entries().lookup()->stats().backend : "cpu";
+    const std::string builder = set && set->entries().lookup() ? set->entries().lookup()->stats().backend : "cpu";
     std::cout << "\n" << std::left << std::setw(44) << "variant" << std::right << std::setw(10) << "rays" << std::setw(10) << "ms"
               << std::setw(10) << "Mrays/s" << std::setw(11) << "/ bare" << std::setw(12) << "same hits\n";
     const auto row = [&](const std::string& variant, std::size_t n, double ms, double base_ms, std::size_t same) {

@@ -1,13 +1,13 @@
 #include "bench/render.h"
 
-#include "render/bsdf.h"
+#include "shading/bsdf.h"
 #include "render/renderer.h"
-#include "render/rng.h"
+#include "shading/rng.h"
 
 #include <hbig/stopwatch.h>
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
-#include "scene/light.h"
+#include "lights/light.h"
 #include "scenegen/scenes.h"
 
 #include <algorithm>
@@ -86,7 +86,7 @@ Frame multiview_frame(int view_width, int view_height, int cols, int rows, unsig
     f.threads = threads;
     f.integrator.max_depth = 0;
     f.integrator.shadows = false;
-    f.integrator.shade_candidates = true;
+    f.light_sampling.shade_candidates = true;
     return f;
 }
 
@@ -107,13 +107,14 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     job.frame.spp = frame.spp;
     job.frame.seed = frame.seed;
     job.integrator = frame.integrator;
+    job.light_sampling = frame.light_sampling;
     job.threads = frame.threads;
     job.lookups = lookup_choice(st);
     // Builds: the median of build_repeats, then the one the render uses.
     std::vector<double> light_ms, decal_ms;
     EntrySets sets;
     for (int r = 0; r < std::max(1, st.build_repeats); ++r) {
-        sets = build_entry_sets(s.scene, job.lookups, frame.threads, frame.integrator.light_sampling);
+        sets = build_entry_sets(s.scene, job.lookups, frame.threads, frame.light_sampling);
         light_ms.push_back(sets.lights_ms);
         if (sets.decals) decal_ms.push_back(sets.decals_ms);
     }
@@ -122,11 +123,12 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     RenderRun run;
     run.lights_build_ms = light_ms[light_ms.size() / 2];
     run.decals_build_ms = decal_ms.empty() ? 0.0 : decal_ms[decal_ms.size() / 2];
-    const Lookup* lights = sets.lights ? sets.lights->entries().lookup() : nullptr;
+    const LightSet* set = sets.lights->light_set();
+    const Lookup* lights = set ? set->entries().lookup() : nullptr;
     if (lights) run.lights_stats = lights->stats();
-    if (sets.light_bvh) run.lights_stats = sets.light_bvh->stats();
+    if (!set && sets.lights->light_bvh()) run.lights_stats = sets.lights->light_bvh()->stats();
     if (sets.decals && sets.decals->entries().lookup()) run.decals_stats = sets.decals->entries().lookup()->stats();
-    run.light_entries = sets.lights ? sets.lights->entries().size() : sets.light_bvh->lights();
+    run.light_entries = set ? set->entries().size() : sets.lights->light_bvh() ? sets.lights->light_bvh()->lights() : 0;
     run.decal_entries = sets.decals ? sets.decals->entries().size() : 0;
 
     if (st.query_points && lights) {

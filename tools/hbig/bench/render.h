@@ -42,6 +42,7 @@ struct Frame {
     int spp = 1;
     std::uint64_t seed = 0;
     IntegratorSettings integrator;
+    LightSamplingChoice light_sampling;
     unsigned threads = 2;
 };
 

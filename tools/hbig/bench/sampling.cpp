@@ -29,8 +29,8 @@
 // "headline") and one PREFIX_<lights>[_ranged].png per scene.
 #include "bench/frames.h"
 
-#include "render/light_bvh.h"
-#include "scene/light.h"
+#include "lights/light_bvh.h"
+#include "lights/light.h"
 
 #include <hbig/stopwatch.h>
 
@@ -273,7 +273,7 @@ int run_sampling(SamplingOptions o)
                 const double sample16_ns = samples16 > 0 ? clock16.ms() * 1e6 / samples16 : 0.0;
                 // HBIG: the in-range query at the same points.
                 const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads());  // lights only
-                const LightSet& hbig = *sets.lights;
+                const LightSet& hbig = *sets.lights->light_set();  // the default sampler's
                 std::vector<std::uint32_t> scratch, in_range;
                 std::size_t found = 0;
                 const Stopwatch query_clock;
@@ -312,8 +312,8 @@ int run_sampling(SamplingOptions o)
             Frame ref = frame;
             ref.spp = std::max(1, o.reference_spp / 2);
             if (!ranged) {
-                ref.integrator.light_sampling = LightSampling::Bvh;
-                ref.integrator.light_samples = kReferenceLightSamples;
+                ref.light_sampling.sampler = "bvh";
+                ref.light_sampling.samples = kReferenceLightSamples;
             }
             // Cached by what the halves are a function of: the scene file,
             // this program (a rebuilt renderer renders a new reference), the
@@ -356,25 +356,25 @@ int run_sampling(SamplingOptions o)
 
             struct Method {
                 std::string name;
-                LightSampling sampling;
+                std::string sampler;  ///< a light sampler's name
                 int light_samples;
                 float cutoff_scale;  ///< of the default
             };
             std::vector<Method> methods;
             if (ranged) {
-                methods.push_back({"hbig all", LightSampling::All, 1, 1.0f});
+                methods.push_back({"hbig all", "all", 1, 1.0f});
             } else {
                 for (float c : {1.0f, 4.0f, 0.25f}) {
                     std::ostringstream name;
                     name << "hbig all, cutoff x" << c;
-                    methods.push_back({name.str(), LightSampling::All, 1, c});
+                    methods.push_back({name.str(), "all", 1, c});
                 }
             }
-            methods.push_back({"hbig one", LightSampling::One, 1, 1.0f});
-            for (int n : bvh_samples) methods.push_back({"bvh " + std::to_string(n), LightSampling::Bvh, n, 1.0f});
+            methods.push_back({"hbig one", "one", 1, 1.0f});
+            for (int n : bvh_samples) methods.push_back({"bvh " + std::to_string(n), "bvh", n, 1.0f});
             // Without range: HBIG's lights in range exactly, the BVH for the rest (unbiased).
             if (!ranged)
-                for (int n : hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), LightSampling::Hybrid, n, 1.0f});
+                for (int n : hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), "hybrid", n, 1.0f});
 
             Curves curves;
             std::map<std::string, Curve> by_time;
@@ -388,14 +388,14 @@ int run_sampling(SamplingOptions o)
                     Frame f = frame;
                     f.spp = spp;
                     f.seed = 1;
-                    f.integrator.light_sampling = m.sampling;
-                    f.integrator.light_samples = m.light_samples;
+                    f.light_sampling.sampler = m.sampler;
+                    f.light_sampling.samples = m.light_samples;
                     Strategies s = st;
                     s.cutoff = kDefaultLightCutoff * m.cutoff_scale;
                     const RenderRun r = render_with(scene, s, f);
                     const double e = relative_rmse(r.image, reference);
                     const double shadow = double(r.counters.paths.shadow_rays) / double(std::max<std::uint64_t>(r.counters.paths.shading_points, 1));
-                    const bool bvh = m.sampling == LightSampling::Bvh;
+                    const bool bvh = !find_light_sampler(m.sampler)->needs_lookup;
                     table.add({machine, o.threads(), count, ranged, bvh ? kLightBvhName : "hbig", bvh ? "cpu" : r.lights_stats.backend,
                                bvh ? 0u : s.hbig.resolution, m.name, s.cutoff, m.light_samples, spp, r.lights_build_ms, r.render_ms, shadow, e});
                     std::cout << "  " << std::left << std::setw(24) << m.name << std::right << std::setw(5) << spp << std::setw(11)

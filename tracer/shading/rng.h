@@ -1,4 +1,4 @@
-// render/rng.h - a counter-based random number generator: every number is a
+// shading/rng.h - a counter-based random number generator: every number is a
 // pure function of (seed, pixel, sample, bounce, dimension), so an image does
 // not depend on thread count, tile order or lookup strategy (DESIGN.md §7).
 #pragma once

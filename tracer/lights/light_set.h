@@ -1,4 +1,4 @@
-// render/light_set.h - the scene's lights as lookup entries (DESIGN.md §6/§7).
+// lights/light_set.h - the scene's lights as lookup entries (DESIGN.md §6/§7).
 //
 // Each light's box (light_box of its radius) is an entry of an EntrySet, in
 // light order: lights without a positive radius or whose box misses the

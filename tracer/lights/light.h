@@ -1,4 +1,4 @@
-// scene/light.h - the cutoff radius and the box (the lookup entry) of a
+// lights/light.h - the cutoff radius and the box (the lookup entry) of a
 // punctual light (DESIGN.md §6), and the glTF attenuation.
 #pragma once
 

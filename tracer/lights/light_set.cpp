@@ -1,6 +1,6 @@
-#include "render/light_set.h"
+#include "lights/light_set.h"
 
-#include "scene/light.h"
+#include "lights/light.h"
 
 #include <algorithm>
 #include <cmath>

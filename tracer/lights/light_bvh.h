@@ -1,4 +1,4 @@
-// render/light_bvh.h - the offline field's many-light sampler (DESIGN.md §7
+// lights/light_bvh.h - the offline field's many-light sampler (DESIGN.md §7
 // `--light-sampling bvh`): a BVH over every point and spot light whose
 // nodes bound position, power and emission directions, descended
 // stochastically by an importance estimate (Conty Estevez and Kulla 2018,
@@ -57,7 +57,7 @@
 // nothing, so unlike pbrt's area lights no two-sided flag is kept.
 #pragma once
 
-#include "render/light_set.h"
+#include "lights/light_set.h"
 #include "scene/scene.h"
 
 #include <glm/glm.hpp>

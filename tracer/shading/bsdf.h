@@ -1,4 +1,4 @@
-// render/bsdf.h - the glTF metallic-roughness BSDF: Lambert diffuse plus a
+// shading/bsdf.h - the glTF metallic-roughness BSDF: Lambert diffuse plus a
 // GGX microfacet lobe (height-correlated Smith masking) with Schlick's
 // Fresnel, mixed by metallic as the glTF specification's appendix B does.
 // KHR_materials_specular's factor scales the dielectric reflection, so

@@ -1,4 +1,4 @@
-#include "scene/light.h"
+#include "lights/light.h"
 
 #include <algorithm>
 #include <cmath>

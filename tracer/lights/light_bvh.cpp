@@ -1,6 +1,6 @@
-#include "render/light_bvh.h"
+#include "lights/light_bvh.h"
 
-#include "scene/light.h"
+#include "lights/light.h"
 
 #include <hbig/stopwatch.h>
 

@@ -1,0 +1,143 @@
+// lights/light_sampler.h - which lights a shading point's next-event
+// estimation evaluates, and with what weight (DESIGN.md §7): one interface,
+// one implementation per sampler (lights/sampler_NAME.cpp), chosen by name
+// through lights/sampler_registry.h.
+//
+// A sampler, given a shading point and its sample stream, appends draws: a
+// light, what shading reads of it, and the probability the draw had. The
+// integrator evaluates every draw (lights/light_eval.h, four at a time),
+// traces one batch of shadow rays for those that contribute, and sums
+//
+//     sum over groups g of ( sum over g's unoccluded draws of f / pmf ) / samples(g)
+//
+// where f is the light's unshadowed contribution. The sum form serves `all`
+// (one group: every light in range, pmf 1, samples 1) as well as the
+// stochastic samplers (one group of N draws, samples N) and sums of both
+// (`hybrid`: the lights in range exactly, then the BVH's draws beyond them).
+// Consecutive draws of one light share one evaluation and one shadow ray.
+// The integrator never asks which sampler it holds (pbrt-v4's LightSampler
+// and SampleLd are the model).
+#pragma once
+
+#include "lights/light_bvh.h"
+#include "lights/light_set.h"
+#include "shading/bsdf.h"
+#include "shading/rng.h"
+#include "shading/surface_hit.h"
+
+#include <glm/glm.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace hbig {
+
+struct LightSamplerRow;
+
+/// Where next-event estimation stands.
+struct ShadingPoint {
+    const SurfaceHit& hit;  ///< normals already facing wo
+    glm::vec3 wo;
+    const MetallicRoughnessBsdf& bsdf;
+    /// The first hit of a camera path: neighbouring pixels' first hits share
+    /// lookup cells, so they keep a candidate cache of their own.
+    bool camera_hit = false;
+    /// Where a sampler adds the ticks of its lookup (candidates and the
+    /// in-range test; util/profile.h); null: not profiled.
+    std::uint64_t* lookup_ticks = nullptr;
+};
+
+/// One light a sampler chose.
+struct LightDraw {
+    std::uint32_t light = 0;              ///< index into Scene::lights (the shadow ray's alpha key)
+    const ShadingLight* record = nullptr;  ///< what shading reads of it
+    float pmf = 1;                        ///< the draw's probability; 1 for a light taken for sure
+};
+
+/// A sampler's draws at one point, in groups (the sum above).
+class LightDraws {
+public:
+    struct Group {
+        std::size_t end = 0;  ///< one past the group's last draw
+        int samples = 1;      ///< what the group's sum is divided by
+    };
+
+    void clear()
+    {
+        draws_.clear();
+        groups_.clear();
+    }
+    void add(std::uint32_t light, const ShadingLight* record, float pmf) { draws_.push_back({light, record, pmf}); }
+    /// Closes the group of the draws added since the last one.
+    void end_group(int samples) { groups_.push_back({draws_.size(), samples}); }
+
+    const std::vector<LightDraw>& draws() const { return draws_; }
+    const std::vector<Group>& groups() const { return groups_; }
+
+private:
+    std::vector<LightDraw> draws_;
+    std::vector<Group> groups_;
+};
+
+/// What a sampler's lookup found at a point (the LightCandidates and
+/// LightsInRange layers, the --stats counts); zero for a sampler without one.
+struct LightLookupCount {
+    std::size_t candidates = 0;
+    std::uint32_t in_range = 0;
+};
+
+/// A render thread's scratch space for its sampler, reused across points.
+struct LightScratch {
+    /// The lookup's candidates, kept for the next point of their cell: one
+    /// for camera hits, one for the bounces (which would otherwise evict
+    /// them every path).
+    CandidateCache candidates[2];
+    std::vector<std::uint32_t> in_range;  ///< the lights in range (ascending), or every candidate
+    std::vector<const ShadingLight*> records;
+    std::vector<glm::vec3> contributions;  ///< of in_range, for samplers that choose by them
+    std::vector<float> strata;             ///< the light BVH's stratified numbers
+    std::vector<LightChoice> choices;      ///< and what they chose
+};
+
+class LightSampler {
+public:
+    explicit LightSampler(const LightSamplerRow& row) : row_(&row) {}
+    virtual ~LightSampler() = default;
+    LightSampler(const LightSampler&) = delete;
+    LightSampler& operator=(const LightSampler&) = delete;
+
+    /// Appends the draws for the point at to out (which the caller cleared),
+    /// drawing from rng as it needs; returns what its lookup found.
+    virtual LightLookupCount sample(const ShadingPoint& at, Rng& rng, LightScratch& scratch, LightDraws& out) const = 0;
+
+    /// The registry row it was made from: name, summary, properties.
+    const LightSamplerRow& row() const { return *row_; }
+    std::string_view name() const;
+
+    /// The light set it looks lights up in (its lookup strategy, entries and
+    /// build), or null for a sampler without a lookup.
+    virtual const LightSet* light_set() const { return nullptr; }
+    /// The light BVH it draws from, or null.
+    virtual const LightBvh* light_bvh() const { return nullptr; }
+
+private:
+    const LightSamplerRow* row_;
+};
+
+/// The lookup of the samplers that have one: fills scratch.in_range with the
+/// lights in range of the point (ascending; through the camera or bounce
+/// candidate cache), or with every candidate the lookup returns when
+/// every_candidate (--shade-candidates); the lookup's time goes to
+/// at.lookup_ticks.
+LightLookupCount look_up_lights(const LightSet& set, const ShadingPoint& at, LightScratch& scratch, bool every_candidate);
+
+/// The draws of the samplers that use the light BVH: samples draws from bvh
+/// stratified over one number of rng, in one group of samples; draws of a
+/// light in skip (ascending) are dropped.
+void draw_from_bvh(const LightBvh& bvh, int samples, const ShadingPoint& at, Rng& rng, LightScratch& scratch,
+                   std::span<const std::uint32_t> skip, LightDraws& out);
+
+}  // namespace hbig

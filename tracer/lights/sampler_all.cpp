@@ -1,0 +1,39 @@
+// lights/sampler_all.cpp - `--light-sampling all`, the paper's method: every
+// light in range of the point, each taken for sure (one group, pmf 1). Lights
+// without range reach as far as --light-cutoff's radius (biased unless the
+// cutoff is 0).
+#include "lights/sampler_registry.h"
+
+namespace hbig {
+namespace {
+
+class AllLights final : public LightSampler {
+public:
+    AllLights(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
+        : LightSampler(row), set_(scene, in.cutoff, in.lookup, in.options), every_candidate_(in.choice.shade_candidates)
+    {
+    }
+
+    LightLookupCount sample(const ShadingPoint& at, Rng&, LightScratch& s, LightDraws& out) const override
+    {
+        const LightLookupCount found = look_up_lights(set_, at, s, every_candidate_);
+        for (const std::uint32_t i : s.in_range) out.add(i, &set_.shading(i), 1.0f);
+        out.end_group(1);
+        return found;
+    }
+
+    const LightSet* light_set() const override { return &set_; }
+
+private:
+    LightSet set_;
+    bool every_candidate_;
+};
+
+}  // namespace
+
+std::unique_ptr<LightSampler> make_all_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
+{
+    return std::make_unique<AllLights>(row, scene, in);
+}
+
+}  // namespace hbig
