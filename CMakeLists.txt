@@ -58,9 +58,6 @@ find_package(Vulkan REQUIRED)
 add_subdirectory(hbig_cpu)
 add_subdirectory(hbig_gpu)
 add_subdirectory(tracer)
-# The test data library: the benchmarks of tools/ use it, so it is built
-# even without the tests.
-add_subdirectory(tests/support)
 add_subdirectory(tools)
 if(HBIG_FUZZ)
   add_subdirectory(fuzz)
@@ -68,6 +65,7 @@ endif()
 
 if(HBIG_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(tests/support)
   add_subdirectory(tests)
 endif()
 

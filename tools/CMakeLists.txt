@@ -13,6 +13,6 @@ add_executable(hbig
   ${bench_sources})
 target_include_directories(hbig PRIVATE hbig)
 target_compile_definitions(hbig PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
-target_link_libraries(hbig PRIVATE hbig_tracer hbig_test_support CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
+target_link_libraries(hbig PRIVATE hbig_tracer hbig_room CLI11::CLI11 nlohmann_json::nlohmann_json hbig_options)
 set_target_properties(hbig PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}/hbig")
 install(TARGETS hbig RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

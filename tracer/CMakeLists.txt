@@ -29,6 +29,12 @@ target_link_libraries(hbig_oiio PRIVATE PkgConfig::OIIO glm::glm hbig_options)
 set_target_properties(hbig_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME hbig_oiio CXX_VISIBILITY_PRESET hidden)
 install(TARGETS hbig_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/hbig)
 
+# The light-like room of the benchmarks and the test suites (scenegen/room.h):
+# a library of its own that needs only the HBIG's types.
+add_library(hbig_room STATIC scenegen/room.cpp)
+target_include_directories(hbig_room PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hbig_room PUBLIC hbig::cpu PRIVATE hbig_options)
+
 add_library(hbig_tracer STATIC
   util/atomic_file.cpp
   util/image_io.cpp

@@ -5,7 +5,7 @@
 
 #include <hbig/gpu.h>
 
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include <gtest/gtest.h>
 
@@ -43,8 +43,5 @@ private:
 /// "" when the grids are word for word identical; otherwise the first
 /// difference, with its axis, slab, sector and word.
 std::string first_difference(const Grid& cpu, const Grid& gpu);
-
-/// n light-like cubes in the 30 x 13 x 14 room (tests/support).
-using support::room_boxes;
 
 }  // namespace hbig::test

@@ -2,7 +2,7 @@
 // (written independently in support/candidates_util.h) and contain every box
 // that contains the point.
 #include "support/candidates_util.h"
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include <gtest/gtest.h>
 

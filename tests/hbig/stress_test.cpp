@@ -3,7 +3,7 @@
 // larger than the bounds, extreme finite values (support/stress_util.h); NaN
 // and Inf are refused.
 #include "support/candidates_util.h"
-#include "support/room_util.h"
+#include "scenegen/room.h"
 #include "support/stress_util.h"
 
 #include <gtest/gtest.h>

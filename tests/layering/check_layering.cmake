@@ -34,6 +34,13 @@ foreach(f IN LISTS gpu_sources)
   check_file("${f}" "" "embree|\"(lookup|lights|shading|render|scene|decal|output|util|embree|scenegen)/" "hbig_gpu must not include the tracer")
 endforeach()
 
+# The shipped program and the library link no test code: nothing under tools/
+# or tracer/ includes the test-support headers (tests/support).
+file(GLOB_RECURSE shipped_sources "${SOURCE_DIR}/tools/*.h" "${SOURCE_DIR}/tools/*.cpp" "${SOURCE_DIR}/tracer/*.h" "${SOURCE_DIR}/tracer/*.cpp")
+foreach(f IN LISTS shipped_sources)
+  check_file("${f}" "" "#[ \t]*include[ \t]*\"support/|gtest" "shipped code must not include test code")
+endforeach()
+
 # Inside tracer/: only downward.
 set(below "")
 foreach(layer IN LISTS tracer_layers)

@@ -2,7 +2,7 @@
 // subset, never a false positive), counts the ones it dropped exactly, and
 // equals brute wherever no more than K boxes overlap, faces and corners included.
 #include "support/candidates_util.h"
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include "lookup/registry.h"
 

@@ -1,7 +1,7 @@
 #include "support/stress_util.h"
 
 #include "support/candidates_util.h"
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include <limits>
 #include <stdexcept>

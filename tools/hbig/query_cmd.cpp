@@ -42,15 +42,15 @@ int run_query(const QueryOptions& o)
 
     const std::unique_ptr<Lookup> lookup = make_lookup(o.strategy, boxes, lo);
 
-    // Query every point once, timed as a whole, into one flat array.
+    // Query every point once, timed as a whole, into one flat array: the
+    // points in one batched call (the HBIG fetches the next points' rows
+    // while it reads one's).
     std::vector<std::uint32_t> all;
-    std::vector<std::size_t> offsets(points.size() + 1, 0);
+    std::vector<std::size_t> offsets{0};
     all.reserve(points.size() * 8);
+    offsets.reserve(points.size() + 1);
     Stopwatch clock;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        lookup->candidates(points[i], all);
-        offsets[i + 1] = all.size();
-    }
+    lookup->candidates(points, all, offsets);
     const double query_ms = clock.ms();
     const std::size_t total_candidates = all.size();
 

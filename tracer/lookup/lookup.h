@@ -53,6 +53,19 @@ public:
     /// Never misses an entry whose closed box contains p; exact strategies
     /// append nothing else. Allocates only when out must grow.
     virtual void candidates(Vec3 p, std::vector<std::uint32_t>& out) const = 0;
+    /// The candidates of every point, points in order, appended to out:
+    /// point k's are out[ends[k - 1] .. ends[k]) (from ends' and out's sizes
+    /// on entry), each point's exactly as candidates(points[k], out) gives
+    /// them. The HBIG answers a run of points at once (Grid::for_each_candidate
+    /// over a span: the next points' rows are fetched while one is read);
+    /// the others point by point.
+    virtual void candidates(std::span<const Vec3> points, std::vector<std::uint32_t>& out, std::vector<std::size_t>& ends) const
+    {
+        for (const Vec3& p : points) {
+            candidates(p, out);
+            ends.push_back(out.size());
+        }
+    }
     /// As candidates(), and returns how many containing entries a lossy
     /// strategy (embree-anyhit:K) dropped; 0 for every other strategy.
     virtual std::uint32_t candidates_counting_drops(Vec3 p, std::vector<std::uint32_t>& out) const

@@ -69,6 +69,15 @@ public:
     {
         grid_.for_each_candidate(p, [&](std::uint32_t i) { out.push_back(i); });
     }
+    void candidates(std::span<const Vec3> points, std::vector<std::uint32_t>& out, std::vector<std::size_t>& ends) const override
+    {
+        std::size_t next = 0;  // the next point whose end is still to be written
+        grid_.for_each_candidate(points, [&](std::size_t k, std::uint32_t i) {
+            for (; next < k; ++next) ends.push_back(out.size());
+            out.push_back(i);
+        });
+        for (; next < points.size(); ++next) ends.push_back(out.size());
+    }
     bool exact() const override { return false; }
     std::uint64_t cell_key(Vec3 p) const override
     {

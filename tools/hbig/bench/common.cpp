@@ -13,7 +13,7 @@ namespace hbig::bench {
 
 std::vector<Box> room_lights(std::uint32_t n, double candidates, std::uint64_t seed)
 {
-    return support::room_boxes(n, seed, {.per_point = candidates});
+    return room_boxes(n, seed, {.per_point = candidates});
 }
 
 std::vector<Vec3> coherent_points(std::size_t m)

@@ -6,7 +6,7 @@
 
 #include <hbig/grid.h>
 
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include <nlohmann/json.hpp>
 
@@ -18,9 +18,7 @@
 
 namespace hbig::bench {
 
-/// The benchmark room, 30 x 13 x 14 m, and m points uniform in it (tests/support).
-using support::kRoom;
-using support::room_points;
+// The benchmark room (kRoom) and points uniform in it (room_points): scenegen/room.h.
 
 /// n cubes with centres uniform in the room and sides jittered by +-50%
 /// around the side that gives about `candidates` containing boxes per point.

@@ -1,7 +1,8 @@
-// support/room_util.h - the light-like test data of the test suites and of
-// `hbig bench`: cubes with centres uniform in a 30 x 13 x 14 m room (the
-// atrium's size), and points uniform in it. One generator, so that every
-// suite and every study means the same by "room boxes".
+// scenegen/room.h - light-like boxes for `hbig bench` and the test suites:
+// cubes with centres uniform in a 30 x 13 x 14 m room (the atrium's size),
+// and points uniform in it. One generator, so that every study and every
+// suite means the same by "room boxes". A library of its own (hbig_room,
+// linking only hbig::cpu), so the HBIG's own suites need nothing else.
 #pragma once
 
 #include <hbig/types.h>
@@ -10,13 +11,13 @@
 #include <cstdint>
 #include <vector>
 
-namespace hbig::support {
+namespace hbig {
 
 /// The room, 30 x 13 x 14 m, its lower corner at the origin.
 inline constexpr Box kRoom{{0, 0, 0}, {30, 13, 14}};
 
 /// Where the room stands and how large its cubes are.
-struct RoomOptions {
+struct RoomLayout {
     /// Mean number of cubes containing a point of the room; with n and the
     /// room's volume it sets the cubes' mean side.
     double per_point = 20.0;
@@ -30,12 +31,12 @@ struct RoomOptions {
 };
 
 /// The room these options describe.
-Box room(const RoomOptions& options = {});
+Box room(const RoomLayout& options = {});
 
 /// n cubes with centres uniform in the room; the same for the same seed.
-std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, const RoomOptions& options = {});
+std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, const RoomLayout& options = {});
 
 /// m points uniform in kRoom; the same for the same seed.
 std::vector<Vec3> room_points(std::size_t m, std::uint64_t seed);
 
-}  // namespace hbig::support
+}  // namespace hbig

@@ -1,12 +1,12 @@
-#include "support/room_util.h"
+#include "scenegen/room.h"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-namespace hbig::support {
+namespace hbig {
 
-Box room(const RoomOptions& o)
+Box room(const RoomLayout& o)
 {
     Box r;
     for (int a = 0; a < 3; ++a) {
@@ -16,7 +16,7 @@ Box room(const RoomOptions& o)
     return r;
 }
 
-std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, const RoomOptions& o)
+std::vector<Box> room_boxes(std::uint32_t n, std::uint64_t seed, const RoomLayout& o)
 {
     const Box r = room(o);
     const double volume = double(kRoom.hi.x - kRoom.lo.x) * (kRoom.hi.y - kRoom.lo.y) * (kRoom.hi.z - kRoom.lo.z);
@@ -43,4 +43,4 @@ std::vector<Vec3> room_points(std::size_t m, std::uint64_t seed)
     return p;
 }
 
-}  // namespace hbig::support
+}  // namespace hbig
