@@ -85,12 +85,15 @@ TEST(Session, JobsThatCannotRenderAreRefusedBeforeLoading)
         EXPECT_NE(std::string(e.what()).find("--lights"), std::string::npos) << e.what();
         EXPECT_EQ(e.exit_status(), kExitInput);
     }
-    job.lookups.lights = "grid:0";
-    EXPECT_THROW(validate(job), Error);
+    // A bad spec is refused where it is written: a strategy is parsed once.
+    EXPECT_THROW(job.lookups.lights = "grid:0", Error);
+    EXPECT_THROW(job.lookups.decals = "nope", Error);
     job.lookups.lights = "hbig";
-    job.lookups.decals = "nope";
-    EXPECT_THROW(validate(job), Error);
     job.lookups.decals = "hbig";
+    job.lookups.decals = "grid:16";
+    EXPECT_NO_THROW(validate(job));
+    job.lookups.decals = std::nullopt;  // no decal structure at all
+    EXPECT_NO_THROW(validate(job));
     job.frame.window = {0, 25, 0, 20};  // one pixel wider than the frame
     EXPECT_THROW(validate(job), Error);
     job.frame.window = {};

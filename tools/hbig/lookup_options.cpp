@@ -78,25 +78,23 @@ void add_lookup_options(CLI::App* cmd, LookupOptions& lookup, const LookupOption
             ->capture_default_str();
 }
 
-CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, std::string& spec, std::optional<EntryUse> use,
+CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, Strategy& strategy, std::optional<EntryUse> use,
                                  const std::string& description)
 {
-    const CLI::Validator in_registry(
-        [use, name](std::string& value) -> std::string {
-            try {
-                if (use)
-                    parse_strategy(value, *use, name);
-                else
-                    parse_strategy(value);
-            } catch (const Error& e) {
-                return e.what();
-            }
-            return {};
-        },
-        "");
-    return cmd->add_option(name, spec, description + ": " + (use ? strategy_help(*use) : strategy_help()))
-        ->check(in_registry)
-        ->capture_default_str();
+    // Parsed once, here, into the registry's value (a bad spec: Error, exit 2).
+    const auto parse = [&strategy, use, name](const std::string& spec) {
+        if (use) {
+            strategy = parse_strategy(spec, *use, name);  // its messages name the option
+            return;
+        }
+        try {
+            strategy = parse_strategy(spec);
+        } catch (const Error& e) {
+            throw Error(name + ": " + e.what());
+        }
+    };
+    return cmd->add_option_function<std::string>(name, parse, description + ": " + (use ? strategy_help(*use) : strategy_help()))
+        ->default_str(strategy.spec());
 }
 
 nlohmann::json lookup_options_json(const LookupOptions& lookup, const LookupOptionSet& which)

@@ -13,7 +13,7 @@
 //   hbig::add_strategy_option(cmd, "--lights", lights, hbig::EntryUse::Lights, "Light lookup strategy");
 //   hbig::add_strategy_option(cmd, "--decals", decals, hbig::EntryUse::Decals, "Decal lookup strategy");
 //
-// The options write into the LookupOptions (and strategy strings) given,
+// The options write into the LookupOptions (and strategies) given,
 // which must outlive parsing; the values they hold when declared are the
 // defaults shown in the help.
 #pragma once
@@ -54,10 +54,11 @@ struct LookupOptionSet {
 void add_lookup_options(CLI::App* cmd, LookupOptions& lookup, const LookupOptionSet& which);
 
 /// Declares `name` (e.g. "--strategy", "--lights", "--decals") as a lookup
-/// strategy spec written into spec, checked against the registry while
-/// parsing: any strategy when use is empty, else one that serves use. The
-/// help text is description + ": " + the registry's list.
-CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, std::string& spec, std::optional<EntryUse> use,
+/// strategy, parsed once into strategy while the command line is parsed
+/// (the default shown is strategy's value when declared): any strategy when
+/// use is empty, else one that serves use; a bad spec throws Error (exit 2).
+/// The help text is description + ": " + the registry's list.
+CLI::Option* add_strategy_option(CLI::App* cmd, const std::string& name, Strategy& strategy, std::optional<EntryUse> use,
                                  const std::string& description);
 
 /// "cpu" or "gpu"; "auto", "on" or "off": the option values.

@@ -19,7 +19,8 @@ namespace hbig {
 namespace {
 
 struct QueryOptions {
-    std::string boxes, points, output, strategy = "hbig", bounds;
+    std::string boxes, points, output, bounds;
+    Strategy strategy{"hbig"};
     LookupOptions lookup;  ///< --build (default gpu), --vk-device, --resolution, --sort, --hierarchy, --threads
     bool exact = false, stats = false;
 };

@@ -29,10 +29,11 @@ namespace hbig {
 namespace {
 
 struct RenderOptions {
-    std::string scene, output, res = "640x360", camera, lights = "hbig", decals = "hbig", light_sampling = "all", cropwindow, pixelbounds,
+    std::string scene, output, res = "640x360", camera, light_sampling = "all", cropwindow, pixelbounds,
                                  aov = "all", stats, views = "1x1", shadows = "on", env, env_color;
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
+    Strategy lights{"hbig"}, decals{"hbig"};  ///< --lights, --decals
     int spp = 16, max_depth = 5, light_samples = 1;
     std::uint64_t seed = 0;
     float cutoff = kDefaultLightCutoff, view_offset = 0.1f, env_intensity = 1.0f;
@@ -174,7 +175,7 @@ RenderJob make_job(const RenderOptions& o)
     job.light_sampling.shade_candidates = o.shade_candidates;
     job.integrator.shadows = o.shadows == "on";
     job.integrator.profile = o.profile;
-    job.lookups.lights = o.lights;
+    job.lookups.lights = o.lights;  // parsed while the command line was
     job.lookups.decals = o.decals;
     job.lookups.light_cutoff = o.cutoff;
     job.lookups.options = o.lookup;
@@ -192,7 +193,7 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
     const PixelBounds& w = r.image.bounds;
     std::cerr << std::fixed << std::setprecision(3) << "hbig render: wrote " << o.output << " (" << w.width() << "x" << w.height()
               << (job.frame.view_cols * job.frame.view_rows > 1 ? ", quilt of " + o.views + " views" : std::string()) << ", " << o.spp
-              << " spp, " << r.lights.entries << " of " << r.lights_in_scene << " lights, " << o.lights
+              << " spp, " << r.lights.entries << " of " << r.lights_in_scene << " lights, " << r.lights.strategy
               << (r.directional_lights ? ", " + std::to_string(r.directional_lights) + " directional" : std::string())
               << (r.environment.empty() ? std::string() : ", environment " + r.environment) << ")\n"
               << "hbig render: time load " << r.times.load / 1000 << "s, bvh " << r.times.bvh / 1000 << "s, lights "
@@ -207,7 +208,7 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
                   << "%, decals " << double(p.decals) / t << "%, shading and the rest " << double(p.shading()) / t << "%\n";
     }
     if (r.decals_in_scene)
-        std::cerr << "hbig render: decals " << r.decals.entries << " of " << r.decals_in_scene << " (" << o.decals << "), build "
+        std::cerr << "hbig render: decals " << r.decals.entries << " of " << r.decals_in_scene << " (" << r.decals.strategy << "), build "
                   << std::setprecision(3) << r.times.decals / 1000 << "s (structure " << r.decals.structure_ms / 1000 << "s); "
                   << std::setprecision(2) << r.per_shading_point(c.decals_applied) << " applied per shading point, "
                   << c.decals_dropped << " dropped\n";

@@ -56,7 +56,7 @@ void radix_sort(PodBuffer<BlendRank>& ranks)
 
 }  // namespace
 
-DecalSet::DecalSet(const Scene& scene, std::string_view spec, const LookupOptions& options) : scene_(&scene)
+DecalSet::DecalSet(const Scene& scene, const Strategy& strategy, const LookupOptions& options) : scene_(&scene)
 {
     Stopwatch clock;
     const std::vector<Decal>& decals = scene.decals;
@@ -80,7 +80,7 @@ DecalSet::DecalSet(const Scene& scene, std::string_view spec, const LookupOption
     PodBuffer<std::uint32_t> order(n);
     for (std::size_t k = 0; k < n; ++k) order[k] = rank[k].decal;
     const double ranking_ms = clock.ms();
-    entries_ = EntrySet({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, spec, options);
+    entries_ = EntrySet({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, strategy, options);
     clock.restart();
     tests_.resize(entries_.size());
     arena.execute([&] {
@@ -161,10 +161,10 @@ void DecalSet::blend(const Decal& d, glm::vec3 local, DecalSurface& s) const
     if (d.metallic) s.metallic = glm::mix(s.metallic, *d.metallic, alpha);
 }
 
-std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, std::string_view spec, const LookupOptions& options)
+std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, const Strategy& strategy, const LookupOptions& options)
 {
     if (scene.decals.empty()) return nullptr;
-    return std::make_unique<DecalSet>(scene, spec, options);
+    return std::make_unique<DecalSet>(scene, strategy, options);
 }
 
 }  // namespace hbig

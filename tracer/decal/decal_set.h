@@ -37,9 +37,9 @@ struct DecalQuery {
 
 class DecalSet {
 public:
-    /// Builds the strategy named by spec over scene's decals (nothing is
+    /// Builds the strategy over scene's decals (nothing is
     /// built when none reaches the geometry). Throws Error.
-    DecalSet(const Scene& scene, std::string_view spec, const LookupOptions& options);
+    DecalSet(const Scene& scene, const Strategy& strategy, const LookupOptions& options);
 
     /// Blends every decal that applies at p (unit normal n, facing the
     /// arriving ray) into surface, in ascending (order, node); scratch is
@@ -81,6 +81,6 @@ private:
 };
 
 /// A DecalSet when scene has decals, else nullptr (no structure, no query).
-std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, std::string_view spec, const LookupOptions& options);
+std::unique_ptr<DecalSet> make_decal_set(const Scene& scene, const Strategy& strategy, const LookupOptions& options);
 
 }  // namespace hbig

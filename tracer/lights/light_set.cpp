@@ -7,7 +7,7 @@
 
 namespace hbig {
 
-LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, const LookupOptions& options)
+LightSet::LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options)
 {
     shading_.resize(scene.lights.size());
     std::vector<Box> boxes(scene.lights.size());
@@ -22,7 +22,7 @@ LightSet::LightSet(const Scene& scene, float cutoff, std::string_view spec, cons
         boxes[i] = light_box(l, sl.radius);
         if (sl.radius > 0.0f) order.push_back(i);
     }
-    entries_ = EntrySet(boxes, order, {scene.bounds, !scene.meshes.empty()}, spec, options);
+    entries_ = EntrySet(boxes, order, {scene.bounds, !scene.meshes.empty()}, strategy, options);
 }
 
 std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const

@@ -34,9 +34,9 @@ struct alignas(64) ShadingLight {
 
 class LightSet {
 public:
-    /// Builds the strategy named by spec over the lights of scene (nothing
+    /// Builds the strategy over the lights of scene (nothing
     /// is built when no light reaches the geometry). Throws Error.
-    LightSet(const Scene& scene, float cutoff, std::string_view spec, const LookupOptions& options);
+    LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options);
 
     /// Fills out with the lights in range of p (ascending indices into
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.

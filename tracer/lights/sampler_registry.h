@@ -10,6 +10,7 @@
 
 #include "lights/light_sampler.h"
 #include "lookup/lookup.h"
+#include "lookup/registry.h"
 #include "scene/scene.h"
 
 #include <memory>
@@ -32,7 +33,7 @@ struct LightSamplingChoice {
 /// What a sampler is built from besides the scene.
 struct LightSamplerInputs {
     LightSamplingChoice choice;
-    std::string lookup = "hbig";  ///< the lookup strategy's spec (--lights), for samplers with a lookup
+    Strategy lookup{"hbig"};      ///< the lookup strategy (--lights), for samplers with a lookup
     LookupOptions options;        ///< its build options, threads included
     float cutoff = 0;             ///< --light-cutoff, for samplers with a lookup
     unsigned threads = 0;         ///< for the light BVH's build; 0: all cores

@@ -31,7 +31,7 @@ Box padded_geometry_box(const Box& b)
     return {{b.lo.x - pad, b.lo.y - pad, b.lo.z - pad}, {b.hi.x + pad, b.hi.y + pad, b.hi.z + pad}};
 }
 
-EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, std::string_view spec,
+EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
                    LookupOptions options)
     : items_(boxes.size())
 {
@@ -85,7 +85,7 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
     if (entries == 0) return;
     options.hbig.bounds = bounds_;
     clock.restart();
-    lookup_ = make_lookup(spec, {boxes_.data(), boxes_.size()}, options);
+    lookup_ = make_lookup(strategy, {boxes_.data(), boxes_.size()}, options);
     build_ms_ = clock.ms();
 }
 

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "lookup/lookup.h"
+#include "lookup/registry.h"
 
 #include <array>
 #include <cstdint>
@@ -53,11 +54,11 @@ public:
     /// No entries, no lookup.
     EntrySet() = default;
 
-    /// Culls, cuts and numbers the items and builds the strategy named by
-    /// spec over the entries. boxes[i] is item i's world box; order lists
+    /// Culls, cuts and numbers the items and builds the strategy over the
+    /// entries. boxes[i] is item i's world box; order lists
     /// the items that may become entries, in entry order (items it leaves
-    /// out are culled too). Throws Error (a bad spec, invalid boxes).
-    EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, std::string_view spec,
+    /// out are culled too). Throws Error (invalid boxes).
+    EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
              LookupOptions options);
 
     /// Fills out with p's candidates as ascending entry numbers; returns how

@@ -30,6 +30,8 @@ std::span<const StrategyInfo> strategy_table()
     return table;
 }
 
+Strategy::Strategy(std::string_view spec) : Strategy(parse_strategy(spec)) {}
+
 std::string Strategy::spec() const
 {
     return std::string(info->name) + (info->parameter.empty() ? "" : ":" + std::to_string(parameter));
@@ -59,16 +61,25 @@ Strategy parse_strategy(std::string_view spec)
 
 Strategy parse_strategy(std::string_view spec, EntryUse use, std::string_view what)
 {
-    const Strategy s = parse_strategy(spec);
-    if (!s.info->serves(use))
-        throw Error(std::string(what) + " " + std::string(spec) + ": " + std::string(s.info->name) + " is a " +
-                    (use == EntryUse::Lights ? "decal" : "light") + " strategy (DESIGN.md §5); use one of " + strategy_help(use));
+    Strategy s;
+    try {
+        s = parse_strategy(spec);
+    } catch (const Error& e) {
+        throw Error(std::string(what) + ": " + e.what());
+    }
+    require_use(s, use, what);
     return s;
 }
 
-std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries, const LookupOptions& options)
+void require_use(const Strategy& s, EntryUse use, std::string_view what)
 {
-    const Strategy s = parse_strategy(spec);
+    if (!s.info->serves(use))
+        throw Error(std::string(what) + " " + s.spec() + ": " + std::string(s.info->name) + " is a " +
+                    (use == EntryUse::Lights ? "decal" : "light") + " strategy (DESIGN.md §5); use one of " + strategy_help(use));
+}
+
+std::unique_ptr<Lookup> make_lookup(const Strategy& s, std::span<const Box> entries, const LookupOptions& options)
+{
     return s.info->make(s.parameter, entries, options);
 }
 

@@ -41,12 +41,22 @@ struct StrategyInfo {
 /// The table, in the order help texts, studies and tests list strategies.
 std::span<const StrategyInfo> strategy_table();
 
-/// A parsed spec: a row and its parameter (0 without one).
+/// A parsed spec: a row and its parameter (0 without one). What carries a
+/// strategy from the command line to the build: parsed once, where the spec
+/// is written (a spec converts, parse_strategy below; a bad one throws Error).
 struct Strategy {
     const StrategyInfo* info = nullptr;
     std::uint32_t parameter = 0;
+
+    Strategy() = default;
+    Strategy(const StrategyInfo* row, std::uint32_t p) : info(row), parameter(p) {}
+    Strategy(std::string_view spec);  // NOLINT(google-explicit-constructor): a spec is a strategy
+    Strategy(const char* spec) : Strategy(std::string_view(spec)) {}
+    Strategy(const std::string& spec) : Strategy(std::string_view(spec)) {}
+
     /// The spec again: "hbig", "grid:32".
     std::string spec() const;
+    bool operator==(const Strategy& o) const { return info == o.info && parameter == o.parameter; }
 };
 
 /// Parses "name" or "name:P"; throws Error naming the spec and what is
@@ -57,9 +67,12 @@ Strategy parse_strategy(std::string_view spec);
 /// what names the option in the message (e.g. "--lights").
 Strategy parse_strategy(std::string_view spec, EntryUse use, std::string_view what);
 
-/// Builds the strategy named by spec over the entries. Throws Error for a
-/// bad spec (as parse_strategy) or invalid entries.
-std::unique_ptr<Lookup> make_lookup(std::string_view spec, std::span<const Box> entries, const LookupOptions& options = {});
+/// Throws Error naming the option (what) when s cannot look up use.
+void require_use(const Strategy& s, EntryUse use, std::string_view what);
+
+/// Builds the strategy over the entries. Throws Error for invalid entries
+/// (or, given a spec, a bad one: as parse_strategy).
+std::unique_ptr<Lookup> make_lookup(const Strategy& strategy, std::span<const Box> entries, const LookupOptions& options = {});
 
 /// "hbig, grid:N (N = 1..512), ..." for the strategies that serve use.
 std::string strategy_help(EntryUse use);

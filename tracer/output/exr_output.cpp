@@ -56,7 +56,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                     {"hbig:shadeCandidates", job.light_sampling.shade_candidates ? "on" : "off"},
                     {"hbig:build", ls ? ls->backend : std::string("none")},
                     {"hbig:seed", std::to_string(job.frame.seed)},
-                    {"hbig:decals", decals ? job.lookups.decals : std::string("none")},
+                    {"hbig:decals", decals ? r.decals.strategy : std::string("none")},
                     {"hbig:decalBuild", ds ? ds->backend : std::string("none")},
                     {"software", std::string("hbig ") + HBIG_VERSION}};
     meta.matrices = {{"worldToCamera", r.world_to_camera}, {"worldToNDC", r.world_to_ndc}};

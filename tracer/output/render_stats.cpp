@@ -65,7 +65,7 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["cpu_time_ms"] = {{"render", r.times.render_cpu}};
     if (ls) j["lookup_phases_ms"] = phases(*ls);
     j["decals"] = r.decals_in_scene;
-    j["decal_strategy"] = r.decals_in_scene ? job.lookups.decals : "none";
+    j["decal_strategy"] = r.decals.strategy;
     if (r.decals_in_scene) {
         j["decal_entries"] = r.decals.entries;
         j["decals_culled"] = r.decals.culled;

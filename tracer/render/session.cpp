@@ -54,10 +54,10 @@ bool emits_light(const Scene& scene)
     return false;
 }
 
-EntryReport report(const EntrySet& set, const std::string& spec, double prepare_ms)
+EntryReport report(const EntrySet& set, const Strategy& strategy, double prepare_ms)
 {
     EntryReport r;
-    r.strategy = spec;
+    r.strategy = strategy.spec();
     r.entries = set.size();
     r.culled = set.culled();
     r.prepare_ms = prepare_ms;
@@ -105,8 +105,8 @@ double RenderResult::per_shading_point(std::uint64_t n) const
 
 void validate(const RenderJob& job)
 {
-    parse_strategy(job.lookups.lights, EntryUse::Lights, "--lights");
-    if (!job.lookups.decals.empty()) parse_strategy(job.lookups.decals, EntryUse::Decals, "--decals");
+    require_use(job.lookups.lights, EntryUse::Lights, "--lights");
+    if (job.lookups.decals) require_use(*job.lookups.decals, EntryUse::Decals, "--decals");
     const Frame& f = job.frame;
     if (f.width < 1 || f.height < 1 || f.view_cols < 1 || f.view_rows < 1 || f.full_width() > kMaxFrame || f.full_height() > kMaxFrame)
         throw Error("--views " + std::to_string(f.view_cols) + "x" + std::to_string(f.view_rows) + " of --res " + std::to_string(f.width) +
@@ -165,7 +165,7 @@ EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsig
     sets.lights = make_light_sampler(scene, {sampling, choice.lights, options, choice.light_cutoff, threads});
     sets.lights_ms = clock.ms();
     clock.restart();
-    if (!choice.decals.empty()) sets.decals = make_decal_set(scene, choice.decals, options);  // none without decals
+    if (choice.decals) sets.decals = make_decal_set(scene, *choice.decals, options);  // none without decals
     sets.decals_ms = clock.ms();
     return sets;
 }
@@ -249,7 +249,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
         else if (const LightBvh* bvh = sets.lights->light_bvh())
             r.lights = report(*bvh);
     }
-    if (sets.decals) r.decals = report(sets.decals->entries(), job.lookups.decals, sets.decals->prepare_ms());
+    if (sets.decals) r.decals = report(sets.decals->entries(), *job.lookups.decals, sets.decals->prepare_ms());
 
     RenderSettings settings;
     settings.width = f.full_width();

@@ -60,10 +60,10 @@ private:
 
 /// The lookup strategies of a render and how to build them.
 struct LookupChoice {
-    std::string lights = "hbig";  ///< a registry spec (lookup/registry.h) that serves lights
-    /// One that serves decals (not built for a scene without decals); empty:
+    Strategy lights{"hbig"};  ///< a registry strategy (lookup/registry.h) that serves lights
+    /// One that serves decals (not built for a scene without decals); none:
     /// no decal structure at all, decals are not applied.
-    std::string decals = "hbig";
+    std::optional<Strategy> decals{Strategy("hbig")};
     /// Builder, HBIG resolution, sort and hierarchy, Vulkan device, notices;
     /// the bounds and threads are set by the session.
     LookupOptions options;

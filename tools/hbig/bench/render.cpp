@@ -171,7 +171,7 @@ LookupChoice lookup_choice(const Strategies& st)
 {
     LookupChoice c;
     c.lights = st.lights;
-    c.decals = st.decals;  // empty: no decal structure
+    c.decals = st.decals.empty() ? std::nullopt : std::optional<Strategy>(st.decals);  // empty: no decal structure
     c.options.backend = st.backend;
     c.options.vk_device = st.vk_device;
     c.options.hbig = st.hbig;
