@@ -436,11 +436,11 @@ TEST(Orthographic, QuadCoversExactlyItsPixels)
     ASSERT_EQ(s.cameras.size(), 1u);
     EXPECT_EQ(s.cameras[0].projection, Projection::Orthographic);
     RenderRequest r;
-    r.settings.width = 16;
-    r.settings.height = 8;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = 16;
+    r.frame.height = 8;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
     const RenderImage img = render_file(file, r);
     // Pixel centres at x = -3.75 + 0.5 i, y = 1.75 - 0.5 j: columns 6..10, rows 2..4.
     for (int j = 0; j < 8; ++j)

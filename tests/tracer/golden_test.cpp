@@ -22,10 +22,10 @@ RenderRequest cornell_request(int size, int spp, std::uint64_t seed)
 {
     RenderRequest r;
     r.strategy = "hbig";
-    r.settings.width = r.settings.height = size;
-    r.settings.spp = spp;
-    r.settings.seed = seed;
-    r.settings.integrator.max_depth = 5;
+    r.frame.width = r.frame.height = size;
+    r.frame.spp = spp;
+    r.frame.seed = seed;
+    r.integrator.max_depth = 5;
     return r;
 }
 
@@ -41,7 +41,7 @@ TEST(GoldenSameBuild, CornellWith2048Lights)
     scatter_lights(model, load_scene(kCornell), 2048, 11, 24.0f, 5.0f / 256.0f);
     write_gltf_model(model, dir / "many.glb");
     RenderRequest r = cornell_request(48, 8, 3);
-    r.settings.integrator.max_depth = 1;
+    r.integrator.max_depth = 1;
     r.sort_on = r.hierarchy_on = true;
     compare_same_build(render_file(dir / "many.glb", r), kGoldenDir, "cornell_2048_lights_48_8spp");
 }

@@ -63,10 +63,10 @@ GltfBuilder plane_model(float rho)
 RenderRequest exact_request(int size, int depth)
 {
     RenderRequest r;
-    r.settings.width = r.settings.height = size;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = depth;
+    r.frame.width = r.frame.height = size;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = depth;
     return r;
 }
 
@@ -220,8 +220,8 @@ TEST(Environment, ConstantEnvironmentOverDiffusePlaneGivesAlbedoTimesRadiance)
     const Scene scene = load_scene(dir / "plane.glb");
     for (int depth : {0, 1, 4}) {
         RenderRequest r = exact_request(32, depth);
-        r.settings.spp = 64;
-        r.settings.jitter = true;
+        r.frame.spp = 64;
+        r.frame.jitter = true;
         RenderJob job = render_job(dir / "plane.glb", r);
         job.environment.color = glm::vec3(Le);
         const RenderResult res = render(job);
@@ -245,8 +245,8 @@ TEST(Environment, WhiteFurnaceGivesTheEnvironment)
     g.add_camera("cam", {0, 0, 3.0f}, {0, 0, 0}, 0.9f, 1.0f);
     write_gltf_model(g.model(), dir / "furnace.glb");
     RenderRequest r = exact_request(24, 50);
-    r.settings.spp = 64;
-    r.settings.jitter = true;
+    r.frame.spp = 64;
+    r.frame.jitter = true;
     RenderJob job = render_job(dir / "furnace.glb", r);
     job.environment.color = glm::vec3(0.5f);
     job.environment.intensity = 2.0f;  // radiance 1
@@ -290,8 +290,8 @@ TEST(Environment, ImportanceSampledImageMatchesQuadratureWithAndWithoutMis)
     const Scene scene = load_scene(dir / "plane.glb");
     for (int depth : {0, 2}) {  // 0: environment sampling alone (weight 1); 2: MIS with BSDF sampling
         RenderRequest r = exact_request(32, depth);
-        r.settings.spp = 64;
-        r.settings.jitter = true;
+        r.frame.spp = 64;
+        r.frame.jitter = true;
         RenderJob job = render_job(dir / "plane.glb", r);
         job.environment.file = dir / "sky.exr";
         const RenderResult res = render(job);
@@ -329,9 +329,9 @@ TEST(Environment, ExactStrategiesStayIdenticalWithSunAndSky)
     add_sun(model, {0.2f, -1.0f, 0.1f}, {1, 1, 1}, 1.0f);
     write_gltf_model(model, dir / "sunny.glb");
     RenderRequest r;
-    r.settings.width = r.settings.height = 16;
-    r.settings.spp = 2;
-    r.settings.integrator.max_depth = 2;
+    r.frame.width = r.frame.height = 16;
+    r.frame.spp = 2;
+    r.integrator.max_depth = 2;
     r.strategy = "brute";
     RenderJob job = render_job(dir / "sunny.glb", r);
     job.environment.color = glm::vec3(0.2f, 0.3f, 0.4f);

@@ -569,10 +569,10 @@ std::filesystem::path lit_plane(const std::filesystem::path& dir, int n)
 RenderRequest plane_request()
 {
     RenderRequest r;
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 32;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
     r.cutoff = 0.0f;
     r.strategy = "hbig";
     return r;
@@ -624,10 +624,10 @@ TEST(LightBvhRender, RangedLightsMatchAllLightsInRange)
     scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
     write_gltf_model(model, dir / "ranged.glb");
     RenderRequest r;
-    r.settings.width = r.settings.height = 24;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 24;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
     r.strategy = "hbig";
     const RenderImage reference = render_file(dir / "ranged.glb", r);
     r.sampling.sampler = "bvh";
@@ -667,9 +667,9 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
     scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
     write_gltf_model(model, dir / "ranged.glb");
     RenderRequest q;
-    q.settings.width = q.settings.height = 24;
-    q.settings.spp = 1;
-    q.settings.integrator.max_depth = 0;
+    q.frame.width = q.frame.height = 24;
+    q.frame.spp = 1;
+    q.integrator.max_depth = 0;
     q.strategy = "hbig";
     const RenderImage all = render_file(dir / "ranged.glb", q);
     q.sampling.sampler = "hybrid";

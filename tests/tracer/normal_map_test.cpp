@@ -291,10 +291,10 @@ std::filesystem::path bumpy_plane(const std::filesystem::path& dir, const std::s
 RenderRequest exact_request()
 {
     RenderRequest r;
-    r.settings.width = r.settings.height = 48;
-    r.settings.spp = 1;
-    r.settings.jitter = false;  // every sample through the pixel centre: no noise at all
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 48;
+    r.frame.spp = 1;
+    r.frame.jitter = false;  // every sample through the pixel centre: no noise at all
+    r.integrator.max_depth = 0;
     return r;
 }
 

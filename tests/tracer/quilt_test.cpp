@@ -47,13 +47,14 @@ struct Fixture {
     }
 };
 
-RenderSettings direct_settings(int w, int h)
+/// A job of views of w x h (one view until the caller says otherwise).
+RenderJob direct_job(int w, int h)
 {
-    RenderSettings s;
-    s.width = w;
-    s.height = h;
-    s.spp = 1;
-    s.jitter = false;  // camera rays through pixel centres; depth 0 draws no other random number
+    RenderJob s;
+    s.frame.width = w;
+    s.frame.height = h;
+    s.frame.spp = 1;
+    s.frame.jitter = false;  // camera rays through pixel centres; depth 0 draws no other random number
     s.integrator.max_depth = 0;
     s.threads = 2;
     return s;
@@ -64,9 +65,9 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
     const auto dir = fresh_dir();
     const Fixture f(many_lights_scene(dir), "hbig");
     const Camera& base = f.scene.cameras.at(0);
-    RenderSettings s = direct_settings(kViewW * kCols, kViewH * kRows);
-    s.view_cols = kCols;
-    s.view_rows = kRows;
+    RenderJob s = direct_job(kViewW, kViewH);
+    s.frame.view_cols = kCols;
+    s.frame.view_rows = kRows;
     const std::vector<PerspectiveCamera> views = quilt_cameras(base, kViewW, kViewH, kCols, kRows, kOffset);
     ASSERT_EQ(views.size(), std::size_t(kCols * kRows));
     RenderCounters counters;
@@ -83,7 +84,7 @@ TEST(Quilt, EveryViewIsTheImageOfItsShiftedCamera)
             const PerspectiveCamera cam(moved, kViewW, kViewH);
             RenderCounters single_counters;
             const RenderImage single =
-                render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, direct_settings(kViewW, kViewH), single_counters);
+                render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, direct_job(kViewW, kViewH), single_counters);
             for (int y = 0; y < kViewH; ++y)
                 for (int x = 0; x < kViewW; ++x) {
                     const std::size_t q = std::size_t(r * kViewH + y) * std::size_t(kViewW * kCols) + std::size_t(c * kViewW + x);
@@ -104,8 +105,8 @@ TEST(Quilt, ZeroOffsetRepeatsOneView)
 {
     const auto dir = fresh_dir();
     const Fixture f(many_lights_scene(dir), "grid:16");
-    RenderSettings s = direct_settings(kViewW * 2, kViewH * 2);
-    s.view_cols = s.view_rows = 2;
+    RenderJob s = direct_job(kViewW, kViewH);
+    s.frame.view_cols = s.frame.view_rows = 2;
     const std::vector<PerspectiveCamera> views = quilt_cameras(f.scene.cameras.at(0), kViewW, kViewH, 2, 2, 0.0f);
     RenderCounters counters;
     const RenderImage quilt = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, views, s, counters);
@@ -125,10 +126,13 @@ TEST(ForwardShading, ShadingEveryCandidateGivesTheSameImageForEveryStrategy)
     const auto dir = fresh_dir();
     const auto file = many_lights_scene(dir);
     RenderRequest r;
-    r.settings = direct_settings(32, 32);
-    r.settings.spp = 2;
-    r.settings.jitter = true;
-    r.settings.integrator.max_depth = 1;
+    const RenderJob direct = direct_job(32, 32);
+    r.frame = direct.frame;
+    r.integrator = direct.integrator;
+    r.threads = direct.threads;
+    r.frame.spp = 2;
+    r.frame.jitter = true;
+    r.integrator.max_depth = 1;
     r.sort_on = r.hierarchy_on = true;
     r.strategy = "brute";
     const RenderImage in_range_only = render_file(file, r);
@@ -160,7 +164,7 @@ TEST(ForwardShading, NoShadowsLetsEveryLightThrough)
     const auto dir = fresh_dir();
     const auto file = many_lights_scene(dir);
     const Fixture f(file, "hbig");
-    RenderSettings s = direct_settings(24, 24);
+    RenderJob s = direct_job(24, 24);
     RenderCounters shadowed_counters, open_counters;
     const PerspectiveCamera cam(f.scene.cameras.at(0), 24, 24);
     const RenderImage shadowed = render_image(f.scene, f.geometry, {f.lights.get(), nullptr}, cam, s, shadowed_counters);

@@ -60,10 +60,10 @@ TEST(ClosedForm, PointLightOverDiffusePlaneIsExact)
     const auto dir = fresh_dir();
     constexpr float rho = 0.5f, intensity = 3.0f, h = 1.5f, range = 8.0f;
     RenderRequest r;
-    r.settings.width = r.settings.height = 48;
-    r.settings.spp = 1;
-    r.settings.jitter = false;  // every sample through the pixel centre: no noise at all
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 48;
+    r.frame.spp = 1;
+    r.frame.jitter = false;  // every sample through the pixel centre: no noise at all
+    r.integrator.max_depth = 0;
     const RenderImage img = render_file(plane_scene(dir, rho, intensity, h, range), r);
     const Scene scene = load_scene(dir / "plane.glb");
     const PerspectiveCamera cam(scene.cameras[0], 48, 48);
@@ -86,9 +86,9 @@ TEST(ClosedForm, OneLightSamplingMatchesAllForOneLight)
 {
     const auto dir = fresh_dir();
     RenderRequest r;
-    r.settings.width = r.settings.height = 24;
-    r.settings.spp = 2;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 24;
+    r.frame.spp = 2;
+    r.integrator.max_depth = 0;
     const auto scene = plane_scene(dir, 0.5f, 3.0f, 1.5f, 8.0f);
     const RenderImage all = render_file(scene, r);
     r.sampling.sampler = "one";
@@ -111,16 +111,16 @@ TEST(ClosedForm, DiffuseSphereFurnaceHasRadianceOne)
     g.add_point_light("centre", {0, 0, 0}, {1, 1, 1}, kPi, 1000.0f);
     write_gltf_model(g.model(), dir / "furnace.glb");
     RenderRequest r;
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 16;
-    r.settings.integrator.max_depth = 200;
+    r.frame.width = r.frame.height = 32;
+    r.frame.spp = 16;
+    r.integrator.max_depth = 200;
     const RenderImage img = render_file(dir / "furnace.glb", r);
     double sum = 0;
     for (std::size_t i = 0; i < img.rgba.size(); i += 4) sum += img.rgba[i];
     const double mean = sum / double(img.rgba.size() / 4);
     EXPECT_NEAR(mean, 1.0, 0.02);  // ~5 standard errors of 16k paths
     // Direct light only: rho / pi * E = 0.5.
-    r.settings.integrator.max_depth = 0;
+    r.integrator.max_depth = 0;
     const RenderImage direct = render_file(dir / "furnace.glb", r);
     for (std::size_t i = 0; i < direct.rgba.size(); i += 4) EXPECT_NEAR(direct.rgba[i], 0.5f, 0.005f);
 }
@@ -130,9 +130,9 @@ TEST(Determinism, EveryExactStrategyGivesTheSameImage)
     const auto dir = fresh_dir();
     const auto scene = many_lights_scene(dir);
     RenderRequest r;
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 2;
-    r.settings.integrator.max_depth = 2;
+    r.frame.width = r.frame.height = 32;
+    r.frame.spp = 2;
+    r.integrator.max_depth = 2;
     r.sort_on = r.hierarchy_on = true;
     r.strategy = "brute";
     const RenderImage reference = render_file(scene, r);
@@ -161,8 +161,8 @@ RenderRequest small_hbig_request()
 {
     RenderRequest r;
     r.strategy = "hbig";
-    r.settings.width = r.settings.height = 32;
-    r.settings.spp = 2;
+    r.frame.width = r.frame.height = 32;
+    r.frame.spp = 2;
     return r;
 }
 
@@ -172,11 +172,11 @@ TEST(Determinism, ThreadCountDoesNotChangeTheImage)
     const auto scene = many_lights_scene(dir);
     RenderRequest r = small_hbig_request();
     r.sampling.sampler = "one";
-    r.settings.threads = 1;
+    r.threads = 1;
     const RenderImage one = render_file(scene, r);
-    r.settings.threads = 2;
+    r.threads = 2;
     expect_same_image(render_file(scene, r), one, "2 threads");
-    r.settings.seed = 1;
+    r.frame.seed = 1;
     EXPECT_NE(render_file(scene, r).rgba, one.rgba) << "another seed must give another image";
 }
 
@@ -259,10 +259,10 @@ TEST(Materials, BaseColorTextureReachesTheAlbedo)
     write_gltf_model(m, dir / "textured.gltf");
 
     RenderRequest r;
-    r.settings.width = r.settings.height = 16;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 16;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
     const RenderImage img = render_file(dir / "textured.gltf", r);
     const auto albedo = [&](int x, int y) {
         const std::size_t i = (std::size_t(y) * 16 + std::size_t(x)) * 3;
@@ -291,10 +291,10 @@ TEST(ClosedForm, SpotLightFalloffAndCone)
     m.nodes.back().rotation = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};  // -Z to -Y
     write_gltf_model(m, dir / "spot.glb");
     RenderRequest r;
-    r.settings.width = r.settings.height = 48;
-    r.settings.spp = 1;
-    r.settings.jitter = false;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 48;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
     const RenderImage img = render_file(dir / "spot.glb", r);
     const Scene scene = load_scene(dir / "spot.glb");
     ASSERT_EQ(scene.lights[0].type, LightType::Spot);
@@ -658,9 +658,9 @@ TEST(LightSampling, OneLightIsUnbiasedAgainstAll)
     const auto scene = many_lights_scene(dir);
     RenderRequest r;
     r.strategy = "hbig";
-    r.settings.width = r.settings.height = 24;
-    r.settings.spp = 32;
-    r.settings.integrator.max_depth = 0;
+    r.frame.width = r.frame.height = 24;
+    r.frame.spp = 32;
+    r.integrator.max_depth = 0;
     const RenderImage all = render_file(scene, r);
     r.sampling.sampler = "one";
     const RenderImage one = render_file(scene, r);
@@ -715,7 +715,7 @@ TEST(Determinism, ProfilingChangesNoPixelAndItsSharesAddUp)
     const auto scene = many_lights_scene(dir);
     RenderRequest r = small_hbig_request();
     const RenderImage plain = render_file(scene, r);
-    r.settings.integrator.profile = true;
+    r.integrator.profile = true;
     const RenderResult profiled = render(render_job(scene, r));
     expect_same_image(profiled.image, plain, "profiled");
     const FrameProfile& p = profiled.counters.paths.profile;
@@ -727,7 +727,7 @@ TEST(Determinism, ProfilingChangesNoPixelAndItsSharesAddUp)
     EXPECT_LE(p.rays + p.lookup + p.shadows + p.decals, p.total);
     EXPECT_EQ(p.rays + p.lookup + p.shadows + p.decals + p.shading(), p.total);
     // Off, nothing is timed.
-    r.settings.integrator.profile = false;
+    r.integrator.profile = false;
     EXPECT_EQ(render(render_job(scene, r)).counters.paths.profile.total, 0u);
     // The command line prints the shares and writes them to --stats.
     std::string err;

@@ -110,15 +110,10 @@ RenderJob render_job(const std::filesystem::path& file, const RenderRequest& r)
 {
     RenderJob job;
     job.scene_file = file;
-    job.frame.width = r.settings.width;
-    job.frame.height = r.settings.height;
-    job.frame.window = r.settings.bounds;
-    job.frame.spp = r.settings.spp;
-    job.frame.seed = r.settings.seed;
-    job.frame.jitter = r.settings.jitter;
-    job.integrator = r.settings.integrator;
+    job.frame = r.frame;
+    job.integrator = r.integrator;
     job.light_sampling = r.sampling;
-    job.threads = r.settings.threads;
+    job.threads = r.threads;
     job.lookups.lights = r.strategy;
     job.lookups.light_cutoff = r.cutoff;
     LookupOptions& lo = job.lookups.options;

@@ -39,7 +39,9 @@ std::vector<unsigned char> make_glb(const std::string& json, const std::vector<u
 /// strategy (CPU build; decals, if any, through hbig).
 struct RenderRequest {
     std::string strategy = "brute";
-    RenderSettings settings;
+    Frame frame;
+    IntegratorSettings integrator;
+    unsigned threads = 0;
     LightSamplingChoice sampling;  ///< the light sampler and its options
     float cutoff = 5.0f / 256.0f;
     std::uint32_t resolution = 512;

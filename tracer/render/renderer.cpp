@@ -26,23 +26,22 @@ struct Accumulator {
 }  // namespace
 
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
-                         const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters)
+                         const PerspectiveCamera& camera, const RenderJob& job, RenderCounters& counters)
 {
-    RenderSettings one = settings;
-    one.view_cols = one.view_rows = 1;
-    return render_image(scene, geometry, sources, std::span<const PerspectiveCamera>(&camera, 1), one, counters);
+    assert(job.frame.view_cols == 1 && job.frame.view_rows == 1);
+    return render_image(scene, geometry, sources, std::span<const PerspectiveCamera>(&camera, 1), job, counters);
 }
 
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
-                         std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters)
+                         std::span<const PerspectiveCamera> views, const RenderJob& job, RenderCounters& counters)
 {
-    const int view_w = settings.width / settings.view_cols, view_h = settings.height / settings.view_rows;
-    assert(views.size() == std::size_t(settings.view_cols) * std::size_t(settings.view_rows));
-    assert(view_w * settings.view_cols == settings.width && view_h * settings.view_rows == settings.height);
+    const Frame& frame = job.frame;
+    const int view_w = frame.width, view_h = frame.height, width = frame.full_width();
+    assert(views.size() == std::size_t(frame.view_cols) * std::size_t(frame.view_rows));
     RenderImage img;
-    img.full_width = settings.width;
-    img.full_height = settings.height;
-    img.bounds = settings.bounds.width() > 0 ? settings.bounds : PixelBounds{0, settings.width, 0, settings.height};
+    img.full_width = width;
+    img.full_height = frame.full_height();
+    img.bounds = frame.window.width() > 0 ? frame.window : PixelBounds{0, width, 0, frame.full_height()};
     const PixelBounds b = img.bounds;
     const std::size_t pixels = std::size_t(b.width()) * std::size_t(b.height());
     img.rgba.assign(pixels * 4, 0.0f);
@@ -58,7 +57,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     if (!scene.directional_lights.empty()) img.sun.assign(pixels * 3, 0.0f);
     if (sources.environment) img.environment.assign(pixels * 3, 0.0f);
 
-    const Integrator integrator(scene, geometry, sources, settings.integrator);
+    const Integrator integrator(scene, geometry, sources, job.integrator);
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};
@@ -78,16 +77,16 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
         for (int y = b.y0 + ty * kTile; y < std::min(b.y1, b.y0 + (ty + 1) * kTile); ++y)
             for (int x = b.x0 + tx * kTile; x < std::min(b.x1, b.x0 + (tx + 1) * kTile); ++x) {
                 // The pixel key is its place in the full frame: crops render the same pixels.
-                const std::uint64_t key = std::uint64_t(y) * std::uint64_t(settings.width) + std::uint64_t(x);
+                const std::uint64_t key = std::uint64_t(y) * std::uint64_t(width) + std::uint64_t(x);
                 const int vc = x / view_w, vr = y / view_h;
-                const PerspectiveCamera& camera = views[std::size_t(vr) * std::size_t(settings.view_cols) + std::size_t(vc)];
+                const PerspectiveCamera& camera = views[std::size_t(vr) * std::size_t(frame.view_cols) + std::size_t(vc)];
                 const float fx = float(x - vc * view_w), fy = float(y - vr * view_h);
                 Accumulator acc;
-                for (int s = 0; s < settings.spp; ++s) {
-                    Rng rng(settings.seed, key, std::uint32_t(s), 0);
-                    const float jx = settings.jitter ? rng.uniform() : 0.5f, jy = settings.jitter ? rng.uniform() : 0.5f;
+                for (int s = 0; s < frame.spp; ++s) {
+                    Rng rng(frame.seed, key, std::uint32_t(s), 0);
+                    const float jx = frame.jitter ? rng.uniform() : 0.5f, jy = frame.jitter ? rng.uniform() : 0.5f;
                     const Ray ray = camera.generate(fx + jx, fy + jy);
-                    const PathSample ps = integrator.trace(ray, camera, settings.seed, key, std::uint32_t(s), scratch, pc);
+                    const PathSample ps = integrator.trace(ray, camera, frame.seed, key, std::uint32_t(s), scratch, pc);
                     acc.radiance += ps.radiance;
                     acc.candidates += ps.candidates;
                     acc.in_range += ps.in_range;
@@ -103,7 +102,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                     }
                 }
                 const std::size_t i = std::size_t(y - b.y0) * std::size_t(b.width()) + std::size_t(x - b.x0);
-                const float inv = 1.0f / float(settings.spp);
+                const float inv = 1.0f / float(frame.spp);
                 const float inv_hits = acc.hits ? 1.0f / float(acc.hits) : 0.0f;
                 for (int c = 0; c < 3; ++c) {
                     img.rgba[i * 4 + std::size_t(c)] = acc.radiance[c] * inv;
@@ -123,13 +122,13 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
             }
         pc.lookups_reused += caches[0].hits + caches[1].hits - hits_before;
         const int d = ++done;
-        if (settings.progress) {
+        if (job.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
-            settings.progress(double(d) / double(tiles));
+            job.progress(double(d) / double(tiles));
         }
     };
 
-    tbb::task_arena arena(settings.threads ? int(settings.threads) : tbb::task_arena::automatic);
+    tbb::task_arena arena(job.threads ? int(job.threads) : tbb::task_arena::automatic);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
             for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
@@ -137,7 +136,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     });
     counters.paths = PathCounters{};
     for (const PathCounters& pc : thread_counters) counters.paths += pc;
-    counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(settings.spp);
+    counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(frame.spp);
     return img;
 }
 

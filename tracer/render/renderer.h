@@ -5,6 +5,7 @@
 
 #include "render/image.h"
 #include "render/integrator.h"
+#include "render/job.h"
 
 #include <cstdint>
 #include <functional>
@@ -17,36 +18,24 @@ namespace hbig {
 /// crop's corner); each is rendered by one thread, its pixels row by row.
 inline constexpr int kRenderTile = 16;
 
-struct RenderSettings {
-    int width = 640, height = 360;  ///< the full frame (a quilt: all its views)
-    /// A quilt of view_cols x view_rows views, each (width / view_cols) x
-    /// (height / view_rows) pixels, tiled row-major from the top-left.
-    int view_cols = 1, view_rows = 1;
-    PixelBounds bounds;             ///< empty: the full frame
-    int spp = 16;
-    std::uint64_t seed = 0;
-    unsigned threads = 0;  ///< 0: all cores
-    bool jitter = true;    ///< false: every sample through the pixel centre
-    IntegratorSettings integrator;
-    /// Called now and then with the fraction done (from a worker thread,
-    /// never concurrently).
-    std::function<void(double)> progress;
-};
-
 struct RenderCounters {
     PathCounters paths;
     std::uint64_t camera_rays = 0;
 };
 
-/// Renders one view; throws nothing but std::bad_alloc.
+/// Renders job.frame (its window of the whole quilt; every view when the
+/// window is empty) with job.integrator's settings on job.threads, calling
+/// job.progress now and then (from a worker thread, never concurrently).
+/// views holds job.frame's view_cols x view_rows cameras (row-major, e.g.
+/// from quilt_cameras), each made for one view's frame. The random streams
+/// are keyed by the pixel's place in the whole quilt. Throws nothing but
+/// std::bad_alloc. The job's scene, lookups and sampling are not read: the
+/// caller built them into scene, geometry and sources.
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
-                         const PerspectiveCamera& camera, const RenderSettings& settings, RenderCounters& counters);
+                         std::span<const PerspectiveCamera> views, const RenderJob& job, RenderCounters& counters);
 
-/// Renders a quilt: views holds view_cols x view_rows cameras (row-major,
-/// e.g. from quilt_cameras), each made for one view's frame; width and
-/// height are multiples of view_cols and view_rows. The random streams are
-/// keyed by the pixel's place in the whole quilt.
+/// The same for a frame of one view.
 RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources,
-                         std::span<const PerspectiveCamera> views, const RenderSettings& settings, RenderCounters& counters);
+                         const PerspectiveCamera& camera, const RenderJob& job, RenderCounters& counters);
 
 }  // namespace hbig

@@ -251,18 +251,6 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     }
     if (sets.decals) r.decals = report(sets.decals->entries(), *job.lookups.decals, sets.decals->prepare_ms());
 
-    RenderSettings settings;
-    settings.width = f.full_width();
-    settings.height = f.full_height();
-    settings.view_cols = f.view_cols;
-    settings.view_rows = f.view_rows;
-    settings.bounds = window_of(f);
-    settings.spp = f.spp;
-    settings.seed = f.seed;
-    settings.jitter = f.jitter;
-    settings.threads = job.threads;
-    settings.integrator = job.integrator;
-    settings.progress = job.progress;
     // One camera, or the quilt's; every view shares the entry sets.
     const std::vector<PerspectiveCamera> views = quilt_cameras(camera, f.width, f.height, f.view_cols, f.view_rows, f.view_offset);
     const PerspectiveCamera unshifted(camera, f.width, f.height);
@@ -272,7 +260,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     const double cpu0 = process_cpu_ms();
     ShadingSources sources = sets.sources();
     sources.environment = env.get();
-    r.image = render_image(scene, job.scene->geometry(), sources, views, settings, r.counters);
+    r.image = render_image(scene, job.scene->geometry(), sources, views, job, r.counters);
     r.times.render = clock.ms();
     r.times.render_cpu = process_cpu_ms() - cpu0;
     r.times.total = total.ms();
