@@ -168,27 +168,27 @@ bool has_extension(VkPhysicalDevice device, const char* name)
                        [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
-}  // namespace
-
-GpuContext::Impl::Instance::~Instance()
+/// The messenger of the validation layer's warnings and errors, reported to c.
+VkDebugUtilsMessengerCreateInfoEXT messenger_info(GpuContext::Impl& c)
 {
-    if (device != VK_NULL_HANDLE) vkDestroyDevice(device, nullptr);
-    if (messenger != VK_NULL_HANDLE) {
-        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(handle, "vkDestroyDebugUtilsMessengerEXT"));
-        if (destroy) destroy(handle, messenger, nullptr);
-    }
-    if (handle != VK_NULL_HANDLE) vkDestroyInstance(handle, nullptr);
+    auto messenger = vk::make<VkDebugUtilsMessengerCreateInfoEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT);
+    messenger.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger.pfnUserCallback = on_debug_message;
+    messenger.pUserData = &c;
+    return messenger;
 }
 
-GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_unique<Impl>())
+/// Creates c's instance (Vulkan 1.1), with the validation layer and its
+/// messenger when asked for. No driver is GpuUnavailable; validation asked
+/// for without the layer installed is a GpuError.
+void create_instance(GpuContext::Impl& c, bool validation)
 {
-    Impl& c = *impl_;
-    c.on_message = options.on_validation_message;
-
-    // Instance, with the validation layer and its messenger when asked for.
     std::vector<const char*> layers, extensions;
-    if (options.validation) {
+    if (validation) {
         if (!layer_available(kValidationLayer))
             throw GpuError(std::string("Vulkan validation requested but ") + kValidationLayer +
                         " is not installed (Debian: vulkan-validationlayers)");
@@ -199,52 +199,66 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     app.pApplicationName = "hbig";
     app.pEngineName = "hbig_gpu";
     app.apiVersion = VK_API_VERSION_1_1;
-    auto messenger = vk::make<VkDebugUtilsMessengerCreateInfoEXT>(VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT);
-    messenger.messageSeverity =
-        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                            VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    messenger.pfnUserCallback = on_debug_message;
-    messenger.pUserData = &c;
+    const VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info(c);
     auto ici = vk::make<VkInstanceCreateInfo>(VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO);
     ici.pApplicationInfo = &app;
     ici.enabledLayerCount = std::uint32_t(layers.size());
     ici.ppEnabledLayerNames = layers.data();
     ici.enabledExtensionCount = std::uint32_t(extensions.size());
     ici.ppEnabledExtensionNames = extensions.data();
-    if (options.validation) ici.pNext = &messenger;  // also covers instance creation
+    if (validation) ici.pNext = &messenger;  // also covers instance creation
     const VkResult created = vkCreateInstance(&ici, nullptr, &c.vk.handle);
     if (created == VK_ERROR_INCOMPATIBLE_DRIVER || created == VK_ERROR_INITIALIZATION_FAILED)
         throw GpuUnavailable(std::string("no Vulkan driver (vkCreateInstance: ") + vk::result_name(created) + ")");
     HBIG_VK_CHECK(created);
-    if (options.validation) {
+    if (validation) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(c.vk.handle, "vkCreateDebugUtilsMessengerEXT"));
         if (!create) throw GpuError("Vulkan: vkCreateDebugUtilsMessengerEXT is missing");
         HBIG_VK_CHECK(create(c.vk.handle, &messenger, nullptr, &c.vk.messenger));
     }
+}
 
-    // Physical device.
-    std::uint32_t count = 0;
-    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(c.vk.handle, &count, nullptr));
-    if (count == 0) throw GpuUnavailable("no Vulkan device");
-    std::vector<VkPhysicalDevice> devices(count);
-    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(c.vk.handle, &count, devices.data()));
-    devices.resize(count);
+/// The instance's physical devices and their names, in the driver's order.
+struct PhysicalDevices {
+    std::vector<VkPhysicalDevice> handles;
     std::vector<std::string> names;
-    for (VkPhysicalDevice d : devices) {
+};
+
+/// Every physical device of the instance; none is GpuUnavailable.
+PhysicalDevices enumerate_devices(VkInstance instance)
+{
+    std::uint32_t count = 0;
+    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+    if (count == 0) throw GpuUnavailable("no Vulkan device");
+    PhysicalDevices devices;
+    devices.handles.resize(count);
+    HBIG_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.handles.data()));
+    devices.handles.resize(count);
+    for (VkPhysicalDevice d : devices.handles) {
         VkPhysicalDeviceProperties p;
         vkGetPhysicalDeviceProperties(d, &p);
-        names.emplace_back(p.deviceName);
+        devices.names.emplace_back(p.deviceName);
     }
-    std::string selector = options.device;
-    if (selector.empty())
-        if (const char* env = std::getenv("HBIG_VK_DEVICE")) selector = env;
-    const std::uint32_t index = choose_device(devices, names, selector);
-    c.physical = devices[index];
+    return devices;
+}
 
-    // Limits, queried, never assumed.
+/// The index of the device that selector names (by index or name part),
+/// else the one HBIG_VK_DEVICE names, else the preferred one.
+std::uint32_t select_device(const PhysicalDevices& devices, const std::string& selector)
+{
+    std::string chosen = selector;
+    if (chosen.empty())
+        if (const char* env = std::getenv("HBIG_VK_DEVICE")) chosen = env;
+    return choose_device(devices.handles, devices.names, chosen);
+}
+
+/// Fills c.info, the timestamp period, the storage offset alignment and
+/// the memory types from the device's limits, queried, never assumed; the
+/// storage range capped by options (else HBIG_VK_MAX_STORAGE_RANGE). A
+/// Vulkan 1.0 device is a GpuError.
+void query_limits(GpuContext::Impl& c, const GpuContextOptions& options, const std::string& name, std::uint32_t index)
+{
     auto subgroup = vk::make<VkPhysicalDeviceSubgroupProperties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES);
     auto maint3 = vk::make<VkPhysicalDeviceMaintenance3Properties>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES);
     subgroup.pNext = &maint3;
@@ -252,10 +266,10 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     props.pNext = &subgroup;
     vkGetPhysicalDeviceProperties2(c.physical, &props);
     if (VK_API_VERSION_MAJOR(props.properties.apiVersion) == 1 && VK_API_VERSION_MINOR(props.properties.apiVersion) < 1)
-        throw GpuError("Vulkan device " + names[index] + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
+        throw GpuError("Vulkan device " + name + " supports only Vulkan 1.0; hbig_gpu needs 1.1");
     const VkPhysicalDeviceLimits& lim = props.properties.limits;
     GpuDeviceInfo& info = c.info;
-    info.name = names[index];
+    info.name = name;
     info.index = index;
     info.subgroup_size = subgroup.subgroupSize;
     info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;
@@ -278,8 +292,12 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
                                            VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
         if ((f & want) == want) info.unified_memory = true;
     }
+}
 
-    // A queue family with compute; prefer one with timestamps.
+/// Picks c's queue family: the first with compute and timestamps, else the
+/// first with compute (none is GpuUnavailable); sets info.timestamps.
+void choose_queue_family(GpuContext::Impl& c)
+{
     std::uint32_t families = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(c.physical, &families, nullptr);
     std::vector<VkQueueFamilyProperties> fam(families);
@@ -292,10 +310,14 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
                 c.timestamp_bits = fam[i].timestampValidBits;
                 found = true;
             }
-    if (!found) throw GpuUnavailable("Vulkan device " + info.name + " has no compute queue");
-    info.timestamps = c.timestamp_bits > 0 && lim.timestampPeriod > 0;
+    if (!found) throw GpuUnavailable("Vulkan device " + c.info.name + " has no compute queue");
+    c.info.timestamps = c.timestamp_bits > 0 && c.timestamp_period_ns > 0;
+}
 
-    // Logical device with one compute queue; no features needed.
+/// Creates c's logical device with one queue of its family, and gets the
+/// queue; no features needed.
+void create_device(GpuContext::Impl& c)
+{
     const float priority = 1.0f;
     auto qci = vk::make<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);
     qci.queueFamilyIndex = c.queue_family;
@@ -311,6 +333,32 @@ GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_uniqu
     dci.ppEnabledExtensionNames = device_ext.data();
     HBIG_VK_CHECK(vkCreateDevice(c.physical, &dci, nullptr, &c.vk.device));
     vkGetDeviceQueue(c.vk.device, c.queue_family, 0, &c.queue);
+}
+
+}  // namespace
+
+GpuContext::Impl::Instance::~Instance()
+{
+    if (device != VK_NULL_HANDLE) vkDestroyDevice(device, nullptr);
+    if (messenger != VK_NULL_HANDLE) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(handle, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy) destroy(handle, messenger, nullptr);
+    }
+    if (handle != VK_NULL_HANDLE) vkDestroyInstance(handle, nullptr);
+}
+
+GpuContext::GpuContext(const GpuContextOptions& options) : impl_(std::make_unique<Impl>())
+{
+    Impl& c = *impl_;
+    c.on_message = options.on_validation_message;
+    create_instance(c, options.validation);
+    const PhysicalDevices devices = enumerate_devices(c.vk.handle);
+    const std::uint32_t index = select_device(devices, options.device);
+    c.physical = devices.handles[index];
+    query_limits(c, options, devices.names[index], index);
+    choose_queue_family(c);
+    create_device(c);
 }
 
 GpuContext::~GpuContext() = default;

@@ -206,281 +206,537 @@ Hits first_hit_normals(const LoadedScene& s, const Frame& f)
     return h;
 }
 
+/// The sizes of a run: the frame, the spps of every curve and the light
+/// samples of the BVH's and the hybrid's methods (--quick: fewer of each).
+struct SamplingPlan {
+    std::string machine;
+    Frame frame;
+    std::vector<int> spps, bvh_samples, hybrid_samples;
+};
+
+SamplingPlan plan_sampling(const SamplingOptions& o)
+{
+    SamplingPlan plan;
+    plan.machine = machine_name();
+    plan.frame = path_frame(o);
+    if (!o.paper && !o.quick) {
+        plan.frame.width = 192;
+        plan.frame.height = 108;
+    }
+    plan.spps = o.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 4, 8, 16};
+    plan.bvh_samples = o.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 2, 4, 8, 16};
+    plan.hybrid_samples = o.quick ? std::vector<int>{4} : std::vector<int>{1, 4, 16};
+    return plan;
+}
+
+/// One scene of the study: its light count, and whether the lights carry their range.
+struct SceneCase {
+    std::uint32_t lights;
+    bool ranged;
+};
+
+/// What the study writes, filled scene by scene: the table (PREFIX.csv)
+/// and the JSON's sections.
+struct SamplingResults {
+    Table table{{"machine", "threads", "lights", "ranged", "strategy", "builder", "resolution", "method", "cutoff", "light_samples",
+                 "spp", "build_ms", "render_ms", "shadow_rays_per_point", "relative_rmse"}};
+    nlohmann::json structures = nlohmann::json::array(), fits = nlohmann::json::array(), headline = nlohmann::json::array();
+};
+
+/// The light BVH and the HBIG side by side at the frame's first hits.
+struct StructureFigures {
+    double bvh_build_ms_1_thread = 0, bvh_build_ms = 0;  ///< medians of 5 builds
+    std::size_t bvh_nodes = 0, bvh_bytes = 0;
+    int bvh_depth = 0;
+    double bvh_prepare_ms = 0;
+    double sample_ns = 0;    ///< one BVH sample drawn alone
+    double sample16_ns = 0;  ///< one of 16 drawn at once, stratified
+    double hbig_build_ms = 0, query_ns = 0;  ///< the HBIG's build and in-range query
+    std::size_t points = 0;  ///< first hits
+    double drawn_fraction = 0, drawn_fraction_of_16 = 0, in_range_per_point = 0;
+};
+
+/// Times the BVH's samples at the hits over rounds passes, one at a time
+/// and (as the integrator draws 16) stratified with one shared descent.
+void time_light_bvh_samples(const LightBvh& bvh, const Hits& hits, int rounds, StructureFigures& figures)
+{
+    std::size_t chosen = 0;
+    double u = 0;  // a golden-ratio sequence over [0, 1)
+    const Stopwatch clock;
+    for (int r = 0; r < rounds; ++r)
+        for (std::size_t i = 0; i < hits.p.size(); ++i) {
+            u += 0.6180339887498949;
+            u -= std::floor(u);
+            chosen += bvh.sample(hits.p[i], hits.n[i], float(u)).has_value();
+        }
+    const double samples = double(rounds) * double(hits.p.size());
+    figures.sample_ns = samples > 0 ? clock.ms() * 1e6 / samples : 0.0;
+    figures.drawn_fraction = samples > 0 ? double(chosen) / samples : 0.0;
+    // As the integrator draws 16: stratified, one shared descent.
+    constexpr std::size_t kStrata = 16;
+    std::vector<float> us(kStrata);
+    std::vector<LightChoice> choices(kStrata);
+    std::size_t chosen16 = 0;
+    const int rounds16 = std::max(1, rounds / int(kStrata));
+    const Stopwatch clock16;
+    for (int r = 0; r < rounds16; ++r)
+        for (std::size_t i = 0; i < hits.p.size(); ++i) {
+            u += 0.6180339887498949;
+            u -= std::floor(u);
+            chosen16 += bvh.sample_stratified(hits.p[i], hits.n[i], float(u), kStrata, us.data(), choices.data());
+        }
+    const double samples16 = double(rounds16) * double(hits.p.size()) * double(kStrata);
+    figures.sample16_ns = samples16 > 0 ? clock16.ms() * 1e6 / samples16 : 0.0;
+    figures.drawn_fraction_of_16 = samples16 > 0 ? double(chosen16) / samples16 : 0.0;
+}
+
+/// Builds the HBIG over the scene's lights and times its in-range query at
+/// the hits over rounds passes.
+void time_hbig_in_range(const LoadedScene& scene, const SamplingOptions& o, const Hits& hits, int rounds, StructureFigures& figures)
+{
+    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads());  // lights only
+    const LightSet& hbig = *sets.lights->light_set();  // the default sampler's
+    std::vector<std::uint32_t> scratch, in_range;
+    std::size_t found = 0;
+    const Stopwatch query_clock;
+    for (int r = 0; r < rounds; ++r)
+        for (const glm::vec3& p : hits.p) {
+            hbig.in_range(p, scratch, in_range);
+            found += in_range.size();
+        }
+    const double samples = double(rounds) * double(hits.p.size());
+    figures.query_ns = samples > 0 ? query_clock.ms() * 1e6 / samples : 0.0;
+    figures.hbig_build_ms = hbig.entries().build_ms();
+    figures.in_range_per_point = samples > 0 ? double(found) / samples : 0.0;
+}
+
+/// The structures of a scene: the light BVH's builds (median of 5, one
+/// thread and all), then its samples and the HBIG's in-range query at the
+/// frame's first hits (one thread, about 200,000 points in all).
+StructureFigures measure_structures(const LoadedScene& scene, const Frame& frame, const SamplingOptions& o)
+{
+    StructureFigures figures;
+    std::vector<double> one, all;
+    std::unique_ptr<LightBvh> bvh;
+    for (int r = 0; r < 5; ++r) {
+        one.push_back(LightBvh(scene.scene, 1).build_ms());
+        bvh = std::make_unique<LightBvh>(scene.scene, o.threads());
+        all.push_back(bvh->build_ms());
+    }
+    figures.bvh_build_ms_1_thread = median(one);
+    figures.bvh_build_ms = median(all);
+    const Hits hits = first_hit_normals(scene, frame);
+    figures.points = hits.p.size();
+    const int rounds = std::max<int>(1, int(200000 / std::max<std::size_t>(hits.p.size(), 1)));
+    time_light_bvh_samples(*bvh, hits, rounds, figures);
+    time_hbig_in_range(scene, o, hits, rounds, figures);
+    figures.bvh_nodes = bvh->nodes();
+    figures.bvh_depth = bvh->depth();
+    figures.bvh_bytes = bvh->memory_bytes();
+    figures.bvh_prepare_ms = bvh->prepare_ms();
+    return figures;
+}
+
+/// The row of the JSON's "structures" (reference_cached is added with the reference).
+nlohmann::json structures_json(SceneCase sc, const StructureFigures& f)
+{
+    return {{"lights", sc.lights},
+            {"ranged", sc.ranged},
+            {"light_bvh_build_ms_1_thread", f.bvh_build_ms_1_thread},
+            {"light_bvh_build_ms", f.bvh_build_ms},
+            {"light_bvh_nodes", f.bvh_nodes},
+            {"light_bvh_depth", f.bvh_depth},
+            {"light_bvh_bytes", f.bvh_bytes},
+            {"light_bvh_sample_ns", f.sample_ns},
+            {"light_bvh_sample_ns_of_16", f.sample16_ns},
+            {"light_bvh_prepare_ms", f.bvh_prepare_ms},
+            {"hbig_build_ms", f.hbig_build_ms},
+            {"hbig_in_range_query_ns", f.query_ns},
+            {"points", f.points},
+            {"drawn_fraction", f.drawn_fraction},
+            {"drawn_fraction_of_16", f.drawn_fraction_of_16},
+            {"hbig_in_range_per_point", f.in_range_per_point}};
+}
+
+void print_structures(const StructureFigures& f, unsigned threads)
+{
+    std::cout << std::fixed << std::setprecision(2) << "  light BVH build " << f.bvh_build_ms_1_thread << " ms (1 thread), "
+              << f.bvh_build_ms << " ms (" << threads << "), sample " << std::setprecision(0) << f.sample_ns
+              << " ns (" << f.sample16_ns << " ns each of 16 at once); HBIG build " << std::setprecision(2) << f.hbig_build_ms
+              << " ms, in-range query " << std::setprecision(0) << f.query_ns << " ns\n";
+}
+
+/// The converged reference: the mean of two independent halves.
+struct Reference {
+    RenderImage image;
+    double noise = 0;      ///< its own relative RMSE against the truth: RMSE(A, B) / 2
+    int half_spp = 0;      ///< of each half
+    bool cached = true;    ///< both halves read from --work
+    double render_ms = 0;  ///< of the halves rendered here
+};
+
+/// What the halves are a function of, their cache's key: the scene file,
+/// this program (a rebuilt renderer renders a new reference), the frame,
+/// its seeds (set per half) and the lights' strategy and cutoff.
+nlohmann::json reference_identity(const Frame& ref, const std::filesystem::path& scene_file, const Strategies& st)
+{
+    nlohmann::json what = frame_json(ref);
+    what["scene"] = file_identity(scene_file);
+    what["program"] = file_identity(std::filesystem::read_symlink("/proc/self/exe"));
+    what["lights"] = st.lights;
+    what["cutoff"] = st.cutoff;
+    what["resolution"] = st.hbig.resolution;
+    return what;
+}
+
+/// The reference in two independent halves (seeds 1000 and 2000) of
+/// --reference-spp / 2 each: ranged, `all` (exact); unranged, `bvh` with
+/// kReferenceLightSamples. Each half is read from --work when cached there,
+/// else rendered and cached.
+Reference render_reference(const SamplingOptions& o, const LoadedScene& scene, const std::filesystem::path& scene_file,
+                           const Strategies& st, const Frame& frame, bool ranged)
+{
+    Frame ref = frame;
+    ref.spp = std::max(1, o.reference_spp / 2);
+    if (!ranged) {
+        ref.light_sampling.sampler = "bvh";
+        ref.light_sampling.samples = kReferenceLightSamples;
+    }
+    nlohmann::json what = reference_identity(ref, scene_file, st);
+    Reference reference;
+    reference.half_spp = ref.spp;
+    std::array<RenderImage, 2> halves;
+    for (int h = 0; h < 2; ++h) {
+        ref.seed = h == 0 ? 1000 : 2000;
+        what["seed"] = ref.seed;
+        const std::string description = what.dump();
+        const std::filesystem::path file =
+            std::filesystem::path(o.work) / ("reference_" + std::to_string(fnv1a(description)) + ".bin");
+        const std::size_t floats = std::size_t(ref.width) * std::size_t(ref.height) * std::size_t(ref.cols * ref.rows) * 4;
+        if (std::optional<std::vector<float>> rgba = read_reference(file, description, floats)) {
+            halves[std::size_t(h)].rgba = std::move(*rgba);
+            continue;
+        }
+        reference.cached = false;
+        RenderRun run = render_with(scene, st, ref);
+        reference.render_ms += run.render_ms;
+        write_reference(file, description, run.image.rgba);
+        halves[std::size_t(h)] = std::move(run.image);
+    }
+    reference.image = average(halves[0], halves[1]);
+    reference.noise = relative_rmse(halves[0], halves[1]) / 2.0;
+    return reference;
+}
+
+void print_reference(const Reference& reference, bool ranged, const std::string& work)
+{
+    std::cout << "  reference: " << (ranged ? "all (exact)" : "bvh, 32 light samples") << ", " << 2 * reference.half_spp
+              << " spp, its own relative RMSE " << std::setprecision(4) << reference.noise << " (";
+    if (reference.cached)
+        std::cout << "cached in " << work << ")\n";
+    else
+        std::cout << std::setprecision(0) << reference.render_ms << " ms)\n";
+}
+
+/// A method of the curves: a light sampler with its light samples and its
+/// cutoff's scale.
+struct Method {
+    std::string name;
+    std::string sampler;  ///< a light sampler's name
+    int light_samples;
+    float cutoff_scale;  ///< of the default
+};
+
+/// The methods of a scene: HBIG `all` (unranged: the default cutoff, 4x and
+/// 1/4 of it), HBIG `one`, `bvh` at each of the plan's light samples and
+/// (unranged) `hybrid` at each of its own.
+std::vector<Method> sampling_methods(bool ranged, const SamplingPlan& plan)
+{
+    std::vector<Method> methods;
+    if (ranged) {
+        methods.push_back({"hbig all", "all", 1, 1.0f});
+    } else {
+        for (float c : {1.0f, 4.0f, 0.25f}) {
+            std::ostringstream name;
+            name << "hbig all, cutoff x" << c;
+            methods.push_back({name.str(), "all", 1, c});
+        }
+    }
+    methods.push_back({"hbig one", "one", 1, 1.0f});
+    for (int n : plan.bvh_samples) methods.push_back({"bvh " + std::to_string(n), "bvh", n, 1.0f});
+    // Without range: HBIG's lights in range exactly, the BVH for the rest (unbiased).
+    if (!ranged)
+        for (int n : plan.hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), "hybrid", n, 1.0f});
+    return methods;
+}
+
+/// One render of a method at one spp, and its error against the reference.
+struct MethodRender {
+    int spp = 0;
+    bool bvh = false;       ///< drawn by the light BVH: no lookup built
+    std::string backend;    ///< the light lookup's builder
+    std::uint32_t resolution = 0;
+    float cutoff = 0;
+    double build_ms = 0, render_ms = 0, shadow_rays_per_point = 0, relative_rmse = 0;
+};
+
+MethodRender render_method(const LoadedScene& scene, const Strategies& st, const Frame& frame, const Method& m, int spp,
+                           const RenderImage& reference)
+{
+    Frame f = frame;
+    f.spp = spp;
+    f.seed = 1;
+    f.light_sampling.sampler = m.sampler;
+    f.light_sampling.samples = m.light_samples;
+    Strategies s = st;
+    s.cutoff = kDefaultLightCutoff * m.cutoff_scale;
+    const RenderRun r = render_with(scene, s, f);
+    MethodRender render;
+    render.spp = spp;
+    render.bvh = !find_light_sampler(m.sampler)->needs_lookup;
+    render.backend = r.lights_stats.backend;
+    render.resolution = s.hbig.resolution;
+    render.cutoff = s.cutoff;
+    render.build_ms = r.lights_build_ms;
+    render.render_ms = r.render_ms;
+    render.shadow_rays_per_point =
+        double(r.counters.paths.shadow_rays) / double(std::max<std::uint64_t>(r.counters.paths.shading_points, 1));
+    render.relative_rmse = relative_rmse(r.image, reference);
+    return render;
+}
+
+void print_render_header()
+{
+    std::cout << "  " << std::left << std::setw(24) << "method" << std::right << std::setw(5) << "spp" << std::setw(11)
+              << "render ms" << std::setw(9) << "shadow" << std::setw(10) << "rel.RMSE" << "\n";
+}
+
+/// Adds the render's row to the table and prints it.
+void report_render(Table& table, const std::string& machine, unsigned threads, SceneCase sc, const Method& m, const MethodRender& r)
+{
+    table.add({machine, threads, sc.lights, sc.ranged, r.bvh ? kLightBvhName : "hbig", r.bvh ? "cpu" : r.backend,
+               r.bvh ? 0u : r.resolution, m.name, r.cutoff, m.light_samples, r.spp, r.build_ms, r.render_ms,
+               r.shadow_rays_per_point, r.relative_rmse});
+    std::cout << "  " << std::left << std::setw(24) << m.name << std::right << std::setw(5) << r.spp << std::setw(11)
+              << std::setprecision(1) << r.render_ms << std::setw(9) << std::setprecision(2) << r.shadow_rays_per_point
+              << std::setw(10) << std::setprecision(4) << r.relative_rmse << "\n";
+}
+
+/// Every method's (render ms, relative RMSE) at each spp, by name.
+struct MethodCurves {
+    Curves in_spp_order;                      ///< as plotted
+    std::map<std::string, Curve> by_time;     ///< in increasing time
+    std::map<std::string, Fit> fits;          ///< over the spps, the reference's noise taken out
+    std::map<std::string, double> top_time;   ///< render ms at the most spp
+};
+
+/// m[key] as operator[] would read it: a value-initialised Value where m has none.
+template <class Value>
+Value at_or_default(const std::map<std::string, Value>& m, const std::string& key)
+{
+    const auto it = m.find(key);
+    return it == m.end() ? Value{} : it->second;
+}
+
+/// Renders every method at every spp of the plan, adding and printing each
+/// render's row as it comes; then fits each method's curve.
+MethodCurves measure_curves(const LoadedScene& scene, const Strategies& st, const SamplingPlan& plan, const std::vector<Method>& methods,
+                            const Reference& reference, unsigned threads, SceneCase sc, Table& table)
+{
+    MethodCurves curves;
+    print_render_header();
+    for (const Method& m : methods) {
+        std::vector<std::pair<int, double>> spp_error;
+        for (int spp : plan.spps) {
+            const MethodRender r = render_method(scene, st, plan.frame, m, spp, reference.image);
+            report_render(table, plan.machine, threads, sc, m, r);
+            curves.in_spp_order[m.name].push_back({r.render_ms, r.relative_rmse});
+            curves.by_time[m.name].push_back({r.render_ms, r.relative_rmse});
+            spp_error.push_back({spp, r.relative_rmse});
+            curves.top_time[m.name] = r.render_ms;
+        }
+        std::sort(curves.by_time[m.name].begin(), curves.by_time[m.name].end());
+        curves.fits[m.name] = fit(spp_error, reference.noise);
+    }
+    return curves;
+}
+
+/// Appends each method's fit to the JSON's "fits", in the methods' order.
+void add_fits(nlohmann::json& fits, SceneCase sc, const std::vector<Method>& methods, const MethodCurves& curves)
+{
+    for (const Method& m : methods) {
+        const Fit f = at_or_default(curves.fits, m.name);
+        fits.push_back({{"lights", sc.lights}, {"ranged", sc.ranged}, {"method", m.name}, {"bias", f.bias}, {"variance", f.variance}});
+    }
+}
+
+void print_fits(const std::vector<Method>& methods, const MethodCurves& curves)
+{
+    std::cout << "  fits (relative error^2 = bias^2 + variance / spp, the reference's noise taken out):\n";
+    for (const Method& m : methods) {
+        const Fit f = at_or_default(curves.fits, m.name);
+        std::cout << "    " << std::left << std::setw(24) << m.name << std::right << " bias " << std::setprecision(4) << f.bias
+                  << ", sqrt(variance) " << std::sqrt(f.variance) << "\n";
+    }
+}
+
+/// The headline of a scene: the time HBIG `all` needs to reach the error
+/// the BVH's most light samples have at its most spp; without range also
+/// the default cutoff's bias, the cutoff at which HBIG's bias equals that
+/// error at equal time, and the time the hybrid needs to reach it.
+struct Headline {
+    bool ranged = false;
+    std::string top, all;  ///< "bvh 16", "hbig all" (unranged: "hbig all, cutoff x1")
+    double target = NAN;   ///< top's error at its most spp
+    double top_ms = 0;     ///< top's render ms there
+    double all_ms = NAN;   ///< all's time to the target (NaN: never)
+    double all_bias = 0;
+    double default_cutoff_bias = 0;   ///< unranged only, like the rest
+    double equal_cutoff_scale = NAN;  ///< NaN: no crossing within x1/4 .. x4
+    std::string hybrid;
+    double hybrid_ms = NAN;  ///< NaN: not within its curve
+};
+
+/// The cutoff (a scale of the default) at which HBIG all's bias equals
+/// top's error at HBIG's render time, interpolated in log-log between the
+/// cutoffs x1/4, x1 and x4; NaN without a crossing.
+double equal_cutoff_scale(const MethodCurves& curves, const std::string& top)
+{
+    std::vector<std::pair<double, double>> cut;  // (log cutoff, log(bias / bvh error))
+    const Curve top_curve = at_or_default(curves.by_time, top);
+    for (float c : {4.0f, 1.0f, 0.25f}) {
+        std::ostringstream name;
+        name << "hbig all, cutoff x" << c;
+        const double bias = at_or_default(curves.fits, name.str()).bias,
+                     e = error_at(top_curve, at_or_default(curves.top_time, name.str()));
+        if (bias > 0 && e > 0) cut.push_back({std::log(double(c)), std::log(bias / e)});
+    }
+    std::sort(cut.begin(), cut.end());
+    double crossing = NAN;
+    for (std::size_t i = 1; i < cut.size(); ++i)
+        if ((cut[i - 1].second <= 0) != (cut[i].second <= 0)) {
+            const double f = cut[i - 1].second / (cut[i - 1].second - cut[i].second);
+            crossing = std::exp(cut[i - 1].first + f * (cut[i].first - cut[i - 1].first));
+        }
+    return crossing;
+}
+
+Headline headline_of(const MethodCurves& curves, bool ranged, const SamplingPlan& plan)
+{
+    Headline h;
+    h.ranged = ranged;
+    h.top = "bvh " + std::to_string(plan.bvh_samples.back());
+    h.all = ranged ? "hbig all" : "hbig all, cutoff x1";
+    const Curve top_curve = at_or_default(curves.by_time, h.top);
+    h.top_ms = at_or_default(curves.top_time, h.top);
+    h.target = top_curve.empty() ? NAN : error_at(top_curve, h.top_ms);
+    h.all_ms = time_to_reach(at_or_default(curves.by_time, h.all), h.target);
+    h.all_bias = at_or_default(curves.fits, h.all).bias;
+    if (ranged) return h;
+    h.equal_cutoff_scale = equal_cutoff_scale(curves, h.top);
+    h.default_cutoff_bias = at_or_default(curves.fits, std::string("hbig all, cutoff x1")).bias;
+    // The hybrid with as many draws as the BVH's best: its time to that error.
+    h.hybrid = "hybrid " + std::to_string(plan.hybrid_samples.back());
+    h.hybrid_ms = time_to_reach(at_or_default(curves.by_time, h.hybrid), h.target);
+    return h;
+}
+
+/// The row of the JSON's "headline" (null for a time never reached).
+nlohmann::json headline_json(SceneCase sc, const Headline& h)
+{
+    nlohmann::json j = {{"lights", sc.lights},
+                        {"ranged", sc.ranged},
+                        {"target_method", h.top},
+                        {"target_error", h.target},
+                        {"target_ms", h.top_ms},
+                        {"hbig_all_ms", std::isnan(h.all_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.all_ms)},
+                        {"hbig_all_over_bvh_time", std::isnan(h.all_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.all_ms / h.top_ms)}};
+    if (h.ranged) return j;
+    j["default_cutoff_bias"] = h.default_cutoff_bias;
+    j["hybrid_method"] = h.hybrid;
+    j["hybrid_ms"] = std::isnan(h.hybrid_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.hybrid_ms);
+    j["hybrid_over_bvh_time"] = std::isnan(h.hybrid_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.hybrid_ms / h.top_ms);
+    j["equal_cutoff_scale"] = std::isnan(h.equal_cutoff_scale) ? nlohmann::json(nullptr) : nlohmann::json(h.equal_cutoff_scale);
+    return j;
+}
+
+void print_headline(const Headline& h)
+{
+    std::cout << "  " << h.all << " reaches " << h.top << "'s error " << std::setprecision(4) << h.target << " (at "
+              << std::setprecision(0) << h.top_ms << " ms) ";
+    if (std::isnan(h.all_ms))
+        std::cout << "never (its bias " << std::setprecision(4) << h.all_bias << ")\n";
+    else
+        std::cout << "in " << std::setprecision(0) << h.all_ms << " ms: " << std::setprecision(2) << h.all_ms / h.top_ms
+                  << "x the time\n";
+    if (h.ranged) return;
+    std::cout << "  " << h.hybrid << " reaches it ";
+    if (std::isnan(h.hybrid_ms))
+        std::cout << "not within its curve\n";
+    else
+        std::cout << "in " << std::setprecision(0) << h.hybrid_ms << " ms: " << std::setprecision(2) << h.hybrid_ms / h.top_ms
+                  << "x the time\n";
+    std::cout << "  the default cutoff's bias: " << std::setprecision(4) << h.default_cutoff_bias
+              << " relative; HBIG's bias equals " << h.top << "'s error at equal time at cutoff ";
+    if (std::isnan(h.equal_cutoff_scale))
+        std::cout << "(no crossing within x1/4 .. x4)\n";
+    else
+        std::cout << "x" << std::setprecision(3) << h.equal_cutoff_scale << " of the default\n";
+}
+
+/// One scene of the study: its structures, its reference, every method's
+/// curve and the headline, added to results, and its plot.
+void study_scene(const SamplingOptions& o, const SamplingPlan& plan, SceneCase sc, SamplingResults& results, Output& out)
+{
+    const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, sc.lights, 0, sc.ranged);
+    const LoadedScene scene(scene_file, o.threads());
+    const std::string kind = sc.ranged ? "ranged" : "unranged";
+    std::cout << "\n" << sc.lights << " lights, " << kind << "\n";
+
+    // The structures side by side: builds, and the per-point work at the first hits.
+    const StructureFigures figures = measure_structures(scene, plan.frame, o);
+    results.structures.push_back(structures_json(sc, figures));
+    print_structures(figures, o.threads());
+
+    // The reference, in two independent halves.
+    Strategies st = strategies(o);
+    st.build_repeats = 1;
+    const Reference reference = render_reference(o, scene, scene_file, st, plan.frame, sc.ranged);
+    results.structures.back()["reference_cached"] = reference.cached;
+    print_reference(reference, sc.ranged, o.work);
+
+    const std::vector<Method> methods = sampling_methods(sc.ranged, plan);
+    const MethodCurves curves = measure_curves(scene, st, plan, methods, reference, o.threads(), sc, results.table);
+    add_fits(results.fits, sc, methods, curves);
+    print_fits(methods, curves);
+
+    // The headline: HBIG all's time to bvh 16's error at its most spp.
+    const Headline headline = headline_of(curves, sc.ranged, plan);
+    results.headline.push_back(headline_json(sc, headline));
+    print_headline(headline);
+    out.plot(std::to_string(sc.lights) + (sc.ranged ? "_ranged" : ""),
+             std::to_string(sc.lights) + " lights, " + kind + ": relative RMSE against render time", "render ms", "relative RMSE",
+             curves.in_spp_order, true, true);
+}
+
 int run_sampling(SamplingOptions o)
 {
     if (o.quick) {
         o.counts = {512};
         o.reference_spp = 8;
     }
-    const std::string machine = machine_name();
-    Frame frame = path_frame(o);
-    if (!o.paper && !o.quick) {
-        frame.width = 192;
-        frame.height = 108;
-    }
-    const std::vector<int> spps = o.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 4, 8, 16};
-    const std::vector<int> bvh_samples = o.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 2, 4, 8, 16};
-    const int top_samples = bvh_samples.back();
-    const std::vector<int> hybrid_samples = o.quick ? std::vector<int>{4} : std::vector<int>{1, 4, 16};
-    std::cout << "hbig bench sampling: " << machine << ", " << o.threads() << " threads, " << frame_name(frame) << "\n";
-    Table table({"machine", "threads", "lights", "ranged", "strategy", "builder", "resolution", "method", "cutoff", "light_samples",
-                 "spp", "build_ms", "render_ms", "shadow_rays_per_point", "relative_rmse"});
-    nlohmann::json structures = nlohmann::json::array(), fits = nlohmann::json::array(), headline = nlohmann::json::array();
+    const SamplingPlan plan = plan_sampling(o);
+    std::cout << "hbig bench sampling: " << plan.machine << ", " << o.threads() << " threads, " << frame_name(plan.frame) << "\n";
+    SamplingResults results;
     Output out(o);
     for (std::uint32_t count : o.counts)
-        for (bool ranged : {true, false}) {
-            const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, count, 0, ranged);
-            const LoadedScene scene(scene_file, o.threads());
-            const std::string kind = ranged ? "ranged" : "unranged";
-            std::cout << "\n" << count << " lights, " << kind << "\n";
-
-            // The structures side by side: builds, and the per-point work at the first hits.
-            {
-                std::vector<double> one, all;
-                std::unique_ptr<LightBvh> bvh;
-                for (int r = 0; r < 5; ++r) {
-                    one.push_back(LightBvh(scene.scene, 1).build_ms());
-                    bvh = std::make_unique<LightBvh>(scene.scene, o.threads());
-                    all.push_back(bvh->build_ms());
-                }
-                const Hits hits = first_hit_normals(scene, frame);
-                const int rounds = std::max<int>(1, int(200000 / std::max<std::size_t>(hits.p.size(), 1)));
-                std::size_t chosen = 0;
-                double u = 0;  // a golden-ratio sequence over [0, 1)
-                const Stopwatch clock;
-                for (int r = 0; r < rounds; ++r)
-                    for (std::size_t i = 0; i < hits.p.size(); ++i) {
-                        u += 0.6180339887498949;
-                        u -= std::floor(u);
-                        chosen += bvh->sample(hits.p[i], hits.n[i], float(u)).has_value();
-                    }
-                const double samples = double(rounds) * double(hits.p.size());
-                const double sample_ns = samples > 0 ? clock.ms() * 1e6 / samples : 0.0;
-                // As the integrator draws 16: stratified, one shared descent.
-                constexpr std::size_t kStrata = 16;
-                std::vector<float> us(kStrata);
-                std::vector<LightChoice> choices(kStrata);
-                std::size_t chosen16 = 0;
-                const int rounds16 = std::max(1, rounds / int(kStrata));
-                const Stopwatch clock16;
-                for (int r = 0; r < rounds16; ++r)
-                    for (std::size_t i = 0; i < hits.p.size(); ++i) {
-                        u += 0.6180339887498949;
-                        u -= std::floor(u);
-                        chosen16 += bvh->sample_stratified(hits.p[i], hits.n[i], float(u), kStrata, us.data(), choices.data());
-                    }
-                const double samples16 = double(rounds16) * double(hits.p.size()) * double(kStrata);
-                const double sample16_ns = samples16 > 0 ? clock16.ms() * 1e6 / samples16 : 0.0;
-                // HBIG: the in-range query at the same points.
-                const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads());  // lights only
-                const LightSet& hbig = *sets.lights->light_set();  // the default sampler's
-                std::vector<std::uint32_t> scratch, in_range;
-                std::size_t found = 0;
-                const Stopwatch query_clock;
-                for (int r = 0; r < rounds; ++r)
-                    for (const glm::vec3& p : hits.p) {
-                        hbig.in_range(p, scratch, in_range);
-                        found += in_range.size();
-                    }
-                const double query_ns = samples > 0 ? query_clock.ms() * 1e6 / samples : 0.0;
-                const double hbig_build = hbig.entries().build_ms();
-                structures.push_back({{"lights", count},
-                                      {"ranged", ranged},
-                                      {"light_bvh_build_ms_1_thread", median(one)},
-                                      {"light_bvh_build_ms", median(all)},
-                                      {"light_bvh_nodes", bvh->nodes()},
-                                      {"light_bvh_depth", bvh->depth()},
-                                      {"light_bvh_bytes", bvh->memory_bytes()},
-                                      {"light_bvh_sample_ns", sample_ns},
-                                      {"light_bvh_sample_ns_of_16", sample16_ns},
-                                      {"light_bvh_prepare_ms", bvh->prepare_ms()},
-                                      {"hbig_build_ms", hbig_build},
-                                      {"hbig_in_range_query_ns", query_ns},
-                                      {"points", hits.p.size()},
-                                      {"drawn_fraction", samples > 0 ? double(chosen) / samples : 0.0},
-                                      {"drawn_fraction_of_16", samples16 > 0 ? double(chosen16) / samples16 : 0.0},
-                                      {"hbig_in_range_per_point", samples > 0 ? double(found) / samples : 0.0}});
-                std::cout << std::fixed << std::setprecision(2) << "  light BVH build " << median(one) << " ms (1 thread), "
-                          << median(all) << " ms (" << o.threads() << "), sample " << std::setprecision(0) << sample_ns
-                          << " ns (" << sample16_ns << " ns each of 16 at once); HBIG build " << std::setprecision(2) << hbig_build << " ms, in-range query "
-                          << std::setprecision(0) << query_ns << " ns\n";
-            }
-
-            // The reference, in two independent halves.
-            Strategies st = strategies(o);
-            st.build_repeats = 1;
-            Frame ref = frame;
-            ref.spp = std::max(1, o.reference_spp / 2);
-            if (!ranged) {
-                ref.light_sampling.sampler = "bvh";
-                ref.light_sampling.samples = kReferenceLightSamples;
-            }
-            // Cached by what the halves are a function of: the scene file,
-            // this program (a rebuilt renderer renders a new reference), the
-            // frame, its seeds and the lights' strategy and cutoff.
-            nlohmann::json what = frame_json(ref);
-            what["scene"] = file_identity(scene_file);
-            what["program"] = file_identity(std::filesystem::read_symlink("/proc/self/exe"));
-            what["lights"] = st.lights;
-            what["cutoff"] = st.cutoff;
-            what["resolution"] = st.hbig.resolution;
-            std::array<RenderImage, 2> halves;
-            bool cached = true;
-            double reference_ms = 0;
-            for (int h = 0; h < 2; ++h) {
-                ref.seed = h == 0 ? 1000 : 2000;
-                what["seed"] = ref.seed;
-                const std::string description = what.dump();
-                const std::filesystem::path file =
-                    std::filesystem::path(o.work) / ("reference_" + std::to_string(fnv1a(description)) + ".bin");
-                const std::size_t floats = std::size_t(ref.width) * std::size_t(ref.height) * std::size_t(ref.cols * ref.rows) * 4;
-                if (std::optional<std::vector<float>> rgba = read_reference(file, description, floats)) {
-                    halves[std::size_t(h)].rgba = std::move(*rgba);
-                    continue;
-                }
-                cached = false;
-                RenderRun run = render_with(scene, st, ref);
-                reference_ms += run.render_ms;
-                write_reference(file, description, run.image.rgba);
-                halves[std::size_t(h)] = std::move(run.image);
-            }
-            structures.back()["reference_cached"] = cached;
-            const RenderImage reference = average(halves[0], halves[1]);
-            const double reference_noise = relative_rmse(halves[0], halves[1]) / 2.0;
-            std::cout << "  reference: " << (ranged ? "all (exact)" : "bvh, 32 light samples") << ", " << 2 * ref.spp
-                      << " spp, its own relative RMSE " << std::setprecision(4) << reference_noise << " (";
-            if (cached)
-                std::cout << "cached in " << o.work << ")\n";
-            else
-                std::cout << std::setprecision(0) << reference_ms << " ms)\n";
-
-            struct Method {
-                std::string name;
-                std::string sampler;  ///< a light sampler's name
-                int light_samples;
-                float cutoff_scale;  ///< of the default
-            };
-            std::vector<Method> methods;
-            if (ranged) {
-                methods.push_back({"hbig all", "all", 1, 1.0f});
-            } else {
-                for (float c : {1.0f, 4.0f, 0.25f}) {
-                    std::ostringstream name;
-                    name << "hbig all, cutoff x" << c;
-                    methods.push_back({name.str(), "all", 1, c});
-                }
-            }
-            methods.push_back({"hbig one", "one", 1, 1.0f});
-            for (int n : bvh_samples) methods.push_back({"bvh " + std::to_string(n), "bvh", n, 1.0f});
-            // Without range: HBIG's lights in range exactly, the BVH for the rest (unbiased).
-            if (!ranged)
-                for (int n : hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), "hybrid", n, 1.0f});
-
-            Curves curves;
-            std::map<std::string, Curve> by_time;
-            std::map<std::string, Fit> method_fit;
-            std::map<std::string, double> top_time;  // render ms at the most spp
-            std::cout << "  " << std::left << std::setw(24) << "method" << std::right << std::setw(5) << "spp" << std::setw(11)
-                      << "render ms" << std::setw(9) << "shadow" << std::setw(10) << "rel.RMSE" << "\n";
-            for (const Method& m : methods) {
-                std::vector<std::pair<int, double>> spp_error;
-                for (int spp : spps) {
-                    Frame f = frame;
-                    f.spp = spp;
-                    f.seed = 1;
-                    f.light_sampling.sampler = m.sampler;
-                    f.light_sampling.samples = m.light_samples;
-                    Strategies s = st;
-                    s.cutoff = kDefaultLightCutoff * m.cutoff_scale;
-                    const RenderRun r = render_with(scene, s, f);
-                    const double e = relative_rmse(r.image, reference);
-                    const double shadow = double(r.counters.paths.shadow_rays) / double(std::max<std::uint64_t>(r.counters.paths.shading_points, 1));
-                    const bool bvh = !find_light_sampler(m.sampler)->needs_lookup;
-                    table.add({machine, o.threads(), count, ranged, bvh ? kLightBvhName : "hbig", bvh ? "cpu" : r.lights_stats.backend,
-                               bvh ? 0u : s.hbig.resolution, m.name, s.cutoff, m.light_samples, spp, r.lights_build_ms, r.render_ms, shadow, e});
-                    std::cout << "  " << std::left << std::setw(24) << m.name << std::right << std::setw(5) << spp << std::setw(11)
-                              << std::setprecision(1) << r.render_ms << std::setw(9) << std::setprecision(2) << shadow << std::setw(10)
-                              << std::setprecision(4) << e << "\n";
-                    curves[m.name].push_back({r.render_ms, e});
-                    by_time[m.name].push_back({r.render_ms, e});
-                    spp_error.push_back({spp, e});
-                    top_time[m.name] = r.render_ms;
-                }
-                std::sort(by_time[m.name].begin(), by_time[m.name].end());
-                method_fit[m.name] = fit(spp_error, reference_noise);
-                fits.push_back({{"lights", count},
-                                {"ranged", ranged},
-                                {"method", m.name},
-                                {"bias", method_fit[m.name].bias},
-                                {"variance", method_fit[m.name].variance}});
-            }
-            std::cout << "  fits (relative error^2 = bias^2 + variance / spp, the reference's noise taken out):\n";
-            for (const Method& m : methods)
-                std::cout << "    " << std::left << std::setw(24) << m.name << std::right << " bias " << std::setprecision(4)
-                          << method_fit[m.name].bias << ", sqrt(variance) " << std::sqrt(method_fit[m.name].variance) << "\n";
-
-            // The headline: HBIG all's time to bvh 16's error at its most spp.
-            const std::string top = "bvh " + std::to_string(top_samples), all = ranged ? "hbig all" : "hbig all, cutoff x1";
-            const double target = by_time[top].empty() ? NAN : error_at(by_time[top], top_time[top]);
-            const double t_all = time_to_reach(by_time[all], target);
-            nlohmann::json h = {{"lights", count},     {"ranged", ranged},   {"target_method", top},
-                                {"target_error", target}, {"target_ms", top_time[top]}, {"hbig_all_ms", std::isnan(t_all) ? nlohmann::json(nullptr) : nlohmann::json(t_all)},
-                                {"hbig_all_over_bvh_time", std::isnan(t_all) ? nlohmann::json(nullptr) : nlohmann::json(t_all / top_time[top])}};
-            std::cout << "  " << all << " reaches " << top << "'s error " << std::setprecision(4) << target << " (at "
-                      << std::setprecision(0) << top_time[top] << " ms) ";
-            if (std::isnan(t_all))
-                std::cout << "never (its bias " << std::setprecision(4) << method_fit[all].bias << ")\n";
-            else
-                std::cout << "in " << std::setprecision(0) << t_all << " ms: " << std::setprecision(2) << t_all / top_time[top]
-                          << "x the time\n";
-            if (!ranged) {
-                // The cutoff at which HBIG all's bias equals bvh 16's error at HBIG's render time.
-                std::vector<std::pair<double, double>> cut;  // (log cutoff, log(bias / bvh error))
-                for (float c : {4.0f, 1.0f, 0.25f}) {
-                    std::ostringstream name;
-                    name << "hbig all, cutoff x" << c;
-                    const double bias = method_fit[name.str()].bias, e = error_at(by_time[top], top_time[name.str()]);
-                    if (bias > 0 && e > 0) cut.push_back({std::log(double(c)), std::log(bias / e)});
-                }
-                std::sort(cut.begin(), cut.end());
-                double crossing = NAN;
-                for (std::size_t i = 1; i < cut.size(); ++i)
-                    if ((cut[i - 1].second <= 0) != (cut[i].second <= 0)) {
-                        const double f = cut[i - 1].second / (cut[i - 1].second - cut[i].second);
-                        crossing = std::exp(cut[i - 1].first + f * (cut[i].first - cut[i - 1].first));
-                    }
-                h["default_cutoff_bias"] = method_fit["hbig all, cutoff x1"].bias;
-                // The hybrid with as many draws as the BVH's best: its time to that error.
-                const std::string hybrid = "hybrid " + std::to_string(hybrid_samples.back());
-                const double t_hybrid = time_to_reach(by_time[hybrid], target);
-                h["hybrid_method"] = hybrid;
-                h["hybrid_ms"] = std::isnan(t_hybrid) ? nlohmann::json(nullptr) : nlohmann::json(t_hybrid);
-                h["hybrid_over_bvh_time"] = std::isnan(t_hybrid) ? nlohmann::json(nullptr) : nlohmann::json(t_hybrid / top_time[top]);
-                std::cout << "  " << hybrid << " reaches it ";
-                if (std::isnan(t_hybrid))
-                    std::cout << "not within its curve\n";
-                else
-                    std::cout << "in " << std::setprecision(0) << t_hybrid << " ms: " << std::setprecision(2) << t_hybrid / top_time[top]
-                              << "x the time\n";
-                h["equal_cutoff_scale"] = std::isnan(crossing) ? nlohmann::json(nullptr) : nlohmann::json(crossing);
-                std::cout << "  the default cutoff's bias: " << std::setprecision(4) << method_fit["hbig all, cutoff x1"].bias
-                          << " relative; HBIG's bias equals " << top << "'s error at equal time at cutoff ";
-                if (std::isnan(crossing))
-                    std::cout << "(no crossing within x1/4 .. x4)\n";
-                else
-                    std::cout << "x" << std::setprecision(3) << crossing << " of the default\n";
-            }
-            headline.push_back(h);
-            out.plot(std::to_string(count) + (ranged ? "_ranged" : ""),
-                     std::to_string(count) + " lights, " + kind + ": relative RMSE against render time", "render ms", "relative RMSE",
-                     curves, true, true);
-        }
+        for (bool ranged : {true, false}) study_scene(o, plan, {count, ranged}, results, out);
     nlohmann::json context = o.context();
     context["counts"] = o.counts;
-    context["frame"] = frame_json(frame);
+    context["frame"] = frame_json(plan.frame);
     context["reference_spp"] = o.reference_spp;
     context["reference_light_samples"] = kReferenceLightSamples;
-    out.write(table, context, {{"structures", structures}, {"fits", fits}, {"headline", headline}});
+    out.write(results.table, context, {{"structures", results.structures}, {"fits", results.fits}, {"headline", results.headline}});
     return 0;
 }
 
