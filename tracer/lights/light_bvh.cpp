@@ -772,7 +772,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
                 const PunctualLight& l = scene.lights[i];
                 const bool spot = l.type == LightType::Spot;
                 const float radius = l.range > 0.0f ? l.range : kInf;
-                shading_[i] = {l.position, radius, l.intensity, l.cos_outer, l.direction, l.cos_inner, spot};
+                shading_[i] = {l.position, radius, l.intensity, l.cos_outer, l.direction, l.cos_inner, spot, std::uint32_t(i)};
                 leaf_of_[i] = LightNode::kEmpty;
                 const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
                 keep[i] = phi > 0.0f && !scene.meshes.empty() && (radius == kInf || light_box(l, radius).overlaps(scene.bounds));

@@ -50,35 +50,49 @@ struct ShadingPoint {
     std::uint64_t* lookup_ticks = nullptr;
 };
 
-/// One light a sampler chose.
-struct LightDraw {
-    std::uint32_t light = 0;              ///< index into Scene::lights (the shadow ray's alpha key)
-    const ShadingLight* record = nullptr;  ///< what shading reads of it
-    float pmf = 1;                        ///< the draw's probability; 1 for a light taken for sure
-};
-
-/// A sampler's draws at one point, in groups (the sum above).
+/// A sampler's draws at one point, in groups (the sum above), side by side:
+/// draw k is what shading reads of a light (records()[k], which names the
+/// light: ShadingLight::light) and the probability it had (pmf(k)).
 class LightDraws {
 public:
     struct Group {
         std::size_t end = 0;  ///< one past the group's last draw
         int samples = 1;      ///< what the group's sum is divided by
+        /// Every draw taken for sure (pmf 1), each light once: the group's
+        /// sum is theirs, undivided.
+        bool sure = false;
     };
 
     void clear()
     {
-        draws_.clear();
+        records_.clear();
+        pmfs_.clear();
         groups_.clear();
     }
-    void add(std::uint32_t light, const ShadingLight* record, float pmf) { draws_.push_back({light, record, pmf}); }
-    /// Closes the group of the draws added since the last one.
-    void end_group(int samples) { groups_.push_back({draws_.size(), samples}); }
+    /// A light taken for sure (pmf 1), in a group of such lights.
+    void add_sure(const ShadingLight* record) { records_.push_back(record); }
+    /// Closes a group of add_sure lights.
+    void end_sure_group() { groups_.push_back({records_.size(), 1, true}); }
+    /// A light drawn with probability pmf.
+    void add(const ShadingLight* record, float pmf)
+    {
+        pmfs_.resize(records_.size(), 1.0f);
+        records_.push_back(record);
+        pmfs_.push_back(pmf);
+    }
+    /// Closes the group of the draws added since the last one: its sum is
+    /// divided by samples.
+    void end_group(int samples) { groups_.push_back({records_.size(), samples, false}); }
 
-    const std::vector<LightDraw>& draws() const { return draws_; }
+    std::size_t size() const { return records_.size(); }
+    bool empty() const { return records_.empty(); }
+    float pmf(std::size_t k) const { return k < pmfs_.size() ? pmfs_[k] : 1.0f; }
+    const std::vector<const ShadingLight*>& records() const { return records_; }
     const std::vector<Group>& groups() const { return groups_; }
 
 private:
-    std::vector<LightDraw> draws_;
+    std::vector<const ShadingLight*> records_;
+    std::vector<float> pmfs_;  ///< up to the last add(); 1 past it
     std::vector<Group> groups_;
 };
 

@@ -16,7 +16,7 @@ LightSet::LightSet(const Scene& scene, float cutoff, const Strategy& strategy, c
     for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
         const PunctualLight& l = scene.lights[i];
         ShadingLight& sl = shading_[i];
-        sl = {l.position, light_radius(l, cutoff), l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot};
+        sl = {l.position, light_radius(l, cutoff), l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot, i};
         // No cutoff (radius +inf): an unbounded box, which the entry set cuts
         // to the geometry like every other box.
         boxes[i] = light_box(l, sl.radius);

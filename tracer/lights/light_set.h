@@ -30,6 +30,7 @@ struct alignas(64) ShadingLight {
     glm::vec3 direction{0.0f, 0.0f, -1.0f};
     float cos_inner = 1;
     bool spot = false;
+    std::uint32_t light = 0;  ///< its index into Scene::lights (a shadow ray's alpha key)
 };
 
 class LightSet {

@@ -17,8 +17,8 @@ public:
     LightLookupCount sample(const ShadingPoint& at, Rng&, LightScratch& s, LightDraws& out) const override
     {
         const LightLookupCount found = look_up_lights(set_, at, s, every_candidate_);
-        for (const std::uint32_t i : s.in_range) out.add(i, &set_.shading(i), 1.0f);
-        out.end_group(1);
+        for (const std::uint32_t i : s.in_range) out.add_sure(&set_.shading(i));
+        out.end_sure_group();
         return found;
     }
 

@@ -18,8 +18,8 @@ public:
     LightLookupCount sample(const ShadingPoint& at, Rng& rng, LightScratch& s, LightDraws& out) const override
     {
         const LightLookupCount found = look_up_lights(set_, at, s, false);
-        for (const std::uint32_t i : s.in_range) out.add(i, &bvh_.shading(i), 1.0f);
-        out.end_group(1);
+        for (const std::uint32_t i : s.in_range) out.add_sure(&bvh_.shading(i));
+        out.end_sure_group();
         draw_from_bvh(bvh_, samples_, at, rng, s, s.in_range, out);
         return found;
     }

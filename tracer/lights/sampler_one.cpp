@@ -43,7 +43,7 @@ public:
                     if (u < run) break;
                 }
                 if (chosen == n) continue;
-                out.add(s.in_range[chosen], s.records[chosen], channel_sum(s.contributions[chosen]) / total);
+                out.add(s.records[chosen], channel_sum(s.contributions[chosen]) / total);
             }
         out.end_group(samples_);
         return found;

@@ -151,43 +151,59 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
 
 glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& s, PathCounters& counters, LightLookupCount& found) const
 {
-    s.draws.clear();
-    found = sources_.lights->sample(at, rng, s.lights, s.draws);
-    const std::vector<LightDraw>& draws = s.draws.draws();
-    if (draws.empty()) return glm::vec3(0.0f);
-    // Consecutive draws of one light are one run: one evaluation, one shadow ray.
-    s.run_records.clear();
-    s.run_lights.clear();
-    s.run_of.resize(draws.size());
-    for (std::size_t j = 0; j < draws.size(); ++j) {
-        if (j == 0 || draws[j].light != draws[j - 1].light || draws[j].record != draws[j - 1].record) {
-            s.run_records.push_back(draws[j].record);
-            s.run_lights.push_back(draws[j].light);
+    LightDraws& d = s.draws;
+    d.clear();
+    found = sources_.lights->sample(at, rng, s.lights, d);
+    if (d.empty()) return glm::vec3(0.0f);
+    const std::size_t n = d.size();
+    // Consecutive draws of one light are one run: one evaluation, one shadow
+    // ray. Where every group takes each light once (all), the draws are the runs.
+    const bool identity = std::all_of(d.groups().begin(), d.groups().end(), [](const LightDraws::Group& g) { return g.sure; });
+    std::size_t runs = n;
+    if (!identity) {
+        s.run_records.resize(n);
+        s.run_of.resize(n);
+        runs = 0;
+        for (std::size_t j = 0; j < n; ++j) {
+            if (j == 0 || d.records()[j] != d.records()[j - 1]) s.run_records[runs++] = d.records()[j];
+            s.run_of[j] = std::uint32_t(runs - 1);
         }
-        s.run_of[j] = std::uint32_t(s.run_records.size() - 1);
+        s.run_records.resize(runs);
     }
-    const std::size_t runs = s.run_records.size();
+    const std::vector<const ShadingLight*>& records = identity ? d.records() : s.run_records;
     // Four lights at a time (unshadowed_batch), then one batch of shadow rays
-    // for the runs that contribute.
+    // for the runs that contribute. A run that adds nothing (no positive
+    // contribution, or occluded) is set to exact zeros: adding them changes
+    // no bit of a sum that starts at +0.
     s.run_values.resize(runs);
-    unshadowed_batch(s.run_records, at.hit, at.wo, at.bsdf, s.run_values.data());
-    s.run_seen.assign(runs, 0);
+    unshadowed_batch(records, at.hit, at.wo, at.bsdf, s.run_values.data());
     if (settings_.shadows) {
         begin_shadow_batch(s);
-        for (std::size_t r = 0; r < runs; ++r)
-            if (channel_sum(s.run_values[r]) > 0.0f) add_shadow_ray(at.hit, s.run_records[r]->position, s.run_lights[r], std::uint32_t(r), rng, s);
+        for (std::size_t r = 0; r < runs; ++r) {
+            if (channel_sum(s.run_values[r]) > 0.0f)
+                add_shadow_ray(at.hit, records[r]->position, records[r]->light, std::uint32_t(r), rng, s);
+            else
+                s.run_values[r] = glm::vec3(0.0f);
+        }
         if (!s.shadow_rays.empty()) trace_shadow_batch(s, counters);
-        for (std::size_t j = 0; j < s.shadow_rays.size(); ++j) s.run_seen[s.shadow_lights[j]] = !s.occluded[j];
+        for (std::size_t j = 0; j < s.shadow_rays.size(); ++j)
+            if (s.occluded[j]) s.run_values[s.shadow_lights[j]] = glm::vec3(0.0f);
     } else {
-        for (std::size_t r = 0; r < runs; ++r) s.run_seen[r] = channel_sum(s.run_values[r]) > 0.0f;
+        for (std::size_t r = 0; r < runs; ++r)
+            if (!(channel_sum(s.run_values[r]) > 0.0f)) s.run_values[r] = glm::vec3(0.0f);
     }
-    // Each group's sum of f / pmf over its seen draws, divided by its samples.
+    // Each group's sum of f / pmf over its draws, divided by its samples (a
+    // group of lights taken for sure is neither: the same bits).
     glm::vec3 total(0.0f);
     std::size_t j = 0;
-    for (const LightDraws::Group& g : s.draws.groups()) {
+    for (const LightDraws::Group& g : d.groups()) {
         glm::vec3 sum(0.0f);
-        for (; j < g.end; ++j)
-            if (s.run_seen[s.run_of[j]]) sum += s.run_values[s.run_of[j]] / draws[j].pmf;
+        if (g.sure) {
+            for (; j < g.end; ++j) sum += s.run_values[identity ? j : s.run_of[j]];
+            total += sum;
+            continue;
+        }
+        for (; j < g.end; ++j) sum += s.run_values[identity ? j : s.run_of[j]] / d.pmf(j);
         total += sum / float(g.samples);
     }
     return total;

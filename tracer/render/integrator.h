@@ -116,12 +116,11 @@ struct PathCounters {
 struct PathScratch {
     LightScratch lights;  ///< the light sampler's
     LightDraws draws;     ///< its draws at the current point
-    /// Runs of draws of one light: each run's record and light, and each
-    /// draw's run; the runs' unshadowed contributions; whether each is seen.
+    /// Runs of draws of one light: each run's record and each draw's run;
+    /// the runs' unshadowed contributions (zero where unseen).
     std::vector<const ShadingLight*> run_records;
-    std::vector<std::uint32_t> run_lights, run_of;
+    std::vector<std::uint32_t> run_of;
     std::vector<glm::vec3> run_values;
-    std::vector<std::uint8_t> run_seen;
     CandidateCache decal_cells[2];  ///< the decal lookup's, as LightScratch::candidates
     std::vector<std::uint32_t> decal_candidates;  ///< the decals that apply at a point
     std::vector<SceneGeometry::ShadowRay> shadow_rays;  ///< a point's shadow rays, traced as one batch

@@ -65,12 +65,12 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
 
     // One scratch per thread, kept across its tiles: no allocation per tile,
     // and the candidate caches stay warm (they are exact whatever they hold).
-    // Counters likewise, one per thread, summed once at the end.
+    // Counters likewise: a tile's, added to its thread's, summed once at the end.
     tbb::enumerable_thread_specific<PathScratch> scratches;
     tbb::enumerable_thread_specific<PathCounters> thread_counters;
     const auto render_tile = [&](int tile) {
         PathScratch& scratch = scratches.local();
-        PathCounters& pc = thread_counters.local();
+        PathCounters pc;  // on this thread's stack: no cache line shared with another thread's counters
         const CandidateCache* caches = scratch.lights.candidates;
         const std::uint64_t hits_before = caches[0].hits + caches[1].hits;
         const int tx = tile % tiles_x, ty = tile / tiles_x;
@@ -121,6 +121,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
                 }
             }
         pc.lookups_reused += caches[0].hits + caches[1].hits - hits_before;
+        thread_counters.local() += pc;
         const int d = ++done;
         if (job.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
