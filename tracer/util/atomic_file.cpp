@@ -148,6 +148,7 @@ void AtomicOutput::write(std::string_view data)
         fail(target_, e);
     }
     if (::close(fd) != 0) fail(target_, errno);
+    written_ = std::int64_t(data.size());
 }
 
 void AtomicOutput::copy_to_target()
@@ -190,6 +191,9 @@ void AtomicOutput::commit()
     ::close(fd);
     if (!synced) fail(target_, e);
     if (!stated) fail(target_, EIO);
+    if (written_ >= 0 && std::int64_t(st.st_size) != written_)
+        throw OutputError(target_.string() + ": cannot write (the file on disk holds " + std::to_string(st.st_size) + " of the " +
+                          std::to_string(written_) + " bytes written)");
     if (direct_) {
         copy_to_target();
         ::unlink(temp_.c_str());

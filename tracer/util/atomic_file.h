@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <hbig/error.h>
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -43,7 +44,10 @@ public:
     /// Writes data into the temporary file (replacing what was there).
     void write(std::string_view data);
     /// Syncs the temporary file and renames it onto the target (or copies it
-    /// to a non-regular target); throws OutputError, the target unchanged.
+    /// to a non-regular target); throws OutputError, the target unchanged,
+    /// when the sync fails or, after write(), the file on disk is not the
+    /// size written. A writer that fills temp_path() itself checks its own
+    /// file (util/image_io.h's writes read it back).
     void commit();
 
 private:
@@ -51,6 +55,7 @@ private:
 
     std::filesystem::path target_, final_;  ///< as given; the file renamed onto (symlink resolved)
     std::string temp_;
+    std::int64_t written_ = -1;  ///< bytes the last write() put in the temporary file; -1: none
     bool direct_ = false, committed_ = false;
     int slot_ = -1;  ///< in the signal-cleanup table
 };

@@ -23,6 +23,37 @@ OIIO::TypeDesc type_of(PixelFormat f)
     return OIIO::TypeDesc::FLOAT;
 }
 
+/// "" when the file at path reads back whole as the image w described (its
+/// size and channels, every scanline of every channel decoded), else why
+/// not. A writer may put a small file's bytes on disk only when it closes
+/// it (OpenEXR does), and a failure there is not always reported by
+/// close(): reading the file back is what sees it (a full disk, a file-size
+/// limit). Rows are read a few at a time, so the check needs little memory.
+std::string read_back(const std::string& path, const ImageWrite& w)
+{
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        const std::string why = OIIO::geterror();
+        return "the file written does not read back" + (why.empty() ? std::string() : ": " + why);
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width != w.width || spec.height != w.height || spec.nchannels != w.channels)
+        return "the file written reads back as another image";
+    constexpr std::size_t kChunkBytes = std::size_t(8) << 20;
+    const std::size_t row = std::size_t(spec.width) * std::size_t(spec.nchannels) * sizeof(float);
+    const int rows = int(std::clamp<std::size_t>(kChunkBytes / std::max<std::size_t>(row, 1), 1, std::size_t(spec.height)));
+    std::vector<float> buffer(std::size_t(rows) * std::size_t(spec.width) * std::size_t(spec.nchannels));
+    for (int y = spec.y; y < spec.y + spec.height; y += rows) {
+        const int end = std::min(y + rows, spec.y + spec.height);
+        if (!in->read_scanlines(0, 0, y, end, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buffer.data())) {
+            const std::string why = in->geterror();
+            return "the file written is incomplete" + (why.empty() ? std::string() : ": " + why);
+        }
+    }
+    in->close();
+    return {};
+}
+
 std::string write(const ImageWrite& w)
 {
     if (!w.data || w.width <= 0 || w.height <= 0 || w.channels <= 0) return "nothing to write";
@@ -59,7 +90,8 @@ std::string write(const ImageWrite& w)
         const std::string why = file->geterror();
         return why.empty() ? "the write failed" : why;
     }
-    return {};
+    file.reset();  // whatever the writer still held is on disk, or failed
+    return read_back(w.path, w);
 }
 
 void copy_attributes(const OIIO::ImageSpec& spec, ImageAttributes& out)

@@ -1,8 +1,14 @@
 #include "bench/common.h"
 
+#include "util/atomic_file.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <cerrno>
+#include <sys/wait.h>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -93,14 +99,33 @@ nlohmann::json Table::json(const nlohmann::json& context) const
     return j;
 }
 
+namespace {
+
+/// True when the file is a whole PNG: the signature, and the IEND chunk as
+/// its last 12 bytes (a PNG cut short anywhere lacks it).
+bool whole_png(const std::filesystem::path& file)
+{
+    static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    static constexpr unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+    std::ifstream in(file, std::ios::binary);
+    unsigned char head[8] = {}, tail[12] = {};
+    if (!in.read(reinterpret_cast<char*>(head), 8) || std::memcmp(head, kSignature, 8) != 0) return false;
+    in.seekg(-12, std::ios::end);
+    return in.read(reinterpret_cast<char*>(tail), 12) && std::memcmp(tail, kEnd, 12) == 0;
+}
+
+}  // namespace
+
 bool plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool logx, bool logy)
 {
-    const std::filesystem::path dir = png.has_parent_path() ? png.parent_path() : ".";
-    const std::string stem = png.stem().string();
+    // gnuplot draws into the temporary file of an atomic output, which
+    // replaces png only once it is a whole PNG: a failed or cut-short plot
+    // leaves the old one (or none) and no partial file.
+    AtomicOutput out(png);
     std::ostringstream script;
     script << "set terminal pngcairo size 900,600 font 'sans,11'\n"
-           << "set output '" << png.string() << "'\n"
+           << "set output '" << out.temp_path() << "'\n"
            << "set title \"" << title << "\" noenhanced\n"
            << "set xlabel \"" << xlabel << "\" noenhanced\nset ylabel \"" << ylabel << "\" noenhanced\n"
            << "set key left top noenhanced\nset grid\n"
@@ -111,14 +136,24 @@ bool plot_png(const std::filesystem::path& png, const std::string& title, const 
         for (const auto& [x, y] : series[i].points) data << x << ' ' << y << '\n';
         data << "e\n";
     }
-    script << '\n' << data.str();
-    const std::filesystem::path gp = dir / ("." + stem + ".gp");
-    std::ofstream(gp) << script.str();
-    const std::string cmd = "gnuplot '" + gp.string() + "' 2>/dev/null";
-    const bool drawn = std::system(cmd.c_str()) == 0;
-    if (!drawn) std::cerr << "hbig bench: gnuplot failed or is missing; " << png.string() << " not drawn\n";
-    std::filesystem::remove(gp);
-    return drawn;
+    script << '\n' << data.str() << "unset output\n";
+    // The script goes to gnuplot's standard input: no script file to leave behind.
+    // No gnuplot (the shell's 127): a warning, the study's tables stand. A
+    // gnuplot that ran but left no whole PNG (a full disk, a file-size
+    // limit) is a failed output: exit 1, as for every other file.
+    FILE* gp = ::popen("gnuplot 2>/dev/null", "w");
+    if (!gp) throw OutputError(png.string() + ": cannot start gnuplot (" + std::strerror(errno) + ")");
+    const std::string text = script.str();
+    const bool sent = std::fwrite(text.data(), 1, text.size(), gp) == text.size();
+    const int status = ::pclose(gp);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+        std::cerr << "hbig bench: gnuplot is missing; " << png.string() << " not drawn\n";
+        return false;
+    }
+    if (!sent || status != 0 || !whole_png(out.temp_path()))
+        throw OutputError(png.string() + ": cannot write (gnuplot failed or left an incomplete PNG)");
+    out.commit();
+    return true;
 }
 
 }  // namespace hbig::bench

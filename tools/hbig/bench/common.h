@@ -59,8 +59,10 @@ struct Series {
 /// Curves by title, each (x, y) points.
 using Curves = std::map<std::string, std::vector<std::pair<double, double>>>;
 
-/// Draws the series into a PNG with gnuplot (log scales where asked); a
-/// missing gnuplot gives a warning on standard error and false, not a failure.
+/// Draws the series into a PNG with gnuplot (log scales where asked),
+/// written whole or not at all (util/atomic_file.h); a missing gnuplot gives
+/// a warning on standard error and false, not a failure; a gnuplot that
+/// leaves no whole PNG throws OutputError (exit 1), the old PNG intact.
 bool plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool logx, bool logy);
 
