@@ -29,7 +29,7 @@ namespace hbig {
 namespace {
 
 struct RenderOptions {
-    std::string scene, output, res = "640x360", camera, light_sampling = "all", cropwindow, pixelbounds,
+    std::string scene, output, res = "640x360", camera, light_sampling = LightSamplingChoice{}.sampler, cropwindow, pixelbounds,
                                  aov = "all", stats, views = "1x1", shadows = "on", env, env_color;
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;

@@ -31,7 +31,6 @@ struct ExrLayers {
 /// The header's metadata (util/image_io.h).
 using ExrMetadata = ImageAttributes;
 
-/// "all" or "one", as --light-sampling and the metadata name it.
 /// "CxR", as --views and the metadata name a quilt.
 std::string views_name(const Frame& frame);
 
