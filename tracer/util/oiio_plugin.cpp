@@ -7,6 +7,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 namespace hbig {
@@ -23,14 +24,33 @@ OIIO::TypeDesc type_of(PixelFormat f)
     return OIIO::TypeDesc::FLOAT;
 }
 
-/// "" when the file at path reads back whole as the image w described (its
-/// size and channels, every scanline of every channel decoded), else why
-/// not. A writer may put a small file's bytes on disk only when it closes
-/// it (OpenEXR does), and a failure there is not always reported by
-/// close(): reading the file back is what sees it (a full disk, a file-size
-/// limit). Rows are read a few at a time, so the check needs little memory.
-std::string read_back(const std::string& path, const ImageWrite& w)
+/// True when the file at path is a whole PNG: the signature, and the IEND
+/// chunk as its last 12 bytes (a PNG cut short anywhere lacks it).
+bool whole_png(const std::string& path)
 {
+    static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    static constexpr unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    unsigned char head[8] = {}, tail[12] = {};
+    const bool ok = std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kSignature, 8) == 0 && std::fseek(f, -12, SEEK_END) == 0 &&
+                    std::fread(tail, 1, 12, f) == 12 && std::memcmp(tail, kEnd, 12) == 0;
+    std::fclose(f);
+    return ok;
+}
+
+/// "" when the file at path reads back whole as the image w described, else
+/// why not. A writer may put a small file's bytes on disk only when it
+/// closes it (OpenEXR does), and a failure there is not always reported by
+/// close(): reading the file back is what sees it (a full disk, a file-size
+/// limit). An OpenEXR file is decoded, every scanline of every channel, a
+/// few rows at a time (OpenEXR reports a short file by exception); a PNG is
+/// checked for its end chunk (libpng reports errors by longjmp, which a
+/// decode of a cut-short file in OpenImageIO does not survive cleanly);
+/// another format, its header.
+std::string read_back(const std::string& path, const std::string& format, const ImageWrite& w)
+{
+    if (format == "png") return whole_png(path) ? std::string() : "the file written is incomplete (no PNG end chunk)";
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         const std::string why = OIIO::geterror();
@@ -39,6 +59,7 @@ std::string read_back(const std::string& path, const ImageWrite& w)
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width != w.width || spec.height != w.height || spec.nchannels != w.channels)
         return "the file written reads back as another image";
+    if (format != "openexr") return {};
     constexpr std::size_t kChunkBytes = std::size_t(8) << 20;
     const std::size_t row = std::size_t(spec.width) * std::size_t(spec.nchannels) * sizeof(float);
     const int rows = int(std::clamp<std::size_t>(kChunkBytes / std::max<std::size_t>(row, 1), 1, std::size_t(spec.height)));
@@ -90,8 +111,9 @@ std::string write(const ImageWrite& w)
         const std::string why = file->geterror();
         return why.empty() ? "the write failed" : why;
     }
+    const std::string format = file->format_name();
     file.reset();  // whatever the writer still held is on disk, or failed
-    return read_back(w.path, w);
+    return read_back(w.path, format, w);
 }
 
 void copy_attributes(const OIIO::ImageSpec& spec, ImageAttributes& out)
