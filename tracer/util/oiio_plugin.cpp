@@ -1,6 +1,7 @@
 // util/oiio_plugin.cpp - libhbig_oiio.so, the one place that links
 // OpenImageIO: image writes and reads for util/image_io.h, which loads it.
 #include "util/image_io.h"
+#include "util/png_check.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -22,21 +23,6 @@ OIIO::TypeDesc type_of(PixelFormat f)
     case PixelFormat::Float: break;
     }
     return OIIO::TypeDesc::FLOAT;
-}
-
-/// True when the file at path is a whole PNG: the signature, and the IEND
-/// chunk as its last 12 bytes (a PNG cut short anywhere lacks it).
-bool whole_png(const std::string& path)
-{
-    static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    static constexpr unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return false;
-    unsigned char head[8] = {}, tail[12] = {};
-    const bool ok = std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kSignature, 8) == 0 && std::fseek(f, -12, SEEK_END) == 0 &&
-                    std::fread(tail, 1, 12, f) == 12 && std::memcmp(tail, kEnd, 12) == 0;
-    std::fclose(f);
-    return ok;
 }
 
 /// "" when the file at path reads back whole as the image w described, else

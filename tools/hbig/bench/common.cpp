@@ -1,6 +1,7 @@
 #include "bench/common.h"
 
 #include "util/atomic_file.h"
+#include "util/png_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -98,23 +99,6 @@ nlohmann::json Table::json(const nlohmann::json& context) const
     }
     return j;
 }
-
-namespace {
-
-/// True when the file is a whole PNG: the signature, and the IEND chunk as
-/// its last 12 bytes (a PNG cut short anywhere lacks it).
-bool whole_png(const std::filesystem::path& file)
-{
-    static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    static constexpr unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
-    std::ifstream in(file, std::ios::binary);
-    unsigned char head[8] = {}, tail[12] = {};
-    if (!in.read(reinterpret_cast<char*>(head), 8) || std::memcmp(head, kSignature, 8) != 0) return false;
-    in.seekg(-12, std::ios::end);
-    return in.read(reinterpret_cast<char*>(tail), 12) && std::memcmp(tail, kEnd, 12) == 0;
-}
-
-}  // namespace
 
 bool plot_png(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool logx, bool logy)
