@@ -289,7 +289,7 @@ void add_render_command(CLI::App& app, int& status)
         ->check(CLI::IsMember(samplers))
         ->capture_default_str();
     r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point, by the samplers that draw")
-        ->check(CLI::Range(1, 65536))
+        ->check(CLI::Range(1, kMaxLightSamples))
         ->capture_default_str();
     r->add_option("--env", o->env,
                   "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "

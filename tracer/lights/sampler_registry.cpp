@@ -14,9 +14,6 @@ std::unique_ptr<LightSampler> make_hybrid_sampler(const LightSamplerRow& row, co
 
 namespace {
 
-/// --light-samples: the most draws a point may ask for.
-constexpr int kMaxLightSamples = 65536;
-
 // name, summary, unbiased without range, lookup, --light-samples, --shade-candidates, factory
 const std::array<LightSamplerRow, 4> kTable{{
     {"all", "every light in range of the point (the paper's method; lights without range cut off at --light-cutoff)", false, true,

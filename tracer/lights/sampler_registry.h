@@ -20,6 +20,9 @@
 
 namespace hbig {
 
+/// --light-samples: the most draws a point may ask for.
+inline constexpr int kMaxLightSamples = 65536;
+
 /// What a render asks of its light sampling.
 struct LightSamplingChoice {
     std::string sampler = "all";    ///< a row's name (--light-sampling)
