@@ -14,6 +14,7 @@ hbig_add_suite(tracer_normal_map_test SOURCES normal_map_test.cpp LIBS tracer_te
 hbig_add_suite(tracer_quilt_test SOURCES quilt_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_session_test SOURCES session_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_light_bvh_test SOURCES light_bvh_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_culling_test SOURCES culling_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_infinite_lights_test SOURCES infinite_lights_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_output_test SOURCES output_test.cpp LIBS tracer_test_support LABELS badinput)
 hbig_add_suite(tracer_gltf_geometry_test SOURCES gltf_geometry_test.cpp LIBS tracer_test_support LABELS unit)

@@ -518,66 +518,6 @@ TEST(LightBvh, BuildIsTheSameForAnyThreadCount)
     }
 }
 
-/// Mean of the red channel over the image.
-double mean_red(const RenderImage& img)
-{
-    double sum = 0;
-    for (std::size_t i = 0; i < img.rgba.size(); i += 4) sum += img.rgba[i];
-    return sum / double(img.rgba.size() / 4);
-}
-
-double rmse(const RenderImage& a, const RenderImage& b)
-{
-    double sum = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        const double d = double(a.rgba[i]) - b.rgba[i];
-        sum += d * d;
-        ++n;
-    }
-    return std::sqrt(sum / double(n));
-}
-
-/// A grey diffuse plane y = 0 of 40 x 40 under n lights (points and spots
-/// facing down, no range) at heights 0.5 to 4, a camera looking down at it.
-std::filesystem::path lit_plane(const std::filesystem::path& dir, int n)
-{
-    GltfBuilder g;
-    MeshBuilder plane;
-    plane.add_quad({-20, 0, 20}, {20, 0, 20}, {20, 0, -20}, {-20, 0, -20});
-    MaterialDesc m{"diffuse", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}};
-    m.specular = 0.0f;
-    g.add_mesh("plane", plane, g.add_material(m));
-    g.add_camera("top", {0.0f, 14.0f, 6.0f}, {0.0f, 0.0f, 0.0f}, 1.2f, 1.0f);
-    std::mt19937_64 rng(41);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    for (int i = 0; i < n; ++i) {
-        const glm::vec3 p(30.0f * u(rng) - 15.0f, 0.5f + 3.5f * u(rng), 30.0f * u(rng) - 15.0f);
-        const glm::vec3 color(0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng));
-        const float intensity = 0.05f + 0.5f * u(rng);
-        if (i % 3 == 0)
-            g.add_spot_light("spot" + std::to_string(i), p, {u(rng) - 0.5f, -1.0f, u(rng) - 0.5f}, color, intensity, 0.3f, 0.9f);
-        else
-            g.add_point_light("point" + std::to_string(i), p, color, intensity);
-    }
-    write_gltf_model(g.model(), dir / "lit_plane.glb");
-    return dir / "lit_plane.glb";
-}
-
-/// 32 x 32 at the pixel centres, direct light only, no cutoff, hbig.
-RenderRequest plane_request()
-{
-    RenderRequest r;
-    r.frame.width = r.frame.height = 32;
-    r.frame.spp = 1;
-    r.frame.jitter = false;
-    r.integrator.max_depth = 0;
-    r.cutoff = 0.0f;
-    r.strategy = "hbig";
-    return r;
-}
-
 TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
 {
     // The reference is every light at every point with no cutoff
@@ -701,10 +641,14 @@ TEST(LightSamplerRegistry, EachSamplerBuildsWhatItsRowSays)
         EXPECT_EQ(s->light_set() != nullptr, row.needs_lookup) << row.name;
         EXPECT_TRUE(s->light_set() || s->light_bvh()) << row.name << " has nothing to draw lights from";
     }
-    EXPECT_EQ(light_sampler_names(), "all, one, bvh, hybrid");
+    EXPECT_EQ(light_sampler_names(), "all, one, bvh, hybrid, slc, slc-one");
     ASSERT_NE(find_light_sampler("bvh"), nullptr);
     EXPECT_TRUE(find_light_sampler("bvh")->unbiased_without_range);
     EXPECT_FALSE(find_light_sampler("all")->unbiased_without_range);
+    // The default is unbiased, as DESIGN.md's "unbiased by default" asks.
+    ASSERT_NE(find_light_sampler(kDefaultLightSampler), nullptr);
+    EXPECT_TRUE(find_light_sampler(kDefaultLightSampler)->unbiased_without_range);
+    EXPECT_EQ(LightSamplingChoice{}.sampler, kDefaultLightSampler);
     EXPECT_EQ(find_light_sampler("nope"), nullptr);
 }
 
@@ -718,7 +662,7 @@ TEST(LightSamplerRegistry, ChoicesASamplerCannotHonourAreRefusedNamingTheOption)
         }
         return std::string();
     };
-    EXPECT_NE(message({"nope", 1, false}).find("--light-sampling nope: unknown sampler (known: all, one, bvh, hybrid)"), std::string::npos);
+    EXPECT_NE(message({"nope", 1, false}).find("--light-sampling nope: unknown sampler (known: all, one, bvh, hybrid, slc, slc-one)"), std::string::npos);
     EXPECT_NE(message({"all", 2, false}).find("--light-samples 2"), std::string::npos);
     EXPECT_NE(message({"one", 0, false}).find("--light-samples: expected 1..65536"), std::string::npos);
     EXPECT_NE(message({"bvh", 65537, false}).find("--light-samples: expected 1..65536"), std::string::npos);
@@ -726,6 +670,10 @@ TEST(LightSamplerRegistry, ChoicesASamplerCannotHonourAreRefusedNamingTheOption)
     EXPECT_NE(message({"hybrid", 1, true}).find("--shade-candidates"), std::string::npos);
     EXPECT_EQ(message({"one", 4, true}), "");
     EXPECT_EQ(message({"all", 1, true}), "");
+    EXPECT_NE(message({"slc", 2, false}).find("--light-samples 2"), std::string::npos);
+    EXPECT_NE(message({"slc-one", 1, true}).find("--shade-candidates"), std::string::npos);
+    EXPECT_EQ(message({"slc-one", 16, false}), "");
+    EXPECT_EQ(message({"slc-one", std::nullopt, false}), "");
 }
 
 TEST(LightBvhRender, OptionsAreChecked)
@@ -733,7 +681,7 @@ TEST(LightBvhRender, OptionsAreChecked)
     const auto dir = fresh_dir();
     std::string err;
     EXPECT_EQ(run_hbig("render " + kCornell.string() + " -o " +
-                           (dir / "a.exr").string() + " --light-samples 4",
+                           (dir / "a.exr").string() + " --light-sampling all --light-samples 4",
                        &err),
               2);
     EXPECT_NE(err.find("--light-samples 4"), std::string::npos) << err;

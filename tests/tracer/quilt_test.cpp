@@ -32,6 +32,7 @@ struct Fixture {
     static LightSamplerInputs inputs(const std::string& strategy)
     {
         LightSamplerInputs in;
+        in.choice.sampler = "all";
         in.lookup = strategy;
         in.options = cpu_options();
         in.cutoff = 5.0f / 256.0f;
@@ -189,7 +190,7 @@ TEST(QuiltCli, WritesTheQuiltWithItsMetadata)
     const std::string out = (dir / "quilt.exr").string(), stats = (dir / "quilt.json").string();
     std::string err;
     ASSERT_EQ(run_hbig("render " + file.string() + " -o " + out + " --res 16x12 --views 4x2 --view-offset 0.2 --spp 1 --max-depth 0 " +
-                           "--shadows off --shade-candidates --build cpu --quiet --stats " + stats,
+                           "--shadows off --light-sampling all --shade-candidates --build cpu --quiet --stats " + stats,
                        &err),
               0)
         << err;

@@ -2,13 +2,16 @@
 
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
+#include "scenegen/mesh_builder.h"
 #include "scenegen/scenes.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstring>
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 namespace hbig::test {
@@ -149,6 +152,62 @@ std::size_t file_count(const std::filesystem::path& dir)
     std::size_t n = 0;
     for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
     return n;
+}
+
+double mean_red(const RenderImage& img)
+{
+    double sum = 0;
+    for (std::size_t i = 0; i < img.rgba.size(); i += 4) sum += img.rgba[i];
+    return sum / double(img.rgba.size() / 4);
+}
+
+double rmse(const RenderImage& a, const RenderImage& b)
+{
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const double d = double(a.rgba[i]) - b.rgba[i];
+        sum += d * d;
+        ++n;
+    }
+    return std::sqrt(sum / double(n));
+}
+
+std::filesystem::path lit_plane(const std::filesystem::path& dir, int n)
+{
+    GltfBuilder g;
+    MeshBuilder plane;
+    plane.add_quad({-20, 0, 20}, {20, 0, 20}, {20, 0, -20}, {-20, 0, -20});
+    MaterialDesc m{"diffuse", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}};
+    m.specular = 0.0f;
+    g.add_mesh("plane", plane, g.add_material(m));
+    g.add_camera("top", {0.0f, 14.0f, 6.0f}, {0.0f, 0.0f, 0.0f}, 1.2f, 1.0f);
+    std::mt19937_64 rng(41);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int i = 0; i < n; ++i) {
+        const glm::vec3 p(30.0f * u(rng) - 15.0f, 0.5f + 3.5f * u(rng), 30.0f * u(rng) - 15.0f);
+        const glm::vec3 color(0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng));
+        const float intensity = 0.05f + 0.5f * u(rng);
+        if (i % 3 == 0)
+            g.add_spot_light("spot" + std::to_string(i), p, {u(rng) - 0.5f, -1.0f, u(rng) - 0.5f}, color, intensity, 0.3f, 0.9f);
+        else
+            g.add_point_light("point" + std::to_string(i), p, color, intensity);
+    }
+    write_gltf_model(g.model(), dir / "lit_plane.glb");
+    return dir / "lit_plane.glb";
+}
+
+RenderRequest plane_request()
+{
+    RenderRequest r;
+    r.frame.width = r.frame.height = 32;
+    r.frame.spp = 1;
+    r.frame.jitter = false;
+    r.integrator.max_depth = 0;
+    r.cutoff = 0.0f;
+    r.strategy = "hbig";
+    return r;
 }
 
 }  // namespace hbig::test

@@ -42,13 +42,24 @@ struct RenderRequest {
     Frame frame;
     IntegratorSettings integrator;
     unsigned threads = 0;
-    LightSamplingChoice sampling;  ///< the light sampler and its options
-    float cutoff = 5.0f / 256.0f;
+    LightSamplingChoice sampling{"all", std::nullopt, false};  ///< the light sampler and its options (the tests' default: the paper's)
+    std::optional<float> cutoff = 5.0f / 256.0f;  ///< none: the light sampler's own
     std::uint32_t resolution = 512;
     bool sort_on = false, hierarchy_on = false;
 };
 RenderJob render_job(const std::filesystem::path& file, const RenderRequest& request);
 RenderImage render_file(const std::filesystem::path& file, const RenderRequest& request);
+
+/// Mean of the red channel over the image.
+double mean_red(const RenderImage& img);
+/// RMSE over the RGB channels.
+double rmse(const RenderImage& a, const RenderImage& b);
+/// A grey diffuse plane y = 0 of 40 x 40 under n lights (points and spots
+/// facing down, no range) at heights 0.5 to 4, a camera looking down at it;
+/// written to dir/lit_plane.glb, whose path it returns.
+std::filesystem::path lit_plane(const std::filesystem::path& dir, int n);
+/// 32 x 32 at the pixel centres, direct light only, no cutoff, hbig.
+RenderRequest plane_request();
 
 /// A Cornell box with 2,048 scattered lights (plus its own), written to
 /// dir/many.glb; returns that path.

@@ -34,9 +34,11 @@ struct RenderOptions {
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
     Strategy lights{"hbig"}, decals{"hbig"};  ///< --lights, --decals
-    int spp = 16, max_depth = 5, light_samples = 1;
+    int spp = 16, max_depth = 5;
+    std::optional<int> light_samples;  ///< none: the sampler's default
+    std::optional<float> cutoff;       ///< none: the sampler's default
     std::uint64_t seed = 0;
-    float cutoff = kDefaultLightCutoff, view_offset = 0.1f, env_intensity = 1.0f;
+    float view_offset = 0.1f, env_intensity = 1.0f;
     bool quiet = false, half = false, shade_candidates = false, profile = false;
 };
 
@@ -288,9 +290,9 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--light-sampling", o->light_sampling, "Which lights next-event estimation evaluates at a shading point:\n" + light_sampler_help())
         ->check(CLI::IsMember(samplers))
         ->capture_default_str();
-    r->add_option("--light-samples", o->light_samples, "Lights drawn per shading point, by the samplers that draw")
-        ->check(CLI::Range(1, kMaxLightSamples))
-        ->capture_default_str();
+    r->add_option("--light-samples", o->light_samples,
+                  "Lights drawn per shading point, by the samplers that draw (default: 8 for slc-one, 1 for the others)")
+        ->check(CLI::Range(1, kMaxLightSamples));
     r->add_option("--env", o->env,
                   "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "
                   "down -Z), importance-sampled");
@@ -299,10 +301,10 @@ void add_render_command(CLI::App& app, int& status)
         ->check(CLI::Range(0.0f, 1e30f))
         ->capture_default_str();
     r->add_option("--light-cutoff", o->cutoff,
-                  "Radius of a light without range: sqrt(max(color * intensity) / cutoff); 0: no cutoff (every such light lights "
-                  "every point: the converged reference, slow)")
-        ->check(CLI::Range(0.0f, 1e9f))
-        ->capture_default_str();
+                  "tau: radius of a light without range sqrt(max(color * intensity) / tau), a cut for all and one (biased), the "
+                  "radius at random number 1 for slc and slc-one (unbiased: larger is faster and noisier); 0: no cutoff (every "
+                  "such light lights every point: the converged reference, slow). Default: 5/256, for slc and slc-one 5/64")
+        ->check(CLI::Range(0.0f, 1e9f));
     r->add_option("--cropwindow", o->cropwindow, "Render x0,x1,y0,y1 (fractions of the frame); the EXR keeps the full display window");
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");
     r->add_option("--aov", o->aov, "Data layers: all, none, or a list of albedo,normal,z,lights,decals")->capture_default_str();

@@ -29,6 +29,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -36,6 +38,18 @@
 namespace hbig {
 
 struct LightSamplerRow;
+
+/// A sampler's state for one sample pass: the structures it rebuilds for
+/// every pass (stochastic light culling's random radii and their lookups),
+/// made by LightSampler::make_pass before the pass's first sample and read,
+/// never written, by every sample of it.
+class LightPass {
+public:
+    virtual ~LightPass() = default;
+    /// What one of the pass's lookups cost and holds (its builder, phases,
+    /// memory); none when it built none.
+    virtual std::optional<LookupStats> lookup_stats() const { return std::nullopt; }
+};
 
 /// Where next-event estimation stands.
 struct ShadingPoint {
@@ -48,6 +62,10 @@ struct ShadingPoint {
     /// Where a sampler adds the ticks of its lookup (candidates and the
     /// in-range test; util/profile.h); null: not profiled.
     std::uint64_t* lookup_ticks = nullptr;
+    /// The pixel's key (its place in the whole frame: Rng's pixel) and the
+    /// state of the sample's pass, for samplers that are per_pass (null otherwise).
+    std::uint64_t pixel = 0;
+    const LightPass* pass = nullptr;
 };
 
 /// A sampler's draws at one point, in groups (the sum above), side by side:
@@ -109,19 +127,45 @@ struct LightScratch {
     /// for camera hits, one for the bounces (which would otherwise evict
     /// them every path).
     CandidateCache candidates[2];
+    /// The same for a per-pass sampler's lookups: two per lookup of a pass,
+    /// as its sampler numbers them (stale ones miss: a cache names its set).
+    std::vector<CandidateCache> pass_candidates;
     std::vector<std::uint32_t> in_range;  ///< the lights in range (ascending), or every candidate
     std::vector<const ShadingLight*> records;
     std::vector<glm::vec3> contributions;  ///< of in_range, for samplers that choose by them
+    std::vector<float> pmfs;               ///< a probability per record, for samplers that weigh them
     std::vector<float> strata;             ///< the light BVH's stratified numbers
     std::vector<LightChoice> choices;      ///< and what they chose
+    /// Points whose candidates came from a cache, every cache's.
+    std::uint64_t cache_hits() const
+    {
+        std::uint64_t hits = candidates[0].hits + candidates[1].hits;
+        for (const CandidateCache& c : pass_candidates) hits += c.hits;
+        return hits;
+    }
 };
 
 class LightSampler {
 public:
-    explicit LightSampler(const LightSamplerRow& row) : row_(&row) {}
+    /// cutoff: what cutoff() reports.
+    explicit LightSampler(const LightSamplerRow& row, float cutoff = 0) : cutoff_(cutoff), row_(&row) {}
     virtual ~LightSampler() = default;
     LightSampler(const LightSampler&) = delete;
     LightSampler& operator=(const LightSampler&) = delete;
+
+    /// True for a sampler whose draws need a state per sample pass
+    /// (make_pass): the renderer then renders the frame pass by pass, one
+    /// sample of every pixel at a time, and hands each point its pass.
+    virtual bool per_pass() const { return false; }
+    /// The state of sample pass `sample` (a pixel's sample index) of a
+    /// render with seed, made once before the pass; a pure function of
+    /// (sampler, seed, sample). Null for a sampler that is not per_pass.
+    virtual std::unique_ptr<const LightPass> make_pass(std::uint64_t seed, std::uint32_t sample) const
+    {
+        (void)seed;
+        (void)sample;
+        return nullptr;
+    }
 
     /// Appends the draws for the point at to out (which the caller cleared),
     /// drawing from rng as it needs; returns what its lookup found.
@@ -129,6 +173,9 @@ public:
 
     /// The registry row it was made from: name, summary, properties.
     const LightSamplerRow& row() const { return *row_; }
+    /// The --light-cutoff it uses (given, its row's default, or chosen for
+    /// the scene); 0 for a sampler without a lookup.
+    float cutoff() const { return cutoff_; }
     std::string_view name() const;
 
     /// The light set it looks lights up in (its lookup strategy, entries and
@@ -136,6 +183,12 @@ public:
     virtual const LightSet* light_set() const { return nullptr; }
     /// The light BVH it draws from, or null.
     virtual const LightBvh* light_bvh() const { return nullptr; }
+    /// The lights it looks up in lookups built every pass (make_pass),
+    /// beside light_set()'s entries.
+    virtual std::size_t pass_lights() const { return 0; }
+
+protected:
+    float cutoff_ = 0;
 
 private:
     const LightSamplerRow* row_;

@@ -1,28 +1,48 @@
 #include "lights/light_set.h"
 
 #include "lights/light.h"
+#include "util/sort_distinct.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace hbig {
 
-LightSet::LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options)
+namespace {
+
+std::vector<float> radii(const Scene& scene, float cutoff)
 {
-    shading_.resize(scene.lights.size());
-    std::vector<Box> boxes(scene.lights.size());
+    std::vector<float> r(scene.lights.size());
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = light_radius(scene.lights[i], cutoff);
+    return r;
+}
+
+}  // namespace
+
+LightSet::LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options)
+    : LightSet(scene.lights, radii(scene, cutoff), {scene.bounds, !scene.meshes.empty()}, strategy, options)
+{
+}
+
+LightSet::LightSet(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where, const Strategy& strategy,
+                   const LookupOptions& options)
+{
+    const std::size_t n = lights.size();
+    shading_.resize(n);
+    std::vector<Box> boxes(n);
     std::vector<std::uint32_t> order;  // lights with a radius, in light order
-    order.reserve(scene.lights.size());
-    for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
-        const PunctualLight& l = scene.lights[i];
+    order.reserve(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const PunctualLight& l = lights[i];
         ShadingLight& sl = shading_[i];
-        sl = {l.position, light_radius(l, cutoff), l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot, i};
+        sl = {l.position, radius[i], l.intensity, l.cos_outer, l.direction, l.cos_inner, l.type == LightType::Spot, i};
+        if (!(sl.radius > 0.0f)) continue;
         // No cutoff (radius +inf): an unbounded box, which the entry set cuts
         // to the geometry like every other box.
         boxes[i] = light_box(l, sl.radius);
-        if (sl.radius > 0.0f) order.push_back(i);
+        order.push_back(i);
     }
-    entries_ = EntrySet(boxes, order, {scene.bounds, !scene.meshes.empty()}, strategy, options);
+    entries_ = EntrySet(boxes, order, where, strategy, options);
 }
 
 std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const
@@ -39,30 +59,6 @@ std::size_t LightSet::in_range(glm::vec3 p, CandidateCache& cache, std::vector<s
     return candidates.size();
 }
 
-namespace {
-
-/// Sorts distinct values ascending: a short list (the usual handful of
-/// lights in range) by rank, each value's place being how many are smaller
-/// (compares the compiler vectorizes, no branch to mispredict); a long one
-/// with std::sort.
-void sort_distinct(std::vector<std::uint32_t>& v)
-{
-    constexpr std::size_t kShort = 32;
-    const std::size_t n = v.size();
-    if (n > kShort) {
-        std::sort(v.begin(), v.end());
-        return;
-    }
-    std::uint32_t in[kShort];
-    std::copy(v.begin(), v.end(), in);
-    for (std::size_t i = 0; i < n; ++i) {
-        std::uint32_t rank = 0;
-        for (std::size_t j = 0; j < n; ++j) rank += in[j] < in[i] ? 1u : 0u;
-        v[rank] = in[i];
-    }
-}
-
-}  // namespace
 
 void LightSet::test(glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
 {

@@ -35,9 +35,16 @@ struct alignas(64) ShadingLight {
 
 class LightSet {
 public:
+    /// No lights, no lookup.
+    LightSet() = default;
     /// Builds the strategy over the lights of scene (nothing
     /// is built when no light reaches the geometry). Throws Error.
     LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options);
+    /// The same over lights (a scene's, with its geometry's bounds), light i's
+    /// radius being radius[i] in place of light_radius's: a light without a
+    /// positive one is culled.
+    LightSet(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where, const Strategy& strategy,
+             const LookupOptions& options);
 
     /// Fills out with the lights in range of p (ascending indices into
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.

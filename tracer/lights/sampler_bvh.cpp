@@ -12,7 +12,7 @@ namespace {
 class BvhDraws final : public LightSampler {
 public:
     BvhDraws(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
-        : LightSampler(row), bvh_(scene, in.threads), samples_(in.choice.samples)
+        : LightSampler(row), bvh_(scene, in.threads), samples_(row.samples(in.choice))
     {
     }
 

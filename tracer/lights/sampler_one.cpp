@@ -11,9 +11,9 @@ namespace {
 class OneInRange final : public LightSampler {
 public:
     OneInRange(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
-        : LightSampler(row),
-          set_(scene, in.cutoff, in.lookup, in.options),
-          samples_(in.choice.samples),
+        : LightSampler(row, *row.cutoff(in.cutoff)),
+          set_(scene, *row.cutoff(in.cutoff), in.lookup, in.options),
+          samples_(row.samples(in.choice)),
           every_candidate_(in.choice.shade_candidates)
     {
     }

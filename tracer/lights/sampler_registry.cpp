@@ -1,5 +1,7 @@
 #include "lights/sampler_registry.h"
 
+#include "lights/light.h"
+
 #include <hbig/error.h>
 
 #include <array>
@@ -11,19 +13,26 @@ std::unique_ptr<LightSampler> make_all_sampler(const LightSamplerRow& row, const
 std::unique_ptr<LightSampler> make_one_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_bvh_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_hybrid_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
+std::unique_ptr<LightSampler> make_slc_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
+std::unique_ptr<LightSampler> make_slc_one_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 
 namespace {
 
-// name, summary, unbiased without range, lookup, --light-samples, --shade-candidates, factory
-const std::array<LightSamplerRow, 4> kTable{{
-    {"all", "every light in range of the point (the paper's method; lights without range cut off at --light-cutoff)", false, true,
-     false, true, make_all_sampler},
-    {"one", "--light-samples lights in range, each drawn in proportion to its unshadowed contribution", false, true, true, true,
-     make_one_sampler},
-    {"bvh", "--light-samples lights drawn from a light BVH over every light (no cutoff, no lookup)", true, false, true, false,
-     make_bvh_sampler},
+// name, summary, unbiased without range, lookup, --light-samples, --shade-candidates, default samples, default cutoff, factory
+const std::array<LightSamplerRow, 6> kTable{{
+    {"all", "every light in range of the point (the paper's method; lights without range cut off at --light-cutoff: biased)", false,
+     true, false, true, 1, kDefaultLightCutoff, make_all_sampler},
+    {"one", "--light-samples lights in range, each drawn in proportion to its unshadowed contribution (cut off as `all`: biased)",
+     false, true, true, true, 1, kDefaultLightCutoff, make_one_sampler},
+    {"bvh", "--light-samples lights drawn from a light BVH over every light (no cutoff, no lookup)", true, false, true, false, 1,
+     kDefaultLightCutoff, make_bvh_sampler},
     {"hybrid", "every light in range exactly, with its own falloff, plus --light-samples light BVH draws beyond them", true, true,
-     true, false, make_hybrid_sampler},
+     true, false, 1, kDefaultLightCutoff, make_hybrid_sampler},
+    {"slc", "stochastic light culling: every light within a random radius per pass, weighted by its inverse probability", true,
+     true, false, false, 1, std::nullopt, make_slc_sampler},
+    {"slc-one", "stochastic light culling, then --light-samples of the lights in range drawn by their weighted contribution "
+                "(the default)",
+     true, true, true, false, 8, std::nullopt, make_slc_one_sampler},
 }};
 
 }  // namespace
@@ -67,10 +76,10 @@ const LightSamplerRow& check_light_sampling(const LightSamplingChoice& choice)
 {
     const LightSamplerRow* row = find_light_sampler(choice.sampler);
     if (!row) throw Error("--light-sampling " + choice.sampler + ": unknown sampler (known: " + light_sampler_names() + ")");
-    if (choice.samples < 1 || choice.samples > kMaxLightSamples)
-        throw Error("--light-samples: expected 1.." + std::to_string(kMaxLightSamples));
-    if (choice.samples != 1 && !row->reads_samples)
-        throw Error("--light-samples " + std::to_string(choice.samples) + ": --light-sampling " + choice.sampler +
+    const int samples = row->samples(choice);
+    if (samples < 1 || samples > kMaxLightSamples) throw Error("--light-samples: expected 1.." + std::to_string(kMaxLightSamples));
+    if (choice.samples && samples != 1 && !row->reads_samples)
+        throw Error("--light-samples " + std::to_string(samples) + ": --light-sampling " + choice.sampler +
                     " takes every light it finds once (samplers that draw: " +
                     names_of([](const LightSamplerRow& r) { return r.reads_samples; }) + ")");
     if (choice.shade_candidates && !row->shades_candidates)

@@ -14,6 +14,7 @@
 #include "scene/scene.h"
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -23,10 +24,16 @@ namespace hbig {
 /// --light-samples: the most draws a point may ask for.
 inline constexpr int kMaxLightSamples = 65536;
 
+/// The default sampler (--light-sampling): the fastest unbiased one measured
+/// (docs/light-sampling.md).
+inline constexpr const char* kDefaultLightSampler = "slc-one";
+
 /// What a render asks of its light sampling.
 struct LightSamplingChoice {
-    std::string sampler = "all";    ///< a row's name (--light-sampling)
-    int samples = 1;                ///< draws per shading point (--light-samples), for samplers that read it
+    std::string sampler = kDefaultLightSampler;  ///< a row's name (--light-sampling)
+    /// Draws per shading point (--light-samples), for samplers that read it;
+    /// none: the sampler's default (LightSamplerRow::default_samples).
+    std::optional<int> samples;
     /// Shade every candidate the lookup returns, not only the lights in
     /// range (--shade-candidates): the same image, the lookup's false
     /// positives shown in the time. For samplers that accept it.
@@ -38,7 +45,9 @@ struct LightSamplerInputs {
     LightSamplingChoice choice;
     Strategy lookup{"hbig"};      ///< the lookup strategy (--lights), for samplers with a lookup
     LookupOptions options;        ///< its build options, threads included
-    float cutoff = 0;             ///< --light-cutoff, for samplers with a lookup
+    /// --light-cutoff, for samplers with a lookup; none: the sampler's
+    /// default (LightSamplerRow::default_cutoff).
+    std::optional<float> cutoff;
     unsigned threads = 0;         ///< for the light BVH's build; 0: all cores
 };
 
@@ -57,7 +66,15 @@ struct LightSamplerRow {
     bool needs_lookup;      ///< builds the light set: --lights and --light-cutoff apply
     bool reads_samples;     ///< --light-samples; a sampler that does not takes only 1
     bool shades_candidates; ///< accepts --shade-candidates
+    int default_samples;    ///< --light-samples when not given
+    /// --light-cutoff when not given: the paper's 5/256 for the samplers
+    /// that cut lights off; none for stochastic culling, whose tau (a speed
+    /// and noise trade, never a bias) it chooses for the scene.
+    std::optional<float> default_cutoff;
     LightSamplerFactory make;
+
+    int samples(const LightSamplingChoice& c) const { return c.samples.value_or(default_samples); }
+    std::optional<float> cutoff(const std::optional<float>& given) const { return given ? given : default_cutoff; }
 };
 
 /// The table, in the order help texts, studies and tests list samplers.

@@ -27,7 +27,9 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                    {"hbig:time:load_s", seconds(r.times.load)},
                    {"hbig:time:bvh_s", seconds(r.times.bvh)},
                    {"hbig:time:lights_build_s", seconds(r.times.lights)},
-                   {"hbig:time:render_s", seconds(r.times.render)}};
+                   {"hbig:time:render_s", seconds(r.times.render)},
+                   {"hbig:lightCutoff", r.light_cutoff}};
+    if (r.counters.light_passes > 0) meta.floats.push_back({"hbig:time:light_pass_builds_s", seconds(r.counters.light_pass_ms)});
     if (decals) meta.floats.push_back({"hbig:time:decals_build_s", seconds(r.times.decals)});
     if (ls)
         meta.floats.insert(meta.floats.end(), {{"hbig:time:hbig_sort_ms", float(ls->phases.sort_ms)},
@@ -36,7 +38,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                                                {"hbig:time:hbig_hierarchy_ms", float(ls->phases.hierarchy_ms)}});
     meta.ints = {{"samplesPerPixel", job.frame.spp},
                  {"hbig:maxDepth", job.integrator.max_depth},
-                 {"hbig:lightSamples", job.light_sampling.samples},
+                 {"hbig:lightSamples", r.light_samples},
                  {"hbig:lightCount", int(r.lights_in_scene)},
                  {"hbig:lightEntries", int(r.lights.entries)},
                  {"hbig:directionalLights", int(r.directional_lights)}};
@@ -50,6 +52,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                     {"hbig:camera", r.camera},
                     {"hbig:lights", r.lights.strategy},
                     {"hbig:lightSampling", r.light_sampling},
+                    {"hbig:estimator", r.unbiased ? std::string("unbiased") : "biased: " + r.bias},
                     {"hbig:environment", r.environment.empty() ? std::string("none") : r.environment},
                     {"hbig:views", views_name(job.frame)},
                     {"hbig:shadows", job.integrator.shadows ? "on" : "off"},

@@ -51,7 +51,10 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["strategy"] = r.lights.strategy;
     j["build"] = ls ? ls->backend : "none";
     j["light_sampling"] = r.light_sampling;
-    j["light_samples"] = job.light_sampling.samples;
+    j["light_samples"] = r.light_samples;
+    j["light_cutoff"] = r.light_cutoff;
+    j["unbiased"] = r.unbiased;
+    if (!r.unbiased) j["bias"] = r.bias;
     j["max_depth"] = job.integrator.max_depth;
     j["triangles"] = r.triangles;
     j["lights"] = r.lights_in_scene;
@@ -63,6 +66,11 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["time_ms"] = {{"load", r.times.load}, {"bvh", r.times.bvh}, {"lights_build", r.times.lights}, {"render", r.times.render},
                     {"total", r.times.total}};
     j["cpu_time_ms"] = {{"render", r.times.render_cpu}};
+    if (r.counters.light_passes > 0) {
+        // A per-pass sampler's rebuilds between passes, inside the render's time.
+        j["light_passes"] = r.counters.light_passes;
+        j["time_ms"]["light_pass_builds"] = r.counters.light_pass_ms;
+    }
     if (ls) j["lookup_phases_ms"] = phases(*ls);
     j["decals"] = r.decals_in_scene;
     j["decal_strategy"] = r.decals.strategy;

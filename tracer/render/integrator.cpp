@@ -209,8 +209,8 @@ glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& 
     return total;
 }
 
-PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
-                             std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const
+PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& camera, const PathKey& key, PathScratch& scratch,
+                             PathCounters& counters) const
 {
     const ProfileScope timed(settings_.profile ? &counters.profile.total : nullptr);
     FrameProfile* const profile = settings_.profile ? &counters.profile : nullptr;
@@ -219,7 +219,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     glm::vec3 beta(1.0f);
     float bsdf_pdf = 0.0f;  // density of the BSDF sample that made ray; 0 for the camera ray
     for (int depth = 0;; ++depth) {
-        Rng rng(seed, pixel, sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
+        Rng rng(key.seed, key.pixel, key.sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
         SurfaceHit hit;
         bool found = false;
         {
@@ -250,7 +250,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         LightLookupCount looked_up;
         glm::vec3 direct(0.0f);
         if (sources_.lights) {
-            const ShadingPoint at{hit, wo, bsdf, depth == 0, profile ? &profile->lookup : nullptr};
+            const ShadingPoint at{hit, wo, bsdf, depth == 0, profile ? &profile->lookup : nullptr, key.pixel, key.pass};
             direct = next_event(at, rng, scratch, counters, looked_up);
         }
         const std::size_t candidates = looked_up.candidates;

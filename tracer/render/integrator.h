@@ -112,6 +112,16 @@ struct PathCounters {
     }
 };
 
+/// Which camera sample a path is: its random streams' key (Rng's seed,
+/// pixel, sample) and its pass's light-sampler state (null but for a
+/// per-pass sampler: LightSampler::make_pass).
+struct PathKey {
+    std::uint64_t seed = 0;
+    std::uint64_t pixel = 0;
+    std::uint32_t sample = 0;
+    const LightPass* pass = nullptr;
+};
+
 /// Per-thread scratch space, reused across samples.
 struct PathScratch {
     LightScratch lights;  ///< the light sampler's
@@ -131,9 +141,9 @@ struct PathScratch {
 class Integrator {
 public:
     Integrator(const Scene& scene, const SceneGeometry& geometry, const ShadingSources& sources, const IntegratorSettings& settings);
-    /// Traces one camera ray; rng streams are keyed by (seed, pixel, sample).
-    PathSample trace(const Ray& camera_ray, const PerspectiveCamera& camera, std::uint64_t seed, std::uint64_t pixel,
-                     std::uint32_t sample, PathScratch& scratch, PathCounters& counters) const;
+    /// Traces one camera ray; rng streams are keyed by key's (seed, pixel, sample).
+    PathSample trace(const Ray& camera_ray, const PerspectiveCamera& camera, const PathKey& key, PathScratch& scratch,
+                     PathCounters& counters) const;
 
 private:
     /// Next-event estimation at a point to the light sampler's draws (the

@@ -37,10 +37,12 @@ struct LookupChoice {
     /// the bounds and threads are set by the session.
     LookupOptions options;
     /// Radius of a light without `range` for the samplers that look lights
-    /// up: sqrt(max(color * intensity) / cutoff); 0: no cutoff, such a light
-    /// reaches every point unwindowed (the converged reference; every light
-    /// is then a candidate everywhere). The light BVH never cuts such lights off.
-    float light_cutoff = kDefaultLightCutoff;
+    /// up: sqrt(max(color * intensity) / cutoff) (stochastic light culling:
+    /// at its random number 1); 0: no cutoff, such a light reaches every
+    /// point unwindowed (the converged reference; every light is then a
+    /// candidate everywhere). The light BVH never cuts such lights off.
+    /// None: the light sampler's default (LightSamplerRow::default_cutoff).
+    std::optional<float> light_cutoff;
 };
 
 /// The frame: one view or a quilt of views (DESIGN.md §7 `--views`), the window and the samples.

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,11 @@ inline constexpr int kRenderTile = 16;
 struct RenderCounters {
     PathCounters paths;
     std::uint64_t camera_rays = 0;
+    /// A per-pass light sampler's passes (LightSampler::make_pass) and the
+    /// wall time of making them, ms: the rebuilds between the passes.
+    std::uint32_t light_passes = 0;
+    double light_pass_ms = 0;
+    std::optional<LookupStats> light_pass_stats;  ///< the last pass's (LightPass::lookup_stats)
 };
 
 /// Renders job.frame (its window of the whole quilt; every view when the

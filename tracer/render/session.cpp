@@ -80,6 +80,25 @@ EntryReport report(const LightBvh& bvh)
     return r;
 }
 
+/// Fills r.unbiased and r.bias (RenderResult) for job's render of scene by
+/// sampler row, and warns once for a biased one.
+void judge_bias(const Scene& scene, const RenderJob& job, const LightSamplerRow& row, RenderResult& r)
+{
+    std::size_t unranged = 0;
+    for (const PunctualLight& l : scene.lights) unranged += !(l.range > 0.0f) && positive(l.intensity);
+    std::vector<std::string> why;
+    if (unranged > 0 && !row.unbiased_without_range && r.light_cutoff > 0.0f)
+        why.push_back("--light-sampling " + std::string(row.name) + " cuts the " + std::to_string(unranged) +
+                      " lights without range off at their --light-cutoff radius (darker; the default " +
+                      std::string(kDefaultLightSampler) + " is unbiased)");
+    if (!job.integrator.shadows) why.push_back("--shadows off counts every light as visible");
+    if (job.lookups.decals && !scene.decals.empty() && !job.lookups.decals->info->exact)
+        why.push_back("--decals " + job.lookups.decals->spec() + " may drop decals");
+    r.unbiased = why.empty();
+    for (const std::string& w : why) r.bias += (r.bias.empty() ? "" : "; ") + w;
+    if (!r.unbiased) r.warnings.push_back(scene.source + ": the image is biased: " + r.bias);
+}
+
 }  // namespace
 
 std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::path& file, unsigned threads)
@@ -122,7 +141,7 @@ void validate(const RenderJob& job)
         throw Error("window [" + std::to_string(w.x0) + "," + std::to_string(w.x1) + ") x [" + std::to_string(w.y0) + "," +
                     std::to_string(w.y1) + ") is not inside the " + std::to_string(f.full_width()) + "x" +
                     std::to_string(f.full_height()) + " frame");
-    if (!(job.lookups.light_cutoff >= 0.0f) || !std::isfinite(job.lookups.light_cutoff))
+    if (const std::optional<float>& c = job.lookups.light_cutoff; c && (!(*c >= 0.0f) || !std::isfinite(*c)))
         throw Error("light cutoff: expected a finite number, 0 (no cutoff) or more");
     check_light_sampling(job.light_sampling);
     if (job.integrator.max_depth < 0) throw Error("max depth: expected at least 0");
@@ -242,7 +261,11 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     r.times.lights = sets.lights_ms;
     r.times.decals = sets.decals_ms;
     if (sets.lights) {
-        r.light_sampling = sets.lights->name();
+        const LightSamplerRow& row = sets.lights->row();
+        r.light_sampling = row.name;
+        r.light_samples = row.samples(job.light_sampling);
+        r.light_cutoff = sets.lights->cutoff();
+        judge_bias(scene, job, row, r);
         // A sampler with a lookup reports it (times.lights holds every build), one with only a light BVH the BVH.
         if (const LightSet* set = sets.lights->light_set())
             r.lights = report(set->entries(), job.lookups.lights, set->entries().prepare_ms());
@@ -261,6 +284,15 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
     ShadingSources sources = sets.sources();
     sources.environment = env.get();
     r.image = render_image(scene, job.scene->geometry(), sources, views, job, r.counters);
+    if (sets.lights && sets.lights->pass_lights() > 0) {
+        // Stochastic culling's lookups, rebuilt every pass: their lights
+        // count as entries (not as the set built once culled them), their
+        // build as the structure's.
+        const std::size_t pass = sets.lights->pass_lights();
+        r.lights.entries += pass;
+        r.lights.culled -= std::min(r.lights.culled, pass);
+        if (!r.lights.stats) r.lights.stats = r.counters.light_pass_stats;
+    }
     r.times.render = clock.ms();
     r.times.render_cpu = process_cpu_ms() - cpu0;
     r.times.total = total.ms();

@@ -85,6 +85,14 @@ struct RenderResult {
     /// lights: the light sampler's lookup, or its light BVH ("light-bvh").
     EntryReport lights, decals;
     std::string light_sampling;  ///< the light sampler's name
+    int light_samples = 1;       ///< its draws per point (--light-samples, or the sampler's default)
+    float light_cutoff = 0;      ///< --light-cutoff, or the sampler's default (for samplers with a lookup)
+    /// The estimator converges to the physically correct image (DESIGN.md
+    /// §7): its sampler is unbiased for the scene's lights (or they all have
+    /// a range, or there is no cutoff), shadows are traced and decals are
+    /// looked up exactly. bias says why not (empty when unbiased).
+    bool unbiased = true;
+    std::string bias;
     std::string scene;   ///< the scene's source
     std::string camera;  ///< the chosen camera's name
     /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).

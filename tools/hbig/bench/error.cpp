@@ -64,7 +64,7 @@ int run_error(ErrorOptions o)
             st.cutoff = kDefaultLightCutoff * scale;
             const RenderRun r = render_with(lit, st, frame);
             const ImageError e = image_error(r.image, reference.image);
-            row("cutoff", subject, "cutoff", st.cutoff, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
+            row("cutoff", subject, "cutoff", *st.cutoff, frame, r, e, r.light_entries, r.lights_stats, r.lights_build_ms, st.hbig.resolution);
             cutoff_curve[subject + ", cutoff x0.5 .. x16 of the default"].push_back({r.render_ms, e.rmse});
         }
     }

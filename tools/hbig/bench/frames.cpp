@@ -57,7 +57,7 @@ nlohmann::json frame_json(const Frame& f)
             {"view_offset", f.offset}, {"spp", f.spp},            {"max_depth", f.integrator.max_depth},
             {"shadows", f.integrator.shadows}, {"shade_candidates", f.light_sampling.shade_candidates},
             {"light_sampling", f.light_sampling.sampler},
-            {"light_samples", f.light_sampling.samples}};
+            {"light_samples", find_light_sampler(f.light_sampling.sampler)->samples(f.light_sampling)}};
 }
 
 }  // namespace hbig::bench

@@ -339,8 +339,8 @@ int run_rays(RaysOptions o)
     const CameraFigures camera_figures = measure_camera_rays(geometry, camera, rays, o.repeats);
     // The shadow rays: the first hits' lights in range above the surface.
     const Strategies st = strategies(o);
-    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(st), o.threads());
-    const LightSet* set = sets.lights->light_set();  // the default sampler's
+    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(st), o.threads(), {"all", std::nullopt, false});
+    const LightSet* set = sets.lights->light_set();  // the paper's: every light within its cutoff
     const ShadowRays shadow = shadow_rays_of(set, rays.rays, camera_figures);
     const ShadowFigures shadow_figures = measure_shadow_rays(geometry, shadow, o.repeats);
 

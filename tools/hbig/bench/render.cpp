@@ -148,6 +148,7 @@ RenderRun render_with(const LoadedScene& s, const Strategies& st, const Frame& f
     run.image = std::move(result.image);
     run.counters = result.counters;
     run.render_ms = result.times.render;
+    run.light_cutoff = result.light_cutoff;
     return run;
 }
 

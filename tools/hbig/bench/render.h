@@ -42,7 +42,8 @@ struct Frame {
     int spp = 1;
     std::uint64_t seed = 0;
     IntegratorSettings integrator;
-    LightSamplingChoice light_sampling;
+    /// The paper's method unless a study says otherwise (the figures are `all`'s).
+    LightSamplingChoice light_sampling{"all", std::nullopt, false};
     unsigned threads = 2;
 };
 
@@ -56,7 +57,7 @@ struct Strategies {
     Backend backend = Backend::Cpu;
     std::string vk_device;  ///< Vulkan device of GPU builds (empty: HBIG_VK_DEVICE, else the first)
     BuildOptions hbig;      ///< resolution, sort, hierarchy (bounds are the scene's)
-    float cutoff = 5.0f / 256.0f;
+    std::optional<float> cutoff = 5.0f / 256.0f;  ///< none: the light sampler's own choice
     int build_repeats = 3;  ///< builds timed (median) before the one rendered with
     /// Points whose light lookups (the raw query, one thread) are timed
     /// apart from the render; nullptr: none.
@@ -70,6 +71,7 @@ struct RenderRun {
     double query_ms = 0;  ///< the raw light queries of Strategies::query_points
     LookupStats lights_stats, decals_stats;
     std::size_t light_entries = 0, decal_entries = 0;
+    float light_cutoff = 0;  ///< the one the light sampler used
     double candidates_per_point() const;
     double in_range_per_point() const;
     double decal_candidates_per_point() const;

@@ -294,8 +294,8 @@ void time_light_bvh_samples(const LightBvh& bvh, const Hits& hits, int rounds, S
 /// the hits over rounds passes.
 void time_hbig_in_range(const LoadedScene& scene, const SamplingOptions& o, const Hits& hits, int rounds, StructureFigures& figures)
 {
-    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads());  // lights only
-    const LightSet& hbig = *sets.lights->light_set();  // the default sampler's
+    const EntrySets sets = build_entry_sets(scene.scene, lookup_choice(strategies(o)), o.threads(), {"all", std::nullopt, false});
+    const LightSet& hbig = *sets.lights->light_set();  // the paper's: every light within its cutoff (lights only)
     std::vector<std::uint32_t> scratch, in_range;
     std::size_t found = 0;
     const Stopwatch query_clock;
@@ -384,7 +384,7 @@ nlohmann::json reference_identity(const Frame& ref, const std::filesystem::path&
     what["scene"] = file_identity(scene_file);
     what["program"] = file_identity(std::filesystem::read_symlink("/proc/self/exe"));
     what["lights"] = st.lights;
-    what["cutoff"] = st.cutoff;
+    what["cutoff"] = st.cutoff ? nlohmann::json(*st.cutoff) : nlohmann::json("auto");
     what["resolution"] = st.hbig.resolution;
     return what;
 }
@@ -489,14 +489,15 @@ MethodRender render_method(const LoadedScene& scene, const Strategies& st, const
     f.light_sampling.sampler = m.sampler;
     f.light_sampling.samples = m.light_samples;
     Strategies s = st;
-    s.cutoff = kDefaultLightCutoff * m.cutoff_scale;
+    const std::optional<float> d = find_light_sampler(m.sampler)->default_cutoff;
+    s.cutoff = d ? std::optional<float>(*d * m.cutoff_scale) : std::nullopt;  // none: the sampler chooses
     const RenderRun r = render_with(scene, s, f);
     MethodRender render;
     render.spp = spp;
     render.bvh = !find_light_sampler(m.sampler)->needs_lookup;
     render.backend = r.lights_stats.backend;
     render.resolution = s.hbig.resolution;
-    render.cutoff = s.cutoff;
+    render.cutoff = r.light_cutoff;
     render.build_ms = r.lights_build_ms;
     render.render_ms = r.render_ms;
     render.shadow_rays_per_point =

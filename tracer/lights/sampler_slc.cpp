@@ -1,0 +1,360 @@
+// lights/sampler_slc.cpp - `--light-sampling slc` and `slc-one`: stochastic
+// light culling through the lookup (Tokuyoshi and Harada, "Stochastic Light
+// Culling", JCGT 5(1), 2016).
+//
+// A light without range gets, in every sample pass, a random radius
+//
+//     r = sqrt(I / (tau xi)),  xi uniform in (0, 1],
+//
+// I its max(color x intensity), tau --light-cutoff. A point at distance d is
+// inside r with probability P(d) = min(1, I / (tau d^2)); a light found in
+// range is weighted by 1 / P(d) (its draw's pmf is P(d)), so its 1/d^2
+// falloff becomes max(1/d^2, tau / I) inside r and zero outside: Russian
+// roulette on the falloff, unbiased. The deterministic cutoff of `all` is
+// the case xi = 1. Every pass builds its lookups over the new radii (the
+// HBIG rebuilds 65,536 entries in milliseconds; with --build gpu through the
+// Vulkan builder). Lights with a range keep it and their window, in a lookup
+// built once; a scene whose lights all have one makes no pass at all
+// (`slc` is then `all`).
+//
+// One set of xi shared by every pixel of a pass gives blotchy, correlated
+// noise (each light's sphere shows). Each pass therefore draws kSets
+// independent sets, each with its own lookup, and each pixel's sample takes
+// one of them by a hash of (seed, pass, pixel): neighbouring pixels' noise
+// is correlated only when they drew the same set.
+//
+// `slc` shades every light in range (one shadow ray each, as `all`);
+// `slc-one` evaluates them all (four at a time) and draws --light-samples of
+// them in proportion to their weighted unshadowed contribution, stratified
+// over one number (the lights in range with the culling's weights are an
+// exact, not a resampled, distribution: its sum is known).
+#include "lights/light.h"
+#include "lights/light_eval.h"
+#include "lights/sampler_registry.h"
+#include "util/profile.h"
+#include "util/sort_distinct.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hbig {
+namespace {
+
+/// Independent sets of random radii per pass (see above).
+constexpr std::uint32_t kSets = 4;
+/// The most slabs per axis of a pass's HBIG: its boxes are large (a random
+/// radius is at least the cutoff's, often several times it), so finer slabs
+/// cost build time and rule out few candidates (docs/light-sampling.md).
+constexpr std::uint32_t kPassResolution = 64;
+
+/// The expected number of lights without range in range of a shading point
+/// that the automatic tau aims at: the fastest to a given error on the
+/// atrium at 4,096 and 65,536 lights, where the noise of neighbouring pixels
+/// stays nearly as uncorrelated as the light BVH's (docs/light-sampling.md).
+constexpr double kTargetInRange = 48;
+
+/// Points on scene's triangles, area-weighted, stratified over a fixed
+/// sequence: where shading points will be, for choosing tau.
+std::vector<glm::vec3> surface_points(const Scene& scene, std::size_t count)
+{
+    std::vector<double> cdf;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> where;  // (mesh, triangle)
+    double total = 0;
+    for (std::uint32_t m = 0; m < scene.meshes.size(); ++m) {
+        const TriangleMesh& mesh = scene.meshes[m];
+        for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+            const glm::uvec3 v = mesh.triangles[t];
+            const double area = 0.5 * double(glm::length(glm::cross(mesh.positions[v.y] - mesh.positions[v.x], mesh.positions[v.z] - mesh.positions[v.x])));
+            if (!(area > 0.0) || !std::isfinite(area)) continue;
+            total += area;
+            cdf.push_back(total);
+            where.emplace_back(m, t);
+        }
+    }
+    std::vector<glm::vec3> points;
+    if (!(total > 0.0)) return points;
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::uint64_t h = mix64(0xA24BAED4963EE407ull + k);
+        const double u = (double(k) + double(h >> 11) * 0x1p-53) / double(count) * total;
+        const std::size_t t = std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+        const auto [m, tri] = where[std::min(t, where.size() - 1)];
+        const TriangleMesh& mesh = scene.meshes[m];
+        const glm::uvec3 v = mesh.triangles[tri];
+        // A uniform point of the triangle (square-root warp).
+        float a = float(mix64(h) >> 40) * 0x1p-24f, b = float(mix64(h + 1) >> 40) * 0x1p-24f;
+        if (a + b > 1.0f) {
+            a = 1.0f - a;
+            b = 1.0f - b;
+        }
+        const glm::vec3 p = mesh.positions[v.x] + a * (mesh.positions[v.y] - mesh.positions[v.x]) + b * (mesh.positions[v.z] - mesh.positions[v.x]);
+        points.push_back(p);
+    }
+    return points;
+}
+
+/// The automatic tau (--light-cutoff not given): the one at which a point on
+/// the scene's surfaces finds kTargetInRange of its lights without range in
+/// range on average, each in range with probability min(1, I / (tau d^2)),
+/// estimated over 64 surface points and up to 2,048 of the lights. 0 (no
+/// culling: every such light taken, as by --light-cutoff 0) where there are
+/// no more such lights than that.
+float automatic_cutoff(const Scene& scene)
+{
+    std::vector<std::uint32_t> lights;
+    for (std::uint32_t i = 0; i < scene.lights.size(); ++i) {
+        const PunctualLight& l = scene.lights[i];
+        if (!(l.range > 0.0f) && std::max({l.intensity.r, l.intensity.g, l.intensity.b}) > 0.0f) lights.push_back(i);
+    }
+    if (double(lights.size()) <= kTargetInRange) return 0.0f;
+    const std::vector<glm::vec3> points = surface_points(scene, 64);
+    if (points.empty()) return kDefaultLightCutoff;
+    // I / d^2 of a subsample of the lights at each point; the count at tau
+    // is the sum of min(1, a / tau), scaled to every light.
+    const std::size_t stride = (lights.size() + 2047) / 2048;
+    std::vector<double> a;
+    for (std::size_t k = 0; k < lights.size(); k += stride) {
+        const PunctualLight& l = scene.lights[lights[k]];
+        const double peak = std::max({l.intensity.r, l.intensity.g, l.intensity.b});
+        for (const glm::vec3& p : points) {
+            const glm::vec3 v = l.position - p;
+            a.push_back(peak / std::max(double(glm::dot(v, v)), 1e-12));
+        }
+    }
+    const double scale = double(lights.size()) / double((lights.size() + stride - 1) / stride) / double(points.size());
+    const auto count = [&](double tau) {
+        double c = 0;
+        for (const double x : a) c += std::min(1.0, x / tau);
+        return c * scale;
+    };
+    // count falls as tau grows: bisection on log tau.
+    double lo = -60, hi = 60;  // log2
+    for (int it = 0; it < 48; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (count(std::exp2(mid)) > kTargetInRange ? lo : hi) = mid;
+    }
+    const float tau = float(std::exp2(0.5 * (lo + hi)));
+    return std::isfinite(tau) && tau > 0.0f ? tau : kDefaultLightCutoff;
+}
+
+/// One set of random radii over the culled lights (item j: culled light j)
+/// and its lookup.
+struct CullingSet {
+    std::vector<float> radius2;  ///< per culled light: its random radius, squared
+    EntrySet entries;
+};
+
+/// A pass: its sets, and the key that assigns them to pixels.
+struct CullingPass final : LightPass {
+    std::vector<CullingSet> sets;
+    std::uint64_t key = 0;
+    std::optional<LookupStats> lookup_stats() const override
+    {
+        const Lookup* l = sets.empty() ? nullptr : sets.front().entries.lookup();
+        return l ? std::optional<LookupStats>(l->stats()) : std::nullopt;
+    }
+};
+
+class StochasticCulling final : public LightSampler {
+public:
+    StochasticCulling(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in, bool draw)
+        : LightSampler(row),
+          where_{scene.bounds, !scene.meshes.empty()},
+          lookup_(in.lookup),
+          options_(in.options),
+          samples_(row.samples(in.choice)),
+          draw_(draw)
+    {
+        const std::size_t n = scene.lights.size();
+        const float tau = row.cutoff(in.cutoff).value_or(automatic_cutoff(scene));
+        cutoff_ = tau;
+        // The lights with a range keep it; without one, no cutoff (tau 0)
+        // makes them reach everywhere, in the same set built once (taken
+        // for sure, as `all` takes them).
+        std::vector<float> fixed(n, 0.0f);
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const PunctualLight& l = scene.lights[i];
+            const float peak = std::max({l.intensity.r, l.intensity.g, l.intensity.b});
+            if (l.range > 0.0f || tau == 0.0f) {
+                fixed[i] = light_radius(l, tau);
+            } else if (peak > 0.0f) {
+                culled_.push_back(l);
+                culled_.back().name.clear();  // only its geometry is read (light_box)
+                culled_.back().path.clear();
+                records_.push_back({l.position, std::numeric_limits<float>::infinity(), l.intensity, l.cos_outer, l.direction,
+                                    l.cos_inner, l.type == LightType::Spot, i});
+                reach2_.push_back(peak / tau);
+            }
+        }
+        fixed_ = LightSet(scene.lights, fixed, where_, lookup_, options_);
+        order_.resize(culled_.size());
+        for (std::uint32_t j = 0; j < order_.size(); ++j) order_[j] = j;
+        // The pass's lookups: HBIGs of coarser slabs.
+        pass_options_ = options_;
+        pass_options_.hbig.resolution = std::min(pass_options_.hbig.resolution, kPassResolution);
+    }
+
+    bool per_pass() const override { return !culled_.empty(); }
+
+    std::unique_ptr<const LightPass> make_pass(std::uint64_t seed, std::uint32_t sample) const override
+    {
+        if (culled_.empty()) return nullptr;
+        auto pass = std::make_unique<CullingPass>();
+        pass->key = mix64(mix64(seed ^ 0x5C1B0C7A3E2D1F09ull) + sample);
+        pass->sets.resize(kSets);
+        std::vector<Box> boxes(culled_.size());
+        for (std::uint32_t k = 0; k < kSets; ++k) {
+            const std::uint64_t set_key = mix64(pass->key + k + 1);
+            CullingSet& set = pass->sets[k];
+            set.radius2.resize(culled_.size());
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, culled_.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t j = r.begin(); j != r.end(); ++j) {
+                    // r^2 = I / (tau xi); the box of r itself.
+                    set.radius2[j] = reach2_[j] / xi(set_key, std::uint32_t(j));
+                    boxes[j] = light_box(culled_[j], std::sqrt(set.radius2[j]));
+                }
+            });
+            set.entries = EntrySet(boxes, order_, where_, lookup_, pass_options_);
+        }
+        return pass;
+    }
+
+    LightLookupCount sample(const ShadingPoint& at, Rng& rng, LightScratch& s, LightDraws& out) const override
+    {
+        LightLookupCount found;
+        // Ranged lights (without a cutoff, every light): every one in range, for sure, as `all` takes them.
+        if (fixed_.entries().size() > 0) {
+            found = look_up_lights(fixed_, at, s, false);
+            for (const std::uint32_t i : s.in_range) out.add_sure(&fixed_.shading(i));
+            out.end_sure_group();
+        }
+        if (!at.pass) return found;
+        // The culled lights in range of the pass's radii (the set the pixel's sample takes), each with the probability it had.
+        const CullingPass& pass = static_cast<const CullingPass&>(*at.pass);
+        const std::uint32_t sets = std::uint32_t(pass.sets.size());
+        const std::uint32_t k = std::uint32_t(mix64(pass.key ^ mix64(at.pixel + 0x2545F4914F6CDD1Dull)) % sets);
+        if (s.pass_candidates.size() < 2 * sets) s.pass_candidates.resize(2 * sets);
+        const CullingSet& set = pass.sets[k];
+        {
+            const ProfileScope timed(at.lookup_ticks);
+            const std::vector<std::uint32_t>& candidates =
+                set.entries.candidates(Vec3{at.hit.p.x, at.hit.p.y, at.hit.p.z}, s.pass_candidates[2 * k + (at.camera_hit ? 0 : 1)]);
+            found.candidates += candidates.size();
+            in_range(set, at.hit.p, candidates, s.in_range);
+        }
+        found.in_range += std::uint32_t(s.in_range.size());
+        s.records.clear();
+        s.pmfs.clear();
+        for (const std::uint32_t j : s.in_range) {
+            const glm::vec3 v = records_[j].position - at.hit.p;
+            const float d2 = glm::dot(v, v);
+            s.records.push_back(&records_[j]);
+            s.pmfs.push_back(d2 > reach2_[j] ? reach2_[j] / d2 : 1.0f);
+        }
+        if (draw_) {
+            draw(at, rng, s, out);
+            return found;
+        }
+        for (std::size_t j = 0; j < s.records.size(); ++j) out.add(s.records[j], s.pmfs[j]);
+        out.end_group(1);
+        return found;
+    }
+
+    const LightSet* light_set() const override { return &fixed_; }
+    std::size_t pass_lights() const override { return culled_.size(); }
+
+private:
+    /// Culled light j's xi in the set of set_key: uniform in (0, 1] on a 2^-24 grid.
+    static float xi(std::uint64_t set_key, std::uint32_t j)
+    {
+        return float((mix64(set_key ^ (std::uint64_t(j) * 0x9E3779B97F4A7C15ull)) >> 40) + 1) * 0x1p-24f;
+    }
+
+    /// The culled lights of set whose random sphere (a spot's: sector)
+    /// contains p, among candidates (entries of set), into out as ascending
+    /// culled-light numbers: the test of LightSet::in_range with the set's
+    /// radii, so every exact strategy finds the same lights.
+    void in_range(const CullingSet& set, glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
+    {
+        out.resize(candidates.size());
+        for (std::uint32_t e : candidates) __builtin_prefetch(&records_[set.entries.item(e)]);
+        const Box& cut = set.entries.cut_box();
+        std::size_t n = 0;
+        for (std::uint32_t e : candidates) {
+            const std::uint32_t j = set.entries.item(e);
+            const ShadingLight& l = records_[j];
+            const Box& b = l.spot ? set.entries.box(e) : cut;
+            const glm::vec3 v = p - l.position;
+            const float d2 = glm::dot(v, v);
+            const bool in = (p.x >= b.lo.x) & (p.x <= b.hi.x) & (p.y >= b.lo.y) & (p.y <= b.hi.y) & (p.z >= b.lo.z) & (p.z <= b.hi.z) &
+                            (d2 < set.radius2[j]) & (!l.spot | !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)));
+            out[n] = j;
+            n += in;
+        }
+        out.resize(n);
+        sort_distinct(out);
+    }
+
+    /// `slc-one`: samples_ draws among s.records by contribution / culling
+    /// probability, stratified ((j + u) / samples_ of the running sum).
+    void draw(const ShadingPoint& at, Rng& rng, LightScratch& s, LightDraws& out) const
+    {
+        const std::size_t n = s.records.size();
+        s.contributions.resize(n);
+        unshadowed_batch(s.records, at.hit, at.wo, at.bsdf, s.contributions.data());
+        float total = 0.0f;
+        for (std::size_t j = 0; j < n; ++j) total += channel_sum(s.contributions[j]) / s.pmfs[j];
+        if (total > 0.0f) {  // otherwise nothing is drawn (and no number used)
+            const float u = rng.uniform();
+            float run = 0.0f;
+            std::size_t j = 0, last = n;
+            for (int m = 0; m < samples_; ++m) {
+                const float target = (float(m) + u) / float(samples_) * total;
+                // The first light whose running sum passes target (the last
+                // positive one when rounding leaves target beyond the sum).
+                for (; j < n; ++j) {
+                    const float w = channel_sum(s.contributions[j]) / s.pmfs[j];
+                    if (!(w > 0.0f)) continue;
+                    last = j;
+                    if (target < run + w) break;
+                    run += w;
+                }
+                const std::size_t chosen = j < n ? j : last;
+                if (chosen == n) break;
+                const float w = channel_sum(s.contributions[chosen]) / s.pmfs[chosen];
+                out.add(s.records[chosen], s.pmfs[chosen] * (w / total));
+            }
+        }
+        out.end_group(samples_);
+    }
+
+    EntryBounds where_;
+    Strategy lookup_;
+    LookupOptions options_, pass_options_;
+    int samples_;
+    bool draw_;
+    LightSet fixed_;                     ///< the lights with a range (or every light, without a cutoff)
+    /// The lights culled stochastically (culled light j), in light order:
+    /// each light, what shading reads of it unwindowed (radius +inf; its
+    /// index into the scene's lights), and I / tau (r^2 at xi = 1).
+    std::vector<PunctualLight> culled_;
+    std::vector<ShadingLight> records_;
+    std::vector<float> reach2_;
+    std::vector<std::uint32_t> order_;  ///< 0, 1, ...: the culled lights as entries, in order
+};
+
+}  // namespace
+
+std::unique_ptr<LightSampler> make_slc_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
+{
+    return std::make_unique<StochasticCulling>(row, scene, in, false);
+}
+
+std::unique_ptr<LightSampler> make_slc_one_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
+{
+    return std::make_unique<StochasticCulling>(row, scene, in, true);
+}
+
+}  // namespace hbig

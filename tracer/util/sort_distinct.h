@@ -1,0 +1,33 @@
+// util/sort_distinct.h - sorting a short list of distinct indices (the
+// handful of lights in range of a point) without branches.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hbig {
+
+/// Sorts distinct values ascending: a short list (the usual handful of
+/// lights in range) by rank, each value's place being how many are smaller
+/// (compares the compiler vectorizes, no branch to mispredict); a long one
+/// with std::sort.
+inline void sort_distinct(std::vector<std::uint32_t>& v)
+{
+    constexpr std::size_t kShort = 32;
+    const std::size_t n = v.size();
+    if (n > kShort) {
+        std::sort(v.begin(), v.end());
+        return;
+    }
+    std::uint32_t in[kShort];
+    std::copy(v.begin(), v.end(), in);
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint32_t rank = 0;
+        for (std::size_t j = 0; j < n; ++j) rank += in[j] < in[i] ? 1u : 0u;
+        v[rank] = in[i];
+    }
+}
+
+}  // namespace hbig
