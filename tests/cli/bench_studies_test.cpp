@@ -127,18 +127,20 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     const auto dir = scratch_dir("bench_sampling");
     const nlohmann::json j = run_study("sampling", dir);
     // --quick: 512 lights, ranged (hbig all, one, bvh 1 and 4) and unranged
-    // (three cutoffs, one, bvh 1 and 4, hybrid 4), 1 and 2 spp.
-    ASSERT_EQ(j["rows"].size(), (4u + 7u) * 2u);
+    // (three cutoffs, one, bvh 1 and 4, hybrid 4, slc, slc-one), and the
+    // Cornell box with 64 lights unranged, 1 and 2 spp.
+    ASSERT_EQ(j["rows"].size(), (4u + 9u + 9u) * 2u);
     for (const auto& row : j["rows"]) {
         EXPECT_GT(row["relative_rmse"].get<double>(), 0.0) << row.dump();
         EXPECT_LT(row["relative_rmse"].get<double>(), 10.0) << row.dump();
         EXPECT_EQ(row["strategy"], row["method"].get<std::string>().starts_with("bvh") ? "light-bvh" : "hbig") << row.dump();
     }
-    ASSERT_EQ(j["structures"].size(), 2u);
+    ASSERT_EQ(j["structures"].size(), 3u);
     for (const auto& s : j["structures"]) {
-        // Eight lanes a node: at least 512 / 7 nodes, at most one per two lights.
-        EXPECT_GE(s["light_bvh_nodes"].get<int>(), 512 / 7) << s.dump();
-        EXPECT_LE(s["light_bvh_nodes"].get<int>(), 512 / 2) << s.dump();
+        // Eight lanes a node: at least lights / 7 nodes, at most one per two lights.
+        const int lights = s["lights"].get<int>();
+        EXPECT_GE(s["light_bvh_nodes"].get<int>(), lights / 7) << s.dump();
+        EXPECT_LE(s["light_bvh_nodes"].get<int>(), lights / 2) << s.dump();
         EXPECT_GT(s["light_bvh_sample_ns"].get<double>(), 0.0);
         EXPECT_GT(s["drawn_fraction"].get<double>(), 0.5) << "most samples must find a light";
         EXPECT_GT(s["light_bvh_sample_ns_of_16"].get<double>(), 0.0);
@@ -147,12 +149,24 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     }
     std::map<std::string, double> bias;
     for (const auto& f : j["fits"])
-        if (!f["ranged"].get<bool>()) bias[f["method"].get<std::string>()] = f["bias"].get<double>();
+        if (!f["ranged"].get<bool>() && f["scene"] == "atrium") bias[f["method"].get<std::string>()] = f["bias"].get<double>();
     // A larger cutoff (smaller radii) is more biased.
     EXPECT_GT(bias["hbig all, cutoff x4"], bias["hbig all, cutoff x0.25"]);
-    ASSERT_EQ(j["headline"].size(), 2u);
+    ASSERT_EQ(j["headline"].size(), 3u);
     EXPECT_TRUE(j["headline"][1].contains("default_cutoff_bias"));
     EXPECT_EQ(j["headline"][1]["hybrid_method"], "hybrid 4");
+    for (const int k : {1, 2}) {
+        // The default's figures: its mean against the reference (stochastic
+        // culling is unbiased: near 1 even at --quick's 2 spp), its blocks'
+        // error, its rebuilds' share of the render.
+        const nlohmann::json& h = j["headline"][k];
+        EXPECT_EQ(h["default_method"], "slc-one 8 (default)");
+        EXPECT_NEAR(h["default_mean_ratio"].get<double>(), 1.0, 0.25) << h.dump();
+        EXPECT_GT(h["default_block_rmse"].get<double>(), 0.0) << h.dump();
+        EXPECT_GT(h["default_pass_share_cpu"].get<double>(), 0.0) << h.dump();
+        EXPECT_LT(h["default_pass_share_cpu"].get<double>(), 1.0) << h.dump();
+    }
+    EXPECT_EQ(j["headline"][2]["scene"], "cornell");
     // The references are cached in --work: a second run renders none and
     // measures every error against the very same reference.
     for (const auto& s : j["structures"]) EXPECT_FALSE(s["reference_cached"].get<bool>()) << s.dump();

@@ -36,6 +36,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include <hbig/stopwatch.h>
+#include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -201,23 +204,25 @@ public:
     std::unique_ptr<const LightPass> make_pass(std::uint64_t seed, std::uint32_t sample) const override
     {
         if (culled_.empty()) return nullptr;
+        const Stopwatch whole;
+        struct Report { const Stopwatch& w; ~Report() { if (getenv("SLC_DEBUG")) fprintf(stderr, "make_pass %.2f\n", w.ms()); } } report{whole};
         auto pass = std::make_unique<CullingPass>();
         pass->key = mix64(mix64(seed ^ 0x5C1B0C7A3E2D1F09ull) + sample);
         pass->sets.resize(kSets);
-        std::vector<Box> boxes(culled_.size());
-        for (std::uint32_t k = 0; k < kSets; ++k) {
+        // The sets side by side, one thread's work each (a build's own
+        // parallel phases then find the other threads busy).
+        tbb::parallel_for(std::uint32_t(0), kSets, [&](std::uint32_t k) {
             const std::uint64_t set_key = mix64(pass->key + k + 1);
             CullingSet& set = pass->sets[k];
             set.radius2.resize(culled_.size());
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, culled_.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
-                for (std::size_t j = r.begin(); j != r.end(); ++j) {
-                    // r^2 = I / (tau xi); the box of r itself.
-                    set.radius2[j] = reach2_[j] / xi(set_key, std::uint32_t(j));
-                    boxes[j] = light_box(culled_[j], std::sqrt(set.radius2[j]));
-                }
-            });
+            std::vector<Box> boxes(culled_.size());
+            for (std::size_t j = 0; j < culled_.size(); ++j) {
+                // r^2 = I / (tau xi); the box of r itself.
+                set.radius2[j] = reach2_[j] / xi(set_key, std::uint32_t(j));
+                boxes[j] = light_box(culled_[j], std::sqrt(set.radius2[j]));
+            }
             set.entries = EntrySet(boxes, order_, where_, lookup_, pass_options_);
-        }
+        });
         return pass;
     }
 
@@ -304,8 +309,14 @@ private:
         const std::size_t n = s.records.size();
         s.contributions.resize(n);
         unshadowed_batch(s.records, at.hit, at.wo, at.bsdf, s.contributions.data());
+        // Each light's weight (its contribution's channel sum over its culling probability), into strata.
+        s.strata.resize(n);
         float total = 0.0f;
-        for (std::size_t j = 0; j < n; ++j) total += channel_sum(s.contributions[j]) / s.pmfs[j];
+        for (std::size_t j = 0; j < n; ++j) {
+            const float w = channel_sum(s.contributions[j]) / s.pmfs[j];
+            s.strata[j] = w > 0.0f ? w : 0.0f;
+            total += s.strata[j];
+        }
         if (total > 0.0f) {  // otherwise nothing is drawn (and no number used)
             const float u = rng.uniform();
             float run = 0.0f;
@@ -315,16 +326,14 @@ private:
                 // The first light whose running sum passes target (the last
                 // positive one when rounding leaves target beyond the sum).
                 for (; j < n; ++j) {
-                    const float w = channel_sum(s.contributions[j]) / s.pmfs[j];
-                    if (!(w > 0.0f)) continue;
+                    if (!(s.strata[j] > 0.0f)) continue;
                     last = j;
-                    if (target < run + w) break;
-                    run += w;
+                    if (target < run + s.strata[j]) break;
+                    run += s.strata[j];
                 }
                 const std::size_t chosen = j < n ? j : last;
                 if (chosen == n) break;
-                const float w = channel_sum(s.contributions[chosen]) / s.pmfs[chosen];
-                out.add(s.records[chosen], s.pmfs[chosen] * (w / total));
+                out.add(s.records[chosen], s.pmfs[chosen] * (s.strata[chosen] / total));
             }
         }
         out.end_group(samples_);

@@ -9,13 +9,14 @@
 
 namespace hbig {
 
-/// Sorts distinct values ascending: a short list (the usual handful of
-/// lights in range) by rank, each value's place being how many are smaller
-/// (compares the compiler vectorizes, no branch to mispredict); a long one
-/// with std::sort.
+/// Sorts distinct values ascending: a short list (the lights in range of a
+/// point, a few dozen) by rank, each value's place being how many are
+/// smaller (n^2 compares the compiler vectorizes, no branch to mispredict:
+/// at 64 values still a fraction of std::sort's time on random input); a
+/// long one with std::sort.
 inline void sort_distinct(std::vector<std::uint32_t>& v)
 {
-    constexpr std::size_t kShort = 32;
+    constexpr std::size_t kShort = 64;
     const std::size_t n = v.size();
     if (n > kShort) {
         std::sort(v.begin(), v.end());

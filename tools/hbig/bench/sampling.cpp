@@ -34,6 +34,8 @@
 
 #include <hbig/stopwatch.h>
 
+#include "scene/gltf_model.h"
+#include "scenegen/scenes.h"
 #include "util/atomic_file.h"
 
 #include <algorithm>
@@ -118,6 +120,46 @@ double relative_rmse(const RenderImage& image, const RenderImage& reference)
         }
     const double mean = n ? sum / double(n) : 0.0;
     return mean > 0 ? image_error(image, reference).rmse / mean : INFINITY;
+}
+
+/// The mean of image's RGB over the reference's.
+double mean_ratio(const RenderImage& image, const RenderImage& reference)
+{
+    double a = 0, b = 0;
+    for (std::size_t i = 0; i < reference.rgba.size(); ++i)
+        if (i % 4 != 3) {
+            a += image.rgba[i];
+            b += reference.rgba[i];
+        }
+    return b > 0 ? a / b : INFINITY;
+}
+
+/// The relative RMSE of the two images' 8 x 8-pixel block means (whole
+/// blocks): what correlated noise (neighbouring pixels wrong together, as
+/// one set of random radii shared by many pixels makes it) keeps and
+/// independent noise averages away (1/8 of the per-pixel error).
+double block_relative_rmse(const RenderImage& image, const RenderImage& reference)
+{
+    constexpr int kBlock = 8;
+    const int w = reference.bounds.width(), h = reference.bounds.height();
+    double sum = 0, mean = 0;
+    std::size_t n = 0;
+    for (int by = 0; by + kBlock <= h; by += kBlock)
+        for (int bx = 0; bx + kBlock <= w; bx += kBlock)
+            for (int c = 0; c < 3; ++c) {
+                double a = 0, b = 0;
+                for (int y = by; y < by + kBlock; ++y)
+                    for (int x = bx; x < bx + kBlock; ++x) {
+                        const std::size_t i = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 4 + std::size_t(c);
+                        a += image.rgba[i];
+                        b += reference.rgba[i];
+                    }
+                const double d = (a - b) / (kBlock * kBlock);
+                sum += d * d;
+                mean += b / (kBlock * kBlock);
+                ++n;
+            }
+    return n && mean > 0 ? std::sqrt(sum / double(n)) / (mean / double(n)) : INFINITY;
 }
 
 /// (a + b) / 2, pixel by pixel (beauty only).
@@ -229,17 +271,21 @@ SamplingPlan plan_sampling(const SamplingOptions& o)
     return plan;
 }
 
-/// One scene of the study: its light count, and whether the lights carry their range.
+/// One scene of the study: its light count, whether the lights carry their
+/// range, and the scene they are scattered over ("atrium", or "cornell":
+/// the built-in Cornell box).
 struct SceneCase {
     std::uint32_t lights;
     bool ranged;
+    std::string base = "atrium";
 };
 
 /// What the study writes, filled scene by scene: the table (PREFIX.csv)
 /// and the JSON's sections.
 struct SamplingResults {
-    Table table{{"machine", "threads", "lights", "ranged", "strategy", "builder", "resolution", "method", "cutoff", "light_samples",
-                 "spp", "build_ms", "render_ms", "shadow_rays_per_point", "relative_rmse"}};
+    Table table{{"machine", "threads", "scene", "lights", "ranged", "strategy", "builder", "resolution", "method", "cutoff", "light_samples",
+                 "spp", "build_ms", "render_ms", "shadow_rays_per_point", "relative_rmse", "block_relative_rmse", "mean_ratio",
+                 "light_pass_ms"}};
     nlohmann::json structures = nlohmann::json::array(), fits = nlohmann::json::array(), headline = nlohmann::json::array();
 };
 
@@ -342,6 +388,7 @@ nlohmann::json structures_json(SceneCase sc, const StructureFigures& f)
 {
     return {{"lights", sc.lights},
             {"ranged", sc.ranged},
+            {"scene", sc.base},
             {"light_bvh_build_ms_1_thread", f.bvh_build_ms_1_thread},
             {"light_bvh_build_ms", f.bvh_build_ms},
             {"light_bvh_nodes", f.bvh_nodes},
@@ -438,6 +485,9 @@ void print_reference(const Reference& reference, bool ranged, const std::string&
         std::cout << std::setprecision(0) << reference.render_ms << " ms)\n";
 }
 
+/// The default sampler's method (its default light samples): the headline's subject.
+constexpr const char* kDefaultMethod = "slc-one 8 (default)";
+
 /// A method of the curves: a light sampler with its light samples and its
 /// cutoff's scale.
 struct Method {
@@ -464,9 +514,14 @@ std::vector<Method> sampling_methods(bool ranged, const SamplingPlan& plan)
     }
     methods.push_back({"hbig one", "one", 1, 1.0f});
     for (int n : plan.bvh_samples) methods.push_back({"bvh " + std::to_string(n), "bvh", n, 1.0f});
-    // Without range: HBIG's lights in range exactly, the BVH for the rest (unbiased).
-    if (!ranged)
+    // Without range: HBIG's lights in range exactly, the BVH for the rest
+    // (unbiased); stochastic light culling, every light in range (slc) and
+    // the default's draws among them (slc-one), at the automatic tau.
+    if (!ranged) {
         for (int n : plan.hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), "hybrid", n, 1.0f});
+        methods.push_back({"slc", "slc", 1, 1.0f});
+        methods.push_back({kDefaultMethod, kDefaultLightSampler, find_light_sampler(kDefaultLightSampler)->default_samples, 1.0f});
+    }
     return methods;
 }
 
@@ -478,6 +533,8 @@ struct MethodRender {
     std::uint32_t resolution = 0;
     float cutoff = 0;
     double build_ms = 0, render_ms = 0, shadow_rays_per_point = 0, relative_rmse = 0;
+    double block_rmse = 0, mean_ratio = 0;  ///< block_relative_rmse and mean_ratio against the reference
+    double light_pass_ms = 0;               ///< a per-pass sampler's rebuilds, inside render_ms
 };
 
 MethodRender render_method(const LoadedScene& scene, const Strategies& st, const Frame& frame, const Method& m, int spp,
@@ -503,6 +560,9 @@ MethodRender render_method(const LoadedScene& scene, const Strategies& st, const
     render.shadow_rays_per_point =
         double(r.counters.paths.shadow_rays) / double(std::max<std::uint64_t>(r.counters.paths.shading_points, 1));
     render.relative_rmse = relative_rmse(r.image, reference);
+    render.block_rmse = block_relative_rmse(r.image, reference);
+    render.mean_ratio = mean_ratio(r.image, reference);
+    render.light_pass_ms = r.counters.light_pass_ms;
     return render;
 }
 
@@ -515,9 +575,9 @@ void print_render_header()
 /// Adds the render's row to the table and prints it.
 void report_render(Table& table, const std::string& machine, unsigned threads, SceneCase sc, const Method& m, const MethodRender& r)
 {
-    table.add({machine, threads, sc.lights, sc.ranged, r.bvh ? kLightBvhName : "hbig", r.bvh ? "cpu" : r.backend,
+    table.add({machine, threads, sc.base, sc.lights, sc.ranged, r.bvh ? kLightBvhName : "hbig", r.bvh ? "cpu" : r.backend,
                r.bvh ? 0u : r.resolution, m.name, r.cutoff, m.light_samples, r.spp, r.build_ms, r.render_ms,
-               r.shadow_rays_per_point, r.relative_rmse});
+               r.shadow_rays_per_point, r.relative_rmse, r.block_rmse, r.mean_ratio, r.light_pass_ms});
     std::cout << "  " << std::left << std::setw(24) << m.name << std::right << std::setw(5) << r.spp << std::setw(11)
               << std::setprecision(1) << r.render_ms << std::setw(9) << std::setprecision(2) << r.shadow_rays_per_point
               << std::setw(10) << std::setprecision(4) << r.relative_rmse << "\n";
@@ -529,6 +589,7 @@ struct MethodCurves {
     std::map<std::string, Curve> by_time;     ///< in increasing time
     std::map<std::string, Fit> fits;          ///< over the spps, the reference's noise taken out
     std::map<std::string, double> top_time;   ///< render ms at the most spp
+    std::map<std::string, MethodRender> top;  ///< the render at the most spp
 };
 
 /// m[key] as operator[] would read it: a value-initialised Value where m has none.
@@ -555,6 +616,7 @@ MethodCurves measure_curves(const LoadedScene& scene, const Strategies& st, cons
             curves.by_time[m.name].push_back({r.render_ms, r.relative_rmse});
             spp_error.push_back({spp, r.relative_rmse});
             curves.top_time[m.name] = r.render_ms;
+            curves.top[m.name] = r;
         }
         std::sort(curves.by_time[m.name].begin(), curves.by_time[m.name].end());
         curves.fits[m.name] = fit(spp_error, reference.noise);
@@ -567,7 +629,7 @@ void add_fits(nlohmann::json& fits, SceneCase sc, const std::vector<Method>& met
 {
     for (const Method& m : methods) {
         const Fit f = at_or_default(curves.fits, m.name);
-        fits.push_back({{"lights", sc.lights}, {"ranged", sc.ranged}, {"method", m.name}, {"bias", f.bias}, {"variance", f.variance}});
+        fits.push_back({{"lights", sc.lights}, {"ranged", sc.ranged}, {"scene", sc.base}, {"method", m.name}, {"bias", f.bias}, {"variance", f.variance}});
     }
 }
 
@@ -596,6 +658,14 @@ struct Headline {
     double equal_cutoff_scale = NAN;  ///< NaN: no crossing within x1/4 .. x4
     std::string hybrid;
     double hybrid_ms = NAN;  ///< NaN: not within its curve
+    /// Unranged: the default (slc-one)'s time to the target (NaN: not within
+    /// its curve), and at the most spp its mean over the reference's, its
+    /// 8 x 8-block relative RMSE next to top's, and its per-pass rebuilds'
+    /// share of the render (CPU builder; GPU: one more render, NaN without
+    /// a Vulkan device).
+    double default_ms = NAN, default_mean_ratio = NAN, default_block_rmse = NAN, top_block_rmse = NAN;
+    double pass_share_cpu = NAN, pass_share_gpu = NAN;
+    std::string gpu_device;
 };
 
 /// The cutoff (a scale of the default) at which HBIG all's bias equals
@@ -626,7 +696,9 @@ Headline headline_of(const MethodCurves& curves, bool ranged, const SamplingPlan
 {
     Headline h;
     h.ranged = ranged;
-    h.top = "bvh " + std::to_string(plan.bvh_samples.back());
+    // The target: bvh 8's error at the most spp (the yardstick), or the most samples of a --quick run.
+    const bool has8 = std::find(plan.bvh_samples.begin(), plan.bvh_samples.end(), 8) != plan.bvh_samples.end();
+    h.top = "bvh " + std::to_string(has8 ? 8 : plan.bvh_samples.back());
     h.all = ranged ? "hbig all" : "hbig all, cutoff x1";
     const Curve top_curve = at_or_default(curves.by_time, h.top);
     h.top_ms = at_or_default(curves.top_time, h.top);
@@ -639,7 +711,32 @@ Headline headline_of(const MethodCurves& curves, bool ranged, const SamplingPlan
     // The hybrid with as many draws as the BVH's best: its time to that error.
     h.hybrid = "hybrid " + std::to_string(plan.hybrid_samples.back());
     h.hybrid_ms = time_to_reach(at_or_default(curves.by_time, h.hybrid), h.target);
+    h.default_ms = time_to_reach(at_or_default(curves.by_time, std::string(kDefaultMethod)), h.target);
+    const MethodRender d = at_or_default(curves.top, std::string(kDefaultMethod));
+    h.default_mean_ratio = d.mean_ratio;
+    h.default_block_rmse = d.block_rmse;
+    h.top_block_rmse = at_or_default(curves.top, h.top).block_rmse;
+    h.pass_share_cpu = d.render_ms > 0 ? d.light_pass_ms / d.render_ms : NAN;
     return h;
+}
+
+/// The default's per-pass rebuilds through the Vulkan builder: one more
+/// render at the most spp with --build gpu, their share of its time (left
+/// NaN where no Vulkan device builds: the build fell back to the CPU).
+void measure_gpu_pass_share(const LoadedScene& scene, const Strategies& st, const SamplingPlan& plan, Headline& h)
+{
+    Strategies gpu = st;
+    gpu.backend = Backend::Gpu;
+    gpu.cutoff = std::nullopt;
+    gpu.build_repeats = 1;
+    Frame f = plan.frame;
+    f.spp = plan.spps.back();
+    f.seed = 1;
+    f.light_sampling = {kDefaultLightSampler, std::nullopt, false};
+    const RenderRun r = render_with(scene, gpu, f);
+    if (!r.counters.light_pass_stats || r.counters.light_pass_stats->backend != "gpu" || !(r.render_ms > 0)) return;
+    h.pass_share_gpu = r.counters.light_pass_ms / r.render_ms;
+    h.gpu_device = r.counters.light_pass_stats->device;
 }
 
 /// The row of the JSON's "headline" (null for a time never reached).
@@ -647,6 +744,7 @@ nlohmann::json headline_json(SceneCase sc, const Headline& h)
 {
     nlohmann::json j = {{"lights", sc.lights},
                         {"ranged", sc.ranged},
+                        {"scene", sc.base},
                         {"target_method", h.top},
                         {"target_error", h.target},
                         {"target_ms", h.top_ms},
@@ -658,6 +756,16 @@ nlohmann::json headline_json(SceneCase sc, const Headline& h)
     j["hybrid_ms"] = std::isnan(h.hybrid_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.hybrid_ms);
     j["hybrid_over_bvh_time"] = std::isnan(h.hybrid_ms) ? nlohmann::json(nullptr) : nlohmann::json(h.hybrid_ms / h.top_ms);
     j["equal_cutoff_scale"] = std::isnan(h.equal_cutoff_scale) ? nlohmann::json(nullptr) : nlohmann::json(h.equal_cutoff_scale);
+    const auto number = [](double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };
+    j["default_method"] = kDefaultMethod;
+    j["default_ms"] = number(h.default_ms);
+    j["default_over_bvh_time"] = number(h.default_ms / h.top_ms);
+    j["default_mean_ratio"] = number(h.default_mean_ratio);
+    j["default_block_rmse"] = number(h.default_block_rmse);
+    j["target_block_rmse"] = number(h.top_block_rmse);
+    j["default_pass_share_cpu"] = number(h.pass_share_cpu);
+    j["default_pass_share_gpu"] = number(h.pass_share_gpu);
+    j["gpu_device"] = h.gpu_device;
     return j;
 }
 
@@ -677,6 +785,19 @@ void print_headline(const Headline& h)
     else
         std::cout << "in " << std::setprecision(0) << h.hybrid_ms << " ms: " << std::setprecision(2) << h.hybrid_ms / h.top_ms
                   << "x the time\n";
+    std::cout << "  " << kDefaultMethod << " reaches it ";
+    if (std::isnan(h.default_ms))
+        std::cout << "not within its curve";
+    else
+        std::cout << "in " << std::setprecision(0) << h.default_ms << " ms: " << std::setprecision(2) << h.default_ms / h.top_ms
+                  << "x the time";
+    std::cout << "; at its most spp its mean is " << std::setprecision(4) << h.default_mean_ratio << "x the reference's, 8x8-block error "
+              << h.default_block_rmse << " (" << h.top << ": " << h.top_block_rmse << "), rebuilds " << std::setprecision(1)
+              << 100.0 * h.pass_share_cpu << "% of the render (CPU builder), ";
+    if (std::isnan(h.pass_share_gpu))
+        std::cout << "no Vulkan device for the GPU builder's\n";
+    else
+        std::cout << 100.0 * h.pass_share_gpu << "% (GPU builder, " << h.gpu_device << ")\n";
     std::cout << "  the default cutoff's bias: " << std::setprecision(4) << h.default_cutoff_bias
               << " relative; HBIG's bias equals " << h.top << "'s error at equal time at cutoff ";
     if (std::isnan(h.equal_cutoff_scale))
@@ -689,10 +810,17 @@ void print_headline(const Headline& h)
 /// curve and the headline, added to results, and its plot.
 void study_scene(const SamplingOptions& o, const SamplingPlan& plan, SceneCase sc, SamplingResults& results, Output& out)
 {
-    const std::filesystem::path scene_file = scattered_scene(o.work, o.scene, sc.lights, 0, sc.ranged);
+    std::filesystem::path base = o.scene;
+    if (sc.base == "cornell") {
+        std::filesystem::create_directories(o.work);
+        base = std::filesystem::path(o.work) / "cornell.glb";
+        if (!std::filesystem::exists(base)) write_gltf_model(make_cornell(), base);
+    }
+    const std::filesystem::path scene_file = scattered_scene(o.work, base, sc.lights, 0, sc.ranged);
     const LoadedScene scene(scene_file, o.threads());
     const std::string kind = sc.ranged ? "ranged" : "unranged";
-    std::cout << "\n" << sc.lights << " lights, " << kind << "\n";
+    const std::string name = sc.base == "cornell" ? "the Cornell box with " : "";
+    std::cout << "\n" << name << sc.lights << " lights, " << kind << "\n";
 
     // The structures side by side: builds, and the per-point work at the first hits.
     const StructureFigures figures = measure_structures(scene, plan.frame, o);
@@ -712,11 +840,12 @@ void study_scene(const SamplingOptions& o, const SamplingPlan& plan, SceneCase s
     print_fits(methods, curves);
 
     // The headline: HBIG all's time to bvh 16's error at its most spp.
-    const Headline headline = headline_of(curves, sc.ranged, plan);
+    Headline headline = headline_of(curves, sc.ranged, plan);
+    if (!sc.ranged) measure_gpu_pass_share(scene, st, plan, headline);
     results.headline.push_back(headline_json(sc, headline));
     print_headline(headline);
-    out.plot(std::to_string(sc.lights) + (sc.ranged ? "_ranged" : ""),
-             std::to_string(sc.lights) + " lights, " + kind + ": relative RMSE against render time", "render ms", "relative RMSE",
+    out.plot((sc.base == "cornell" ? "cornell_" : "") + std::to_string(sc.lights) + (sc.ranged ? "_ranged" : ""),
+             name + std::to_string(sc.lights) + " lights, " + kind + ": relative RMSE against render time", "render ms", "relative RMSE",
              curves.in_spp_order, true, true);
 }
 
@@ -732,6 +861,9 @@ int run_sampling(SamplingOptions o)
     Output out(o);
     for (std::uint32_t count : o.counts)
         for (bool ranged : {true, false}) study_scene(o, plan, {count, ranged}, results, out);
+    // The Cornell box with lights without range: a small closed room, where
+    // every light reaches every point.
+    study_scene(o, plan, {o.quick ? 64u : 1024u, false, "cornell"}, results, out);
     nlohmann::json context = o.context();
     context["counts"] = o.counts;
     context["frame"] = frame_json(plan.frame);
