@@ -6,7 +6,9 @@
 //
 //     r = sqrt(I / (tau xi)),  xi uniform in (0, 1],
 //
-// I its max(color x intensity), tau --light-cutoff. A point at distance d is
+// I its max(color x intensity), tau --light-cutoff (or, not given, the one
+// at which a surface point finds about 48 of them in range: automatic_cutoff
+// below). A point at distance d is
 // inside r with probability P(d) = min(1, I / (tau d^2)); a light found in
 // range is weighted by 1 / P(d) (its draw's pmf is P(d)), so its 1/d^2
 // falloff becomes max(1/d^2, tau / I) inside r and zero outside: Russian
@@ -21,7 +23,8 @@
 // noise (each light's sphere shows). Each pass therefore draws kSets
 // independent sets, each with its own lookup, and each pixel's sample takes
 // one of them by a hash of (seed, pass, pixel): neighbouring pixels' noise
-// is correlated only when they drew the same set.
+// is correlated only when they drew the same set. The sets are built side
+// by side, HBIGs of at most kPassResolution slabs.
 //
 // `slc` shades every light in range (one shadow ray each, as `all`);
 // `slc-one` evaluates them all (four at a time) and draws --light-samples of
@@ -36,9 +39,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <hbig/stopwatch.h>
-#include <cstdio>
-#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -60,41 +60,42 @@ constexpr std::uint32_t kPassResolution = 64;
 constexpr double kTargetInRange = 48;
 
 /// Points on scene's triangles, area-weighted, stratified over a fixed
-/// sequence: where shading points will be, for choosing tau.
+/// sequence: where shading points will be, for choosing tau. Two walks over
+/// the triangles (their total area, then the points as the running area
+/// passes each stratum's target), no memory per triangle.
 std::vector<glm::vec3> surface_points(const Scene& scene, std::size_t count)
 {
-    std::vector<double> cdf;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> where;  // (mesh, triangle)
+    const auto area_of = [](const TriangleMesh& mesh, const glm::uvec3& v) {
+        const double a =
+            0.5 * double(glm::length(glm::cross(mesh.positions[v.y] - mesh.positions[v.x], mesh.positions[v.z] - mesh.positions[v.x])));
+        return a > 0.0 && std::isfinite(a) ? a : 0.0;
+    };
     double total = 0;
-    for (std::uint32_t m = 0; m < scene.meshes.size(); ++m) {
-        const TriangleMesh& mesh = scene.meshes[m];
-        for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
-            const glm::uvec3 v = mesh.triangles[t];
-            const double area = 0.5 * double(glm::length(glm::cross(mesh.positions[v.y] - mesh.positions[v.x], mesh.positions[v.z] - mesh.positions[v.x])));
-            if (!(area > 0.0) || !std::isfinite(area)) continue;
-            total += area;
-            cdf.push_back(total);
-            where.emplace_back(m, t);
-        }
-    }
+    for (const TriangleMesh& mesh : scene.meshes)
+        for (const glm::uvec3& v : mesh.triangles) total += area_of(mesh, v);
     std::vector<glm::vec3> points;
-    if (!(total > 0.0)) return points;
-    for (std::size_t k = 0; k < count; ++k) {
-        const std::uint64_t h = mix64(0xA24BAED4963EE407ull + k);
-        const double u = (double(k) + double(h >> 11) * 0x1p-53) / double(count) * total;
-        const std::size_t t = std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
-        const auto [m, tri] = where[std::min(t, where.size() - 1)];
-        const TriangleMesh& mesh = scene.meshes[m];
-        const glm::uvec3 v = mesh.triangles[tri];
-        // A uniform point of the triangle (square-root warp).
-        float a = float(mix64(h) >> 40) * 0x1p-24f, b = float(mix64(h + 1) >> 40) * 0x1p-24f;
-        if (a + b > 1.0f) {
-            a = 1.0f - a;
-            b = 1.0f - b;
+    if (!(total > 0.0) || !std::isfinite(total)) return points;
+    // Stratum k's target: (k + h_k) / count of the total, increasing in k.
+    const auto target = [&](std::size_t k) {
+        return (double(k) + double(mix64(0xA24BAED4963EE407ull + k) >> 11) * 0x1p-53) / double(count) * total;
+    };
+    double run = 0;
+    std::size_t k = 0;
+    for (const TriangleMesh& mesh : scene.meshes)
+        for (const glm::uvec3& v : mesh.triangles) {
+            run += area_of(mesh, v);
+            for (; k < count && target(k) < run; ++k) {
+                // A uniform point of the triangle (the square folded onto it).
+                const std::uint64_t h = mix64(0xA24BAED4963EE407ull + k);
+                float a = float(mix64(h) >> 40) * 0x1p-24f, b = float(mix64(h + 1) >> 40) * 0x1p-24f;
+                if (a + b > 1.0f) {
+                    a = 1.0f - a;
+                    b = 1.0f - b;
+                }
+                const glm::vec3 o = mesh.positions[v.x];
+                points.push_back(o + a * (mesh.positions[v.y] - o) + b * (mesh.positions[v.z] - o));
+            }
         }
-        const glm::vec3 p = mesh.positions[v.x] + a * (mesh.positions[v.y] - mesh.positions[v.x]) + b * (mesh.positions[v.z] - mesh.positions[v.x]);
-        points.push_back(p);
-    }
     return points;
 }
 
@@ -183,29 +184,24 @@ public:
             if (l.range > 0.0f || tau == 0.0f) {
                 fixed[i] = light_radius(l, tau);
             } else if (peak > 0.0f) {
-                culled_.push_back(l);
-                culled_.back().name.clear();  // only its geometry is read (light_box)
-                culled_.back().path.clear();
                 records_.push_back({l.position, std::numeric_limits<float>::infinity(), l.intensity, l.cos_outer, l.direction,
                                     l.cos_inner, l.type == LightType::Spot, i});
                 reach2_.push_back(peak / tau);
             }
         }
         fixed_ = LightSet(scene.lights, fixed, where_, lookup_, options_);
-        order_.resize(culled_.size());
+        order_.resize(records_.size());
         for (std::uint32_t j = 0; j < order_.size(); ++j) order_[j] = j;
         // The pass's lookups: HBIGs of coarser slabs.
         pass_options_ = options_;
         pass_options_.hbig.resolution = std::min(pass_options_.hbig.resolution, kPassResolution);
     }
 
-    bool per_pass() const override { return !culled_.empty(); }
+    bool per_pass() const override { return !records_.empty(); }
 
     std::unique_ptr<const LightPass> make_pass(std::uint64_t seed, std::uint32_t sample) const override
     {
-        if (culled_.empty()) return nullptr;
-        const Stopwatch whole;
-        struct Report { const Stopwatch& w; ~Report() { if (getenv("SLC_DEBUG")) fprintf(stderr, "make_pass %.2f\n", w.ms()); } } report{whole};
+        if (records_.empty()) return nullptr;
         auto pass = std::make_unique<CullingPass>();
         pass->key = mix64(mix64(seed ^ 0x5C1B0C7A3E2D1F09ull) + sample);
         pass->sets.resize(kSets);
@@ -214,12 +210,18 @@ public:
         tbb::parallel_for(std::uint32_t(0), kSets, [&](std::uint32_t k) {
             const std::uint64_t set_key = mix64(pass->key + k + 1);
             CullingSet& set = pass->sets[k];
-            set.radius2.resize(culled_.size());
-            std::vector<Box> boxes(culled_.size());
-            for (std::size_t j = 0; j < culled_.size(); ++j) {
+            set.radius2.resize(records_.size());
+            std::vector<Box> boxes(records_.size());
+            PunctualLight l;  // what light_box reads of culled light j: its place, axis and cone
+            for (std::size_t j = 0; j < records_.size(); ++j) {
+                const ShadingLight& r = records_[j];
+                l.type = r.spot ? LightType::Spot : LightType::Point;
+                l.position = r.position;
+                l.direction = r.direction;
+                l.cos_outer = r.cos_outer;
                 // r^2 = I / (tau xi); the box of r itself.
                 set.radius2[j] = reach2_[j] / xi(set_key, std::uint32_t(j));
-                boxes[j] = light_box(culled_[j], std::sqrt(set.radius2[j]));
+                boxes[j] = light_box(l, std::sqrt(set.radius2[j]));
             }
             set.entries = EntrySet(boxes, order_, where_, lookup_, pass_options_);
         });
@@ -268,7 +270,7 @@ public:
     }
 
     const LightSet* light_set() const override { return &fixed_; }
-    std::size_t pass_lights() const override { return culled_.size(); }
+    std::size_t pass_lights() const override { return records_.size(); }
 
 private:
     /// Culled light j's xi in the set of set_key: uniform in (0, 1] on a 2^-24 grid.
@@ -346,9 +348,8 @@ private:
     bool draw_;
     LightSet fixed_;                     ///< the lights with a range (or every light, without a cutoff)
     /// The lights culled stochastically (culled light j), in light order:
-    /// each light, what shading reads of it unwindowed (radius +inf; its
-    /// index into the scene's lights), and I / tau (r^2 at xi = 1).
-    std::vector<PunctualLight> culled_;
+    /// what shading reads of each, unwindowed (radius +inf; its index into
+    /// the scene's lights), and I / tau (r^2 at xi = 1).
     std::vector<ShadingLight> records_;
     std::vector<float> reach2_;
     std::vector<std::uint32_t> order_;  ///< 0, 1, ...: the culled lights as entries, in order
