@@ -127,9 +127,9 @@ TEST(BenchStudies, SamplingComparesHbigWithTheLightBvhAgainstAConvergedReference
     const auto dir = scratch_dir("bench_sampling");
     const nlohmann::json j = run_study("sampling", dir);
     // --quick: 512 lights, ranged (hbig all, one, bvh 1 and 4) and unranged
-    // (three cutoffs, one, bvh 1 and 4, hybrid 4, slc, slc-one), and the
+    // (three cutoffs, one, bvh 1 and 4, hybrid 4, pou 8, slc, slc-one), and the
     // Cornell box with 64 lights unranged, 1 and 2 spp.
-    ASSERT_EQ(j["rows"].size(), (4u + 9u + 9u) * 2u);
+    ASSERT_EQ(j["rows"].size(), (4u + 10u + 10u) * 2u);
     for (const auto& row : j["rows"]) {
         EXPECT_GT(row["relative_rmse"].get<double>(), 0.0) << row.dump();
         EXPECT_LT(row["relative_rmse"].get<double>(), 10.0) << row.dump();

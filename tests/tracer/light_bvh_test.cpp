@@ -311,6 +311,61 @@ TEST(LightBvh, EstimatorMeanIsTheSumOverLights)
     }
 }
 
+TEST(LightBvh, FarFieldEstimatorMeanIsTheSumOfEachLightsRest)
+{
+    // The far field of a partition of unity (`pou`): leaves weighted by
+    // 1 - w(d) = min(1, (d^2 / r^2)^2), r^2 = I / cutoff. E[f (1 - w) / pmf]
+    // = sum f (1 - w); a light nearer than its window's flat top cannot
+    // be drawn (no draw wasted on what the near field counts whole), one
+    // beyond r has its plain share; ranged lights are not in it; and the
+    // lanes equal the scalar importance bit for bit.
+    const Scene mixed = random_scene(600, 19, true);
+    Scene s = random_scene(600, 19, false);
+    const float cutoff = 0.05f;
+    const LightBvh bvh(s, 2, cutoff);
+    std::size_t unranged = 0;
+    for (const PunctualLight& l : mixed.lights) unranged += !(l.range > 0.0f);
+    EXPECT_EQ(LightBvh(mixed, 2, cutoff).lights(), unranged) << "ranged lights belong to the near field alone";
+    EXPECT_LT(unranged, mixed.lights.size());
+    ASSERT_EQ(bvh.lights(), s.lights.size());
+    const auto rest = [&](std::uint32_t i, glm::vec3 p) {
+        const PunctualLight& l = s.lights[i];
+        const glm::vec3 v = l.position - p;
+        const float q = glm::dot(v, v) * (cutoff / std::max({l.intensity.r, l.intensity.g, l.intensity.b}));
+        return double(std::min(q * q, 1.0f));
+    };
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), c(-9.0f, 9.0f);
+    for (int k = 0; k < 5; ++k) {
+        const glm::vec3 p(c(rng), c(rng), c(rng)), n = random_unit(rng);
+        double exact = 0;
+        for (std::uint32_t i = 0; i < s.lights.size(); ++i) {
+            exact += lambert_contribution(bvh.shading(i), p, n) * rest(i, p);
+            if (rest(i, p) == 0.0) {
+                EXPECT_EQ(bvh.pmf(p, n, i), 0.0f) << "light " << i;
+            }
+            if (lambert_contribution(bvh.shading(i), p, n) * rest(i, p) > 0.0) {
+                EXPECT_GT(bvh.pmf(p, n, i), 0.0f) << "light " << i << " lights the far field but cannot be drawn";
+            }
+        }
+        constexpr int kDraws = 300000;
+        double sum = 0, sum2 = 0;
+        for (int j = 0; j < kDraws; ++j) {
+            const std::optional<LightChoice> ch = bvh.sample(p, n, u(rng));
+            const double x = ch ? lambert_contribution(bvh.shading(ch->light), p, n) * rest(ch->light, p) / ch->pmf : 0.0;
+            sum += x;
+            sum2 += x * x;
+        }
+        const double mean = sum / kDraws, se = std::sqrt(std::max(0.0, sum2 / kDraws - mean * mean) / kDraws);
+        EXPECT_NEAR(mean, exact, 5.0 * se + 1e-9 * exact) << "point " << k << " (standard error " << se << ")";
+        for (std::uint32_t node = 0; node < bvh.nodes(); node += 7) {
+            const std::array<float, LightNode::kLanes> lanes = bvh.importances(node, p, n);
+            for (int lane = 0; lane < LightNode::kLanes; ++lane)
+                EXPECT_EQ(lanes[std::size_t(lane)], bvh.node_array()[node].bounds(lane).importance(p, n)) << node << "/" << lane;
+        }
+    }
+}
+
 TEST(LightBvh, ClosedFormConfigurations)
 {
     const glm::vec3 p(0.0f), up(0.0f, 1.0f, 0.0f);
@@ -620,6 +675,44 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
         ASSERT_NEAR(hybrid.rgba[i], all.rgba[i], 1e-5f * (1.0f + std::fabs(all.rgba[i]))) << "value " << i;
 }
 
+TEST(LightBvhRender, PartitionOfUnityIsUnbiasedAndWastesNoDraw)
+{
+    // pou: the lights within the cutoff exactly with the window w(d), the
+    // BVH's draws for the rest weighted 1 - w(d). The no-cutoff reference's
+    // mean; an error that falls with the draws; below hybrid's at the same
+    // draws (whose draws of lights in range are lost); with every light
+    // ranged, all (no far field).
+    const auto dir = fresh_dir();
+    const auto scene = lit_plane(dir, 600);
+    RenderRequest r = plane_request();
+    const RenderImage reference = render_file(scene, r);
+    r.cutoff = 5.0f / 256.0f;
+    std::vector<double> errors;
+    for (int n : {4, 16}) {
+        r.sampling = {"pou", n, false};
+        const RenderImage pou = render_file(scene, r);
+        r.sampling = {"hybrid", n, false};
+        const RenderImage hybrid = render_file(scene, r);
+        errors.push_back(rmse(pou, reference));
+        std::cout << n << " draws: pou RMSE " << errors.back() << ", hybrid " << rmse(hybrid, reference) << "\n";
+        EXPECT_NEAR(mean_red(pou), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " draws";
+        EXPECT_LT(errors.back(), rmse(hybrid, reference)) << n << " draws";
+    }
+    EXPECT_LT(errors[1], 0.6 * errors[0]);
+
+    tinygltf::Model model = load_gltf_model(kCornell);
+    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
+    write_gltf_model(model, dir / "ranged.glb");
+    RenderRequest q;
+    q.frame.width = q.frame.height = 24;
+    q.frame.spp = 1;
+    q.integrator.max_depth = 0;
+    q.strategy = "hbig";
+    const RenderImage all = render_file(dir / "ranged.glb", q);
+    q.sampling = {"pou", 4, false};
+    expect_same_image(render_file(dir / "ranged.glb", q), all, "pou, every light ranged");
+}
+
 TEST(LightSamplerRegistry, EachSamplerBuildsWhatItsRowSays)
 {
     // A sampler owns the structures it draws from: a light set exactly when
@@ -641,7 +734,7 @@ TEST(LightSamplerRegistry, EachSamplerBuildsWhatItsRowSays)
         EXPECT_EQ(s->light_set() != nullptr, row.needs_lookup) << row.name;
         EXPECT_TRUE(s->light_set() || s->light_bvh()) << row.name << " has nothing to draw lights from";
     }
-    EXPECT_EQ(light_sampler_names(), "all, one, bvh, hybrid, slc, slc-one");
+    EXPECT_EQ(light_sampler_names(), "all, one, bvh, hybrid, pou, slc, slc-one");
     ASSERT_NE(find_light_sampler("bvh"), nullptr);
     EXPECT_TRUE(find_light_sampler("bvh")->unbiased_without_range);
     EXPECT_FALSE(find_light_sampler("all")->unbiased_without_range);
@@ -662,7 +755,7 @@ TEST(LightSamplerRegistry, ChoicesASamplerCannotHonourAreRefusedNamingTheOption)
         }
         return std::string();
     };
-    EXPECT_NE(message({"nope", 1, false}).find("--light-sampling nope: unknown sampler (known: all, one, bvh, hybrid, slc, slc-one)"), std::string::npos);
+    EXPECT_NE(message({"nope", 1, false}).find("--light-sampling nope: unknown sampler (known: all, one, bvh, hybrid, pou, slc, slc-one)"), std::string::npos);
     EXPECT_NE(message({"all", 2, false}).find("--light-samples 2"), std::string::npos);
     EXPECT_NE(message({"one", 0, false}).find("--light-samples: expected 1..65536"), std::string::npos);
     EXPECT_NE(message({"bvh", 65537, false}).find("--light-samples: expected 1..65536"), std::string::npos);

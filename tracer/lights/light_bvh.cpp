@@ -201,7 +201,7 @@ inline bool any(M8 m) { return _mm_movemask_ps(_mm_or_ps(m.a, m.b)) != 0; }
 /// A child's bounds as lanes (see the header for the terms).
 template <class F>
 struct Lanes {
-    F c[3], h[3], r, phi, inv_range2, w[3], cos_o, sin_o, cos_e;
+    F c[3], h[3], r, phi, inv_range2, inv_near2, w[3], cos_o, sin_o, cos_e;
 };
 
 /// The importance of each lane at p; has_n: n is a normal (not zero).
@@ -244,6 +244,12 @@ template <class F>
         ok = and_not(and_not((plane > zero) & (cos_ip > zero), outside), ok);  // outside, unless both hold
         imp = imp * select(outside, cos_ip, one);
     }
+    const auto near = b.inv_near2 > zero;
+    if (any(near)) {
+        // A leaf's far-field factor 1 - w(d) = min(1, (d^2 / r^2)^2).
+        const F s = d2 * b.inv_near2;
+        imp = imp * select(near, vmin(s * s, one), one);
+    }
     return keep(ok, imp);
 }
 
@@ -258,6 +264,7 @@ Lanes<F8> load_lanes(const LightNode& nd)
     b.r = F8::load(nd.r);
     b.phi = F8::load(nd.phi);
     b.inv_range2 = F8::load(nd.inv_range2);
+    b.inv_near2 = F8::load(nd.inv_near2);
     b.cos_o = F8::load(nd.cos_o);
     b.sin_o = F8::load(nd.sin_o);
     b.cos_e = F8::load(nd.cos_e);
@@ -298,8 +305,9 @@ struct Part {
 /// cluster) until they hold eight.
 class Builder {
 public:
-    Builder(LightNode* nodes, std::uint32_t* parent, std::uint32_t* leaf_of, float phi_scale)
-        : nodes_(nodes), parent_(parent), leaf_of_(leaf_of), phi_scale_(phi_scale)
+    /// inv_near2: per light, a leaf's LightBounds::inv_near2 (null: none).
+    Builder(LightNode* nodes, std::uint32_t* parent, std::uint32_t* leaf_of, float phi_scale, const float* inv_near2 = nullptr)
+        : nodes_(nodes), parent_(parent), leaf_of_(leaf_of), phi_scale_(phi_scale), inv_near2_(inv_near2)
     {
     }
 
@@ -488,6 +496,7 @@ private:
         }
         b.phi = g.phi * phi_scale_;
         b.inv_range2 = g.range < kInf ? 1.0f / (g.range * g.range) * (1.0f - kPad) : 0.0f;
+        if (part.count == 1 && inv_near2_) b.inv_near2 = inv_near2_[prims_[only_light(part)].light];
         b.w = w;
         b.cos_theta_o = cos_o;
         b.sin_theta_o = safe_sqrt(1.0f - cos_o * cos_o);
@@ -685,6 +694,7 @@ private:
     std::uint32_t* parent_;
     std::uint32_t* leaf_of_;
     float phi_scale_;
+    const float* inv_near2_;
     std::vector<std::uint32_t> codes_;  ///< per sorted light
     std::vector<Cluster> clusters_;
     alignas(64) std::atomic<std::uint32_t> next_node_{0};  ///< its own cache line: the members above are read by every thread
@@ -719,6 +729,7 @@ float LightBounds::importance(glm::vec3 p, glm::vec3 n) const
     b.r = radius;
     b.phi = phi;
     b.inv_range2 = inv_range2;
+    b.inv_near2 = inv_near2;
     b.cos_o = cos_theta_o;
     b.sin_o = sin_theta_o;
     b.cos_e = cos_theta_e;
@@ -736,6 +747,7 @@ LightBounds LightNode::bounds(int k) const
     b.radius = r[k];
     b.phi = phi[k];
     b.inv_range2 = inv_range2[k];
+    b.inv_near2 = inv_near2[k];
     b.cos_theta_o = cos_o[k];
     b.sin_theta_o = sin_o[k];
     b.cos_theta_e = cos_e[k];
@@ -752,12 +764,15 @@ void LightNode::set(int k, const LightBounds& b)
     r[k] = b.radius;
     phi[k] = b.phi;
     inv_range2[k] = b.inv_range2;
+    inv_near2[k] = b.inv_near2;
     cos_o[k] = b.cos_theta_o;
     sin_o[k] = b.sin_theta_o;
     cos_e[k] = b.cos_theta_e;
 }
 
-LightBvh::LightBvh(const Scene& scene, unsigned threads)
+LightBvh::LightBvh(const Scene& scene, unsigned threads) : LightBvh(scene, threads, 0.0f) {}
+
+LightBvh::LightBvh(const Scene& scene, unsigned threads, float near_cutoff)
 {
     const Stopwatch clock;
     const std::size_t count = scene.lights.size();
@@ -767,6 +782,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
     arena.execute([&] {
         // What shading reads, and which lights can light anything (in parallel: a spot's box is some work).
         std::vector<std::uint8_t> keep(count);
+        std::vector<float> inv_near2(near_cutoff > 0.0f ? count : 0);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) {
                 const PunctualLight& l = scene.lights[i];
@@ -776,6 +792,11 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
                 leaf_of_[i] = LightNode::kEmpty;
                 const float phi = l.intensity.r + l.intensity.g + l.intensity.b;
                 keep[i] = phi > 0.0f && !scene.meshes.empty() && (radius == kInf || light_box(l, radius).overlaps(scene.bounds));
+                // A far field's BVH holds the lights without range, each with its near window.
+                if (near_cutoff > 0.0f) {
+                    keep[i] = keep[i] && radius == kInf;
+                    inv_near2[i] = near_cutoff / std::max({l.intensity.r, l.intensity.g, l.intensity.b});
+                }
             }
         });
         std::vector<std::uint32_t> kept;
@@ -799,7 +820,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads)
         const std::size_t capacity = 4 * kept.size() / 7 + 2;
         nodes_.resize(capacity);
         parent_.resize(capacity);
-        Builder builder(nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total));
+        Builder builder(nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total), inv_near2.empty() ? nullptr : inv_near2.data());
         depth_ = builder.run(shading_.data(), kept, lo, hi);
         node_count_ = builder.node_count();
     });

@@ -84,6 +84,11 @@ struct LightBounds {
     float phi = 0;  ///< total power, a fraction of all lights' (0: an empty lane)
     glm::vec3 w{0.0f, 0.0f, 1.0f};
     float inv_range2 = 0;    ///< at most 1 / (largest range)^2; 0 when a light has no range
+    /// A leaf's far-field factor min(1, (d^2 * inv_near2)^2), the 1 - w(d)
+    /// of a near window clamp(1 - (d / r)^4, 0, 1) of radius r (inv_near2 =
+    /// 1 / r^2: `pou`'s BVH); 0: none (every node, and every leaf of a BVH
+    /// without near windows).
+    float inv_near2 = 0;
     float cos_theta_o = -1;  ///< the axes' spread about w (-1: any direction)
     float sin_theta_o = 0;
     float cos_theta_e = 0;  ///< the largest emission half-angle about an axis
@@ -100,7 +105,7 @@ struct alignas(64) LightNode {
     static constexpr std::uint32_t kEmpty = 0xffffffffu;
 
     float c[3][kLanes], h[3][kLanes], r[kLanes];
-    float phi[kLanes], inv_range2[kLanes];
+    float phi[kLanes], inv_range2[kLanes], inv_near2[kLanes];
     float w[3][kLanes];
     float cos_o[kLanes], sin_o[kLanes], cos_e[kLanes];
     /// Per lane: a child node's index, kLeaf | a light's index into
@@ -127,6 +132,12 @@ public:
     /// lights and ranged lights whose sphere misses the scene's geometry are
     /// left out (they light nothing).
     LightBvh(const Scene& scene, unsigned threads);
+    /// The far field of a partition of unity (`--light-sampling pou`):
+    /// only the lights without range, each leaf weighted by its far-field
+    /// factor 1 - w(d) for the near window of radius
+    /// sqrt(max(color x intensity) / near_cutoff) (LightBounds::inv_near2),
+    /// so a light wholly in its near field has no probability.
+    LightBvh(const Scene& scene, unsigned threads, float near_cutoff);
 
     /// One light for the shading point p with shading normal n, u in [0,1);
     /// none when no light can light p.

@@ -13,13 +13,14 @@ std::unique_ptr<LightSampler> make_all_sampler(const LightSamplerRow& row, const
 std::unique_ptr<LightSampler> make_one_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_bvh_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_hybrid_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
+std::unique_ptr<LightSampler> make_pou_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_slc_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 std::unique_ptr<LightSampler> make_slc_one_sampler(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in);
 
 namespace {
 
 // name, summary, unbiased without range, lookup, --light-samples, --shade-candidates, default samples, default cutoff, factory
-const std::array<LightSamplerRow, 6> kTable{{
+const std::array<LightSamplerRow, 7> kTable{{
     {"all", "every light in range of the point (the paper's method; lights without range cut off at --light-cutoff: biased)", false,
      true, false, true, 1, kDefaultLightCutoff, make_all_sampler},
     {"one", "--light-samples lights in range, each drawn in proportion to its unshadowed contribution (cut off as `all`: biased)",
@@ -28,6 +29,9 @@ const std::array<LightSamplerRow, 6> kTable{{
      kDefaultLightCutoff, make_bvh_sampler},
     {"hybrid", "every light in range exactly, with its own falloff, plus --light-samples light BVH draws beyond them", true, true,
      true, false, 1, kDefaultLightCutoff, make_hybrid_sampler},
+    {"pou", "partition of unity: the lights within the cutoff exactly, windowed, plus --light-samples light BVH draws weighted by "
+            "the window's rest (none wasted on the near lights)",
+     true, true, true, false, 8, kDefaultLightCutoff, make_pou_sampler},
     {"slc", "stochastic light culling: every light within a random radius per pass, weighted by its inverse probability", true,
      true, false, false, 1, std::nullopt, make_slc_sampler},
     {"slc-one", "stochastic light culling, then --light-samples of the lights in range drawn by their weighted contribution "

@@ -437,14 +437,14 @@ nlohmann::json reference_identity(const Frame& ref, const std::filesystem::path&
 }
 
 /// The reference in two independent halves (seeds 1000 and 2000) of
-/// --reference-spp / 2 each: ranged, `all` (exact); unranged, `bvh` with
+/// --reference-spp x spp_scale / 2 each: ranged, `all` (exact); unranged, `bvh` with
 /// kReferenceLightSamples. Each half is read from --work when cached there,
 /// else rendered and cached.
 Reference render_reference(const SamplingOptions& o, const LoadedScene& scene, const std::filesystem::path& scene_file,
-                           const Strategies& st, const Frame& frame, bool ranged)
+                           const Strategies& st, const Frame& frame, bool ranged, int spp_scale)
 {
     Frame ref = frame;
-    ref.spp = std::max(1, o.reference_spp / 2);
+    ref.spp = std::max(1, o.reference_spp * spp_scale / 2);
     if (!ranged) {
         ref.light_sampling.sampler = "bvh";
         ref.light_sampling.samples = kReferenceLightSamples;
@@ -519,6 +519,8 @@ std::vector<Method> sampling_methods(bool ranged, const SamplingPlan& plan)
     // the default's draws among them (slc-one), at the automatic tau.
     if (!ranged) {
         for (int n : plan.hybrid_samples) methods.push_back({"hybrid " + std::to_string(n), "hybrid", n, 1.0f});
+        // The partition of unity: near lights windowed, the BVH's draws weighted by the window's rest.
+        methods.push_back({"pou 8", "pou", 8, 1.0f});
         methods.push_back({"slc", "slc", 1, 1.0f});
         methods.push_back({kDefaultMethod, kDefaultLightSampler, find_light_sampler(kDefaultLightSampler)->default_samples, 1.0f});
     }
@@ -830,7 +832,9 @@ void study_scene(const SamplingOptions& o, const SamplingPlan& plan, SceneCase s
     // The reference, in two independent halves.
     Strategies st = strategies(o);
     st.build_repeats = 1;
-    const Reference reference = render_reference(o, scene, scene_file, st, plan.frame, sc.ranged);
+    // The Cornell box's bounces are noisier than the atrium's (its reference's
+    // own noise at --reference-spp is 0.17): four times the samples there.
+    const Reference reference = render_reference(o, scene, scene_file, st, plan.frame, sc.ranged, sc.base == "cornell" ? 4 : 1);
     results.structures.back()["reference_cached"] = reference.cached;
     print_reference(reference, sc.ranged, o.work);
 
