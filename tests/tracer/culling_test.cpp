@@ -104,9 +104,7 @@ TEST(StochasticCulling, RangedLightsRenderAsAll)
     // Every light ranged: nothing to cull, no pass rebuilt, and the image
     // is `all`'s bit for bit (each light in range taken for sure).
     const auto dir = fresh_dir();
-    tinygltf::Model model = load_gltf_model(kCornell);
-    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
-    write_gltf_model(model, dir / "ranged.glb");
+    ranged_lights_scene(dir);
     RenderRequest r;
     r.frame.width = r.frame.height = 24;
     r.frame.spp = 3;

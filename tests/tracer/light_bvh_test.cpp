@@ -610,19 +610,25 @@ TEST(LightBvhRender, ConvergesToTheNoCutoffReference)
     EXPECT_GT(bias, 0.01 * mean_red(reference));
 }
 
+/// A 24 x 24 direct-light request (hbig, `all`) for ranged_lights_scene.
+RenderRequest ranged_request()
+{
+    RenderRequest q;
+    q.frame.width = q.frame.height = 24;
+    q.frame.spp = 1;
+    q.integrator.max_depth = 0;
+    q.strategy = "hbig";
+    return q;
+}
+
 TEST(LightBvhRender, RangedLightsMatchAllLightsInRange)
 {
     // With every light ranged, --light-sampling all (exact strategies) is
     // the exact answer; bvh converges to it.
     const auto dir = fresh_dir();
-    tinygltf::Model model = load_gltf_model(kCornell);
-    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
-    write_gltf_model(model, dir / "ranged.glb");
-    RenderRequest r;
-    r.frame.width = r.frame.height = 24;
-    r.frame.spp = 1;
+    ranged_lights_scene(dir);
+    RenderRequest r = ranged_request();
     r.frame.jitter = false;
-    r.integrator.max_depth = 0;
     r.strategy = "hbig";
     const RenderImage reference = render_file(dir / "ranged.glb", r);
     r.sampling.sampler = "bvh";
@@ -632,44 +638,43 @@ TEST(LightBvhRender, RangedLightsMatchAllLightsInRange)
     EXPECT_LT(rmse(img, reference), 0.1 * mean_red(reference));
 }
 
-TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
+/// sampler against rival on the lit plane of 600 unranged lights (default
+/// cutoff): the no-cutoff reference's mean at 4 and 16 draws, a lower error
+/// than rival's at each, an error that falls with the draws.
+void expect_unbiased_and_below(const std::filesystem::path& dir, const std::string& sampler, const std::string& rival)
 {
-    // hybrid: the lights in range exactly (no window), the BVH's draws for
-    // the rest. Unranged lights: the no-cutoff reference's mean, an error
-    // that falls with the draws, below bvh's at the same draws (the near
-    // lights carry no noise). Ranged lights: every light that reaches a
-    // point is in range, so hybrid is all (the draws add nothing).
-    const auto dir = fresh_dir();
     const auto scene = lit_plane(dir, 600);
     RenderRequest r = plane_request();
     const RenderImage reference = render_file(scene, r);
     r.cutoff = 5.0f / 256.0f;
     std::vector<double> errors;
     for (int n : {4, 16}) {
-        r.sampling.samples = n;
-        r.sampling.sampler = "hybrid";
-        const RenderImage hybrid = render_file(scene, r);
-        r.sampling.sampler = "bvh";
-        const RenderImage bvh = render_file(scene, r);
-        errors.push_back(rmse(hybrid, reference));
-        std::cout << n << " draws: hybrid RMSE " << errors.back() << ", bvh " << rmse(bvh, reference) << "\n";
-        EXPECT_NEAR(mean_red(hybrid), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " draws";
-        EXPECT_LT(errors.back(), rmse(bvh, reference)) << n << " draws";
+        r.sampling = {sampler, n, false};
+        const RenderImage img = render_file(scene, r);
+        r.sampling = {rival, n, false};
+        const RenderImage other = render_file(scene, r);
+        errors.push_back(rmse(img, reference));
+        std::cout << n << " draws: " << sampler << " RMSE " << errors.back() << ", " << rival << " " << rmse(other, reference) << "\n";
+        EXPECT_NEAR(mean_red(img), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " draws";
+        EXPECT_LT(errors.back(), rmse(other, reference)) << n << " draws";
     }
     EXPECT_LT(errors[1], 0.6 * errors[0]);
+}
 
-    tinygltf::Model model = load_gltf_model(kCornell);
-    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
-    write_gltf_model(model, dir / "ranged.glb");
-    RenderRequest q;
-    q.frame.width = q.frame.height = 24;
-    q.frame.spp = 1;
-    q.integrator.max_depth = 0;
-    q.strategy = "hbig";
-    const RenderImage all = render_file(dir / "ranged.glb", q);
-    q.sampling.sampler = "hybrid";
-    q.sampling.samples = 4;
-    const RenderImage hybrid = render_file(dir / "ranged.glb", q);
+TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
+{
+    // hybrid: the lights in range exactly (no window), the BVH's draws for
+    // the rest. Unranged lights: unbiased, below bvh's error at the same
+    // draws (the near lights carry no noise). Ranged lights: every light
+    // that reaches a point is in range, so hybrid is all (the draws add
+    // nothing).
+    const auto dir = fresh_dir();
+    expect_unbiased_and_below(dir, "hybrid", "bvh");
+    const auto ranged = ranged_lights_scene(dir);
+    RenderRequest q = ranged_request();
+    const RenderImage all = render_file(ranged, q);
+    q.sampling = {"hybrid", 4, false};
+    const RenderImage hybrid = render_file(ranged, q);
     ASSERT_EQ(hybrid.rgba.size(), all.rgba.size());
     for (std::size_t i = 0; i < all.rgba.size(); ++i)
         ASSERT_NEAR(hybrid.rgba[i], all.rgba[i], 1e-5f * (1.0f + std::fabs(all.rgba[i]))) << "value " << i;
@@ -678,39 +683,16 @@ TEST(LightBvhRender, HybridIsUnbiasedAndBeatsTheBvhAlone)
 TEST(LightBvhRender, PartitionOfUnityIsUnbiasedAndWastesNoDraw)
 {
     // pou: the lights within the cutoff exactly with the window w(d), the
-    // BVH's draws for the rest weighted 1 - w(d). The no-cutoff reference's
-    // mean; an error that falls with the draws; below hybrid's at the same
-    // draws (whose draws of lights in range are lost); with every light
-    // ranged, all (no far field).
+    // BVH's draws for the rest weighted 1 - w(d): unbiased, below hybrid's
+    // error at the same draws (whose draws of lights in range are lost);
+    // with every light ranged, all bit for bit (no far field).
     const auto dir = fresh_dir();
-    const auto scene = lit_plane(dir, 600);
-    RenderRequest r = plane_request();
-    const RenderImage reference = render_file(scene, r);
-    r.cutoff = 5.0f / 256.0f;
-    std::vector<double> errors;
-    for (int n : {4, 16}) {
-        r.sampling = {"pou", n, false};
-        const RenderImage pou = render_file(scene, r);
-        r.sampling = {"hybrid", n, false};
-        const RenderImage hybrid = render_file(scene, r);
-        errors.push_back(rmse(pou, reference));
-        std::cout << n << " draws: pou RMSE " << errors.back() << ", hybrid " << rmse(hybrid, reference) << "\n";
-        EXPECT_NEAR(mean_red(pou), mean_red(reference), 4.0 * errors.back() / std::sqrt(double(32 * 32))) << n << " draws";
-        EXPECT_LT(errors.back(), rmse(hybrid, reference)) << n << " draws";
-    }
-    EXPECT_LT(errors[1], 0.6 * errors[0]);
-
-    tinygltf::Model model = load_gltf_model(kCornell);
-    scatter_lights(model, load_scene(kCornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
-    write_gltf_model(model, dir / "ranged.glb");
-    RenderRequest q;
-    q.frame.width = q.frame.height = 24;
-    q.frame.spp = 1;
-    q.integrator.max_depth = 0;
-    q.strategy = "hbig";
-    const RenderImage all = render_file(dir / "ranged.glb", q);
+    expect_unbiased_and_below(dir, "pou", "hybrid");
+    const auto ranged = ranged_lights_scene(dir);
+    RenderRequest q = ranged_request();
+    const RenderImage all = render_file(ranged, q);
     q.sampling = {"pou", 4, false};
-    expect_same_image(render_file(dir / "ranged.glb", q), all, "pou, every light ranged");
+    expect_same_image(render_file(ranged, q), all, "pou, every light ranged");
 }
 
 TEST(LightSamplerRegistry, EachSamplerBuildsWhatItsRowSays)

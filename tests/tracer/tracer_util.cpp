@@ -138,6 +138,15 @@ std::filesystem::path many_lights_scene(const std::filesystem::path& dir)
     return dir / "many.glb";
 }
 
+std::filesystem::path ranged_lights_scene(const std::filesystem::path& dir)
+{
+    const std::filesystem::path cornell = std::filesystem::path(HBIG_SOURCE_DIR) / "scenes" / "cornell" / "cornell.glb";
+    tinygltf::Model model = load_gltf_model(cornell);
+    scatter_lights(model, load_scene(cornell), 512, 3, 24.0f, 5.0f / 256.0f, /*ranged=*/true);
+    write_gltf_model(model, dir / "ranged.glb");
+    return dir / "ranged.glb";
+}
+
 void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what)
 {
     EXPECT_EQ(a.rgba, b.rgba) << what;

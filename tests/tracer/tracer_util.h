@@ -64,6 +64,9 @@ RenderRequest plane_request();
 /// A Cornell box with 2,048 scattered lights (plus its own), written to
 /// dir/many.glb; returns that path.
 std::filesystem::path many_lights_scene(const std::filesystem::path& dir);
+/// The shipped Cornell box with 512 scattered lights (seed 3) that carry
+/// their radius as glTF range, written to dir/ranged.glb; returns that path.
+std::filesystem::path ranged_lights_scene(const std::filesystem::path& dir);
 
 /// Every layer of a equals b's, bit for bit (what names the case).
 void expect_same_image(const RenderImage& a, const RenderImage& b, const std::string& what);

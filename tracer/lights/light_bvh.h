@@ -27,6 +27,9 @@
 // theta_i' = max(0, theta_i - theta_b), zero past 90 degrees or when the
 // whole box lies behind the surface's plane; window = 1 - (dmin / range)^4
 // with dmin the distance from p to the box, zero past the largest range.
+// A far-field BVH (`pou`: only lights without range) weighs each leaf by
+// its light's 1 - w(d) = min(1, (d^2 / r^2)^2) for the near window of
+// radius r (LightBounds::inv_near2); interior nodes keep the bound 1.
 // Each factor only ever bounds from above, so a child holding a light that
 // lights p has a positive importance: the estimator is unbiased. For one
 // light (a leaf) it is exact but for the spot's smooth falloff and the BSDF.
