@@ -291,7 +291,7 @@ void add_render_command(CLI::App& app, int& status)
         ->check(CLI::IsMember(samplers))
         ->capture_default_str();
     r->add_option("--light-samples", o->light_samples,
-                  "Lights drawn per shading point, by the samplers that draw (default: 8 for slc-one, 1 for the others)")
+                  "Lights drawn per shading point, by the samplers that draw (default: 8 for slc-one and pou, 1 for the others)")
         ->check(CLI::Range(1, kMaxLightSamples));
     r->add_option("--env", o->env,
                   "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "
