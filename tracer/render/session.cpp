@@ -24,7 +24,10 @@ constexpr float kMaxQuiltExtent = 5e17f, kMaxRayOrigin = 1.5e18f;
 /// while the EXR is written) the machine cannot hold, before any work.
 void check_image_memory(const PixelBounds& b)
 {
-    constexpr double kBytesPerPixel = 2 * 64;
+    // The image's layers (about 60 bytes a pixel), a per-pass light
+    // sampler's sums kept between passes (about 110), and room for the
+    // output's copy.
+    constexpr double kBytesPerPixel = 3 * 64;
     const double need = double(b.width()) * double(b.height()) * kBytesPerPixel;
     const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
     if (have > 0 && need > have)
