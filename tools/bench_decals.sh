@@ -26,7 +26,7 @@ SCENE="$OUT/atrium_decals.glb"
 [ -f "$SCENE" ] || "$HBIG" scene scatter scenes/atrium/atrium.glb -o "$SCENE" --lights 1024 --decals "$DECALS" --seed 1
 
 render() {  # name strategy build
-    "$HBIG" render "$SCENE" -o "$OUT/$1.exr" --res "$RES" --spp 1 --max-depth 1 --seed 0 --threads "$THREADS" \
+    "$HBIG" render "$SCENE" -o "$OUT/$1.exr" --res "$RES" --spp 1 --max-depth 1 --light-sampling all --seed 0 --threads "$THREADS" \
         --lights hbig --build "$3" --decals "$2" --stats "$OUT/$1.json" --quiet
 }
 
