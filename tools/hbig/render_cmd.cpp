@@ -303,7 +303,8 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--light-cutoff", o->cutoff,
                   "tau: radius of a light without range sqrt(max(color * intensity) / tau), a cut for all and one (biased), the "
                   "radius at random number 1 for slc and slc-one (unbiased: larger is faster and noisier); 0: no cutoff (every "
-                  "such light lights every point: the converged reference, slow). Default: 5/256, for slc and slc-one 5/64")
+                  "such light lights every point: the converged reference, slow). Default: 5/256; slc and slc-one choose tau for the "
+                  "scene (about 48 such lights in range of a point)")
         ->check(CLI::Range(0.0f, 1e9f));
     r->add_option("--cropwindow", o->cropwindow, "Render x0,x1,y0,y1 (fractions of the frame); the EXR keeps the full display window");
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");

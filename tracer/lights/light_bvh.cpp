@@ -782,7 +782,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads, float near_cutoff)
     arena.execute([&] {
         // What shading reads, and which lights can light anything (in parallel: a spot's box is some work).
         std::vector<std::uint8_t> keep(count);
-        std::vector<float> inv_near2(near_cutoff > 0.0f ? count : 0);
+        inv_near2_.assign(near_cutoff > 0.0f ? count : 0, 0.0f);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) {
                 const PunctualLight& l = scene.lights[i];
@@ -795,7 +795,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads, float near_cutoff)
                 // A far field's BVH holds the lights without range, each with its near window.
                 if (near_cutoff > 0.0f) {
                     keep[i] = keep[i] && radius == kInf;
-                    inv_near2[i] = near_cutoff / std::max({l.intensity.r, l.intensity.g, l.intensity.b});
+                    inv_near2_[i] = near_cutoff / std::max({l.intensity.r, l.intensity.g, l.intensity.b});
                 }
             }
         });
@@ -820,7 +820,7 @@ LightBvh::LightBvh(const Scene& scene, unsigned threads, float near_cutoff)
         const std::size_t capacity = 4 * kept.size() / 7 + 2;
         nodes_.resize(capacity);
         parent_.resize(capacity);
-        Builder builder(nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total), inv_near2.empty() ? nullptr : inv_near2.data());
+        Builder builder(nodes_.data(), parent_.data(), leaf_of_.data(), float(1.0 / total), inv_near2_.empty() ? nullptr : inv_near2_.data());
         depth_ = builder.run(shading_.data(), kept, lo, hi);
         node_count_ = builder.node_count();
     });
@@ -920,6 +920,15 @@ float LightBvh::pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const
     return pmf;
 }
 
+float LightBvh::far_weight(std::uint32_t light, glm::vec3 p) const
+{
+    if (light >= inv_near2_.size()) return 1.0f;
+    // importance_lanes' factor for a leaf (centre: the light's position).
+    const glm::vec3 v = p - shading_[light].position;
+    const float s = (v.x * v.x + v.y * v.y + v.z * v.z) * inv_near2_[light];
+    return std::min(s * s, 1.0f);
+}
+
 LookupStats LightBvh::stats() const
 {
     LookupStats s;
@@ -930,7 +939,8 @@ LookupStats LightBvh::stats() const
 
 std::size_t LightBvh::memory_bytes() const
 {
-    return node_count_ * (sizeof(LightNode) + sizeof(std::uint32_t)) + shading_.size() * (sizeof(ShadingLight) + sizeof(std::uint32_t));
+    return node_count_ * (sizeof(LightNode) + sizeof(std::uint32_t)) + shading_.size() * (sizeof(ShadingLight) + sizeof(std::uint32_t)) +
+           inv_near2_.size() * sizeof(float);
 }
 
 }  // namespace hbig

@@ -71,6 +71,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 namespace hbig {
 
@@ -154,6 +155,10 @@ public:
     std::size_t sample_stratified(glm::vec3 p, glm::vec3 n, float xi, std::size_t count, float* us, LightChoice* out) const;
     /// The probability sample() gives light at p (0 for a light left out).
     float pmf(glm::vec3 p, glm::vec3 n, std::uint32_t light) const;
+    /// What light's leaf weighs it by at p: its far-field factor 1 - w(d)
+    /// in a far field's BVH (the constructor with a near cutoff), the same
+    /// arithmetic bit for bit; 1 in any other.
+    float far_weight(std::uint32_t light, glm::vec3 p) const;
 
     /// What shading reads of light i (radius: its range, or +inf).
     const ShadingLight& shading(std::uint32_t i) const { return shading_[i]; }
@@ -185,6 +190,7 @@ private:
     PodBuffer<LightNode> nodes_;
     PodBuffer<std::uint32_t> parent_;  ///< per node: parent node << 3 | lane (the root's: kEmpty)
     PodBuffer<std::uint32_t> leaf_of_;  ///< per light: its node << 3 | lane, or kEmpty when left out
+    std::vector<float> inv_near2_;      ///< per light: LightBounds::inv_near2 of its leaf (empty: no near windows)
     std::size_t node_count_ = 0;
     std::size_t culled_ = 0;
     int depth_ = 0;

@@ -1,7 +1,6 @@
 #include "lights/light_set.h"
 
 #include "lights/light.h"
-#include "util/sort_distinct.h"
 
 #include <algorithm>
 #include <cmath>
@@ -59,47 +58,11 @@ std::size_t LightSet::in_range(glm::vec3 p, CandidateCache& cache, std::vector<s
     return candidates.size();
 }
 
-
 void LightSet::test(glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
 {
-    out.clear();
-    const Vec3 q{p.x, p.y, p.z};
-    // Tested in the strategy's order, then sorted: ascending light order (and
-    // entries are numbered in light order), so sums are the same whatever
-    // order the strategy reported candidates in; sorting the ~40% in range
-    // costs a fraction of sorting every candidate.
-    // The tests' loads miss the cache (a shading record a candidate, in
-    // random order): asked for all at once, they overlap.
-    for (std::uint32_t e : candidates) __builtin_prefetch(&shading_[entries_.item(e)]);
-    // A point light's box needs no load of its own: its entry box is
-    // light_box (rounded outwards by at least 4 ulps, scene/light.cpp) cut
-    // to the entry set's cut box, and a point nearer than the radius in
-    // float arithmetic is inside light_box (a coordinate outside it differs
-    // from the light's by more than the radius after rounding, so its square
-    // alone reaches radius^2). So for a point light "in its entry box and
-    // nearer than the radius" is exactly "in the cut box and nearer than the
-    // radius"; a spot's box is tighter than its sphere's and is read.
-    const Box& cut = entries_.cut_box();
-    // Without branches: about half the candidates pass each test, in no
-    // order a predictor could learn, so every light is tested whole and
-    // written, and the count moves on only for those in range.
-    out.resize(candidates.size());
-    std::size_t n = 0;
-    for (std::uint32_t e : candidates) {
-        const std::uint32_t i = entries_.item(e);
-        const ShadingLight& l = shading_[i];
-        const Box& b = l.spot ? entries_.box(e) : cut;
-        const glm::vec3 v = p - l.position;
-        const float d2 = glm::dot(v, v);
-        // The box test of Box::contains, the range and the spot's cone, as
-        // one expression of non-short-circuit ANDs.
-        const bool in = (q.x >= b.lo.x) & (q.x <= b.hi.x) & (q.y >= b.lo.y) & (q.y <= b.hi.y) & (q.z >= b.lo.z) & (q.z <= b.hi.z) &
-                        (d2 < l.radius * l.radius) & (!l.spot | !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)));
-        out[n] = i;
-        n += in;
-    }
-    out.resize(n);
-    sort_distinct(out);
+    test_in_range(
+        entries_, p, candidates, [&](std::uint32_t i) -> const ShadingLight& { return shading_[i]; },
+        [&](std::uint32_t i) { return shading_[i].radius * shading_[i].radius; }, out);
 }
 
 std::size_t LightSet::candidates(glm::vec3 p, std::vector<std::uint32_t>& out) const

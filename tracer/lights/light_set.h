@@ -11,8 +11,11 @@
 
 #include "lookup/entry_set.h"
 #include "scene/scene.h"
+#include "util/sort_distinct.h"
 
 #include <glm/glm.hpp>
+
+#include <cmath>
 
 #include <span>
 #include <string_view>
@@ -32,6 +35,55 @@ struct alignas(64) ShadingLight {
     bool spot = false;
     std::uint32_t light = 0;  ///< its index into Scene::lights (a shadow ray's alpha key)
 };
+
+/// The in-range test (above) of candidates, entries of entries, at p, into
+/// out as ascending items: record(i) is item i's shading record and
+/// radius2(i) its radius squared. LightSet's test (radius: its record's),
+/// and stochastic culling's (a pass's radii), so every exact strategy finds
+/// the same lights for both.
+template <class Record, class Radius2>
+void test_in_range(const EntrySet& entries, glm::vec3 p, std::span<const std::uint32_t> candidates, Record record, Radius2 radius2,
+                   std::vector<std::uint32_t>& out)
+{
+    out.clear();
+    const Vec3 q{p.x, p.y, p.z};
+    // Tested in the strategy's order, then sorted: ascending item order (and
+    // entries are numbered in item order), so sums are the same whatever
+    // order the strategy reported candidates in; sorting the ~40% in range
+    // costs a fraction of sorting every candidate.
+    // The tests' loads miss the cache (a shading record a candidate, in
+    // random order): asked for all at once, they overlap.
+    for (std::uint32_t e : candidates) __builtin_prefetch(&record(entries.item(e)));
+    // A point light's box needs no load of its own: its entry box is
+    // light_box (rounded outwards by at least 4 ulps, scene/light.cpp) cut
+    // to the entry set's cut box, and a point nearer than the radius in
+    // float arithmetic is inside light_box (a coordinate outside it differs
+    // from the light's by more than the radius after rounding, so its square
+    // alone reaches radius^2). So for a point light "in its entry box and
+    // nearer than the radius" is exactly "in the cut box and nearer than the
+    // radius"; a spot's box is tighter than its sphere's and is read.
+    const Box& cut = entries.cut_box();
+    // Without branches: about half the candidates pass each test, in no
+    // order a predictor could learn, so every light is tested whole and
+    // written, and the count moves on only for those in range.
+    out.resize(candidates.size());
+    std::size_t n = 0;
+    for (std::uint32_t e : candidates) {
+        const std::uint32_t i = entries.item(e);
+        const ShadingLight& l = record(i);
+        const Box& b = l.spot ? entries.box(e) : cut;
+        const glm::vec3 v = p - l.position;
+        const float d2 = glm::dot(v, v);
+        // The box test of Box::contains, the range and the spot's cone, as
+        // one expression of non-short-circuit ANDs.
+        const bool in = (q.x >= b.lo.x) & (q.x <= b.hi.x) & (q.y >= b.lo.y) & (q.y <= b.hi.y) & (q.z >= b.lo.z) & (q.z <= b.hi.z) &
+                        (d2 < radius2(i)) & (!l.spot | !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)));
+        out[n] = i;
+        n += in;
+    }
+    out.resize(n);
+    sort_distinct(out);
+}
 
 class LightSet {
 public:

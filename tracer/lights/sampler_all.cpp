@@ -10,7 +10,7 @@ namespace {
 class AllLights final : public LightSampler {
 public:
     AllLights(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
-        : LightSampler(row, *row.cutoff(in.cutoff)), set_(scene, *row.cutoff(in.cutoff), in.lookup, in.options), every_candidate_(in.choice.shade_candidates)
+        : LightSampler(row, *row.cutoff(in.cutoff)), set_(scene, cutoff_, in.lookup, in.options), every_candidate_(in.choice.shade_candidates)
     {
     }
 

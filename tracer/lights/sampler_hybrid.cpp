@@ -11,7 +11,7 @@ namespace {
 class NearAndBvh final : public LightSampler {
 public:
     NearAndBvh(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
-        : LightSampler(row, *row.cutoff(in.cutoff)), bvh_(scene, in.threads), set_(scene, *row.cutoff(in.cutoff), in.lookup, in.options), samples_(row.samples(in.choice))
+        : LightSampler(row, *row.cutoff(in.cutoff)), bvh_(scene, in.threads), set_(scene, cutoff_, in.lookup, in.options), samples_(row.samples(in.choice))
     {
     }
 

@@ -12,7 +12,7 @@ class OneInRange final : public LightSampler {
 public:
     OneInRange(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in)
         : LightSampler(row, *row.cutoff(in.cutoff)),
-          set_(scene, *row.cutoff(in.cutoff), in.lookup, in.options),
+          set_(scene, cutoff_, in.lookup, in.options),
           samples_(row.samples(in.choice)),
           every_candidate_(in.choice.shade_candidates)
     {

@@ -18,7 +18,7 @@
 // each light's f.
 #include "lights/sampler_registry.h"
 
-#include <algorithm>
+#include <optional>
 
 namespace hbig {
 namespace {
@@ -32,11 +32,6 @@ public:
     {
         // No cutoff: every light is near everywhere, and the far field is empty.
         if (cutoff_ > 0.0f) far_.emplace(scene, in.threads, cutoff_);
-        inv_near2_.resize(scene.lights.size());
-        for (std::size_t i = 0; i < scene.lights.size(); ++i) {
-            const PunctualLight& l = scene.lights[i];
-            inv_near2_[i] = cutoff_ / std::max({l.intensity.r, l.intensity.g, l.intensity.b});
-        }
     }
 
     LightLookupCount sample(const ShadingPoint& at, Rng& rng, LightScratch& s, LightDraws& out) const override
@@ -51,12 +46,9 @@ public:
         const std::size_t drawn = far_->sample_stratified(at.hit.p, at.hit.ns, rng.uniform(), count, s.strata.data(), s.choices.data());
         for (std::size_t j = 0; j < drawn; ++j) {
             const LightChoice& c = s.choices[j];
-            const ShadingLight& l = far_->shading(c.light);
-            const glm::vec3 v = l.position - at.hit.p;
-            // The same factor the leaf weighed it by: 1 - w(d).
-            const float q = glm::dot(v, v) * inv_near2_[c.light];
-            const float far = std::min(q * q, 1.0f);
-            if (far > 0.0f) out.add(&l, c.pmf / far);
+            // The factor the leaf weighed it by: 1 - w(d).
+            const float far = far_->far_weight(c.light, at.hit.p);
+            if (far > 0.0f) out.add(&far_->shading(c.light), c.pmf / far);
         }
         out.end_group(samples_);
         return found;
@@ -68,7 +60,6 @@ public:
 private:
     LightSet near_;
     std::optional<LightBvh> far_;
-    std::vector<float> inv_near2_;  ///< per light: 1 / r^2 of its near window
     int samples_;
 };
 

@@ -35,7 +35,6 @@
 #include "lights/light_eval.h"
 #include "lights/sampler_registry.h"
 #include "util/profile.h"
-#include "util/sort_distinct.h"
 
 #include <tbb/parallel_for.h>
 
@@ -249,7 +248,10 @@ public:
             const std::vector<std::uint32_t>& candidates =
                 set.entries.candidates(Vec3{at.hit.p.x, at.hit.p.y, at.hit.p.z}, s.pass_candidates[2 * k + (at.camera_hit ? 0 : 1)]);
             found.candidates += candidates.size();
-            in_range(set, at.hit.p, candidates, s.in_range);
+            // LightSet's test with the set's radii: every exact strategy finds the same lights.
+            test_in_range(
+                set.entries, at.hit.p, candidates, [&](std::uint32_t j) -> const ShadingLight& { return records_[j]; },
+                [&](std::uint32_t j) { return set.radius2[j]; }, s.in_range);
         }
         found.in_range += std::uint32_t(s.in_range.size());
         s.records.clear();
@@ -277,31 +279,6 @@ private:
     static float xi(std::uint64_t set_key, std::uint32_t j)
     {
         return float((mix64(set_key ^ (std::uint64_t(j) * 0x9E3779B97F4A7C15ull)) >> 40) + 1) * 0x1p-24f;
-    }
-
-    /// The culled lights of set whose random sphere (a spot's: sector)
-    /// contains p, among candidates (entries of set), into out as ascending
-    /// culled-light numbers: the test of LightSet::in_range with the set's
-    /// radii, so every exact strategy finds the same lights.
-    void in_range(const CullingSet& set, glm::vec3 p, std::span<const std::uint32_t> candidates, std::vector<std::uint32_t>& out) const
-    {
-        out.resize(candidates.size());
-        for (std::uint32_t e : candidates) __builtin_prefetch(&records_[set.entries.item(e)]);
-        const Box& cut = set.entries.cut_box();
-        std::size_t n = 0;
-        for (std::uint32_t e : candidates) {
-            const std::uint32_t j = set.entries.item(e);
-            const ShadingLight& l = records_[j];
-            const Box& b = l.spot ? set.entries.box(e) : cut;
-            const glm::vec3 v = p - l.position;
-            const float d2 = glm::dot(v, v);
-            const bool in = (p.x >= b.lo.x) & (p.x <= b.hi.x) & (p.y >= b.lo.y) & (p.y <= b.hi.y) & (p.z >= b.lo.z) & (p.z <= b.hi.z) &
-                            (d2 < set.radius2[j]) & (!l.spot | !(glm::dot(l.direction, v) < l.cos_outer * std::sqrt(d2)));
-            out[n] = j;
-            n += in;
-        }
-        out.resize(n);
-        sort_distinct(out);
     }
 
     /// `slc-one`: samples_ draws among s.records by contribution / culling

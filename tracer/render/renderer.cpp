@@ -60,8 +60,7 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
     if (sources.environment) img.environment.assign(pixels * 3, 0.0f);
 
     const Integrator integrator(scene, geometry, sources, job.integrator);
-    counters.light_passes = 0;
-    counters.light_pass_ms = 0;
+    counters = RenderCounters{};
     const int tiles_x = (b.width() + kTile - 1) / kTile, tiles_y = (b.height() + kTile - 1) / kTile;
     const int tiles = tiles_x * tiles_y;
     std::atomic<int> done{0};
@@ -164,7 +163,6 @@ RenderImage render_image(const Scene& scene, const SceneGeometry& geometry, cons
             });
         });
     }
-    counters.paths = PathCounters{};
     for (const PathCounters& pc : thread_counters) counters.paths += pc;
     counters.camera_rays = std::uint64_t(pixels) * std::uint64_t(frame.spp);
     return img;
