@@ -469,7 +469,7 @@ TEST(GltfNodes, ASceneOfManyLightsLoadsEveryLightAtItsNode)
     for (int i = 0; i < kLights; ++i) {
         // Node order: node i holds light kLights - 1 - i.
         EXPECT_FLOAT_EQ(scene.lights[std::size_t(i)].position.x, float(i * 0.001)) << i;
-        EXPECT_FLOAT_EQ(scene.lights[std::size_t(i)].intensity.r, float(kLights - i)) << i;
+        EXPECT_EQ(scene.lights[std::size_t(i)].intensity.r, float((kLights - i) / kLumensPerWatt)) << i;  // candela to W/sr
     }
 }
 

@@ -22,14 +22,15 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
-/// Appends a KHR_lights_punctual directional light shining along dir.
-void add_sun(tinygltf::Model& model, glm::vec3 dir, glm::vec3 color, float intensity)
+/// Appends a KHR_lights_punctual directional light shining along dir, of
+/// irradiance `irradiance` W/m^2 (written as lux).
+void add_sun(tinygltf::Model& model, glm::vec3 dir, glm::vec3 color, float irradiance)
 {
     tinygltf::Light l;
     l.type = "directional";
     l.name = "sun";
     l.color = {color.r, color.g, color.b};
-    l.intensity = intensity;
+    l.intensity = photometric(irradiance);
     model.lights.push_back(l);
     // A rotation whose -Z axis is dir.
     const glm::vec3 z = -glm::normalize(dir);

@@ -603,7 +603,13 @@ TEST(Shading, LightsFourAtATimeAreBitIdenticalToOneByOne)
         if (glm::dot(wo, hit.ng) < 0.0f && trial % 5 != 0) wo = -wo;  // now and then from below: f is zero
         const float metallic = trial % 3 == 0 ? 0.0f : trial % 3 == 1 ? 1.0f : u(rng);
         const float roughness = trial % 4 == 0 ? 0.0f : trial % 4 == 1 ? 0.02f : u(rng);
-        const MetallicRoughnessBsdf bsdf(hit.ns, glm::vec3(u(rng), u(rng), u(rng)), metallic, roughness, trial % 7 == 0 ? 0.0f : u(rng));
+        // glTF's dielectric, one of a random specular factor, or a coloured
+        // F0 from a random ior (KHR_materials_specular and _ior).
+        const float specular = trial % 7 == 0 ? 0.0f : u(rng);
+        const DielectricFresnel dielectric =
+            trial % 2 ? DielectricFresnel::gltf(specular)
+                      : DielectricFresnel::gltf(specular, glm::vec3(3.0f * u(rng), u(rng), 2.0f * u(rng)), 1.0f + 2.0f * u(rng));
+        const MetallicRoughnessBsdf bsdf(hit.ns, glm::vec3(u(rng), u(rng), u(rng)), metallic, roughness, dielectric);
         std::vector<ShadingLight> lights(std::size_t(trial % 14));
         for (std::size_t k = 0; k < lights.size(); ++k) {
             ShadingLight& l = lights[k];

@@ -30,7 +30,7 @@ namespace {
 
 struct RenderOptions {
     std::string scene, output, res = "640x360", camera, light_sampling = LightSamplingChoice{}.sampler, cropwindow, pixelbounds,
-                                 aov = "all", stats, views = "1x1", shadows = "on", env, env_color;
+                                 aov = "all", stats, views = "1x1", shadows = "on", env, env_color, light_units = "photometric";
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
     Strategy lights{"hbig"}, decals{"hbig"};  ///< --lights, --decals
@@ -162,6 +162,7 @@ RenderJob make_job(const RenderOptions& o)
 {
     RenderJob job;
     job.scene_file = o.scene;
+    job.reading.light_units = o.light_units == "radiometric" ? LightUnits::Radiometric : LightUnits::Photometric;
     job.camera = o.camera;
     Frame& f = job.frame;
     std::tie(f.width, f.height) = parse_size(o.res, "--res", 32768);
@@ -293,6 +294,12 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--light-samples", o->light_samples,
                   "Lights drawn per shading point, by the samplers that draw (default: 8 for slc-one and pou, 1 for the others)")
         ->check(CLI::Range(1, kMaxLightSamples));
+    r->add_option("--light-units", o->light_units,
+                  "How the file's KHR_lights_punctual intensities read: photometric, as glTF says (candela; directional lights "
+                  "lux), converted to W/sr and W/m^2 at 683 lm/W as Blender does; radiometric: the number taken as W/sr and W/m^2 "
+                  "(files written for hbig before this reading). Emission and environments are radiance either way")
+        ->check(CLI::IsMember({"photometric", "radiometric"}))
+        ->capture_default_str();
     r->add_option("--env", o->env,
                   "Environment light: a lat-long OpenEXR or Radiance .hdr (linear radiance, +Y up, the image's centre looking "
                   "down -Z), importance-sampled");

@@ -53,6 +53,7 @@ ExrMetadata render_metadata(const RenderJob& job, const RenderResult& r)
                     {"hbig:lights", r.lights.strategy},
                     {"hbig:lightSampling", r.light_sampling},
                     {"hbig:estimator", r.unbiased ? std::string("unbiased") : "biased: " + r.bias},
+                    {"hbig:lightUnits", light_units_name(r.light_units)},
                     {"hbig:environment", r.environment.empty() ? std::string("none") : r.environment},
                     {"hbig:views", views_name(job.frame)},
                     {"hbig:shadows", job.integrator.shadows ? "on" : "off"},

@@ -53,6 +53,7 @@ nlohmann::json render_stats(const RenderJob& job, const RenderResult& r)
     j["light_sampling"] = r.light_sampling;
     j["light_samples"] = r.light_samples;
     j["light_cutoff"] = r.light_cutoff;
+    j["light_units"] = light_units_name(r.light_units);
     j["unbiased"] = r.unbiased;
     if (!r.unbiased) j["bias"] = r.bias;
     j["max_depth"] = job.integrator.max_depth;

@@ -33,7 +33,8 @@ constexpr std::uint64_t kSunRays = std::uint64_t(1) << 32, kEnvironmentRay = std
 /// The material's values at a hit, textures applied.
 struct ShadingValues {
     glm::vec3 base_color, emission;
-    float metallic, roughness, specular;
+    float metallic, roughness;
+    DielectricFresnel dielectric;
 };
 
 /// Texture ref sampled at the hit (its UV set and transform).
@@ -47,13 +48,18 @@ glm::vec4 sample(const Scene& scene, const TextureRef& ref, const SurfaceHit& hi
 ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
 {
     const Material& m = scene.materials[hit.material];
-    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, m.specular};
+    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, {}};
     if (m.base_color_texture.valid()) v.base_color *= glm::vec3(sample(scene, m.base_color_texture, hit));
     if (m.metallic_roughness_texture.valid()) {
         const glm::vec4 t = sample(scene, m.metallic_roughness_texture, hit);
         v.roughness *= t.g;
         v.metallic *= t.b;
     }
+    float specular = m.specular;
+    glm::vec3 specular_color = m.specular_color;
+    if (m.specular_texture.valid()) specular *= sample(scene, m.specular_texture, hit).a;
+    if (m.specular_color_texture.valid()) specular_color *= glm::vec3(sample(scene, m.specular_color_texture, hit));
+    v.dielectric = DielectricFresnel::gltf(specular, specular_color, m.ior);
     if (m.emissive_texture.valid()) v.emission *= glm::vec3(sample(scene, m.emissive_texture, hit));
     return v;
 }
@@ -246,7 +252,7 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             decals = apply_decals(*sources_.decals, hit, v, scratch, counters, depth == 0);
         }
 
-        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.specular);
+        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.dielectric);
         LightLookupCount looked_up;
         glm::vec3 direct(0.0f);
         if (sources_.lights) {

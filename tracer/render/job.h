@@ -13,6 +13,7 @@
 #include "render/environment.h"
 #include "render/image.h"
 #include "render/integrator.h"
+#include "scene/gltf_loader.h"
 
 #include <glm/glm.hpp>
 
@@ -72,6 +73,7 @@ struct EnvironmentChoice {
 struct RenderJob {
     std::filesystem::path scene_file;            ///< loaded when scene is null
     std::shared_ptr<const PreparedScene> scene;  ///< a scene loaded before (rendered many times)
+    SceneReading reading;  ///< how scene_file is read (--light-units); a loaded scene was read as it says
     std::string camera;  ///< a camera's name or index; empty: the first, or one framing the scene
     Frame frame;
     LookupChoice lookups;

@@ -104,10 +104,11 @@ void judge_bias(const Scene& scene, const RenderJob& job, const LightSamplerRow&
 
 }  // namespace
 
-std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::path& file, unsigned threads)
+std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::path& file, unsigned threads,
+                                                         const SceneReading& reading)
 {
     Stopwatch clock;
-    Scene scene = load_scene(file);
+    Scene scene = load_scene(file, reading);
     const double ms = clock.ms();
     return std::shared_ptr<const PreparedScene>(new PreparedScene(std::move(scene), threads, ms));
 }
@@ -213,7 +214,7 @@ RenderResult render(const RenderJob& job)
     Stopwatch total;
     validate(job);
     RenderJob loaded = job;
-    if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads);
+    if (!loaded.scene) loaded.scene = PreparedScene::load(job.scene_file, job.threads, job.reading);
     const EntrySets sets = build_entry_sets(loaded.scene->scene(), job.lookups, job.threads, job.light_sampling);
     RenderResult r = render_validated(loaded, sets);
     if (!job.scene) {
@@ -248,6 +249,7 @@ RenderResult render_validated(const RenderJob& job, const EntrySets& sets)
 
     RenderResult r;
     r.scene = scene.source;
+    r.light_units = scene.light_units;
     r.camera = camera.name;
     r.triangles = scene.triangle_count();
     r.lights_in_scene = scene.lights.size();

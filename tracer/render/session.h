@@ -37,8 +37,9 @@ namespace hbig {
 /// A scene loaded once with its Embree BVH, for any number of renders.
 class PreparedScene {
 public:
-    /// Loads file (throws SceneError) and builds its BVH with threads (0: all cores).
-    static std::shared_ptr<const PreparedScene> load(const std::filesystem::path& file, unsigned threads = 0);
+    /// Loads file as reading says (throws SceneError) and builds its BVH with threads (0: all cores).
+    static std::shared_ptr<const PreparedScene> load(const std::filesystem::path& file, unsigned threads = 0,
+                                                     const SceneReading& reading = {});
     /// Takes a scene made in memory.
     PreparedScene(Scene scene, unsigned threads = 0);
     PreparedScene(const PreparedScene&) = delete;
@@ -94,6 +95,7 @@ struct RenderResult {
     bool unbiased = true;
     std::string bias;
     std::string scene;   ///< the scene's source
+    LightUnits light_units = LightUnits::Photometric;  ///< how the scene's light intensities were read
     std::string camera;  ///< the chosen camera's name
     /// Of the unshifted camera on one view's frame (EXR worldToCamera, worldToNDC).
     glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};

@@ -590,8 +590,9 @@ bool gltf_image_undecoded(const tinygltf::Image& image)
 
 std::span<const std::string_view> supported_extensions()
 {
-    static constexpr std::string_view kSupported[] = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                      "KHR_materials_specular", "KHR_mesh_quantization", "KHR_texture_transform",
+    static constexpr std::string_view kSupported[] = {"KHR_lights_punctual",   "KHR_materials_emissive_strength",
+                                                      "KHR_materials_ior",     "KHR_materials_specular",
+                                                      "KHR_mesh_quantization", "KHR_texture_transform",
                                                       kDecalExtension};
     return kSupported;
 }

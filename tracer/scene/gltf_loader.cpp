@@ -54,7 +54,10 @@ float srgb_to_linear(float c)
 /// Turns the validated model into a Scene.
 class Converter {
 public:
-    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene) : m_(m), t_(t), s_(scene) {}
+    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene)
+        : m_(m), t_(t), s_(scene), per_watt_(scene.light_units == LightUnits::Photometric ? kLumensPerWatt : 1.0)
+    {
+    }
 
     void run()
     {
@@ -565,8 +568,21 @@ private:
         if (auto it = g.extensions.find("KHR_materials_emissive_strength"); it != g.extensions.end())
             mat.emissive *= number(it->second, "emissiveStrength", 1.0, path + ".extensions.KHR_materials_emissive_strength");
         mat.emissive = clamp_radiance(mat.emissive, [&](const char* field) { return path + "." + field; }, "emissiveFactor");
-        if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end())
-            mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, path + ".extensions.KHR_materials_specular"), 0.0f, 1.0f);
+        if (auto it = g.extensions.find("KHR_materials_specular"); it != g.extensions.end()) {
+            // Types and ranges were checked on the JSON (gltf_schema.h).
+            const std::string ext = path + ".extensions.KHR_materials_specular";
+            mat.specular = std::clamp(number(it->second, "specularFactor", 1.0, ext), 0.0f, 1.0f);
+            if (it->second.Has("specularColorFactor")) {
+                const tinygltf::Value& c = it->second.Get("specularColorFactor");
+                for (int k = 0; k < 3; ++k) mat.specular_color[k] = float(c.Get(k).GetNumberAsDouble());
+                mat.specular_color = clamp_radiance(mat.specular_color, [&](const char* field) { return ext + "." + field; },
+                                                    "specularColorFactor");
+            }
+            mat.specular_texture = extension_texture(it->second, "specularTexture", false, ext);
+            mat.specular_color_texture = extension_texture(it->second, "specularColorTexture", true, ext);
+        }
+        if (auto it = g.extensions.find("KHR_materials_ior"); it != g.extensions.end())
+            mat.ior = number(it->second, "ior", 1.5, path + ".extensions.KHR_materials_ior");
         const std::string pbr_path = path + ".pbrMetallicRoughness";
         mat.base_color_texture = texture_ref(pbr.baseColorTexture, true, pbr_path + ".baseColorTexture");
         mat.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, pbr_path + ".metallicRoughnessTexture");
@@ -591,6 +607,24 @@ private:
         const float f = float(v.GetNumberAsDouble());
         if (!std::isfinite(f) || f < 0) fail(path + "." + key, "must be finite and non-negative");
         return f;
+    }
+
+    /// An extension's textureInfo `key` (a JSON value tinygltf leaves
+    /// unparsed) as texture_ref reads it; none when the extension has none.
+    TextureRef extension_texture(const tinygltf::Value& ext, const char* key, bool srgb, const std::string& path)
+    {
+        if (!ext.Has(key)) return {};
+        const tinygltf::Value& v = ext.Get(key);
+        tinygltf::TextureInfo info;
+        info.index = v.Get("index").GetNumberAsInt();
+        if (v.Has("texCoord")) info.texCoord = v.Get("texCoord").GetNumberAsInt();
+        if (v.Has("extensions")) {
+            const tinygltf::Value& e = v.Get("extensions");
+            for (const std::string& name : e.Keys()) info.extensions[name] = e.Get(name);
+        }
+        if (info.index < 0 || std::size_t(info.index) >= m_.textures.size())
+            fail(path + "." + key + ".index", "texture " + std::to_string(info.index) + " out of range");
+        return texture_ref(info, srgb, path + "." + key);
     }
 
     /// A material's textureInfo (TextureInfo or NormalTextureInfo) at path:
@@ -755,7 +789,7 @@ private:
             DirectionalLight sun;
             sun.name = std::string(l.name);
             sun.path = at("nodes", node);
-            sun.irradiance = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
+            sun.irradiance = clamp_radiance(color * radiometric(l.intensity), where, "intensity");
             if (!(len > 0) || !std::isfinite(len)) fail(at("nodes", node), "light direction is not finite");
             sun.direction = glm::vec3(dir / len);
             if (l.range > 0) warn(where(), "a directional light's range is ignored");
@@ -766,7 +800,7 @@ private:
         out.name = std::string(l.name);
         out.path = at("nodes", node);
         out.type = l.type == "spot" ? LightType::Spot : LightType::Point;
-        out.intensity = clamp_radiance(color * float(std::min(l.intensity, 1e38)), where, "intensity");
+        out.intensity = clamp_radiance(color * radiometric(l.intensity), where, "intensity");
         // A range past the admitted world reaches all of it: kept finite
         // with room for the box's outward rounding.
         out.range = float(std::min(l.range, 4.0 * double(kMaxCoordinate)));
@@ -780,6 +814,11 @@ private:
         }
         s_.lights.push_back(std::move(out));
     }
+
+    /// A light's intensity (checked finite and non-negative) in W/sr or
+    /// W/m^2: divided in double, so a file written as x * 683 reads x
+    /// exactly (scenegen's lights render as they did before the units).
+    float radiometric(double intensity) const { return float(std::min(intensity / per_watt_, 1e38)); }
 
     /// c clamped to kMaxRadiance per channel, with one warning at path(field) when it was above.
     template <class Path>
@@ -808,6 +847,7 @@ private:
     const tinygltf::Model& m_;
     const GltfNodes& t_;
     Scene& s_;
+    const double per_watt_;  ///< what a file's light intensity is divided by (LightUnits)
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
@@ -817,6 +857,8 @@ private:
 };
 
 }  // namespace
+
+const char* light_units_name(LightUnits units) { return units == LightUnits::Photometric ? "photometric" : "radiometric"; }
 
 std::size_t Scene::triangle_count() const
 {
@@ -868,10 +910,11 @@ glm::vec4 Texture::sample(glm::vec2 uv) const
     return glm::mix(glm::mix(texel(ix, iy), texel(ix + 1, iy), tx), glm::mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), tx), ty);
 }
 
-Scene load_scene(const std::filesystem::path& file)
+Scene load_scene(const std::filesystem::path& file, const SceneReading& reading)
 {
     Scene scene;
     scene.source = file.string();
+    scene.light_units = reading.light_units;
     // Nodes and lights go from the document to the scene's records; no
     // tinygltf node or light is made (scene/gltf_nodes.h).
     const GltfDocument doc = read_gltf_document(file, &scene.warnings);

@@ -6,11 +6,12 @@
 // bufferView), morph targets weighted by the node's or mesh's weights, skins
 // in the pose of the default node transforms, metallic-roughness materials
 // (factors, base-colour, metallic-roughness, emissive and normal textures,
-// KHR_materials_emissive_strength, KHR_materials_specular's factor),
+// KHR_materials_emissive_strength, KHR_materials_specular, KHR_materials_ior),
 // tangents generated where a normal-mapped primitive has no TANGENT,
-// perspective and orthographic cameras and KHR_lights_punctual point and
-// spot lights. Skipped with a warning: points and lines, directional lights
-// (they have no range). Non-finite geometry or light values are rejected.
+// perspective and orthographic cameras and KHR_lights_punctual point, spot
+// and directional lights, their candela and lux converted to W/sr and W/m^2
+// (SceneReading). Skipped with a warning: points and lines. Non-finite
+// geometry or light values are rejected.
 #pragma once
 
 #include "scene/scene.h"
@@ -19,7 +20,13 @@
 
 namespace hbig {
 
+/// How a file is read where glTF leaves a choice to the reader.
+struct SceneReading {
+    /// KHR_lights_punctual's units (scene/scene.h): candela and lux by default.
+    LightUnits light_units = LightUnits::Photometric;
+};
+
 /// Loads file; throws SceneError naming the file and the glTF path.
-Scene load_scene(const std::filesystem::path& file);
+Scene load_scene(const std::filesystem::path& file, const SceneReading& reading = {});
 
 }  // namespace hbig

@@ -388,6 +388,15 @@ const Schema kSpecular{.kind = Kind::Object,
                                       {"specularTexture", &kTextureInfo},
                                       {"specularColorFactor", &kNonNegative3},
                                       {"specularColorTexture", &kTextureInfo}}};
+/// KHR_materials_ior's ior: 1 or more, or 0 (the specular-glossiness
+/// conversion's "infinite" ior; its schema's anyOf).
+void ior_rule(const object& o, const Path& path, const Checker& c)
+{
+    if (!has(o, "ior")) return;
+    const double ior = number(field(o, "ior"));
+    if (!(ior == 0.0 || ior >= 1.0)) c.fail(path.child("ior"), "must be 0 or at least 1 (is " + number_text(ior) + ")");
+}
+const Schema kIor{.kind = Kind::Object, .properties = {{"ior", &kNonNegative}}, .rule = &ior_rule};
 const Schema kMaterial{.kind = Kind::Object,
                        .properties = {{"name", &kString},
                                       {"pbrMetallicRoughness", &kPbr},
@@ -399,6 +408,7 @@ const Schema kMaterial{.kind = Kind::Object,
                                       {"alphaCutoff", &kNonNegative},
                                       {"doubleSided", &kBoolean}},
                        .extensions = {{"KHR_materials_emissive_strength", &kEmissiveStrength},
+                                      {"KHR_materials_ior", &kIor},
                                       {"KHR_materials_specular", &kSpecular}}};
 
 // --- texture, image, sampler ------------------------------------------------

@@ -83,8 +83,16 @@ struct Material {
     glm::vec4 base_color{1.0f};  ///< baseColorFactor; its alpha is the factor of the material's alpha
     float metallic = 1.0f;
     float roughness = 1.0f;
-    /// KHR_materials_specular specularFactor (1 = plain glTF).
+    /// KHR_materials_specular: specularFactor, the dielectric reflection's
+    /// weight and its F90 (1 = plain glTF), and specularColorFactor, F0's
+    /// colour (shading/bsdf.h DielectricFresnel).
     float specular = 1.0f;
+    glm::vec3 specular_color{1.0f};
+    TextureRef specular_texture;        ///< linear; its alpha multiplies specular
+    TextureRef specular_color_texture;  ///< sRGB decoded; its rgb multiplies specular_color
+    /// KHR_materials_ior: the dielectric's F0 is ((ior - 1) / (ior + 1))^2
+    /// (0.04 at glTF's 1.5; 0 gives 1, the specular-glossiness conversion).
+    float ior = 1.5f;
     glm::vec3 emissive{0.0f};  ///< emissiveFactor times KHR_materials_emissive_strength
     TextureRef base_color_texture;          ///< sRGB decoded; its alpha multiplies base_color.a
     TextureRef metallic_roughness_texture;  ///< linear
@@ -139,13 +147,33 @@ struct Camera {
 
 enum class LightType { Point, Spot };
 
+/// How KHR_lights_punctual intensities are read (docs/gltf.md, "Units").
+/// Emission (with KHR_materials_emissive_strength) and environment maps are
+/// radiance either way, as Blender reads and writes them.
+enum class LightUnits : std::uint8_t {
+    /// As the glTF specification says: point and spot intensity in candela,
+    /// directional in lux, converted to W/sr and W/m^2 at kLumensPerWatt (as
+    /// Blender's importer does; its exporter writes the inverse). The default.
+    Photometric,
+    /// The number taken as W/sr and W/m^2 (hbig's reading before 2026-12, for
+    /// files written that way).
+    Radiometric,
+};
+
+/// The luminous efficacy glTF's photometric units are converted at (lm/W),
+/// the one Blender's glTF importer and exporter use.
+inline constexpr double kLumensPerWatt = 683.0;
+
+/// "photometric" or "radiometric" (the --light-units values).
+const char* light_units_name(LightUnits units);
+
 /// A KHR_lights_punctual light in world space.
 struct PunctualLight {
     std::string name;
     LightType type = LightType::Point;
     glm::vec3 position{0.0f};
     glm::vec3 direction{0.0f, 0.0f, -1.0f};  ///< spot axis (unit)
-    glm::vec3 intensity{1.0f};               ///< color * intensity (candela)
+    glm::vec3 intensity{1.0f};               ///< color * radiant intensity (W/sr; LightUnits)
     float range = 0.0f;                      ///< > 0 when the glTF gave one
     float cos_inner = 1.0f, cos_outer = 0.0f;  ///< spot cone
     std::string path;                          ///< e.g. "nodes[7]"
@@ -156,7 +184,7 @@ struct PunctualLight {
 struct DirectionalLight {
     std::string name;
     glm::vec3 direction{0.0f, 0.0f, -1.0f};  ///< unit, the way the light travels (the node's -Z)
-    glm::vec3 irradiance{1.0f};              ///< color * intensity (lux) on a surface facing it
+    glm::vec3 irradiance{1.0f};              ///< color * irradiance (W/m^2; LightUnits) on a surface facing it
     std::string path;                        ///< e.g. "nodes[7]"
 };
 
@@ -170,6 +198,7 @@ struct Scene {
     std::vector<DirectionalLight> directional_lights;
     std::vector<Decal> decals;  ///< valid HBIG_decal nodes, in visit order (decal/decal.h)
     std::vector<std::string> warnings;  ///< things skipped, one line each
+    LightUnits light_units = LightUnits::Photometric;  ///< how the file's light intensities were read
     /// Box of all vertices; empty scene: the unit cube.
     Box bounds{{0, 0, 0}, {1, 1, 1}};
     std::size_t triangle_count() const;

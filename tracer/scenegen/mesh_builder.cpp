@@ -1,5 +1,7 @@
 #include "scenegen/mesh_builder.h"
 
+#include "scene/scene.h"
+
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
@@ -247,6 +249,8 @@ void GltfBuilder::add_camera(const std::string& name, glm::vec3 eye, glm::vec3 t
     add_node(node);
 }
 
+double photometric(float radiometric) { return double(radiometric) * kLumensPerWatt; }
+
 void GltfBuilder::add_point_light(const std::string& name, glm::vec3 position, glm::vec3 color, float intensity, float range)
 {
     hbig::add_point_light(model_, name, position, color, intensity, range);
@@ -283,7 +287,7 @@ void GltfBuilder::add_spot_light(const std::string& name, glm::vec3 position, gl
     tinygltf::Light light;
     light.type = "spot";
     light.color = {color.r, color.g, color.b};
-    light.intensity = intensity;
+    light.intensity = photometric(intensity);
     light.range = range;
     light.spot.innerConeAngle = inner_cone;
     light.spot.outerConeAngle = outer_cone;
@@ -299,7 +303,7 @@ void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 
     tinygltf::Light light;
     light.type = "point";
     light.color = {color.r, color.g, color.b};
-    light.intensity = intensity;
+    light.intensity = photometric(intensity);
     light.range = range;
     add_light_node(model, name, light, position);
 }

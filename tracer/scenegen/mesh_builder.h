@@ -55,15 +55,22 @@ struct MaterialDesc {
 
 /// Accumulates glTF objects; model() returns the finished model (one
 /// buffer, one scene whose roots are every node added).
+/// glTF's candela (or lux) for a radiant intensity in W/sr (or W/m^2):
+/// times kLumensPerWatt in double, exact for any float.
+double photometric(float radiometric);
+
 class GltfBuilder {
 public:
     int add_material(const MaterialDesc& m);
     /// Adds a mesh of one primitive and a node showing it.
     void add_mesh(const std::string& name, const MeshBuilder& mesh, int material);
     void add_camera(const std::string& name, glm::vec3 eye, glm::vec3 target, float yfov, float aspect);
-    /// A KHR_lights_punctual point light; range 0 = none (the cutoff rule).
+    /// A KHR_lights_punctual point light of radiant intensity `intensity`
+    /// (W/sr), written as glTF's candela (times kLumensPerWatt, exactly: the
+    /// loader's default reading gives the same float back); range 0 = none.
     void add_point_light(const std::string& name, glm::vec3 position, glm::vec3 color, float intensity, float range = 0.0f);
-    /// A KHR_lights_punctual spot light shining along direction, cone angles in radians.
+    /// A KHR_lights_punctual spot light shining along direction, cone angles
+    /// in radians, intensity in W/sr (written as candela, as above).
     void add_spot_light(const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color, float intensity,
                         float inner_cone, float outer_cone, float range = 0.0f);
     tinygltf::Model& model() { return model_; }
@@ -75,7 +82,7 @@ private:
     tinygltf::Model model_;
 };
 
-/// Appends a point light node to model (and its scene 0).
+/// Appends a point light node to model (and its scene 0), intensity in W/sr written as candela.
 void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 color, float intensity,
                      float range = 0.0f);
 

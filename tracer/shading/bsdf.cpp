@@ -22,14 +22,42 @@ ShadingFrame::ShadingFrame(glm::vec3 normal) : n(normal)
     b = {b0, sign + n.y * n.y * a, -n.y};
 }
 
+float DielectricFresnel::f0_of_ior(float ior)
+{
+    // In double: glTF's 1.5 gives 0.04f exactly, as the constant it replaces.
+    const double r = (double(ior) - 1.0) / (double(ior) + 1.0);
+    return float(r * r);
+}
+
+DielectricFresnel DielectricFresnel::gltf(float specular, glm::vec3 color, float ior)
+{
+    return {glm::min(f0_of_ior(ior) * color, glm::vec3(1.0f)) * specular, specular};
+}
+
+namespace {
+
+/// The GGX lobe's share of a dielectric's BSDF samples: a quarter for glTF's
+/// F0 of 0.04 at f90 (the plain material), less for a weaker F0 (none for
+/// f0 = 0, whose grazing reflection the cosine lobe still reaches), more for
+/// a stronger one, at most three quarters.
+float dielectric_specular_share(const DielectricFresnel& d)
+{
+    const float f0 = std::max(std::max(d.f0.r, d.f0.g), d.f0.b);
+    if (!(d.f90 > 0.0f) || !(f0 > 0.0f)) return 0.0f;
+    return std::min(0.25f * d.f90 * (f0 / (0.04f * d.f90)), 0.75f);
+}
+
+}  // namespace
+
 MetallicRoughnessBsdf::MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, float metallic, float roughness,
-                                             float specular)
+                                             const DielectricFresnel& dielectric)
     : frame_(n),
       base_(base_color),
       metallic_(metallic),
       alpha_(std::max(roughness * roughness, kMinAlpha)),
-      specular_(specular),
-      p_specular_(metallic + (1.0f - metallic) * 0.25f * specular)
+      f0_(dielectric.f0),
+      f90_(dielectric.f90),
+      p_specular_(metallic + (1.0f - metallic) * dielectric_specular_share(dielectric))
 {
 }
 

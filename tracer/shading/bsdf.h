@@ -1,8 +1,10 @@
 // shading/bsdf.h - the glTF metallic-roughness BSDF: Lambert diffuse plus a
 // GGX microfacet lobe (height-correlated Smith masking) with Schlick's
 // Fresnel, mixed by metallic as the glTF specification's appendix B does.
-// KHR_materials_specular's factor scales the dielectric reflection, so
-// specular = 0, metallic = 0 is a pure Lambertian (used by the furnace test).
+// The dielectric Fresnel is KHR_materials_specular's with KHR_materials_ior's
+// F0 (DielectricFresnel): F = f0 + (f90 - f0)(1 - cos)^5 per channel, the
+// diffuse weighted by 1 - max(F); specular = 0, metallic = 0 is a pure
+// Lambertian (used by the furnace test).
 #pragma once
 
 #include <glm/glm.hpp>
@@ -27,6 +29,19 @@ struct ShadingFrame {
     glm::vec3 to_world(glm::vec3 v) const { return v.x * t + v.y * b + v.z * n; }
 };
 
+/// The dielectric lobe's Fresnel, F(cos) = f0 + (f90 - f0)(1 - cos)^5.
+struct DielectricFresnel {
+    glm::vec3 f0{0.04f};  ///< at normal incidence, per channel, in [0, 1]
+    float f90 = 1.0f;     ///< at grazing incidence, in [0, 1]
+    /// KHR_materials_specular (specular = specularFactor times its texture's
+    /// alpha, color = specularColorFactor times its texture) with
+    /// KHR_materials_ior: f0 = min(((ior - 1) / (ior + 1))^2 color, 1) specular,
+    /// f90 = specular. glTF's defaults (1, white, 1.5) give f0 = 0.04, f90 = 1.
+    static DielectricFresnel gltf(float specular, glm::vec3 color = glm::vec3(1.0f), float ior = 1.5f);
+    /// ((ior - 1) / (ior + 1))^2, the reflectance at normal incidence from air (ior 0: 1).
+    static float f0_of_ior(float ior);
+};
+
 struct BsdfSample {
     glm::vec3 wi;  ///< world space, unit
     glm::vec3 f;   ///< BSDF value (no cosine)
@@ -36,7 +51,7 @@ struct BsdfSample {
 class MetallicRoughnessBsdf {
 public:
     /// n: unit shading normal on the side of wo.
-    MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, float metallic, float roughness, float specular);
+    MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, float metallic, float roughness, const DielectricFresnel& dielectric);
     /// f(wo, wi), both world space, pointing away from the surface. Inline
     /// with its parts below: next-event estimation evaluates it for every
     /// light in range.
@@ -59,7 +74,9 @@ private:
 
     ShadingFrame frame_;
     glm::vec3 base_;
-    float metallic_, alpha_, specular_;
+    float metallic_, alpha_;
+    glm::vec3 f0_;  ///< DielectricFresnel's
+    float f90_;
     float p_specular_;  ///< probability of sampling the GGX lobe
 };
 
@@ -131,7 +148,10 @@ inline void MetallicRoughnessBsdf::f4(glm::vec3 wo_world, const __m128 wi_world[
     const __m128 m = clamp01(_mm_sub_ps(set(1.0f), dot3(set(wo.x), set(wo.y), set(wo.z), hx, hy, hz)));
     const __m128 m2 = _mm_mul_ps(m, m);
     const __m128 w = _mm_mul_ps(_mm_mul_ps(m2, m2), m);
-    const __m128 f_dielectric = _mm_mul_ps(set(specular_), _mm_add_ps(set(0.04f), _mm_mul_ps(set(0.96f), w)));
+    // f_dielectric = f0 + (f90 - f0) w per channel, and its largest channel.
+    __m128 f_dielectric[3];
+    for (int c = 0; c < 3; ++c) f_dielectric[c] = _mm_add_ps(set(f0_[c]), _mm_mul_ps(set(f90_ - f0_[c]), w));
+    const __m128 f_dielectric_max = max_of(max_of(f_dielectric[0], f_dielectric[1]), f_dielectric[2]);
     // lambda(wi.z) (wo's is one number).
     const __m128 c2 = _mm_mul_ps(wz, wz);
     const __m128 tan2 = _mm_div_ps(max_of(_mm_setzero_ps(), _mm_sub_ps(set(1.0f), c2)), max_of(c2, set(1e-12f)));
@@ -144,12 +164,12 @@ inline void MetallicRoughnessBsdf::f4(glm::vec3 wo_world, const __m128 wi_world[
     const __m128 d = _mm_div_ps(set(a2), _mm_mul_ps(_mm_mul_ps(set(kPi), k), k));
     const __m128 spec_scale = _mm_div_ps(_mm_mul_ps(d, g), _mm_mul_ps(_mm_mul_ps(set(4.0f), set(wo.z)), wz));
     const __m128 diffuse_scale =
-        _mm_div_ps(_mm_mul_ps(set(1.0f - metallic_), _mm_sub_ps(set(1.0f), f_dielectric)), set(kPi));
-    const __m128 fd_mixed = _mm_mul_ps(f_dielectric, set(1.0f - metallic_));
+        _mm_div_ps(_mm_mul_ps(set(1.0f - metallic_), _mm_sub_ps(set(1.0f), f_dielectric_max)), set(kPi));
     for (int c = 0; c < 3; ++c) {
         const float base = base_[c];
         // f_metal = base + (1 - base) w; fresnel = mix(f_dielectric, f_metal, metallic).
         const __m128 f_metal = _mm_add_ps(set(base), _mm_mul_ps(set(1.0f - base), w));
+        const __m128 fd_mixed = _mm_mul_ps(f_dielectric[c], set(1.0f - metallic_));
         const __m128 fresnel = _mm_add_ps(fd_mixed, _mm_mul_ps(f_metal, set(metallic_)));
         const __m128 value = _mm_add_ps(_mm_mul_ps(set(base), diffuse_scale), _mm_mul_ps(fresnel, spec_scale));
         out[c] = _mm_and_ps(valid, value);
@@ -162,12 +182,13 @@ inline glm::vec3 MetallicRoughnessBsdf::f_local(glm::vec3 wo, glm::vec3 wi) cons
     if (wo.z <= 0.0f || wi.z <= 0.0f) return glm::vec3(0.0f);
     const glm::vec3 h = glm::normalize(wo + wi);
     const float w = bsdf_detail::schlick_weight(glm::dot(wo, h));
-    const float f_dielectric = specular_ * (0.04f + 0.96f * w);
+    const glm::vec3 f_dielectric = f0_ + (glm::vec3(f90_) - f0_) * w;
+    const float f_dielectric_max = std::max(std::max(f_dielectric.r, f_dielectric.g), f_dielectric.b);
     const glm::vec3 f_metal = base_ + (glm::vec3(1.0f) - base_) * w;
-    const glm::vec3 fresnel = glm::mix(glm::vec3(f_dielectric), f_metal, metallic_);
+    const glm::vec3 fresnel = glm::mix(f_dielectric, f_metal, metallic_);
     const float g = 1.0f / (1.0f + lambda(wo.z) + lambda(wi.z));
     const glm::vec3 spec = fresnel * (d(h.z) * g / (4.0f * wo.z * wi.z));
-    const glm::vec3 diffuse = base_ * ((1.0f - metallic_) * (1.0f - f_dielectric) / bsdf_detail::kPi);
+    const glm::vec3 diffuse = base_ * ((1.0f - metallic_) * (1.0f - f_dielectric_max) / bsdf_detail::kPi);
     return diffuse + spec;
 }
 

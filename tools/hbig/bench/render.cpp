@@ -36,8 +36,10 @@ std::filesystem::path scattered_scene(const std::filesystem::path& work, const s
         from = work / "atrium.glb";
         if (!std::filesystem::exists(from)) write_gltf_model(make_atrium(), from);
     }
-    const std::filesystem::path file =
-        work / (from.stem().string() + "_l" + std::to_string(lights) + (ranged ? "r" : "") + "_d" + std::to_string(decals) + ".glb");
+    // "cd": its lights are written in candela (scene/scene.h LightUnits); a
+    // file cached before that reading has another name and is not reused.
+    const std::filesystem::path file = work / (from.stem().string() + "_l" + std::to_string(lights) + (ranged ? "r" : "") + "_d" +
+                                               std::to_string(decals) + "_cd.glb");
     if (std::filesystem::exists(file)) return file;
     tinygltf::Model model = load_gltf_model(from);
     const Scene scene = load_scene(from);
