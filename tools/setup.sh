@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package hbig needs (idempotent, non-interactive).
 # Usage: tools/setup.sh            (run as root, or with sudo available)
+#        tools/setup.sh --cycles   (also Blender, for tools/compare_cycles.sh)
 set -euo pipefail
 
 packages=(
@@ -14,6 +15,9 @@ packages=(
   gnuplot-nox jq
   clang libclang-rt-14-dev python3
 )
+# The independent renderer the units are checked against (Cycles, headless;
+# its glTF exporter needs numpy).
+if [ "${1:-}" = "--cycles" ]; then packages+=(blender python3-numpy); fi
 
 missing=()
 for p in "${packages[@]}"; do
