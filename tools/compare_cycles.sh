@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Issue 31's check against an independent renderer: builds the units scene in
-# Blender (tools/cycles/units_scene.py: floor, 100 W point light, emissive
-# panel), exports it with Blender's own glTF exporter, renders it with Cycles
-# and with hbig (160x120, 64 spp, direct light only), and prints hbig / Cycles
-# for the floor under the light and for the panel; exits 1 when either is off
-# by more than 3%.
+# Blender (tools/cycles/units_scene.py: a floor, an emissive panel and a 100 W
+# point light, a 100 W spot or a 3 W/m^2 sun), exports it with Blender's own
+# glTF exporter, renders it with Cycles and with hbig (160x120, 64 spp,
+# direct light only), and prints hbig / Cycles for the floor under the light
+# and for the panel; exits 1 when one is off by more than 3%.
 #
 # Usage: tools/compare_cycles.sh [OUTDIR]   (default out/cycles_units)
 # Needs Debian's blender and python3-numpy (tools/setup.sh --cycles installs
@@ -15,11 +15,15 @@ out=${1:-out/cycles_units}
 hbig=${HBIG:-build/release/tools/hbig}
 command -v blender >/dev/null || { echo "compare_cycles: needs blender (tools/setup.sh --cycles)" >&2; exit 2; }
 [ -x "$hbig" ] || { echo "compare_cycles: no hbig at $hbig (build it, or set HBIG)" >&2; exit 2; }
-mkdir -p "$out"
-blender -b --factory-startup --python-exit-code 1 --python tools/cycles/units_scene.py -- "$out" 64 >"$out/blender.log" 2>&1 ||
-  { tail -20 "$out/blender.log" >&2; exit 1; }
-# --aov none: Blender's Python reads a file of layered channels as a
-# multilayer image without pixels.
-"$hbig" render "$out/units.gltf" -o "$out/hbig.exr" --res 160x120 --spp 64 --max-depth 0 --aov none --quiet
-blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- "$out" 0.03 2>"$out/compare.log" |
-  grep -E '^\||^closed|^compare'
+for variant in point spot sun; do
+  dir="$out/$variant"
+  mkdir -p "$dir"
+  blender -b --factory-startup --python-exit-code 1 --python tools/cycles/units_scene.py -- "$dir" 64 "$variant" \
+    >"$dir/blender.log" 2>&1 || { tail -20 "$dir/blender.log" >&2; exit 1; }
+  # --aov none: Blender's Python reads a file of layered channels as a
+  # multilayer image without pixels.
+  "$hbig" render "$dir/units.gltf" -o "$dir/hbig.exr" --res 160x120 --spp 64 --max-depth 0 --aov none --quiet
+  echo "$variant light:"
+  blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- "$dir" 0.03 2>"$dir/compare.log" |
+    grep -E '^\||^closed|^compare'
+done

@@ -299,9 +299,16 @@ std::array<int, 4> box(const nlohmann::json& j, const char* key)
 
 TEST(BlenderExport, LightsEmissionAndSpecularZeroReadAsBlenderMeantThem)
 {
-    const Scene s = load_scene(kBlenderDir / "units.gltf");
+    const Scene s = load_scene(kBlenderDir / "point" / "units.gltf");
     ASSERT_EQ(s.lights.size(), 1u);
     EXPECT_NEAR(s.lights[0].intensity.r, 100.0 / (4.0 * std::numbers::pi), 1e-5);  // 100 W
+    const Scene spot = load_scene(kBlenderDir / "spot" / "units.gltf");
+    ASSERT_EQ(spot.lights.size(), 1u);
+    EXPECT_EQ(spot.lights[0].type, LightType::Spot);
+    EXPECT_NEAR(spot.lights[0].intensity.r, 100.0 / (4.0 * std::numbers::pi), 1e-5);  // a spot is a masked point in Blender
+    const Scene sun = load_scene(kBlenderDir / "sun" / "units.gltf");
+    ASSERT_EQ(sun.directional_lights.size(), 1u);
+    EXPECT_EQ(sun.directional_lights[0].irradiance.r, 3.0f);  // 3 W/m^2, written as 2,049 lux
     ASSERT_GE(s.materials.size(), 2u);
     EXPECT_EQ(s.materials[0].specular_color, glm::vec3(0.0f));  // Blender's Specular 0
     EXPECT_EQ(s.materials[0].ior, 1.45f);
@@ -319,8 +326,8 @@ TEST(BlenderExport, TheFloorAndPanelMatchTheClosedFormPixelByPixel)
     r.integrator.max_depth = 0;
     r.sampling = LightSamplingChoice{};  // the default sampler and tau
     r.cutoff = std::nullopt;
-    const RenderImage img = render_file(kBlenderDir / "units.gltf", r);
-    const Scene scene = load_scene(kBlenderDir / "units.gltf");
+    const RenderImage img = render_file(kBlenderDir / "point" / "units.gltf", r);
+    const Scene scene = load_scene(kBlenderDir / "point" / "units.gltf");
     const PerspectiveCamera cam(scene.cameras[0], kW, kH);
     const double intensity = 5435.141306588225 / 683.0;  // the file's candela in W/sr
     int floor = 0, panel = 0;
@@ -353,32 +360,39 @@ TEST(BlenderExport, TheFloorAndPanelMatchTheClosedFormPixelByPixel)
 TEST(BlenderExport, TheImageMatchesCyclesWithinOnePercent)
 {
     // cycles.exr: Cycles' render of the same scene in Blender 3.4.1 (CPU, 64
-    // spp, direct light only, box filter; tools/cycles/units_scene.py).
-    RenderRequest r;
-    r.frame.width = 160;
-    r.frame.height = 120;
-    r.frame.spp = 64;
-    r.integrator.max_depth = 0;
-    r.sampling = LightSamplingChoice{};
-    r.cutoff = std::nullopt;
-    const RenderImage img = render_file(kBlenderDir / "units.gltf", r);
-    const ExrImage cycles = read_exr((kBlenderDir / "cycles.exr").string());
-    ASSERT_EQ(cycles.width, 160);
-    ASSERT_EQ(cycles.height, 120);
-    std::ifstream in(kBlenderDir / "regions.json");
-    const nlohmann::json regions = nlohmann::json::parse(in);
-    for (const char* key : {"floor", "panel"}) {
-        const auto [x0, x1, y0, y1] = box(regions, key);
-        ASSERT_LT(x0, x1);
-        ASSERT_LT(y0, y1);
-        double ours = 0, theirs = 0;
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x)
-                for (int c = 0; c < 3; ++c) {
-                    ours += img.rgba[(std::size_t(y) * 160 + std::size_t(x)) * 4 + std::size_t(c)];
-                    theirs += cycles.at(x, y, std::string(1, "RGB"[c]));
-                }
-        EXPECT_NEAR(ours / theirs, 1.0, 0.01) << key << ": hbig " << ours << " against Cycles' " << theirs;
+    // spp, direct light only, box filter; tools/cycles/units_scene.py), with
+    // a point light, a spot or a sun. Cycles 3.4's spot also falls off as the
+    // cosine from its axis inside the cone (its image is the point light's
+    // times that cosine, measured); glTF's does not, so the spot's floor
+    // reads 1.0067 here (0.3% to 1% over the box, 8.5 degrees off axis at most).
+    for (const char* variant : {"point", "spot", "sun"}) {
+        const auto dir = kBlenderDir / variant;
+        RenderRequest r;
+        r.frame.width = 160;
+        r.frame.height = 120;
+        r.frame.spp = 64;
+        r.integrator.max_depth = 0;
+        r.sampling = LightSamplingChoice{};
+        r.cutoff = std::nullopt;
+        const RenderImage img = render_file(dir / "units.gltf", r);
+        const ExrImage cycles = read_exr((dir / "cycles.exr").string());
+        ASSERT_EQ(cycles.width, 160);
+        ASSERT_EQ(cycles.height, 120);
+        std::ifstream in(dir / "regions.json");
+        const nlohmann::json regions = nlohmann::json::parse(in);
+        for (const char* key : {"floor", "panel"}) {
+            const auto [x0, x1, y0, y1] = box(regions, key);
+            ASSERT_LT(x0, x1);
+            ASSERT_LT(y0, y1);
+            double ours = 0, theirs = 0;
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x)
+                    for (int c = 0; c < 3; ++c) {
+                        ours += img.rgba[(std::size_t(y) * 160 + std::size_t(x)) * 4 + std::size_t(c)];
+                        theirs += cycles.at(x, y, std::string(1, "RGB"[c]));
+                    }
+            EXPECT_NEAR(ours / theirs, 1.0, 0.01) << variant << " " << key << ": hbig " << ours << " against Cycles' " << theirs;
+        }
     }
 }
 

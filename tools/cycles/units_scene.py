@@ -1,13 +1,16 @@
 # tools/cycles/units_scene.py - issue 31's scene, made, exported and rendered
 # in Blender the way a user would (run by tools/compare_cycles.sh):
 #
-#   blender -b --factory-startup --python tools/cycles/units_scene.py -- OUT [SPP]
+#   blender -b --factory-startup --python tools/cycles/units_scene.py -- OUT [SPP] [point|spot|sun]
 #
-# A floor (Principled BSDF: base 0.5, roughness 1, Specular 0), a 100 W
-# point light 2 m above it (radius 0: a true point), a small emissive panel
-# (Principled: base black, Specular 0, emission (1, 0.5, 0.25) at strength
-# 5), a camera looking straight down (where Cycles' Principled diffuse is
-# Lambert's: light and view both near the normal), no world light.
+# A floor (Principled BSDF: base 0.5, roughness 1, Specular 0), one light
+# (point: 100 W 2 m above the floor, radius 0, a true point; spot: the same
+# pointing down, a 90-degree cone with blend 0.2, the floor below in its
+# core; sun: 3 W/m^2, 30 degrees from the zenith, angle 0), a small emissive
+# panel (Principled: base black, Specular 0, emission (1, 0.5, 0.25) at
+# strength 5), a camera looking straight down (where Cycles' Principled
+# diffuse is Lambert's: light and view both near the normal), no world
+# light.
 #
 # Writes OUT/units.gltf (+ .bin) with Blender's own glTF exporter (lights in
 # its default "Standard" mode: W to candela at 683 lm/W), OUT/cycles.exr
@@ -26,6 +29,8 @@ from mathutils import Vector
 argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
 out = os.path.abspath(argv[0] if argv else "cycles_units")
 spp = int(argv[1]) if len(argv) > 1 else 64
+variant = argv[2] if len(argv) > 2 else "point"
+assert variant in ("point", "spot", "sun"), variant
 os.makedirs(out, exist_ok=True)
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -57,11 +62,20 @@ panel = bpy.context.active_object
 panel.name = "panel"
 panel.data.materials.append(principled("panel", (0.0, 0.0, 0.0), 0.5, 0.0, (1.0, 0.5, 0.25), 5.0))
 
-lamp_data = bpy.data.lights.new("lamp", type="POINT")
-lamp_data.energy = 100.0  # W
-lamp_data.shadow_soft_size = 0.0
+lamp_data = bpy.data.lights.new("lamp", type=variant.upper())
+if variant == "sun":
+    lamp_data.energy = 3.0  # W/m^2
+    lamp_data.angle = 0.0
+else:
+    lamp_data.energy = 100.0  # W
+    lamp_data.shadow_soft_size = 0.0
+if variant == "spot":
+    lamp_data.spot_size = math.radians(90.0)
+    lamp_data.spot_blend = 0.2
 lamp = bpy.data.objects.new("lamp", lamp_data)
-lamp.location = (0.0, 0.0, 2.0)
+lamp.location = (0.0, 0.0, 2.0)  # every light of Blender's shines down its -Z
+if variant == "sun":
+    lamp.rotation_euler = (math.radians(30.0), 0.0, 0.0)
 scene.collection.objects.link(lamp)
 
 cam_data = bpy.data.cameras.new("top")
@@ -116,9 +130,13 @@ regions = {
     "floor": box((-0.3, -0.3, 0.0), (0.3, 0.3, 0.0)),
     "panel": box(panel_centre - Vector((half, half, 0)), panel_centre + Vector((half, half, 0))),
 }
-# Closed form at the floor point below the light: L = rho / pi * I / d^2, I = P / (4 pi).
-intensity = 100.0 / (4.0 * math.pi)
-regions["floor_nadir_radiance"] = 0.5 / math.pi * intensity / 4.0
+# Closed form at the floor point below the light: L = rho / pi * I / d^2,
+# I = P / (4 pi) (a spot is a masked point in Blender), or rho / pi * E cos.
+regions["variant"] = variant
+if variant == "sun":
+    regions["floor_nadir_radiance"] = 0.5 / math.pi * 3.0 * math.cos(math.radians(30.0))
+else:
+    regions["floor_nadir_radiance"] = 0.5 / math.pi * 100.0 / (4.0 * math.pi) / 4.0
 regions["panel_radiance"] = [5.0, 2.5, 1.25]
 with open(os.path.join(out, "regions.json"), "w") as f:
     json.dump(regions, f, indent=1)
