@@ -43,6 +43,7 @@ add_library(hbig_tracer STATIC
   scene/decal.cpp
   scene/decal_gltf.cpp
   scene/gltf_accessor.cpp
+  scene/gltf_animation.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
   scene/gltf_nodes.cpp

@@ -22,6 +22,7 @@ hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test
 hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_gltf_material_test SOURCES gltf_material_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_light_units_test SOURCES light_units_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_animation_test SOURCES animation_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
 # Not a test: what alpha testing costs a render (run it by hand; README-free,
 # see the file's head).
 add_executable(tracer_alpha_bench alpha_bench.cpp)

@@ -689,6 +689,14 @@ void write_gltf_model(const tinygltf::Model& model, const fs::path& file)
         json_text = glb.json;
     }
     nlohmann::json doc = nlohmann::json::parse(json_text);
+    // tinygltf writes every channel's target.node; KHR_animation_pointer's have none.
+    if (doc.contains("animations"))
+        for (nlohmann::json& a : doc["animations"])
+            if (a.contains("channels"))
+                for (nlohmann::json& c : a["channels"])
+                    if (c.contains("target") && c["target"].contains("node") && c["target"]["node"].is_number_integer() &&
+                        c["target"]["node"].get<long long>() < 0)
+                        c["target"].erase("node");
     nlohmann::json extensions = doc.contains("extensions") ? doc["extensions"] : nlohmann::json::object();
     doc.erase("extensions");
     nlohmann::json punctual = nlohmann::json::object();  // what the root's KHR_lights_punctual holds besides lights

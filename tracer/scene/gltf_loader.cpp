@@ -1,6 +1,7 @@
 #include "scene/gltf_loader.h"
 
 #include "scene/gltf_accessor.h"
+#include "scene/gltf_animation.h"
 #include "scene/gltf_model.h"
 #include "scene/gltf_nodes.h"
 #include "scene/gltf_validate.h"
@@ -54,8 +55,9 @@ float srgb_to_linear(float c)
 /// Turns the validated model into a Scene.
 class Converter {
 public:
-    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene)
-        : m_(m), t_(t), s_(scene), per_watt_(scene.light_units == LightUnits::Photometric ? kLumensPerWatt : 1.0)
+    /// yfov: animated cameras' (camera, yfov), ascending; the file's elsewhere.
+    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene, const std::vector<std::pair<std::uint32_t, double>>* yfov = nullptr)
+        : m_(m), t_(t), s_(scene), per_watt_(scene.light_units == LightUnits::Photometric ? kLumensPerWatt : 1.0), yfov_(yfov)
     {
     }
 
@@ -718,9 +720,14 @@ private:
         const std::string path = at("cameras", std::size_t(n.camera));
         Camera cam;
         if (c.type == "perspective") {
-            if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14) || !(c.perspective.znear >= 0))
-                fail(path + ".perspective", "yfov must be in (0, pi) and znear non-negative");
-            cam.yfov = float(c.perspective.yfov);
+            double yfov = c.perspective.yfov;
+            if (yfov_)
+                for (const auto& [index, animated] : *yfov_)
+                    if (index == std::uint32_t(n.camera)) yfov = animated;
+            if (!(yfov > 0 && yfov < 3.14) || !(c.perspective.znear >= 0))
+                fail(path + ".perspective", "yfov must be in (0, pi) and znear non-negative" +
+                                                std::string(yfov != c.perspective.yfov ? " (animated yfov " + std::to_string(yfov) + ")" : ""));
+            cam.yfov = float(yfov);
             cam.znear = float(c.perspective.znear);
         } else if (c.type == "orthographic") {
             const tinygltf::OrthographicCamera& o = c.orthographic;
@@ -848,6 +855,7 @@ private:
     const GltfNodes& t_;
     Scene& s_;
     const double per_watt_;  ///< what a file's light intensity is divided by (LightUnits)
+    const std::vector<std::pair<std::uint32_t, double>>* yfov_;
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
@@ -910,18 +918,60 @@ glm::vec4 Texture::sample(glm::vec2 uv) const
     return glm::mix(glm::mix(texel(ix, iy), texel(ix + 1, iy), tx), glm::mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), tx), ty);
 }
 
-Scene load_scene(const std::filesystem::path& file, const SceneReading& reading)
+struct GltfScene::Impl {
+    std::string file;
+    SceneReading reading;
+    std::vector<std::string> warnings;  ///< the file's (extensions, animation pointers)
+    GltfDocument doc;
+    GltfNodes nodes;
+    AnimationSet animations;
+};
+
+GltfScene::GltfScene(const std::filesystem::path& file, const SceneReading& reading) : impl_(std::make_unique<Impl>())
 {
-    Scene scene;
-    scene.source = file.string();
-    scene.light_units = reading.light_units;
+    Impl& d = *impl_;
+    d.file = file.string();
+    d.reading = reading;
     // Nodes and lights go from the document to the scene's records; no
     // tinygltf node or light is made (scene/gltf_nodes.h).
-    const GltfDocument doc = read_gltf_document(file, &scene.warnings);
-    const GltfNodes nodes = read_gltf_node_table(doc.root);
-    validate_gltf_model(doc.model, nodes, scene.source);
-    Converter(doc.model, nodes, scene).run();
+    d.doc = read_gltf_document(file, &d.warnings);
+    d.nodes = read_gltf_node_table(d.doc.root);
+    validate_gltf_model(d.doc.model, d.nodes, d.file);
+    d.animations = AnimationSet(d.doc.root, read_animations(d.doc.root, d.doc.model, d.nodes, d.file, &d.warnings));
+}
+
+GltfScene::~GltfScene() = default;
+GltfScene::GltfScene(GltfScene&&) noexcept = default;
+GltfScene& GltfScene::operator=(GltfScene&&) noexcept = default;
+
+const AnimationSet& GltfScene::animations() const { return impl_->animations; }
+const std::string& GltfScene::file() const { return impl_->file; }
+
+Scene GltfScene::scene() const
+{
+    const Impl& d = *impl_;
+    Scene scene;
+    scene.source = d.file;
+    scene.light_units = d.reading.light_units;
+    scene.warnings = d.warnings;
+    Converter(d.doc.model, d.nodes, scene).run();
     return scene;
 }
+
+Scene GltfScene::scene_at(double time, const std::vector<std::size_t>& which) const
+{
+    const Impl& d = *impl_;
+    const ScenePose pose = d.animations.pose(time, which);
+    GltfNodes posed = d.nodes;
+    apply_pose(pose, posed);
+    Scene scene;
+    scene.source = d.file;
+    scene.light_units = d.reading.light_units;
+    scene.warnings = d.warnings;
+    Converter(d.doc.model, posed, scene, &pose.camera_yfov).run();
+    return scene;
+}
+
+Scene load_scene(const std::filesystem::path& file, const SceneReading& reading) { return GltfScene(file, reading).scene(); }
 
 }  // namespace hbig

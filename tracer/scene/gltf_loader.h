@@ -17,6 +17,9 @@
 #include "scene/scene.h"
 
 #include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace hbig {
 
@@ -26,7 +29,35 @@ struct SceneReading {
     LightUnits light_units = LightUnits::Photometric;
 };
 
-/// Loads file; throws SceneError naming the file and the glTF path.
+/// Loads file; throws SceneError naming the file and the glTF path. The
+/// rest pose: animations are not played (GltfScene::scene_at plays them).
 Scene load_scene(const std::filesystem::path& file, const SceneReading& reading = {});
+
+class AnimationSet;
+
+/// A glTF file read and validated once (its animations too), made into a
+/// Scene in its rest pose or posed at any time (sequences: one read, a
+/// Scene per frame).
+class GltfScene {
+public:
+    explicit GltfScene(const std::filesystem::path& file, const SceneReading& reading = {});
+    ~GltfScene();
+    GltfScene(GltfScene&&) noexcept;
+    GltfScene& operator=(GltfScene&&) noexcept;
+
+    const std::string& file() const;
+    const AnimationSet& animations() const;  ///< scene/gltf_animation.h
+    /// The rest pose (the file's node transforms and weights), as load_scene.
+    Scene scene() const;
+    /// Posed by the animations `which` (indices; all, playing together,
+    /// when empty) at time seconds: their nodes, morph weights, lights and
+    /// camera yfov; everything else as in scene(). Throws SceneError when a
+    /// pose makes a value the file could not hold (a light's cone, say).
+    Scene scene_at(double time, const std::vector<std::size_t>& which = {}) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace hbig

@@ -141,6 +141,51 @@ void read_scene(const object& o, tinygltf::Scene& s)
     }
 }
 
+/// tinygltf's ParseAnimation, except that a channel target without `node`
+/// (KHR_animation_pointer's) is read with target_node -1 instead of failing.
+void read_animation(const object& o, tinygltf::Animation& a)
+{
+    for (const auto field : o) {
+        const std::string_view k = field.key;
+        const element& v = field.value;
+        if (k == "name") a.name = std::string(v.get_string().value_unsafe());
+        else if (k == "extensions") read_extensions(v, a.extensions);
+        else if (k == "extras") a.extras = to_value(v);
+        else if (k == "channels" && v.is_array()) {
+            for (const element c : json::as_array(v)) {
+                if (!c.is_object()) continue;
+                tinygltf::AnimationChannel ch;
+                for (const auto f : json::as_object(c)) {
+                    if (f.key == "sampler") ch.sampler = to_int(f.value);
+                    else if (f.key == "extensions") read_extensions(f.value, ch.extensions);
+                    else if (f.key == "extras") ch.extras = to_value(f.value);
+                    else if (f.key == "target" && f.value.is_object())
+                        for (const auto t : json::as_object(f.value)) {
+                            if (t.key == "node") ch.target_node = to_int(t.value);
+                            else if (t.key == "path") ch.target_path = std::string(t.value.get_string().value_unsafe());
+                            else if (t.key == "extensions") read_extensions(t.value, ch.target_extensions);
+                        }
+                }
+                a.channels.push_back(std::move(ch));
+            }
+        } else if (k == "samplers" && v.is_array()) {
+            for (const element e : json::as_array(v)) {
+                if (!e.is_object()) continue;
+                tinygltf::AnimationSampler s;
+                s.interpolation = "LINEAR";
+                for (const auto f : json::as_object(e)) {
+                    if (f.key == "input") s.input = to_int(f.value);
+                    else if (f.key == "output") s.output = to_int(f.value);
+                    else if (f.key == "interpolation") s.interpolation = std::string(f.value.get_string().value_unsafe());
+                    else if (f.key == "extensions") read_extensions(f.value, s.extensions);
+                    else if (f.key == "extras") s.extras = to_value(f.value);
+                }
+                a.samplers.push_back(std::move(s));
+            }
+        }
+    }
+}
+
 /// The objects of an array, for random access (simdjson's arrays are lists).
 std::vector<object> objects(const simdjson::simdjson_result<element>& e)
 {
@@ -448,7 +493,9 @@ std::string gltf_without_nodes(const element& doc)
         out += value;
     };
     for (const auto field : json::as_object(doc)) {
-        if (field.key == "nodes" || field.key == "scenes") continue;
+        // Animations too: tinygltf refuses a channel without target.node,
+        // which KHR_animation_pointer's are (scene/gltf_animation.h reads them).
+        if (field.key == "nodes" || field.key == "scenes" || field.key == "animations") continue;
         if (field.key != "extensions" || !field.value.is_object()) {
             member(field.key, simdjson::minify(field.value));
             continue;
@@ -496,6 +543,7 @@ void read_gltf_nodes(const element& doc, tinygltf::Model& model)
     read_all(objects(doc["nodes"]), model.nodes, read_node);
     read_all(objects(lights_of(doc)), model.lights, read_light);
     read_all(objects(doc["scenes"]), model.scenes, read_scene);
+    read_all(objects(doc["animations"]), model.animations, read_animation);
 }
 
 }  // namespace hbig

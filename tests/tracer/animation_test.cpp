@@ -1,0 +1,384 @@
+// glTF animation (scene/gltf_animation.h): each interpolation mode against
+// its closed form (STEP, LINEAR, shortest-arc slerp across the quaternion
+// sign flip, CUBICSPLINE's Hermite with tangents per second, clamping
+// outside the keys), a file's animations posing its nodes, morph weights,
+// lights and camera through GltfScene::scene_at, the pose baked into a plain
+// glTF loading to the same Scene bit for bit, and bad animation data refused
+// with exit status 2 naming the JSON path.
+#include "tracer_util.h"
+
+#include "scene/gltf_animation.h"
+#include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+namespace hbig::test {
+namespace {
+
+using json = nlohmann::json;
+
+AnimationSampler sampler(Interpolation mode, std::vector<float> times, std::vector<float> values, int components)
+{
+    AnimationSampler s;
+    s.interpolation = mode;
+    s.times = std::move(times);
+    s.values = std::move(values);
+    s.components = components;
+    return s;
+}
+
+std::vector<float> at(const AnimationSampler& s, double t, bool rotation = false)
+{
+    std::vector<float> v(std::size_t(s.components));
+    s.sample(t, rotation, v.data());
+    return v;
+}
+
+TEST(AnimationSampler, StepHoldsEachKeyUntilTheNextAndClampsOutside)
+{
+    const AnimationSampler s = sampler(Interpolation::Step, {1, 2, 4}, {10, 20, 40}, 1);
+    EXPECT_EQ(at(s, 0.0)[0], 10.0f);  // before the first key: its value
+    EXPECT_EQ(at(s, 1.0)[0], 10.0f);
+    EXPECT_EQ(at(s, 1.999)[0], 10.0f);
+    EXPECT_EQ(at(s, 2.0)[0], 20.0f);
+    EXPECT_EQ(at(s, 3.9)[0], 20.0f);
+    EXPECT_EQ(at(s, 4.0)[0], 40.0f);
+    EXPECT_EQ(at(s, 100.0)[0], 40.0f);  // after the last: its value
+}
+
+TEST(AnimationSampler, LinearInterpolatesEachComponent)
+{
+    const AnimationSampler s = sampler(Interpolation::Linear, {0, 2, 3}, {0, 0, 0, 2, -4, 6, 2, -4, 7}, 3);
+    const std::vector<float> v = at(s, 0.5);
+    EXPECT_FLOAT_EQ(v[0], 0.5f);
+    EXPECT_FLOAT_EQ(v[1], -1.0f);
+    EXPECT_FLOAT_EQ(v[2], 1.5f);
+    EXPECT_FLOAT_EQ(at(s, 2.25)[2], 6.25f);
+    EXPECT_EQ(at(s, -1.0), (std::vector<float>{0, 0, 0}));
+    EXPECT_EQ(at(s, 9.0), (std::vector<float>{2, -4, 7}));
+}
+
+/// (x, y, z, w) of a rotation by angle about unit axis.
+std::vector<float> quat(glm::vec3 axis, float angle)
+{
+    const glm::quat q = glm::angleAxis(angle, axis);
+    return {q.x, q.y, q.z, q.w};
+}
+
+TEST(AnimationSampler, RotationsSlerpAlongTheShortestArcAcrossTheSignFlip)
+{
+    constexpr float kPi = std::numbers::pi_v<float>;
+    const std::vector<float> q0 = quat({0, 1, 0}, 0.0f), q1 = quat({0, 1, 0}, 0.5f * kPi);
+    std::vector<float> values = q0;
+    values.insert(values.end(), q1.begin(), q1.end());
+    const AnimationSampler s = sampler(Interpolation::Linear, {0, 1}, values, 4);
+    for (const double u : {0.25, 0.5, 0.8}) {
+        const std::vector<float> q = at(s, u, true);
+        const std::vector<float> expected = quat({0, 1, 0}, float(u) * 0.5f * kPi);  // constant angular speed
+        for (int i = 0; i < 4; ++i) EXPECT_NEAR(q[std::size_t(i)], expected[std::size_t(i)], 1e-6f) << u << " " << i;
+    }
+    // The same end rotation written as -q1: the shortest arc is the same 90
+    // degrees, not the 270-degree way round.
+    std::vector<float> flipped = q0;
+    for (float c : q1) flipped.push_back(-c);
+    const AnimationSampler f = sampler(Interpolation::Linear, {0, 1}, flipped, 4);
+    const std::vector<float> q = at(f, 0.5, true);
+    const std::vector<float> expected = quat({0, 1, 0}, 0.25f * kPi);
+    const float sign = q[3] < 0 ? -1.0f : 1.0f;  // q and -q are one rotation
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(sign * q[std::size_t(i)], expected[std::size_t(i)], 1e-6f) << i;
+    // Nearly equal keys (the small-angle path) stay unit.
+    const std::vector<float> a = quat({1, 0, 0}, 1e-5f);
+    std::vector<float> close = q0;
+    close.insert(close.end(), a.begin(), a.end());
+    const std::vector<float> c = at(sampler(Interpolation::Linear, {0, 1}, close, 4), 0.5, true);
+    EXPECT_NEAR(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3], 1.0f, 1e-6f);
+}
+
+TEST(AnimationSampler, CubicSplineIsHermiteWithTangentsPerSecond)
+{
+    // f(t) = t^3 - t keyed at t = 1 and t = 3: a cubic is reproduced exactly
+    // by its values and derivatives (f' = 3t^2 - 1) at the keys, the
+    // tangents scaled by the interval (2 s) as the specification says.
+    const auto f = [](double t) { return t * t * t - t; };
+    const auto d = [](double t) { return 3 * t * t - 1; };
+    // Per key: in-tangent, value, out-tangent.
+    const AnimationSampler s =
+        sampler(Interpolation::CubicSpline, {1, 3}, {float(d(1)), float(f(1)), float(d(1)), float(d(3)), float(f(3)), float(d(3))}, 1);
+    for (const double t : {1.0, 1.5, 2.0, 2.7, 3.0}) EXPECT_NEAR(at(s, t)[0], f(t), 1e-5 * std::max(1.0, std::fabs(f(t)))) << t;
+    EXPECT_EQ(at(s, 0.0)[0], float(f(1)));  // clamped to the value, not the tangent
+    EXPECT_EQ(at(s, 5.0)[0], float(f(3)));
+    // Rotations out of a cubic spline are renormalized.
+    const std::vector<float> q0 = quat({0, 0, 1}, 0.0f), q1 = quat({0, 0, 1}, 1.0f);
+    std::vector<float> v;
+    for (const auto* q : {&q0, &q1}) {
+        v.insert(v.end(), {0.3f, 0.3f, 0.3f, 0.3f});  // in-tangent
+        v.insert(v.end(), q->begin(), q->end());
+        v.insert(v.end(), {0.3f, 0.3f, 0.3f, 0.3f});  // out-tangent
+    }
+    const std::vector<float> r = at(sampler(Interpolation::CubicSpline, {0, 1}, v, 4), 0.4, true);
+    EXPECT_NEAR(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3], 1.0f, 1e-6f);
+}
+
+// --- animated files -------------------------------------------------------
+
+/// Little-endian floats appended to bin as one accessor (and its view);
+/// returns the accessor's index.
+int add_floats(json& j, std::vector<unsigned char>& bin, const std::vector<float>& v, const char* type)
+{
+    const std::size_t offset = bin.size();
+    bin.resize(offset + v.size() * 4);
+    std::memcpy(bin.data() + offset, v.data(), v.size() * 4);
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", v.size() * 4}});
+    const int components = std::string(type) == "SCALAR" ? 1 : std::string(type) == "VEC3" ? 3 : 4;
+    json acc = {{"bufferView", j["bufferViews"].size() - 1}, {"componentType", 5126}, {"count", v.size() / std::size_t(components)}, {"type", type}};
+    if (std::string(type) == "SCALAR") {
+        acc["min"] = {*std::min_element(v.begin(), v.end())};
+        acc["max"] = {*std::max_element(v.begin(), v.end())};
+    }
+    if (std::string(type) == "VEC3" && j["accessors"].empty()) {  // POSITION needs its bounds
+        acc["min"] = {0, 0, 0};
+        acc["max"] = {1, 1, 0};
+    }
+    j["accessors"].push_back(acc);
+    return int(j["accessors"].size() - 1);
+}
+
+/// A triangle (node 0, a mesh with one morph target lifting its first
+/// vertex), a camera (node 1), a spot light (node 2), and the animation
+/// "walk": node 0 translated LINEAR from (0,0,0) to (2,0,0) over 0..2 s and
+/// its weight CUBICSPLINE; node 2 rotated STEP; the light's intensity and
+/// the camera's yfov through KHR_animation_pointer. Written to dir/anim.gltf.
+struct AnimatedFile {
+    json j;
+    std::vector<unsigned char> bin;
+};
+
+AnimatedFile animated_file()
+{
+    AnimatedFile f;
+    json& j = f.j;
+    j = json::parse(R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1, 2]}],
+      "extensionsUsed": ["KHR_lights_punctual", "KHR_animation_pointer"],
+      "nodes": [{"mesh": 0, "name": "tri"}, {"camera": 0, "translation": [0.3, 0.3, 4]},
+                {"name": "lamp", "translation": [0, 0, 2], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
+      "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.01}}],
+      "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "intensity": 683, "spot": {"outerConeAngle": 0.7}}]}},
+      "buffers": [{}], "bufferViews": [], "accessors": [], "animations": []
+    })");
+    const int pos = add_floats(j, f.bin, {0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3");
+    const int lift = add_floats(j, f.bin, {0, 0, 1, 0, 0, 0, 0, 0, 0}, "VEC3");
+    j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", pos}}}, {"targets", {{{"POSITION", lift}}}}}}}, {"weights", {0.0}}}};
+    const int t2 = add_floats(j, f.bin, {0, 2}, "SCALAR");
+    const int move = add_floats(j, f.bin, {0, 0, 0, 2, 0, 0}, "VEC3");
+    const int wcubic = add_floats(j, f.bin, {0, 0, 0, 0, 1, 0}, "SCALAR");  // in, value, out per key
+    const int t3 = add_floats(j, f.bin, {0, 1, 2}, "SCALAR");
+    const glm::quat a = glm::angleAxis(0.3f, glm::vec3(1, 0, 0)), b = glm::angleAxis(-0.4f, glm::vec3(0, 1, 0));
+    const int turn = add_floats(j, f.bin, {0, 0, 0, 1, a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w}, "VEC4");
+    const int power = add_floats(j, f.bin, {683, 2 * 683, 683}, "SCALAR");
+    const int fov = add_floats(j, f.bin, {0.8f, 0.6f}, "SCALAR");
+    const auto pointer = [](const char* p) {
+        return json{{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", p}}}}}};
+    };
+    j["animations"].push_back({{"name", "walk"},
+                               {"samplers",
+                                {{{"input", t2}, {"output", move}},
+                                 {{"input", t2}, {"output", wcubic}, {"interpolation", "CUBICSPLINE"}},
+                                 {{"input", t3}, {"output", turn}, {"interpolation", "STEP"}},
+                                 {{"input", t3}, {"output", power}},
+                                 {{"input", t2}, {"output", fov}}}},
+                               {"channels",
+                                {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                                 {{"sampler", 1}, {"target", {{"node", 0}, {"path", "weights"}}}},
+                                 {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}},
+                                 {{"sampler", 3}, {"target", pointer("/extensions/KHR_lights_punctual/lights/0/intensity")}},
+                                 {{"sampler", 4}, {"target", pointer("/cameras/0/perspective/yfov")}}}}});
+    return f;
+}
+
+std::filesystem::path write(const std::filesystem::path& dir, AnimatedFile f, const char* name = "anim.gltf")
+{
+    f.j["buffers"][0] = {{"byteLength", f.bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(f.bin)}};
+    write_text(dir / name, f.j.dump());
+    return dir / name;
+}
+
+TEST(AnimatedFile, ScenesAtTimesFollowEveryChannel)
+{
+    const auto dir = fresh_dir();
+    const GltfScene file(write(dir, animated_file()));
+    ASSERT_EQ(file.animations().animations().size(), 1u);
+    EXPECT_EQ(file.animations().find("walk"), 0u);
+    EXPECT_EQ(file.animations().find("0"), 0u);
+    EXPECT_THROW(file.animations().find("run"), Error);
+    EXPECT_EQ(file.animations().range({}), (std::pair<double, double>{0.0, 2.0}));
+    // The rest pose: what load_scene gives, the animation not played.
+    const Scene rest = file.scene();
+    EXPECT_EQ(rest.meshes[0].positions[1], glm::vec3(1, 0, 0));
+    EXPECT_EQ(rest.lights[0].intensity, glm::vec3(1.0f));
+    const Scene s = file.scene_at(0.5);
+    // Translation 0.25 x (2, 0, 0); weight h01(0.25) = -2u^3 + 3u^2 lifts vertex 0.
+    const float w = float(-2 * 0.015625 + 3 * 0.0625);
+    EXPECT_FLOAT_EQ(s.meshes[0].positions[1].x, 1.5f);
+    EXPECT_FLOAT_EQ(s.meshes[0].positions[0].x, 0.5f);
+    EXPECT_NEAR(s.meshes[0].positions[0].z, w, 1e-6f);
+    // STEP: the second key's rotation holds from t = 1; before, the first's.
+    EXPECT_NEAR(s.lights[0].direction.z, -1.0f, 1e-6f);
+    const Scene later = file.scene_at(1.5);
+    const glm::vec3 down = glm::angleAxis(0.3f, glm::vec3(1, 0, 0)) * glm::vec3(0, 0, -1);
+    EXPECT_NEAR(later.lights[0].direction.y, down.y, 1e-6f);
+    // Pointer channels: intensity 1.5 x 683 cd at t = 0.5 (LINEAR), yfov.
+    EXPECT_FLOAT_EQ(s.lights[0].intensity.r, 1.5f);
+    EXPECT_FLOAT_EQ(s.cameras[0].yfov, 0.75f);
+    EXPECT_FLOAT_EQ(file.scene_at(7.0).cameras[0].yfov, 0.6f);  // clamped to the last key
+}
+
+TEST(AnimatedFile, APoseBakedIntoAPlainGltfLoadsToTheSameSceneBitForBit)
+{
+    const auto dir = fresh_dir();
+    const AnimatedFile f = animated_file();
+    const GltfScene file(write(dir, f));
+    for (const double t : {0.0, 0.37, 1.0, 1.91, 2.5}) {
+        const Scene posed = file.scene_at(t);
+        // Bake: the pose's TRS, weights and pointer values written as
+        // numbers; the animations removed.
+        const ScenePose pose = file.animations().pose(t, {});
+        AnimatedFile baked = f;
+        baked.j.erase("animations");
+        for (const ScenePose::Node& n : pose.nodes) {
+            json& node = baked.j["nodes"][n.index];
+            if (n.transform) {
+                node["translation"] = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
+                node["rotation"] = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
+                node["scale"] = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
+            }
+            if (n.weights) node["weights"] = n.weight_values;
+        }
+        for (const ScenePose::Light& l : pose.lights)
+            if (l.intensity) baked.j["extensions"]["KHR_lights_punctual"]["lights"][l.index]["intensity"] = *l.intensity;
+        for (const auto& [camera, yfov] : pose.camera_yfov) baked.j["cameras"][camera]["perspective"]["yfov"] = yfov;
+        const Scene s = load_scene(write(dir, baked, "baked.gltf"));
+        ASSERT_EQ(s.meshes.size(), posed.meshes.size());
+        for (std::size_t m = 0; m < s.meshes.size(); ++m) {
+            ASSERT_EQ(s.meshes[m].positions.size(), posed.meshes[m].positions.size());
+            EXPECT_EQ(std::memcmp(s.meshes[m].positions.data(), posed.meshes[m].positions.data(), s.meshes[m].positions.size() * 12), 0) << t;
+            EXPECT_EQ(std::memcmp(s.meshes[m].normals.data(), posed.meshes[m].normals.data(), s.meshes[m].normals.size() * 12), 0) << t;
+        }
+        ASSERT_EQ(s.lights.size(), 1u);
+        EXPECT_EQ(s.lights[0].position, posed.lights[0].position) << t;
+        EXPECT_EQ(s.lights[0].direction, posed.lights[0].direction) << t;
+        EXPECT_EQ(s.lights[0].intensity, posed.lights[0].intensity) << t;
+        EXPECT_EQ(s.cameras[0].yfov, posed.cameras[0].yfov) << t;
+        EXPECT_EQ(s.cameras[0].camera_to_world, posed.cameras[0].camera_to_world) << t;
+    }
+}
+
+/// file with one change to its JSON, written; `hbig render` must exit 2 with every word of expect.
+void expect_refused(const std::filesystem::path& dir, AnimatedFile f, const std::vector<std::string>& expect)
+{
+    const auto file = write(dir, std::move(f), "bad.gltf");
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir / "bad.exr").string() + " --res 8x8 --spp 1 --quiet", &err), 2) << err;
+    for (const std::string& e : expect) EXPECT_NE(err.find(e), std::string::npos) << "missing '" << e << "' in: " << err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad.exr"));
+}
+
+TEST(AnimatedFile, BadAnimationDataIsRefusedNamingItsJsonPath)
+{
+    const auto dir = fresh_dir();
+    {
+        AnimatedFile f = animated_file();  // times not increasing: overwrite t3's last key
+        const int t3 = f.j["animations"][0]["samplers"][2]["input"];
+        const std::size_t offset = f.j["bufferViews"][f.j["accessors"][t3]["bufferView"].get<int>()]["byteOffset"];
+        const float one = 1.0f;
+        std::memcpy(f.bin.data() + offset + 8, &one, 4);
+        f.j["accessors"][t3]["max"] = {1.0};
+        expect_refused(dir, f, {"bad.gltf", "animations[0].samplers[2].input", "increase strictly"});
+    }
+    {
+        AnimatedFile f = animated_file();  // a NaN value
+        const int out = f.j["animations"][0]["samplers"][0]["output"];
+        const std::size_t offset = f.j["bufferViews"][f.j["accessors"][out]["bufferView"].get<int>()]["byteOffset"];
+        const float nan = std::nanf("");
+        std::memcpy(f.bin.data() + offset + 4, &nan, 4);
+        expect_refused(dir, f, {"animations[0].samplers[0].output", "not finite"});
+    }
+    {
+        AnimatedFile f = animated_file();  // output count that does not match: CUBICSPLINE read as LINEAR
+        f.j["animations"][0]["samplers"][1].erase("interpolation");
+        expect_refused(dir, f, {"animations[0].samplers[1].output", "6 elements for 2 keys (expected 2)"});
+    }
+    {
+        AnimatedFile f = animated_file();  // a target node that does not exist
+        f.j["animations"][0]["channels"][0]["target"]["node"] = 9;
+        expect_refused(dir, f, {"animations[0].channels[0].target.node", "out of range"});
+    }
+    {
+        AnimatedFile f = animated_file();  // a pointer to a light that does not exist
+        f.j["animations"][0]["channels"][3]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] =
+            "/extensions/KHR_lights_punctual/lights/4/intensity";
+        expect_refused(dir, f, {"animations[0].channels[3].target.extensions.KHR_animation_pointer.pointer", "no light 4"});
+    }
+    {
+        AnimatedFile f = animated_file();  // an animated node with a matrix
+        f.j["nodes"][2].erase("translation");
+        f.j["nodes"][2]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 2, 1};
+        expect_refused(dir, f, {"animations[0].channels[2].target", "has a matrix"});
+    }
+    {
+        AnimatedFile f = animated_file();  // two channels on one target
+        f.j["animations"][0]["channels"][1]["target"]["path"] = "translation";
+        expect_refused(dir, f, {"animations[0].channels[1].target", "second channel"});
+    }
+    {
+        AnimatedFile f = animated_file();
+        f.j["animations"][0]["samplers"][0]["interpolation"] = "BEZIER";
+        expect_refused(dir, f, {"animations[0].samplers[0].interpolation", "LINEAR, STEP or CUBICSPLINE"});
+    }
+    {
+        AnimatedFile f = animated_file();  // weights of a node without morph targets
+        f.j["animations"][0]["channels"][1]["target"]["node"] = 2;
+        expect_refused(dir, f, {"animations[0].channels[1].target", "no morph targets"});
+    }
+}
+
+TEST(AnimatedFile, APointerAtAnUnreadPropertyIsIgnoredWithOneWarning)
+{
+    const auto dir = fresh_dir();
+    AnimatedFile f = animated_file();
+    f.j["animations"][0]["channels"][3]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] = "/materials/0/alphaCutoff";
+    const GltfScene file(write(dir, f));
+    EXPECT_EQ(file.animations().animations()[0].channels.size(), 4u);
+    const Scene s = file.scene();
+    std::size_t warned = 0;
+    for (const std::string& w : s.warnings) warned += w.find("/materials/0/alphaCutoff") != std::string::npos;
+    EXPECT_EQ(warned, 1u);
+}
+
+TEST(AnimatedFile, RoundTripsThroughTheModelWithItsPointerChannels)
+{
+    // hbig scene scatter reads and writes whole models: the animations,
+    // pointer channels (no target.node) included, come back as they were.
+    const auto dir = fresh_dir();
+    const auto file = write(dir, animated_file());
+    write_gltf_model(load_gltf_model(file), dir / "again.gltf");
+    const GltfScene again(dir / "again.gltf");
+    const GltfScene first(file);
+    for (const double t : {0.3, 1.4}) {
+        const Scene a = again.scene_at(t), b = first.scene_at(t);
+        EXPECT_EQ(a.meshes[0].positions, b.meshes[0].positions);
+        EXPECT_EQ(a.lights[0].intensity, b.lights[0].intensity);
+        EXPECT_EQ(a.cameras[0].yfov, b.cameras[0].yfov);
+    }
+}
+
+}  // namespace
+}  // namespace hbig::test
