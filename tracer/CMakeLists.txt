@@ -67,6 +67,7 @@ add_library(hbig_tracer STATIC
   render/integrator.cpp
   render/renderer.cpp
   render/scene_geometry.cpp
+  render/sequence.cpp
   render/session.cpp
   output/exr_output.cpp
   output/render_stats.cpp

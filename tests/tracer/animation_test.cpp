@@ -7,12 +7,16 @@
 // with exit status 2 naming the JSON path.
 #include "tracer_util.h"
 
+#include "output/exr_output.h"
+#include "render/sequence.h"
 #include "scene/gltf_animation.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include <fstream>
 
 #include <glm/gtc/quaternion.hpp>
 
@@ -241,6 +245,28 @@ TEST(AnimatedFile, ScenesAtTimesFollowEveryChannel)
     EXPECT_FLOAT_EQ(file.scene_at(7.0).cameras[0].yfov, 0.6f);  // clamped to the last key
 }
 
+/// f posed at time t and baked: the pose's TRS, weights and pointer values
+/// written as numbers, the animations removed.
+AnimatedFile baked(const AnimatedFile& f, const GltfScene& file, double t)
+{
+    const ScenePose pose = file.animations().pose(t, {});
+    AnimatedFile out = f;
+    out.j.erase("animations");
+    for (const ScenePose::Node& n : pose.nodes) {
+        json& node = out.j["nodes"][n.index];
+        if (n.transform) {
+            node["translation"] = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
+            node["rotation"] = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
+            node["scale"] = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
+        }
+        if (n.weights) node["weights"] = n.weight_values;
+    }
+    for (const ScenePose::Light& l : pose.lights)
+        if (l.intensity) out.j["extensions"]["KHR_lights_punctual"]["lights"][l.index]["intensity"] = *l.intensity;
+    for (const auto& [camera, yfov] : pose.camera_yfov) out.j["cameras"][camera]["perspective"]["yfov"] = yfov;
+    return out;
+}
+
 TEST(AnimatedFile, APoseBakedIntoAPlainGltfLoadsToTheSameSceneBitForBit)
 {
     const auto dir = fresh_dir();
@@ -248,24 +274,7 @@ TEST(AnimatedFile, APoseBakedIntoAPlainGltfLoadsToTheSameSceneBitForBit)
     const GltfScene file(write(dir, f));
     for (const double t : {0.0, 0.37, 1.0, 1.91, 2.5}) {
         const Scene posed = file.scene_at(t);
-        // Bake: the pose's TRS, weights and pointer values written as
-        // numbers; the animations removed.
-        const ScenePose pose = file.animations().pose(t, {});
-        AnimatedFile baked = f;
-        baked.j.erase("animations");
-        for (const ScenePose::Node& n : pose.nodes) {
-            json& node = baked.j["nodes"][n.index];
-            if (n.transform) {
-                node["translation"] = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
-                node["rotation"] = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
-                node["scale"] = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
-            }
-            if (n.weights) node["weights"] = n.weight_values;
-        }
-        for (const ScenePose::Light& l : pose.lights)
-            if (l.intensity) baked.j["extensions"]["KHR_lights_punctual"]["lights"][l.index]["intensity"] = *l.intensity;
-        for (const auto& [camera, yfov] : pose.camera_yfov) baked.j["cameras"][camera]["perspective"]["yfov"] = yfov;
-        const Scene s = load_scene(write(dir, baked, "baked.gltf"));
+        const Scene s = load_scene(write(dir, baked(f, file, t), "baked.gltf"));
         ASSERT_EQ(s.meshes.size(), posed.meshes.size());
         for (std::size_t m = 0; m < s.meshes.size(); ++m) {
             ASSERT_EQ(s.meshes[m].positions.size(), posed.meshes[m].positions.size());
@@ -378,6 +387,132 @@ TEST(AnimatedFile, RoundTripsThroughTheModelWithItsPointerChannels)
         EXPECT_EQ(a.lights[0].intensity, b.lights[0].intensity);
         EXPECT_EQ(a.cameras[0].yfov, b.cameras[0].yfov);
     }
+}
+
+// --- sequences --------------------------------------------------------------
+
+TEST(Sequence, FrameListsAndNamesAreWhatRenderManagersWrite)
+{
+    EXPECT_EQ(parse_frames("12"), (std::vector<int>{12}));
+    EXPECT_EQ(parse_frames("1-4"), (std::vector<int>{1, 2, 3, 4}));
+    EXPECT_EQ(parse_frames("1-9x4"), (std::vector<int>{1, 5, 9}));
+    EXPECT_EQ(parse_frames("3,0-2,10-12x2"), (std::vector<int>{3, 0, 1, 2, 10, 12}));
+    for (const char* bad : {"", "a", "5-2", "1-4x0", "1,,2", "-3", "1-", "2,2", "1-3,3", "1-4x", "1.5", "99999999999"})
+        EXPECT_THROW(parse_frames(bad), Error) << bad;
+    EXPECT_EQ(frame_path("shot.####.exr", 12), "shot.0012.exr");
+    EXPECT_EQ(frame_path("shot.##.exr", 12345), "shot.12345.exr");  // padded at least to the run
+    EXPECT_EQ(frame_path("still.exr", 3), "still.exr");
+    EXPECT_EQ(frame_path("#.exr", 0), "0.exr");
+    EXPECT_THROW(frame_path("a##b#.exr", 1), Error);
+    EXPECT_NE(frame_seed(0, 1), frame_seed(0, 2));
+    EXPECT_NE(frame_seed(0, 1), frame_seed(1, 1));
+    EXPECT_EQ(frame_seed(7, 24), frame_seed(7, 24));
+}
+
+/// The RGBA of an EXR.
+std::vector<float> rgba(const std::filesystem::path& file)
+{
+    const ExrImage img = read_exr(file.string());
+    std::vector<float> out;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x)
+            for (const char* c : {"R", "G", "B", "A"}) out.push_back(img.at(x, y, c));
+    return out;
+}
+
+TEST(Sequence, FrameKEqualsTheStaticRenderOfItsPoseBakedIntoAPlainGltf)
+{
+    const auto dir = fresh_dir();
+    const AnimatedFile f = animated_file();
+    const auto file = write(dir, f);
+    const std::string common = " --res 48x36 --spp 4 --max-depth 1 --quiet --build cpu --threads 2";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + file.string() + " -o " + (dir / "shot.###.exr").string() +
+                           " --frames 0-30x10 --fps 16 --frame-seeds same --seed 7 --stats " + (dir / "s.json").string() + common,
+                       &err),
+              0)
+        << err;
+    const GltfScene scene(file);
+    for (const int k : {0, 10, 20, 30}) {
+        const auto still = write(dir, baked(f, scene, k / 16.0), "baked.gltf");
+        ASSERT_EQ(run_hbig("render " + still.string() + " -o " + (dir / "still.exr").string() + " --seed 7" + common, &err), 0) << err;
+        char name[32];
+        std::snprintf(name, sizeof name, "shot.%03d.exr", k);
+        EXPECT_EQ(rgba(dir / name), rgba(dir / "still.exr")) << "frame " << k;
+        const ExrImage img = read_exr((dir / name).string());
+        int frame = -1;
+        float time = -1;
+        for (const auto& [key, v] : img.attributes.ints)
+            if (key == "hbig:frame") frame = v;
+        for (const auto& [key, v] : img.attributes.floats)
+            if (key == "hbig:time") time = v;
+        EXPECT_EQ(frame, k);
+        EXPECT_FLOAT_EQ(time, float(k / 16.0));
+    }
+    // The frames differ (the triangle moves) and the stats hold each and the total.
+    EXPECT_NE(rgba(dir / "shot.000.exr"), rgba(dir / "shot.030.exr"));
+    std::ifstream in(dir / "s.json");
+    const json stats = json::parse(in);
+    ASSERT_EQ(stats["frames"].size(), 4u);
+    EXPECT_EQ(stats["frames"][2]["frame"], 20);
+    EXPECT_GT(stats["frames"][1]["time_ms"]["pose"].get<double>(), 0.0);
+    EXPECT_EQ(stats["total"]["rendered"], 4);
+    EXPECT_GT(stats["total"]["time_ms"]["load"].get<double>(), 0.0);
+}
+
+TEST(Sequence, AFrameAloneEqualsItselfInItsSequenceAndSeedsDifferPerFrame)
+{
+    const auto dir = fresh_dir();
+    const auto file = write(dir, animated_file());
+    const std::string common = " --res 32x24 --spp 2 --quiet --build cpu --threads 2 --fps 24";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + file.string() + " -o " + (dir / "s.#.exr").string() + " --frames 3-5" + common, &err), 0) << err;
+    ASSERT_EQ(run_hbig("render " + file.string() + " -o " + (dir / "alone.exr").string() + " --frames 4" + common, &err), 0) << err;
+    EXPECT_EQ(rgba(dir / "alone.exr"), rgba(dir / "s.4.exr"));
+    // Decorrelated: frame 4 with frame 3's seed is another image of the same pose.
+    const auto seed_of = [](const std::filesystem::path& p) {
+        for (const auto& [k, v] : read_exr(p.string()).attributes.strings)
+            if (k == "hbig:seed") return v;
+        return std::string();
+    };
+    EXPECT_EQ(seed_of(dir / "s.4.exr"), std::to_string(frame_seed(0, 4)));
+    EXPECT_NE(seed_of(dir / "s.3.exr"), seed_of(dir / "s.4.exr"));
+}
+
+TEST(Sequence, SkipExistingKeepsCompleteFramesAndRendersTheRest)
+{
+    const auto dir = fresh_dir();
+    const auto file = write(dir, animated_file());
+    const std::string cmd = "render " + file.string() + " -o " + (dir / "s.##.exr").string() +
+                            " --frames 1-3 --res 16x16 --spp 1 --build cpu --threads 2 --skip-existing";
+    std::string err;
+    ASSERT_EQ(run_hbig(cmd, &err), 0) << err;
+    const auto before = std::filesystem::last_write_time(dir / "s.02.exr");
+    std::filesystem::remove(dir / "s.01.exr");
+    write_text(dir / "s.03.exr", "not an exr: a killed task's leftover");
+    ASSERT_EQ(run_hbig(cmd, &err), 0) << err;
+    EXPECT_NE(err.find("s.02.exr is complete, skipped"), std::string::npos) << err;
+    EXPECT_EQ(std::filesystem::last_write_time(dir / "s.02.exr"), before);
+    EXPECT_NE(err.find("frame 3 (3 of 3)"), std::string::npos) << err;  // progress names the frame
+    EXPECT_NO_THROW(read_exr((dir / "s.01.exr").string()));
+    EXPECT_NO_THROW(read_exr((dir / "s.03.exr").string()));
+}
+
+TEST(Sequence, BadSequencesAreRefusedBeforeAnythingRenders)
+{
+    const auto dir = fresh_dir();
+    const auto file = write(dir, animated_file());
+    const auto refused = [&](const std::string& args, const std::string& expect) {
+        std::string err;
+        EXPECT_EQ(run_hbig("render " + file.string() + " " + args + " --res 8x8 --spp 1 --quiet", &err), 2) << args << ": " << err;
+        EXPECT_NE(err.find(expect), std::string::npos) << args << ": " << err;
+    };
+    refused("-o " + (dir / "a.##.exr").string() + " --frames 5-2", "runs backwards");
+    refused("-o " + (dir / "a.exr").string() + " --frames 1-3", "need a run of #");
+    refused("-o " + (dir / "a##b#.exr").string() + " --frames 1-3", "not two");
+    refused("-o " + (dir / "a.#.exr").string() + " --frames 1 --animation run", "no such animation (animations: walk)");
+    refused("-o " + (dir / "a.exr").string() + " --animation walk", "needs --frames");
+    EXPECT_EQ(file_count(dir), 1u);  // nothing written but the scene
 }
 
 }  // namespace

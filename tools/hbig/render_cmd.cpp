@@ -8,7 +8,10 @@
 #include "lookup/registry.h"
 #include "output/exr_output.h"
 #include "output/render_stats.h"
+#include "render/sequence.h"
 #include "render/session.h"
+#include "scene/gltf_animation.h"
+#include "scene/gltf_loader.h"
 #include "util/atomic_file.h"
 #include "util/image_io.h"
 
@@ -31,6 +34,9 @@ namespace {
 struct RenderOptions {
     std::string scene, output, res = "640x360", camera, light_sampling = LightSamplingChoice{}.sampler, cropwindow, pixelbounds,
                                  aov = "all", stats, views = "1x1", shadows = "on", env, env_color, light_units = "photometric";
+    std::string frames, animation, frame_seeds = "decorrelated";  ///< --frames, --animation, --frame-seeds
+    double fps = 24.0;
+    bool skip_existing = false;
     /// --build, --vk-device, --resolution, --sort, --hierarchy, --threads (lookup_options.h).
     LookupOptions lookup;
     Strategy lights{"hbig"}, decals{"hbig"};  ///< --lights, --decals
@@ -128,11 +134,32 @@ ExrLayers parse_aov(const std::string& list)
 class Progress {
 public:
     explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+    /// A sequence's frame: lines name it (label, e.g. "frame 12 (3 of 24)")
+    /// and the sequence's share done (overall, from the fraction f of the
+    /// frame); the clock and the deciles restart.
+    void frame(std::string label, double done_before, double share)
+    {
+        label_ = std::move(label);
+        done_before_ = done_before;
+        share_ = share;
+        clock_.restart();
+        last_ = -1.0;
+        decile_ = 0;
+    }
     void operator()(double f)
     {
         if (quiet_) return;
         const double elapsed = clock_.ms() / 1000.0;
         const double remaining = f > 0 ? elapsed * (1.0 - f) / f : 0.0;
+        if (!label_.empty()) {  // a sequence: one line a decile, terminal or not
+            const int decile = int(f * 10.0);
+            if (decile <= decile_ && f < 1.0) return;
+            decile_ = decile;
+            std::fprintf(stderr, "hbig render: %s: %d%% elapsed %.1fs remaining %.1fs; sequence %d%%\n", label_.c_str(), int(f * 100.0),
+                         elapsed, remaining, int((done_before_ + f * share_) * 100.0));
+            std::fflush(stderr);
+            return;
+        }
         if (tty_) {
             if (elapsed - last_ < 0.1 && f < 1.0) return;
             last_ = elapsed;
@@ -155,6 +182,8 @@ private:
     Stopwatch clock_;
     double last_ = -1.0;
     int decile_ = 0;
+    std::string label_;
+    double done_before_ = 0, share_ = 1;
 };
 
 /// The job the options describe (validated by the session before anything loads).
@@ -217,8 +246,13 @@ void print_summary(const RenderOptions& o, const RenderJob& job, const RenderRes
                   << c.decals_dropped << " dropped\n";
 }
 
+int run_sequence(const RenderOptions& o);
+
 int run_render(const RenderOptions& o)
 {
+    if (!o.frames.empty()) return run_sequence(o);
+    if (!o.animation.empty()) throw Error("--animation " + o.animation + ": needs --frames (which frames of it to render)");
+    if (o.skip_existing) throw Error("--skip-existing: needs --frames (a sequence's frames are skipped, not a still)");
     Stopwatch total;
     RenderJob job = make_job(o);
     ExrLayers layers = parse_aov(o.aov);
@@ -252,6 +286,151 @@ int run_render(const RenderOptions& o)
         write_file_atomically(o.stats, j.dump(2) + "\n");
     }
     if (!o.quiet) print_summary(o, job, result, image_io_ms, write_ms, total.ms());
+    return 0;
+}
+
+/// True when path holds a complete EXR of frame f (a render manager's
+/// retry skips it): it reads, and says it is that frame.
+bool complete_frame(const std::string& path, int f)
+{
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;
+    try {
+        const ExrImage img = read_exr(path);
+        for (const auto& [k, v] : img.attributes.ints)
+            if (k == "hbig:frame") return v == f;
+    } catch (const std::exception&) {
+    }
+    return false;
+}
+
+int run_sequence(const RenderOptions& o)
+{
+    Stopwatch total;
+    const std::vector<int> frames = parse_frames(o.frames);
+    if (frames.size() > 1 && !has_frame_field(o.output))
+        throw Error("-o " + o.output + ": " + std::to_string(frames.size()) +
+                    " frames need a run of # in the output name for the frame number (e.g. shot.####.exr)");
+    const std::string first_path = frame_path(o.output, frames.front());  // throws for two runs of #
+    if (std::filesystem::path(first_path).extension() != ".exr")
+        throw Error(o.output + ": a sequence's outputs must end in .exr");
+    RenderJob job = make_job(o);
+    ExrLayers layers = parse_aov(o.aov);
+    layers.half_beauty = o.half;
+    validate(job);
+    AtomicOutput probe(first_path);  // an unwritable output fails now, before any work
+    Stopwatch image_io;
+    image_io_plugin_path();
+    const double image_io_ms = image_io.ms();
+
+    Stopwatch load_clock;
+    const GltfScene file(o.scene, job.reading);  // read and validated once, animations too
+    const double load_ms = load_clock.ms();
+    std::vector<std::size_t> which;
+    if (!o.animation.empty()) which.push_back(file.animations().find(o.animation));
+    std::string played = "none";
+    if (!file.animations().empty()) {
+        played.clear();
+        for (std::size_t i = 0; i < file.animations().animations().size(); ++i)
+            if (which.empty() || which[0] == i) played += (played.empty() ? "" : ", ") + file.animations().animations()[i].name;
+    }
+    if (file.animations().empty() && !o.quiet)
+        std::cerr << "hbig render: warning: " << o.scene << " has no animation: every frame shows the same pose\n";
+
+    Progress progress(o.quiet);
+    job.progress = [&progress](double f) { progress(f); };
+    nlohmann::json per_frame = nlohmann::json::array();
+    double pose_ms = 0, bvh_ms = 0, lights_ms = 0, decals_ms = 0, render_ms = 0, write_ms = 0, after_first_ms = 0, after_first_render_ms = 0;
+    std::size_t rendered = 0, skipped = 0;
+    bool warned = false;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const int f = frames[i];
+        const std::string path = frame_path(o.output, f);
+        const std::string label = "frame " + std::to_string(f) + " (" + std::to_string(i + 1) + " of " + std::to_string(frames.size()) + ")";
+        if (o.skip_existing && complete_frame(path, f)) {
+            ++skipped;
+            if (!o.quiet) std::cerr << "hbig render: " << label << ": " << path << " is complete, skipped\n";
+            continue;
+        }
+        Stopwatch frame_clock;
+        AtomicOutput out(path);
+        const double time = double(f) / o.fps;
+        Stopwatch clock;
+        Scene posed = file.scene_at(time, which);
+        const double frame_pose_ms = clock.ms();
+        clock.restart();
+        job.scene = std::make_shared<const PreparedScene>(std::move(posed), job.threads);
+        const double frame_bvh_ms = clock.ms();
+        job.frame.seed = o.frame_seeds == "same" ? o.seed : frame_seed(o.seed, f);
+        progress.frame(label, double(i) / double(frames.size()), 1.0 / double(frames.size()));
+        const RenderResult result = render(job);
+        if (!o.quiet && !warned)
+            for (const std::string& w : result.warnings) std::cerr << "hbig render: warning: " << w << "\n";
+        warned = true;
+        ExrMetadata meta = render_metadata(job, result);
+        meta.ints.push_back({"hbig:frame", f});
+        meta.floats.push_back({"hbig:time", float(time)});
+        meta.floats.push_back({"hbig:fps", float(o.fps)});
+        meta.strings.push_back({"hbig:animation", played});
+        clock.restart();
+        const std::size_t clamped = write_exr(out, result.image, layers, meta);
+        const double frame_write_ms = clock.ms();
+        if (clamped && !o.quiet) std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
+        const double frame_ms = frame_clock.ms();
+        pose_ms += frame_pose_ms;
+        bvh_ms += frame_bvh_ms;
+        lights_ms += result.times.lights;
+        decals_ms += result.times.decals;
+        render_ms += result.times.render;
+        write_ms += frame_write_ms;
+        if (rendered > 0) {
+            after_first_ms += frame_ms;
+            after_first_render_ms += result.times.render;
+        }
+        ++rendered;
+        if (!o.stats.empty()) {
+            nlohmann::json j = render_stats(job, result);
+            j["frame"] = f;
+            j["time"] = time;
+            j["output"] = path;
+            j["time_ms"]["pose"] = frame_pose_ms;
+            j["time_ms"]["bvh"] = frame_bvh_ms;
+            j["time_ms"]["write"] = frame_write_ms;
+            j["time_ms"]["frame"] = frame_ms;
+            per_frame.push_back(std::move(j));
+        }
+        if (!o.quiet) {
+            std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << label << ": wrote " << path << " (time " << time
+                      << " s; pose " << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s, lights "
+                      << result.times.lights / 1000 << "s, decals " << result.times.decals / 1000 << "s, render "
+                      << result.times.render / 1000 << "s, write " << frame_write_ms / 1000 << "s)\n";
+        }
+    }
+    const double total_ms = total.ms();
+    const double outside_share = after_first_ms > 0 ? (after_first_ms - after_first_render_ms) / after_first_ms : 0.0;
+    if (!o.stats.empty()) {
+        nlohmann::json j;
+        j["scene"] = o.scene;
+        j["output"] = o.output;
+        j["fps"] = o.fps;
+        j["animation"] = played;
+        j["frames"] = per_frame;
+        j["total"] = {{"frames", frames.size()},
+                      {"rendered", rendered},
+                      {"skipped", skipped},
+                      {"outside_render_share_after_first", outside_share},
+                      {"time_ms",
+                       {{"load", load_ms}, {"image_io", image_io_ms}, {"pose", pose_ms}, {"bvh", bvh_ms}, {"lights_build", lights_ms},
+                        {"decals_build", decals_ms}, {"render", render_ms}, {"write", write_ms}, {"total", total_ms}}}};
+        write_file_atomically(o.stats, j.dump(2) + "\n");
+    }
+    if (!o.quiet)
+        std::cerr << std::fixed << std::setprecision(3) << "hbig render: sequence of " << frames.size() << " frames (" << rendered
+                  << " rendered, " << skipped << " skipped) in " << total_ms / 1000 << "s: load " << load_ms / 1000
+                  << "s once; per frame (all frames) pose " << pose_ms / 1000 << "s, bvh " << bvh_ms / 1000 << "s, lights "
+                  << lights_ms / 1000 << "s, decals " << decals_ms / 1000 << "s, render " << render_ms / 1000 << "s, write "
+                  << write_ms / 1000 << "s; after the first frame " << std::setprecision(1) << 100.0 * outside_share
+                  << "% outside rendering\n";
     return 0;
 }
 
@@ -313,6 +492,20 @@ void add_render_command(CLI::App& app, int& status)
                   "such light lights every point: the converged reference, slow). Default: 5/256; slc and slc-one choose tau for the "
                   "scene (about 48 such lights in range of a point)")
         ->check(CLI::Range(0.0f, 1e9f));
+    r->add_option("--frames", o->frames,
+                  "Render a sequence: frames as render managers write them (12, 1-240, 1-240x2 for every second, comma lists); "
+                  "-o names each with its run of # replaced by the zero-padded frame number (shot.####.exr). Frame f shows the "
+                  "file's animations at time f / --fps; without --frames the rest pose is rendered");
+    r->add_option("--fps", o->fps, "Frames per second of --frames (frame f shows time f / fps)")
+        ->check(CLI::Range(1e-3, 1e6))
+        ->capture_default_str();
+    r->add_option("--animation", o->animation, "The animation to play, by name or index (default: all of them, together)");
+    r->add_option("--frame-seeds", o->frame_seeds,
+                  "decorrelated: each frame's noise from a hash of --seed and the frame (a frame alone renders as in its "
+                  "sequence); same: every frame with --seed")
+        ->check(CLI::IsMember({"decorrelated", "same"}))
+        ->capture_default_str();
+    r->add_flag("--skip-existing", o->skip_existing, "Skip frames whose output exists and is a complete EXR of that frame (retries)");
     r->add_option("--cropwindow", o->cropwindow, "Render x0,x1,y0,y1 (fractions of the frame); the EXR keeps the full display window");
     r->add_option("--pixelbounds", o->pixelbounds, "Render pixels [x0,x1) x [y0,y1)");
     r->add_option("--aov", o->aov, "Data layers: all, none, or a list of albedo,normal,z,lights,decals")->capture_default_str();
