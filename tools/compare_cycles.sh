@@ -4,7 +4,9 @@
 # point light, a 100 W spot or a 3 W/m^2 sun), exports it with Blender's own
 # glTF exporter, renders it with Cycles and with hbig (160x120, 64 spp,
 # direct light only), and prints hbig / Cycles for the floor under the light
-# and for the panel; exits 1 when one is off by more than 3%.
+# and for the panel; exits 1 when one is off by more than 3%. Then Blender's
+# glTF importer reads a shot made by `hbig scene animate` and plays it
+# (tools/cycles/import_shot.py).
 #
 # Usage: tools/compare_cycles.sh [OUTDIR]   (default out/cycles_units)
 # Needs Debian's blender and python3-numpy (tools/setup.sh --cycles installs
@@ -27,3 +29,10 @@ for variant in point spot sun; do
   blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- "$dir" 0.03 2>"$dir/compare.log" |
     grep -E '^\||^closed|^compare'
 done
+shot="$out/shot"
+mkdir -p "$shot"
+"$hbig" scene cornell -o "$shot/cornell.glb" 2>/dev/null
+"$hbig" scene scatter "$shot/cornell.glb" -o "$shot/lights.glb" --lights 64 --seed 2 2>/dev/null
+"$hbig" scene animate "$shot/lights.glb" -o "$shot/shot.glb" --spots 3 --seconds 4 --dolly 0.3 2>/dev/null
+blender -b --factory-startup --python-exit-code 1 --python tools/cycles/import_shot.py -- "$shot/shot.glb" 4 2>"$shot/import.log" |
+  grep -E '^import_shot'

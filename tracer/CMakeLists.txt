@@ -71,6 +71,7 @@ add_library(hbig_tracer STATIC
   render/session.cpp
   output/exr_output.cpp
   output/render_stats.cpp
+  scenegen/animate.cpp
   scenegen/atrium.cpp
   scenegen/cornell.cpp
   scenegen/decal_scatter.cpp

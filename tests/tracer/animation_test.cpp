@@ -12,6 +12,7 @@
 #include "scene/gltf_animation.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
+#include "scenegen/scenes.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -513,6 +514,44 @@ TEST(Sequence, BadSequencesAreRefusedBeforeAnythingRenders)
     refused("-o " + (dir / "a.#.exr").string() + " --frames 1 --animation run", "no such animation (animations: walk)");
     refused("-o " + (dir / "a.exr").string() + " --animation walk", "needs --frames");
     EXPECT_EQ(file_count(dir), 1u);  // nothing written but the scene
+}
+
+TEST(ShotScene, AnimateDriftsTheLightsOnClosedPathsSweepsTheSpotsAndMovesTheCamera)
+{
+    const auto dir = fresh_dir();
+    const auto lit = many_lights_scene(dir);  // the Cornell box with 2,048 scattered lights and its own
+    tinygltf::Model model = load_gltf_model(lit);
+    const Scene rest = load_scene(lit);
+    ShotOptions o;
+    o.seconds = 4.0f;
+    o.spots = 3;
+    o.dolly = 0.3f;
+    o.drift = 0.05f;
+    EXPECT_EQ(animate_scene(model, rest, o), 2049u + 3u);
+    write_gltf_model(model, dir / "shot.glb");
+    const GltfScene shot(dir / "shot.glb");
+    ASSERT_EQ(shot.animations().animations().size(), 1u);
+    EXPECT_EQ(shot.animations().animations()[0].name, "shot");
+    EXPECT_EQ(shot.animations().range({}), (std::pair<double, double>{0.0, 4.0}));
+    const Scene start = shot.scene_at(0.0), quarter = shot.scene_at(1.0), end = shot.scene_at(4.0);
+    ASSERT_EQ(start.lights.size(), rest.lights.size() + 3);
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < rest.lights.size(); ++i) {
+        EXPECT_LT(glm::length(start.lights[i].position - rest.lights[i].position), 1e-5f) << i;  // frame 0 is the scene as it was
+        EXPECT_LT(glm::length(end.lights[i].position - rest.lights[i].position), 1e-4f) << i;    // the paths close
+        EXPECT_LT(glm::length(quarter.lights[i].position - rest.lights[i].position), 3.0f * o.drift) << i;
+        moved += glm::length(quarter.lights[i].position - rest.lights[i].position) > 1e-4f;
+    }
+    EXPECT_GT(moved, rest.lights.size() * 9 / 10);
+    for (std::size_t i = rest.lights.size(); i < start.lights.size(); ++i) {  // the spots sweep from straight down
+        EXPECT_EQ(start.lights[i].type, LightType::Spot);
+        EXPECT_NEAR(start.lights[i].direction.y, -1.0f, 1e-5f);
+        EXPECT_GT(std::acos(std::min(1.0f, -quarter.lights[i].direction.y)), 1e-3f) << i;
+        EXPECT_LT(std::acos(std::min(1.0f, -quarter.lights[i].direction.y)), 2.0f * o.sweep + 1e-3f) << i;
+    }
+    const glm::vec3 c0(start.cameras[0].camera_to_world[3]), c1(end.cameras[0].camera_to_world[3]);
+    EXPECT_NEAR(glm::length(c1 - c0), o.dolly, 1e-4f);
+    EXPECT_NEAR(c1.y, c0.y, 1e-5f);  // along the view, horizontally
 }
 
 }  // namespace

@@ -85,6 +85,35 @@ void add_scene_command(CLI::App& app, int& status)
         status = write_model(model, o->output);
     });
 
+    auto shot = std::make_shared<ShotOptions>();
+    CLI::App* animate = s->add_subcommand(
+        "animate", "Animate a scene for a shot: its point lights drift on smooth closed paths, new spot lights sweep from above, "
+                   "the camera dollies and pans (one glTF animation, \"shot\"; frame 0 is the scene as it was)");
+    animate->add_option("input", o->input, "Input scene (.glb or .gltf), e.g. from hbig scene scatter")->required();
+    animate->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
+    animate->add_option("--seconds", shot->seconds, "Length of the shot (the paths close over it)")
+        ->check(CLI::Range(0.01f, 3600.0f))
+        ->capture_default_str();
+    animate->add_option("--drift", shot->drift, "Metres a point light drifts from its place, about")
+        ->check(CLI::Range(0.0f, 1e3f))
+        ->capture_default_str();
+    animate->add_option("--spots", shot->spots, "Spot lights added, sweeping from above")->check(CLI::Range(0u, 1u << 16))->capture_default_str();
+    animate->add_option("--spot-intensity", shot->spot_intensity, "Their intensity (W/sr, written as candela)")
+        ->check(CLI::Range(0.0f, 1e9f))
+        ->capture_default_str();
+    animate->add_option("--sweep", shot->sweep, "Radians a spot swings each way")->check(CLI::Range(0.0f, 1.5f))->capture_default_str();
+    animate->add_option("--dolly", shot->dolly, "Metres the camera moves along its view")->check(CLI::Range(-1e3f, 1e3f))->capture_default_str();
+    animate->add_option("--pan", shot->pan, "Radians the camera turns about up")->check(CLI::Range(-3.2f, 3.2f))->capture_default_str();
+    animate->add_option("--seed", shot->seed, "Random seed")->capture_default_str();
+    animate->callback([o, shot, &status] {
+        check_extension(o->output);
+        tinygltf::Model model = load_gltf_model(o->input);
+        const Scene scene = load_scene(o->input);
+        const std::size_t n = animate_scene(model, scene, *shot);
+        std::cerr << "hbig scene: animated " << n << " lights and the camera over " << shot->seconds << " s\n";
+        status = write_model(model, o->output);
+    });
+
     CLI::App* textures = s->add_subcommand("decal-textures", "Write the project's decal textures (decal_*.png) into a folder");
     textures->add_option("-o,--output", o->output, "Output folder")->required();
     textures->add_option("--size", o->texture_size, "Pixels per side")->check(CLI::Range(8, 4096))->capture_default_str();

@@ -102,10 +102,29 @@ std::size_t morph_targets(const GltfNodes& nodes, const tinygltf::Model& model, 
     return n;
 }
 
-bool has_matrix(const element& doc, std::size_t node)
+bool has_matrix(const std::vector<element>& nodes, std::size_t node)
 {
-    const std::vector<element> nodes = json::items(doc, "nodes");
     return node < nodes.size() && json::member(nodes[node], "matrix").has_value();
+}
+
+/// A node's rest TRS (nodes: the document's, for random access).
+NodeTrs node_trs(const std::vector<element>& nodes, std::size_t node)
+{
+    NodeTrs trs;
+    if (node >= nodes.size()) return trs;
+    const auto numbers = [&](const char* key, double* out, std::size_t n) {
+        const std::optional<element> a = json::member(nodes[node], key);
+        if (!a || !a->is_array()) return false;
+        std::size_t k = 0;
+        for (const element x : json::as_array(*a))
+            if (k < n) out[k++] = x.get_double().value_unsafe();
+        return k == n;
+    };
+    double t[3], r[4], s[3];
+    if (numbers("translation", t, 3)) trs.translation = {t[0], t[1], t[2]};
+    if (numbers("rotation", r, 4)) trs.rotation = glm::dquat(r[3], r[0], r[1], r[2]);
+    if (numbers("scale", s, 3)) trs.scale = {s[0], s[1], s[2]};
+    return trs;
 }
 
 /// The sampler's accessor index field (an id, by the schema).
@@ -250,31 +269,14 @@ glm::dmat4 NodeTrs::matrix() const
     return glm::scale(m, scale);
 }
 
-NodeTrs read_node_trs(const element& doc, std::size_t node)
-{
-    NodeTrs trs;
-    const std::vector<element> nodes = json::items(doc, "nodes");
-    if (node >= nodes.size()) return trs;
-    const auto numbers = [&](const char* key, double* out, std::size_t n) {
-        const std::optional<element> a = json::member(nodes[node], key);
-        if (!a || !a->is_array()) return false;
-        std::size_t k = 0;
-        for (const element x : json::as_array(*a))
-            if (k < n) out[k++] = x.get_double().value_unsafe();
-        return k == n;
-    };
-    double t[3], r[4], s[3];
-    if (numbers("translation", t, 3)) trs.translation = {t[0], t[1], t[2]};
-    if (numbers("rotation", r, 4)) trs.rotation = glm::dquat(r[3], r[0], r[1], r[2]);
-    if (numbers("scale", s, 3)) trs.scale = {s[0], s[1], s[2]};
-    return trs;
-}
+NodeTrs read_node_trs(const element& doc, std::size_t node) { return node_trs(json::items(doc, "nodes"), node); }
 
 std::vector<Animation> read_animations(const element& doc, const tinygltf::Model& model, const GltfNodes& nodes, const std::string& file,
                                        std::vector<std::string>* warnings)
 {
     std::vector<Animation> out;
     const std::vector<element> list = json::items(doc, "animations");
+    const std::vector<element> node_list = list.empty() ? std::vector<element>() : json::items(doc, "nodes");
     std::set<std::string> warned;
     for (std::size_t a = 0; a < list.size(); ++a) {
         const std::string path = "animations[" + std::to_string(a) + "]";
@@ -326,7 +328,7 @@ std::vector<Animation> read_animations(const element& doc, const tinygltf::Model
                 else fail(file, tpath + ".path", "must be translation, rotation, scale, weights or pointer (is \"" + kind + "\")");
             }
             const bool node_target = t->property <= AnimatedProperty::Weights;
-            if (node_target && t->property != AnimatedProperty::Weights && has_matrix(doc, t->index))
+            if (node_target && t->property != AnimatedProperty::Weights && has_matrix(node_list, t->index))
                 fail(file, tpath, "node " + std::to_string(t->index) + " has a matrix, and an animated node must not (glTF 2.0, 5.25)");
             int want = expected_components(t->property);
             if (t->property == AnimatedProperty::Weights) {
@@ -370,7 +372,8 @@ AnimationSet::AnimationSet(const element& doc, std::vector<Animation> animations
     for (const Animation& a : animations_)
         for (const AnimationChannel& c : a.channels)
             if (c.property <= AnimatedProperty::Scale) animated.insert(c.target);
-    for (std::uint32_t n : animated) rest_.emplace_back(n, read_node_trs(doc, n));
+    const std::vector<element> nodes = animated.empty() ? std::vector<element>() : json::items(doc, "nodes");
+    for (std::uint32_t n : animated) rest_.emplace_back(n, node_trs(nodes, n));
 }
 
 std::size_t AnimationSet::find(const std::string& name) const

@@ -284,6 +284,12 @@ void add_light_node(tinygltf::Model& model, const std::string& name, tinygltf::L
 void GltfBuilder::add_spot_light(const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color, float intensity,
                                  float inner_cone, float outer_cone, float range)
 {
+    hbig::add_spot_light(model_, name, position, direction, color, intensity, inner_cone, outer_cone, range);
+}
+
+void add_spot_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color,
+                    float intensity, float inner_cone, float outer_cone, float range)
+{
     tinygltf::Light light;
     light.type = "spot";
     light.color = {color.r, color.g, color.b};
@@ -294,7 +300,7 @@ void GltfBuilder::add_spot_light(const std::string& name, glm::vec3 position, gl
     // The node's -Z along direction, as a camera looks.
     const glm::vec3 d = glm::normalize(direction);
     const glm::vec3 up = std::fabs(d.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-    add_light_node(model_, name, light, position, glm::quat_cast(glm::mat3(glm::inverse(glm::lookAt(position, position + d, up)))));
+    add_light_node(model, name, light, position, glm::quat_cast(glm::mat3(glm::inverse(glm::lookAt(position, position + d, up)))));
 }
 
 void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 color, float intensity,

@@ -82,6 +82,10 @@ private:
     tinygltf::Model model_;
 };
 
+/// Appends a spot light node shining along direction to model (and its scene 0), intensity in W/sr written as candela.
+void add_spot_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 direction, glm::vec3 color,
+                    float intensity, float inner_cone, float outer_cone, float range = 0.0f);
+
 /// Appends a point light node to model (and its scene 0), intensity in W/sr written as candela.
 void add_point_light(tinygltf::Model& model, const std::string& name, glm::vec3 position, glm::vec3 color, float intensity,
                      float range = 0.0f);

@@ -31,6 +31,25 @@ tinygltf::Model make_cornell();
 void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n, std::uint64_t seed, float reach, float cutoff,
                     bool ranged = false);
 
+/// What `hbig scene animate` adds (animate_scene).
+struct ShotOptions {
+    float seconds = 8.0f;          ///< the shot's length (every path closes over it)
+    float drift = 0.8f;            ///< metres a point light drifts from its place, at most about
+    std::uint32_t spots = 16;      ///< new spot lights sweeping from above
+    float spot_intensity = 30.0f;  ///< W/sr (written as candela)
+    float sweep = 0.6f;            ///< radians a spot swings each way
+    float dolly = 6.0f, pan = 0.25f;  ///< the first camera's move: metres along its view, radians about up
+    std::uint64_t seed = 1;
+};
+
+/// Adds the animation "shot" to model (scene: its loaded rest pose): every
+/// point light drifts on a smooth closed path (CUBICSPLINE translation, a
+/// key each 0.5 s, tangents the path's derivative), `spots` new spot lights
+/// high in the scene sweep about horizontal axes (LINEAR rotation, a key
+/// each 0.25 s), and the first camera dollies and pans (CUBICSPLINE, eased).
+/// Frame 0 is the rest pose. Returns how many lights it animates.
+std::size_t animate_scene(tinygltf::Model& model, const Scene& scene, const ShotOptions& options);
+
 /// A colour of hue h in [0, 1) and saturation s (max component 1).
 glm::vec3 hue_color(float h, float s);
 
