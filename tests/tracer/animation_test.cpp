@@ -12,6 +12,7 @@
 #include "scene/gltf_animation.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
+#include "render/session.h"
 #include "scenegen/scenes.h"
 
 #include <gtest/gtest.h>
@@ -552,6 +553,85 @@ TEST(ShotScene, AnimateDriftsTheLightsOnClosedPathsSweepsTheSpotsAndMovesTheCame
     const glm::vec3 c0(start.cameras[0].camera_to_world[3]), c1(end.cameras[0].camera_to_world[3]);
     EXPECT_NEAR(glm::length(c1 - c0), o.dolly, 1e-4f);
     EXPECT_NEAR(c1.y, c0.y, 1e-5f);  // along the view, horizontally
+}
+
+TEST(ShotScene, AFrameOfTheShotEqualsTheStillRenderOfItsBakedPose)
+{
+    // Lights, spots and the camera move, the geometry does not: the Embree
+    // scene is made once and never rebuilt, and frame k is still the image
+    // of the pose written into a plain glTF.
+    const auto dir = fresh_dir();
+    const auto lit = many_lights_scene(dir);
+    tinygltf::Model model = load_gltf_model(lit);
+    ShotOptions o;
+    o.seconds = 2.0f;
+    o.spots = 2;
+    o.dolly = 0.2f;
+    o.drift = 0.05f;
+    animate_scene(model, load_scene(lit), o);
+    write_gltf_model(model, dir / "shot.glb");
+    const std::string common = " --res 32x32 --spp 2 --max-depth 1 --quiet --build cpu --threads 2 --frame-seeds same --seed 3";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + (dir / "shot.glb").string() + " -o " + (dir / "f.##.exr").string() + " --frames 0,12,30 --fps 24 --stats " +
+                           (dir / "s.json").string() + common,
+                       &err),
+              0)
+        << err;
+    std::ifstream in(dir / "s.json");
+    const json stats = json::parse(in);
+    EXPECT_EQ(stats["frames"][1]["meshes_moved"], 0);
+    EXPECT_EQ(stats["frames"][1]["bvh_rebuilt"], false);
+    const GltfScene shot(dir / "shot.glb");
+    for (const int k : {12, 30}) {
+        const ScenePose pose = shot.animations().pose(k / 24.0, {});
+        tinygltf::Model still = model;
+        still.animations.clear();
+        for (const ScenePose::Node& n : pose.nodes) {
+            tinygltf::Node& node = still.nodes[n.index];
+            node.translation = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
+            node.rotation = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
+            node.scale = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
+        }
+        write_gltf_model(still, dir / "still.glb");
+        ASSERT_EQ(run_hbig("render " + (dir / "still.glb").string() + " -o " + (dir / "still.exr").string() + common, &err), 0) << err;
+        char name[16];
+        std::snprintf(name, sizeof name, "f.%02d.exr", k);
+        EXPECT_EQ(rgba(dir / name), rgba(dir / "still.exr")) << "frame " << k;
+    }
+    EXPECT_NE(rgba(dir / "f.00.exr"), rgba(dir / "f.30.exr"));
+}
+
+TEST(PreparedSceneUpdate, MovedMeshesAreRewrittenInPlaceAndRenderAsAFreshBuild)
+{
+    const auto dir = fresh_dir();
+    write_gltf_model(make_cornell(), dir / "cornell.glb");
+    const Scene a = load_scene(dir / "cornell.glb");
+    Scene b = a;
+    ASSERT_GT(b.meshes.size(), 3u);
+    for (glm::vec3& p : b.meshes[2].positions) p += glm::vec3(0.05f, 0.02f, -0.03f);  // one mesh moves
+    b.lights[0].position.x += 0.1f;
+    auto updated = std::make_shared<PreparedScene>(a, 2);
+    const PreparedScene::Update u = updated->update(b);
+    EXPECT_EQ(u.meshes_moved, 1u);
+    EXPECT_FALSE(u.rebuilt);
+    EXPECT_EQ(updated->update(b).meshes_moved, 0u);  // the same pose again: nothing to do
+    Scene c = b;
+    c.meshes.pop_back();  // another topology: built anew
+    auto other = std::make_shared<PreparedScene>(a, 2);
+    EXPECT_TRUE(other->update(c).rebuilt);
+    RenderRequest r;
+    r.frame.width = r.frame.height = 24;
+    r.frame.spp = 2;
+    RenderJob job = render_job(dir / "cornell.glb", r);
+    job.scene = updated;
+    const RenderImage from_update = render(job).image;
+    job.scene = std::make_shared<const PreparedScene>(b, 2);
+    expect_same_image(from_update, render(job).image, "updated against fresh");
+    job.scene = other;
+    expect_same_image(render(job).image, [&] {
+        job.scene = std::make_shared<const PreparedScene>(c, 2);
+        return render(job).image;
+    }(), "rebuilt against fresh");
 }
 
 }  // namespace

@@ -343,6 +343,7 @@ int run_sequence(const RenderOptions& o)
     double pose_ms = 0, bvh_ms = 0, lights_ms = 0, decals_ms = 0, render_ms = 0, write_ms = 0, after_first_ms = 0, after_first_render_ms = 0;
     std::size_t rendered = 0, skipped = 0;
     bool warned = false;
+    std::shared_ptr<PreparedScene> prepared;  ///< the Embree scene, updated frame to frame
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const int f = frames[i];
         const std::string path = frame_path(o.output, f);
@@ -358,8 +359,18 @@ int run_sequence(const RenderOptions& o)
         Stopwatch clock;
         Scene posed = file.scene_at(time, which);
         const double frame_pose_ms = clock.ms();
+        // The Embree scene is made once and updated: only meshes that moved
+        // are rewritten, and nothing is rebuilt when only lights, cameras or
+        // decals move.
         clock.restart();
-        job.scene = std::make_shared<const PreparedScene>(std::move(posed), job.threads);
+        PreparedScene::Update update{0, true, 0};
+        if (!prepared) {
+            prepared = std::make_shared<PreparedScene>(std::move(posed), job.threads);
+            update.meshes_moved = prepared->scene().meshes.size();
+        } else {
+            update = prepared->update(std::move(posed));
+        }
+        job.scene = prepared;
         const double frame_bvh_ms = clock.ms();
         job.frame.seed = o.frame_seeds == "same" ? o.seed : frame_seed(o.seed, f);
         progress.frame(label, double(i) / double(frames.size()), 1.0 / double(frames.size()));
@@ -395,13 +406,16 @@ int run_sequence(const RenderOptions& o)
             j["output"] = path;
             j["time_ms"]["pose"] = frame_pose_ms;
             j["time_ms"]["bvh"] = frame_bvh_ms;
+            j["meshes_moved"] = update.meshes_moved;
+            j["bvh_rebuilt"] = update.rebuilt;
             j["time_ms"]["write"] = frame_write_ms;
             j["time_ms"]["frame"] = frame_ms;
             per_frame.push_back(std::move(j));
         }
         if (!o.quiet) {
             std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << label << ": wrote " << path << " (time " << time
-                      << " s; pose " << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s, lights "
+                      << " s; pose " << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s ("
+                      << (update.rebuilt ? "built" : std::to_string(update.meshes_moved) + " meshes moved") << "), lights "
                       << result.times.lights / 1000 << "s, decals " << result.times.decals / 1000 << "s, render "
                       << result.times.render / 1000 << "s, write " << frame_write_ms / 1000 << "s)\n";
         }

@@ -137,6 +137,20 @@ SceneGeometry::SceneGeometry(const Scene& scene, const EmbreeDevice& device) : s
     device.check("Embree scene build");
 }
 
+void SceneGeometry::update_positions(std::span<const std::uint32_t> moved)
+{
+    if (moved.empty()) return;
+    for (const std::uint32_t m : moved) {
+        const TriangleMesh& mesh = scene_.meshes[m];
+        RTCGeometry g = rtcGetGeometry(rtc_.get(), m);
+        auto* v = static_cast<glm::vec3*>(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0));
+        std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
+        rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
+        rtcCommitGeometry(g);
+    }
+    rtcCommitScene(rtc_.get());
+}
+
 RTCRayHit closest_hit_query(const Ray& ray)
 {
     RTCRayHit rh{};

@@ -77,6 +77,10 @@ public:
     /// ray of the atrium frame (hbig bench rays), though Embree does not
     /// promise it.
     void occluded(std::span<const ShadowRay> rays, std::uint8_t* occluded) const;
+    /// After the scene's meshes `moved` got new positions (same counts):
+    /// their Embree vertex buffers rewritten in place and the scene
+    /// recommitted (the same build as from scratch); nothing when none moved.
+    void update_positions(std::span<const std::uint32_t> moved);
     /// The Embree scene (geomID = mesh index), for tools that trace against
     /// Embree directly (hbig bench rays).
     RTCScene rtc() const { return rtc_.get(); }

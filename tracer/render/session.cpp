@@ -116,8 +116,52 @@ std::shared_ptr<const PreparedScene> PreparedScene::load(const std::filesystem::
 PreparedScene::PreparedScene(Scene scene, unsigned threads) : PreparedScene(std::move(scene), threads, 0.0) {}
 
 PreparedScene::PreparedScene(Scene scene, unsigned threads, double load_ms)
-    : scene_(std::move(scene)), device_(threads), geometry_(scene_, device_), load_ms_(load_ms), bvh_ms_(bvh_clock_.ms())
+    : scene_(std::move(scene)),
+      device_(threads),
+      geometry_(std::make_unique<SceneGeometry>(scene_, device_)),
+      load_ms_(load_ms),
+      bvh_ms_(bvh_clock_.ms())
 {
+}
+
+namespace {
+
+/// Same meshes, triangles and materials in the same order: only vertex
+/// attributes may differ (two poses of one file always are).
+bool same_topology(const Scene& a, const Scene& b)
+{
+    if (a.meshes.size() != b.meshes.size() || a.materials.size() != b.materials.size()) return false;
+    for (std::size_t m = 0; m < a.meshes.size(); ++m) {
+        const TriangleMesh &x = a.meshes[m], &y = b.meshes[m];
+        if (x.material != y.material || x.positions.size() != y.positions.size() || x.triangles != y.triangles ||
+            a.materials[x.material].alpha_tested() != b.materials[y.material].alpha_tested())
+            return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+PreparedScene::Update PreparedScene::update(Scene next)
+{
+    Stopwatch clock;
+    Update u;
+    if (!same_topology(scene_, next)) {
+        geometry_.reset();
+        scene_ = std::move(next);
+        geometry_ = std::make_unique<SceneGeometry>(scene_, device_);
+        u.rebuilt = true;
+        u.meshes_moved = scene_.meshes.size();
+    } else {
+        std::vector<std::uint32_t> moved;
+        for (std::size_t m = 0; m < scene_.meshes.size(); ++m)
+            if (scene_.meshes[m].positions != next.meshes[m].positions) moved.push_back(std::uint32_t(m));
+        scene_ = std::move(next);  // the object stays: SceneGeometry and its filters point at it
+        geometry_->update_positions(moved);
+        u.meshes_moved = moved.size();
+    }
+    u.ms = clock.ms();
+    return u;
 }
 
 double RenderResult::per_shading_point(std::uint64_t n) const

@@ -46,9 +46,22 @@ public:
     PreparedScene& operator=(const PreparedScene&) = delete;
 
     const Scene& scene() const { return scene_; }
-    const SceneGeometry& geometry() const { return geometry_; }
+    const SceneGeometry& geometry() const { return *geometry_; }
     double load_ms() const { return load_ms_; }  ///< 0 for a scene made in memory
     double bvh_ms() const { return bvh_ms_; }
+
+    /// What update() did to the Embree scene.
+    struct Update {
+        std::size_t meshes_moved = 0;  ///< meshes whose vertices changed (their buffers updated in place)
+        bool rebuilt = false;          ///< the topology changed: a new Embree scene
+        double ms = 0;
+    };
+    /// Takes next, a pose of the same file (a sequence's next frame), as the
+    /// scene: with the same meshes and triangles, only the vertex buffers of
+    /// meshes that moved are rewritten and the BVH recommitted (nothing at
+    /// all when none moved: lights, cameras and decals are not in it); else
+    /// the Embree scene is built anew. Not while a render reads it.
+    Update update(Scene next);
 
 private:
     PreparedScene(Scene scene, unsigned threads, double load_ms);
@@ -56,7 +69,7 @@ private:
     Scene scene_;
     Stopwatch bvh_clock_;  ///< started before the device and geometry_ are made
     EmbreeDevice device_;
-    SceneGeometry geometry_;
+    std::unique_ptr<SceneGeometry> geometry_;
     double load_ms_ = 0, bvh_ms_ = 0;
 };
 
