@@ -23,6 +23,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -340,10 +341,26 @@ int run_sequence(const RenderOptions& o)
     Progress progress(o.quiet);
     job.progress = [&progress](double f) { progress(f); };
     nlohmann::json per_frame = nlohmann::json::array();
-    double pose_ms = 0, bvh_ms = 0, lights_ms = 0, decals_ms = 0, render_ms = 0, write_ms = 0, after_first_ms = 0, after_first_render_ms = 0;
+    double pose_ms = 0, bvh_ms = 0, lights_ms = 0, decals_ms = 0, render_ms = 0, write_ms = 0, after_first_render_ms = 0, first_done_ms = 0;
     std::size_t rendered = 0, skipped = 0;
     bool warned = false;
     std::shared_ptr<PreparedScene> prepared;  ///< the Embree scene, updated frame to frame
+    const bool static_geometry = !file.moves_geometry(which);
+    // The frame being written (on a thread of its own) and where it reports.
+    std::future<std::pair<std::size_t, double>> pending;
+    int pending_index = -1;
+    std::string pending_label, pending_path;
+    const auto collect = [&] {
+        if (!pending.valid()) return;
+        const auto [clamped, ms] = pending.get();  // rethrows the write's failure
+        write_ms += ms;
+        if (pending_index >= 0) per_frame[std::size_t(pending_index)]["time_ms"]["write"] = ms;
+        if (!o.quiet) {
+            if (clamped) std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
+            std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << pending_label << ": wrote "
+                      << pending_path << " (write " << ms / 1000 << "s, beside the next frame)\n";
+        }
+    };
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const int f = frames[i];
         const std::string path = frame_path(o.output, f);
@@ -353,28 +370,28 @@ int run_sequence(const RenderOptions& o)
             if (!o.quiet) std::cerr << "hbig render: " << label << ": " << path << " is complete, skipped\n";
             continue;
         }
-        Stopwatch frame_clock;
-        AtomicOutput out(path);
+        auto out = std::make_unique<AtomicOutput>(path);
         const double time = double(f) / o.fps;
         Stopwatch clock;
-        Scene posed = file.scene_at(time, which);
+        // A pose that moves no mesh is read without them; the Embree scene is
+        // made once and updated: only meshes that moved are rewritten, and
+        // nothing is rebuilt when only lights, cameras or decals move.
+        const bool keep_geometry = prepared && static_geometry;
+        Scene posed = file.scene_at(time, which, !keep_geometry);
         const double frame_pose_ms = clock.ms();
-        // The Embree scene is made once and updated: only meshes that moved
-        // are rewritten, and nothing is rebuilt when only lights, cameras or
-        // decals move.
         clock.restart();
         PreparedScene::Update update{0, true, 0};
         if (!prepared) {
             prepared = std::make_shared<PreparedScene>(std::move(posed), job.threads);
             update.meshes_moved = prepared->scene().meshes.size();
         } else {
-            update = prepared->update(std::move(posed));
+            update = prepared->update(std::move(posed), keep_geometry);
         }
         job.scene = prepared;
         const double frame_bvh_ms = clock.ms();
         job.frame.seed = o.frame_seeds == "same" ? o.seed : frame_seed(o.seed, f);
         progress.frame(label, double(i) / double(frames.size()), 1.0 / double(frames.size()));
-        const RenderResult result = render(job);
+        RenderResult result = render(job);
         if (!o.quiet && !warned)
             for (const std::string& w : result.warnings) std::cerr << "hbig render: warning: " << w << "\n";
         warned = true;
@@ -383,22 +400,15 @@ int run_sequence(const RenderOptions& o)
         meta.floats.push_back({"hbig:time", float(time)});
         meta.floats.push_back({"hbig:fps", float(o.fps)});
         meta.strings.push_back({"hbig:animation", played});
-        clock.restart();
-        const std::size_t clamped = write_exr(out, result.image, layers, meta);
-        const double frame_write_ms = clock.ms();
-        if (clamped && !o.quiet) std::cerr << "hbig render: warning: " << clamped << " beauty values clamped to the half-float range\n";
-        const double frame_ms = frame_clock.ms();
+        // The previous frame's file is done before this one is handed over:
+        // one write at a time, beside the next frame's render.
+        collect();
         pose_ms += frame_pose_ms;
         bvh_ms += frame_bvh_ms;
         lights_ms += result.times.lights;
         decals_ms += result.times.decals;
         render_ms += result.times.render;
-        write_ms += frame_write_ms;
-        if (rendered > 0) {
-            after_first_ms += frame_ms;
-            after_first_render_ms += result.times.render;
-        }
-        ++rendered;
+        if (rendered > 0) after_first_render_ms += result.times.render;
         if (!o.stats.empty()) {
             nlohmann::json j = render_stats(job, result);
             j["frame"] = f;
@@ -408,19 +418,30 @@ int run_sequence(const RenderOptions& o)
             j["time_ms"]["bvh"] = frame_bvh_ms;
             j["meshes_moved"] = update.meshes_moved;
             j["bvh_rebuilt"] = update.rebuilt;
-            j["time_ms"]["write"] = frame_write_ms;
-            j["time_ms"]["frame"] = frame_ms;
             per_frame.push_back(std::move(j));
         }
-        if (!o.quiet) {
-            std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << label << ": wrote " << path << " (time " << time
-                      << " s; pose " << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s ("
-                      << (update.rebuilt ? "built" : std::to_string(update.meshes_moved) + " meshes moved") << "), lights "
-                      << result.times.lights / 1000 << "s, decals " << result.times.decals / 1000 << "s, render "
-                      << result.times.render / 1000 << "s, write " << frame_write_ms / 1000 << "s)\n";
-        }
+        if (!o.quiet)
+            std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << label << ": rendered (time " << time << " s; pose "
+                      << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s ("
+                      << (update.rebuilt ? "built" : keep_geometry ? "kept" : std::to_string(update.meshes_moved) + " meshes moved")
+                      << "), lights " << result.times.lights / 1000 << "s, decals " << result.times.decals / 1000 << "s, render "
+                      << result.times.render / 1000 << "s)\n";
+        pending_index = per_frame.empty() ? -1 : int(per_frame.size()) - 1;
+        pending_label = label;
+        pending_path = path;
+        pending = std::async(std::launch::async, [out = std::move(out), image = std::move(result.image), &layers, meta = std::move(meta)] {
+            Stopwatch w;
+            const std::size_t clamped = write_exr(*out, image, layers, meta);
+            return std::make_pair(clamped, w.ms());
+        });
+        if (rendered == 0) first_done_ms = total.ms();
+        ++rendered;
     }
+    collect();
     const double total_ms = total.ms();
+    // After the first frame: the wall time from its end to the last file
+    // written, against the rendering in it.
+    const double after_first_ms = rendered > 1 ? total_ms - first_done_ms : 0.0;
     const double outside_share = after_first_ms > 0 ? (after_first_ms - after_first_render_ms) / after_first_ms : 0.0;
     if (!o.stats.empty()) {
         nlohmann::json j;

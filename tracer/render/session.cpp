@@ -142,11 +142,15 @@ bool same_topology(const Scene& a, const Scene& b)
 
 }  // namespace
 
-PreparedScene::Update PreparedScene::update(Scene next)
+PreparedScene::Update PreparedScene::update(Scene next, bool keep_geometry)
 {
     Stopwatch clock;
     Update u;
-    if (!same_topology(scene_, next)) {
+    if (keep_geometry) {
+        next.meshes = std::move(scene_.meshes);
+        next.bounds = scene_.bounds;
+        scene_ = std::move(next);  // the object stays: SceneGeometry and its filters point at it
+    } else if (!same_topology(scene_, next)) {
         geometry_.reset();
         scene_ = std::move(next);
         geometry_ = std::make_unique<SceneGeometry>(scene_, device_);

@@ -60,8 +60,11 @@ public:
     /// scene: with the same meshes and triangles, only the vertex buffers of
     /// meshes that moved are rewritten and the BVH recommitted (nothing at
     /// all when none moved: lights, cameras and decals are not in it); else
-    /// the Embree scene is built anew. Not while a render reads it.
-    Update update(Scene next);
+    /// the Embree scene is built anew. keep_geometry: next was posed
+    /// without meshes (GltfScene::scene_at, a pose that moves none): the
+    /// meshes and bounds stay, and so does the Embree scene. Not while a
+    /// render reads it.
+    Update update(Scene next, bool keep_geometry = false);
 
 private:
     PreparedScene(Scene scene, unsigned threads, double load_ms);

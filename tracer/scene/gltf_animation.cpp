@@ -6,6 +6,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -368,12 +371,30 @@ std::vector<Animation> read_animations(const element& doc, const tinygltf::Model
 
 AnimationSet::AnimationSet(const element& doc, std::vector<Animation> animations) : animations_(std::move(animations))
 {
-    std::set<std::uint32_t> animated;
+    std::set<std::uint32_t> animated, targeted, lit;
     for (const Animation& a : animations_)
-        for (const AnimationChannel& c : a.channels)
+        for (const AnimationChannel& c : a.channels) {
             if (c.property <= AnimatedProperty::Scale) animated.insert(c.target);
+            if (c.property <= AnimatedProperty::Weights) targeted.insert(c.target);
+            else if (c.property != AnimatedProperty::CameraYfov) lit.insert(c.target);
+        }
     const std::vector<element> nodes = animated.empty() ? std::vector<element>() : json::items(doc, "nodes");
     for (std::uint32_t n : animated) rest_.emplace_back(n, node_trs(nodes, n));
+    // Slots: targets ascending, so a pose lists them in order.
+    node_slots_.assign(targeted.begin(), targeted.end());
+    light_slots_.assign(lit.begin(), lit.end());
+    const auto slot = [](const std::vector<std::uint32_t>& slots, std::uint32_t i) {
+        return std::uint32_t(std::lower_bound(slots.begin(), slots.end(), i) - slots.begin());
+    };
+    for (const Animation& a : animations_) {
+        std::vector<std::uint32_t> slots;
+        slots.reserve(a.channels.size());
+        for (const AnimationChannel& c : a.channels)
+            slots.push_back(c.property <= AnimatedProperty::Weights ? slot(node_slots_, c.target)
+                            : c.property == AnimatedProperty::CameraYfov ? 0u
+                                                                          : slot(light_slots_, c.target));
+        channel_slots_.push_back(std::move(slots));
+    }
 }
 
 std::size_t AnimationSet::find(const std::string& name) const
@@ -403,61 +424,86 @@ std::pair<double, double> AnimationSet::range(const std::vector<std::size_t>& wh
 
 ScenePose AnimationSet::pose(double t, const std::vector<std::size_t>& which) const
 {
-    std::map<std::uint32_t, ScenePose::Node> nodes;
-    std::map<std::uint32_t, ScenePose::Light> lights;
+    // Dense slots (rest_'s order: ascending node index, then the weights-
+    // or pointer-only targets as met), so a frame of 65,536 animated lights
+    // is a pass over arrays, not a map.
+    std::vector<ScenePose::Node> nodes(node_slots_.size());
+    std::vector<char> node_used(node_slots_.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, node_slots_.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+            nodes[k].index = node_slots_[k];
+            const auto rest =
+                std::lower_bound(rest_.begin(), rest_.end(), node_slots_[k], [](const auto& e, std::uint32_t i) { return e.first < i; });
+            if (rest != rest_.end() && rest->first == node_slots_[k]) nodes[k].trs = rest->second;
+        }
+    });
+    std::vector<ScenePose::Light> lights(light_slots_.size());
+    std::vector<char> light_used(light_slots_.size(), 0);
     std::map<std::uint32_t, double> yfov;
-    const auto node = [&](std::uint32_t i) -> ScenePose::Node& {
-        auto it = nodes.find(i);
-        if (it != nodes.end()) return it->second;
-        ScenePose::Node n;
-        n.index = i;
-        const auto rest = std::lower_bound(rest_.begin(), rest_.end(), i, [](const auto& e, std::uint32_t k) { return e.first < k; });
-        if (rest != rest_.end() && rest->first == i) n.trs = rest->second;
-        return nodes.emplace(i, std::move(n)).first->second;
-    };
-    std::vector<float> v;
     // In file order, later animations win where two drive the same target.
+    // Within one, every channel has a target of its own (read_animations):
+    // they are sampled in parallel.
     for (std::size_t a = 0; a < animations_.size(); ++a) {
         if (!which.empty() && std::find(which.begin(), which.end(), a) == which.end()) continue;
         const Animation& anim = animations_[a];
+        const std::vector<std::uint32_t>& slots = channel_slots_[a];
         for (const AnimationChannel& c : anim.channels) {
+            if (c.property != AnimatedProperty::CameraYfov) continue;
+            float y = 0;
+            anim.samplers[c.sampler].sample(t, false, &y);
+            yfov[c.target] = y;
+        }
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, anim.channels.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+          std::vector<float> v;
+          for (std::size_t ci = r.begin(); ci != r.end(); ++ci) {
+            const AnimationChannel& c = anim.channels[ci];
+            if (c.property == AnimatedProperty::CameraYfov) continue;
             const AnimationSampler& s = anim.samplers[c.sampler];
             v.resize(std::size_t(s.components));
             s.sample(t, c.property == AnimatedProperty::Rotation, v.data());
-            switch (c.property) {
-                case AnimatedProperty::Translation:
-                    node(c.target).trs.translation = {v[0], v[1], v[2]};
-                    node(c.target).transform = true;
-                    break;
-                case AnimatedProperty::Rotation:
-                    node(c.target).trs.rotation = glm::dquat(v[3], v[0], v[1], v[2]);
-                    node(c.target).transform = true;
-                    break;
-                case AnimatedProperty::Scale:
-                    node(c.target).trs.scale = {v[0], v[1], v[2]};
-                    node(c.target).transform = true;
-                    break;
-                case AnimatedProperty::Weights: {
-                    ScenePose::Node& n = node(c.target);
-                    n.weights = true;
-                    n.weight_values.assign(v.begin(), v.end());
-                    break;
+            const std::uint32_t slot = slots[ci];
+            if (c.property <= AnimatedProperty::Weights) {
+                ScenePose::Node& n = nodes[slot];
+                node_used[slot] = 1;
+                switch (c.property) {
+                    case AnimatedProperty::Translation:
+                        n.trs.translation = {v[0], v[1], v[2]};
+                        n.transform = true;
+                        break;
+                    case AnimatedProperty::Rotation:
+                        n.trs.rotation = glm::dquat(v[3], v[0], v[1], v[2]);
+                        n.transform = true;
+                        break;
+                    case AnimatedProperty::Scale:
+                        n.trs.scale = {v[0], v[1], v[2]};
+                        n.transform = true;
+                        break;
+                    default:
+                        n.weights = true;
+                        n.weight_values.assign(v.begin(), v.end());
+                        break;
                 }
-                case AnimatedProperty::LightColor: lights[c.target].color = glm::dvec3(v[0], v[1], v[2]); break;
-                case AnimatedProperty::LightIntensity: lights[c.target].intensity = v[0]; break;
-                case AnimatedProperty::LightRange: lights[c.target].range = v[0]; break;
-                case AnimatedProperty::SpotInner: lights[c.target].inner_cone = v[0]; break;
-                case AnimatedProperty::SpotOuter: lights[c.target].outer_cone = v[0]; break;
-                case AnimatedProperty::CameraYfov: yfov[c.target] = v[0]; break;
+            } else {
+                ScenePose::Light& l = lights[slot];
+                light_used[slot] = 1;
+                l.index = c.target;
+                switch (c.property) {
+                    case AnimatedProperty::LightColor: l.color = glm::dvec3(v[0], v[1], v[2]); break;
+                    case AnimatedProperty::LightIntensity: l.intensity = v[0]; break;
+                    case AnimatedProperty::LightRange: l.range = v[0]; break;
+                    case AnimatedProperty::SpotInner: l.inner_cone = v[0]; break;
+                    default: l.outer_cone = v[0]; break;
+                }
             }
-        }
+          }
+        });
     }
     ScenePose pose;
-    for (auto& [i, n] : nodes) pose.nodes.push_back(std::move(n));
-    for (auto& [i, l] : lights) {
-        l.index = i;
-        pose.lights.push_back(l);
-    }
+    pose.nodes.reserve(nodes.size());
+    for (std::size_t k = 0; k < nodes.size(); ++k)
+        if (node_used[k]) pose.nodes.push_back(std::move(nodes[k]));
+    for (std::size_t k = 0; k < lights.size(); ++k)
+        if (light_used[k]) pose.lights.push_back(lights[k]);
     for (const auto& [i, y] : yfov) pose.camera_yfov.emplace_back(i, y);
     return pose;
 }

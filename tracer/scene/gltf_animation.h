@@ -129,6 +129,8 @@ public:
 private:
     std::vector<Animation> animations_;
     std::vector<std::pair<std::uint32_t, NodeTrs>> rest_;  ///< animated nodes' rest TRS, ascending
+    std::vector<std::uint32_t> node_slots_, light_slots_;  ///< the targeted nodes and lights, ascending
+    std::vector<std::vector<std::uint32_t>> channel_slots_;  ///< per animation, per channel: its target's slot
 };
 
 /// nodes with pose applied (the posed local transforms, weights and light

@@ -20,6 +20,8 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <unistd.h>
 #include <set>
 
@@ -56,8 +58,16 @@ float srgb_to_linear(float c)
 class Converter {
 public:
     /// yfov: animated cameras' (camera, yfov), ascending; the file's elsewhere.
-    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene, const std::vector<std::pair<std::uint32_t, double>>* yfov = nullptr)
-        : m_(m), t_(t), s_(scene), per_watt_(scene.light_units == LightUnits::Photometric ? kLumensPerWatt : 1.0), yfov_(yfov)
+    /// without_meshes: no mesh is read (the scene's meshes stay empty, its
+    /// bounds the default), for a pose that moves no geometry.
+    Converter(const tinygltf::Model& m, const GltfNodes& t, Scene& scene, const std::vector<std::pair<std::uint32_t, double>>* yfov = nullptr,
+              bool without_meshes = false)
+        : m_(m),
+          t_(t),
+          s_(scene),
+          per_watt_(scene.light_units == LightUnits::Photometric ? kLumensPerWatt : 1.0),
+          yfov_(yfov),
+          without_meshes_(without_meshes)
     {
     }
 
@@ -78,7 +88,7 @@ public:
                 if (!child[i]) roots.push_back(int(i));
         }
         world_transforms();
-        check_flattened_size(roots);
+        if (!without_meshes_) check_flattened_size(roots);
         reserve_prefaulted(s_.lights, t_.lights.size());  // as many as defined, usually
         // Iterative walk: node trees were validated (no cycles, one parent).
         std::vector<int> stack(roots.rbegin(), roots.rend());
@@ -90,7 +100,7 @@ public:
             for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(*it);
         }
         decals();
-        bounds();
+        if (!without_meshes_) bounds();
     }
 
 private:
@@ -172,7 +182,7 @@ private:
 
     void visit(std::size_t index, const GltfNode& n, const glm::dmat4& world)
     {
-        if (n.mesh >= 0) mesh(index, n, world);
+        if (n.mesh >= 0 && !without_meshes_) mesh(index, n, world);
         if (n.camera >= 0) camera(index, n, world);
         if (n.light >= 0) light(index, n.light, world);
         if (n.decal) decal_nodes_.push_back(std::uint32_t(index));
@@ -856,6 +866,7 @@ private:
     Scene& s_;
     const double per_watt_;  ///< what a file's light intensity is divided by (LightUnits)
     const std::vector<std::pair<std::uint32_t, double>>* yfov_;
+    const bool without_meshes_;
     std::uint32_t default_material_ = 0;
     std::uint64_t triangles_ = 0;  ///< flattened so far (instances counted again)
     std::map<std::pair<int, bool>, int> textures_;
@@ -925,6 +936,15 @@ struct GltfScene::Impl {
     GltfDocument doc;
     GltfNodes nodes;
     AnimationSet animations;
+    /// Per node: its transform or weights move geometry (a mesh in its
+    /// subtree, or a skin's joint there).
+    std::vector<char> shapes_geometry;
+    /// scene_at's working copy of nodes: the last pose's entries are put
+    /// back from nodes before the next is applied (no copy of every node a
+    /// frame). Under the mutex.
+    std::mutex mutex;
+    std::optional<GltfNodes> posed;
+    std::vector<std::uint32_t> posed_nodes, posed_lights;
 };
 
 GltfScene::GltfScene(const std::filesystem::path& file, const SceneReading& reading) : impl_(std::make_unique<Impl>())
@@ -938,6 +958,34 @@ GltfScene::GltfScene(const std::filesystem::path& file, const SceneReading& read
     d.nodes = read_gltf_node_table(d.doc.root);
     validate_gltf_model(d.doc.model, d.nodes, d.file);
     d.animations = AnimationSet(d.doc.root, read_animations(d.doc.root, d.doc.model, d.nodes, d.file, &d.warnings));
+    if (d.animations.empty()) return;
+    // A node shapes geometry when it or a descendant holds a mesh or is a
+    // skin's joint: marked from those nodes up through their ancestors.
+    const std::size_t n = d.nodes.nodes.size();
+    std::vector<std::int64_t> parent(n, -1);
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c : d.nodes.nodes[i].children) parent[std::size_t(c)] = std::int64_t(i);
+    d.shapes_geometry.assign(n, 0);
+    const auto mark = [&](std::int64_t i) {
+        for (; i >= 0 && !d.shapes_geometry[std::size_t(i)]; i = parent[std::size_t(i)]) d.shapes_geometry[std::size_t(i)] = 1;
+    };
+    for (std::size_t i = 0; i < n; ++i)
+        if (d.nodes.nodes[i].mesh >= 0) mark(std::int64_t(i));
+    for (const tinygltf::Skin& skin : d.doc.model.skins)
+        for (int j : skin.joints)
+            if (j >= 0 && std::size_t(j) < n) mark(j);
+}
+
+bool GltfScene::moves_geometry(const std::vector<std::size_t>& which) const
+{
+    const Impl& d = *impl_;
+    const std::vector<Animation>& all = d.animations.animations();
+    for (std::size_t a = 0; a < all.size(); ++a) {
+        if (!which.empty() && std::find(which.begin(), which.end(), a) == which.end()) continue;
+        for (const AnimationChannel& c : all[a].channels)
+            if (c.property <= AnimatedProperty::Weights && c.target < d.shapes_geometry.size() && d.shapes_geometry[c.target]) return true;
+    }
+    return false;
 }
 
 GltfScene::~GltfScene() = default;
@@ -958,17 +1006,28 @@ Scene GltfScene::scene() const
     return scene;
 }
 
-Scene GltfScene::scene_at(double time, const std::vector<std::size_t>& which) const
+Scene GltfScene::scene_at(double time, const std::vector<std::size_t>& which, bool with_meshes) const
 {
-    const Impl& d = *impl_;
+    Impl& d = *impl_;
     const ScenePose pose = d.animations.pose(time, which);
-    GltfNodes posed = d.nodes;
+    const std::lock_guard<std::mutex> lock(d.mutex);
+    if (!d.posed) d.posed = d.nodes;
+    GltfNodes& posed = *d.posed;
+    for (const std::uint32_t i : d.posed_nodes) {
+        posed.nodes[i].local = d.nodes.nodes[i].local;
+        posed.nodes[i].weights = d.nodes.nodes[i].weights;
+    }
+    for (const std::uint32_t i : d.posed_lights) posed.lights[i] = d.nodes.lights[i];
     apply_pose(pose, posed);
+    d.posed_nodes.clear();
+    d.posed_lights.clear();
+    for (const ScenePose::Node& n : pose.nodes) d.posed_nodes.push_back(n.index);
+    for (const ScenePose::Light& l : pose.lights) d.posed_lights.push_back(l.index);
     Scene scene;
     scene.source = d.file;
     scene.light_units = d.reading.light_units;
     scene.warnings = d.warnings;
-    Converter(d.doc.model, posed, scene, &pose.camera_yfov).run();
+    Converter(d.doc.model, posed, scene, &pose.camera_yfov, !with_meshes).run();
     return scene;
 }
 

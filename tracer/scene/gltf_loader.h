@@ -53,7 +53,15 @@ public:
     /// when empty) at time seconds: their nodes, morph weights, lights and
     /// camera yfov; everything else as in scene(). Throws SceneError when a
     /// pose makes a value the file could not hold (a light's cone, say).
-    Scene scene_at(double time, const std::vector<std::size_t>& which = {}) const;
+    /// with_meshes false: no mesh is read (meshes empty, bounds the
+    /// default), for a pose that !moves_geometry(which) on top of the
+    /// meshes of an earlier one (PreparedScene::update). Poses one at a
+    /// time (a mutex): the file's nodes are posed in place and put back.
+    Scene scene_at(double time, const std::vector<std::size_t>& which = {}, bool with_meshes = true) const;
+    /// True when the animations `which` (all when empty) move a mesh: they
+    /// drive a node with a mesh or a skin's joint at or below it, or morph
+    /// weights. False: every pose has the rest pose's geometry.
+    bool moves_geometry(const std::vector<std::size_t>& which = {}) const;
 
 private:
     struct Impl;
