@@ -202,5 +202,26 @@ TEST(BenchStudies, ScaleRunsEveryCountAndStrategyInItsOwnProcess)
     EXPECT_EQ(counts["decals"], (std::set<std::uint32_t>{256}));
 }
 
+TEST(BenchStudies, DynamicRebuildsEveryStructureEveryFrameAsAFreshBuildWould)
+{
+    const auto dir = scratch_dir("bench_dynamic");
+    const nlohmann::json j = run_study("dynamic", dir);  // exits 1 if a rebuilt HBIG differs from a fresh build
+    std::map<std::string, std::set<int>> frames;
+    std::set<std::uint32_t> counts;
+    for (const auto& row : j["rows"]) {
+        const std::string s = row["strategy"].get<std::string>();
+        frames[s == "hbig" ? s + " " + row["builder"].get<std::string>() : s].insert(row["frame"].get<int>());
+        counts.insert(row["lights"].get<std::uint32_t>());
+        EXPECT_GT(row["rebuild_ms"].get<double>(), 0.0) << row.dump();
+        EXPECT_GT(row["render_ms"].get<double>(), 0.0) << row.dump();
+        EXPECT_GT(row["entries"].get<std::size_t>(), 0u) << row.dump();
+        EXPECT_EQ(row["hbig_as_fresh"], true) << row.dump();
+    }
+    EXPECT_EQ(counts, (std::set<std::uint32_t>{256, 1024}));  // --quick
+    for (const char* s : {"hbig cpu", "grid:32", "embree"}) EXPECT_EQ(frames[s], (std::set<int>{0, 1, 2})) << s;
+    EXPECT_FALSE(j["ratios"].empty());
+    EXPECT_TRUE(std::filesystem::exists(dir / "dynamic_rebuild.png") || std::system("command -v gnuplot > /dev/null") != 0);
+}
+
 }  // namespace
 }  // namespace hbig::test

@@ -25,6 +25,7 @@ void add_error_study(CLI::App* cmd, int& status);
 void add_sampling_study(CLI::App* cmd, int& status);
 void add_scale_study(CLI::App* cmd, int& status);
 void add_rays_study(CLI::App* cmd, int& status);
+void add_dynamic_study(CLI::App* cmd, int& status);
 
 std::span<const Study> study_table()
 {
@@ -41,6 +42,7 @@ std::span<const Study> study_table()
         {"sampling", "Run time against error: HBIG-culled NEE against light BVH sampling, ranged and unranged lights", &add_sampling_study},
         {"scale", "Load, lookup build, render and peak memory from 1,024 to 1,048,576 lights and decals", &add_scale_study},
         {"rays", "Camera and shadow rays: the tracer against a bare Embree loop over the same rays, single rays and packets", &add_rays_study},
+        {"dynamic", "A shot of moving lights: each light structure rebuilt every frame, beside the frame's render", &add_dynamic_study},
     };
     return table;
 }

@@ -1,0 +1,203 @@
+// hbig bench dynamic: the paper's argument (a structure cheap enough to
+// rebuild every frame) measured in a shot. The atrium with N scattered
+// lights is animated (hbig scene animate: every light drifts, spots sweep,
+// the camera moves); for each frame of the sequence the lights' boxes (the
+// cutoff radius of `all`, as the lookups of the render see them) are rebuilt
+// by every light structure, side by side: the HBIG on the CPU into its own
+// storage (Grid::rebuild), the HBIG on the GPU into its grid with the
+// builder's buffers kept (GpuBuilder::build), grid:32 and Embree's BVH (each
+// built afresh, as the registry builds them); beside them the frame's render
+// time with the default options, and the totals over the sequence. Each
+// frame's rebuilt HBIGs (CPU and GPU) must equal a fresh CPU build word for
+// word (the study exits 1 otherwise). Writes
+// PREFIX.csv, PREFIX.json, PREFIX_rebuild.png (per frame, the largest count)
+// and PREFIX_sequence.png (the sequence's rebuild total per count).
+#include "bench/frames.h"
+#include "bench/study.h"
+
+#include "lights/light_set.h"
+#include "lookup/registry.h"
+#include "render/session.h"
+#include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scenegen/scenes.h"
+
+#include <hbig/gpu.h>
+#include <hbig/stopwatch.h>
+
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <map>
+
+namespace hbig::bench {
+namespace {
+
+struct DynamicOptions : RenderStudyOptions {
+    std::vector<std::uint32_t> counts{4096, 65536};
+    int frames = 12;
+    double fps = 24.0;
+};
+
+/// The scattered atrium with n lights, animated; made once under work.
+std::filesystem::path shot_scene(const DynamicOptions& o, std::uint32_t n)
+{
+    const std::filesystem::path lit = scattered_scene(o.work, o.scene, n, 0);
+    const std::filesystem::path shot = lit.parent_path() / (lit.stem().string() + "_shot.glb");
+    if (std::filesystem::exists(shot)) return shot;
+    tinygltf::Model model = load_gltf_model(lit);
+    animate_scene(model, load_scene(lit), ShotOptions{});
+    write_gltf_model(model, shot);
+    return shot;
+}
+
+int run_dynamic(DynamicOptions o)
+{
+    if (o.quick) {
+        o.counts = {256, 1024};
+        o.frames = 3;
+    }
+    const std::string machine = machine_name();
+    const unsigned threads = o.threads();
+    LookupOptions lo = o.lookup;
+    lo.hbig.threads = threads;
+    const BuildOptions& hbig = lo.hbig;
+    // The GPU builder, made once (its pipelines and buffers kept frame to frame).
+    std::unique_ptr<GpuContext> context;
+    std::unique_ptr<GpuBuilder> builder;
+    try {
+        GpuContextOptions g;
+        g.device = lo.vk_device;
+        context = std::make_unique<GpuContext>(g);
+        builder = std::make_unique<GpuBuilder>(*context);
+    } catch (const GpuUnavailable& e) {
+        std::cerr << "hbig bench dynamic: no Vulkan device (" << e.what() << "); the GPU builder is left out\n";
+    }
+    const std::vector<std::string> labels = builder ? std::vector<std::string>{"hbig cpu", "hbig gpu", "grid:32", "embree"}
+                                                    : std::vector<std::string>{"hbig cpu", "grid:32", "embree"};
+    const Frame frame = path_frame(o);
+    std::cout << "hbig bench dynamic: " << machine << ", " << threads << " threads, " << o.frames << " frames at " << o.fps
+              << " fps of the animated atrium; per frame the lights' boxes rebuilt by each structure, beside the frame's render ("
+              << frame.width << "x" << frame.height << ", " << frame.spp << " spp, depth " << frame.integrator.max_depth
+              << ", the default light sampling)" << (builder ? ", GPU: " + context->device().name : std::string()) << "\n\n";
+    Table table({"machine", "threads", "resolution", "lights", "frame", "strategy", "builder", "entries", "rebuild_ms", "render_ms",
+                 "pose_ms", "hbig_as_fresh"});
+    std::size_t mismatches = 0;
+    Curves per_frame, totals;
+    Ratios ratios(52);
+    std::cout << std::left << std::setw(8) << "lights" << std::setw(7) << "frame" << std::right;
+    for (const std::string& l : labels) std::cout << std::setw(12) << l;
+    std::cout << std::setw(12) << "render ms" << "\n";
+    for (const std::uint32_t n : o.counts) {
+        const GltfScene file(shot_scene(o, n));
+        const bool static_geometry = !file.moves_geometry();
+        std::shared_ptr<PreparedScene> prepared;
+        Grid cpu_grid, gpu_grid;
+        std::map<std::string, std::vector<double>> rebuilds;
+        std::vector<double> renders;
+        for (int f = 0; f < o.frames; ++f) {
+            Stopwatch clock;
+            Scene posed = file.scene_at(double(f) / o.fps, {}, !(prepared && static_geometry));
+            if (!prepared) prepared = std::make_shared<PreparedScene>(std::move(posed), threads);
+            else prepared->update(std::move(posed), static_geometry);
+            const double pose_ms = clock.ms();
+            // The boxes the render's lookups hold: every light's at the paper's cutoff.
+            LookupOptions boxes_only = lo;
+            boxes_only.backend = Backend::Cpu;
+            const LightSet set(prepared->scene(), kDefaultLightCutoff, Strategy("brute"), boxes_only);
+            std::vector<Box> boxes(set.entries().size());
+            for (std::uint32_t e = 0; e < boxes.size(); ++e) boxes[e] = set.entries().box(e);
+            const auto warm = [&] {  // the first frame warms each builder up, untimed
+                cpu_grid.rebuild(boxes, hbig);
+                if (builder) builder->build(boxes, hbig, gpu_grid);
+            };
+            if (f == 0) warm();
+            std::map<std::string, double> ms;
+            clock.restart();
+            cpu_grid.rebuild(boxes, hbig);
+            ms["hbig cpu"] = clock.ms();
+            if (builder) {
+                clock.restart();
+                builder->build(boxes, hbig, gpu_grid);
+                ms["hbig gpu"] = clock.ms();
+            }
+            // The rebuilt grids are the very grid a fresh build makes, word for word.
+            const Grid fresh = Grid::build(boxes, hbig);
+            const auto same = [&](const Grid& g) {
+                return std::ranges::equal(g.bitmask(), fresh.bitmask()) && std::ranges::equal(g.hierarchy(), fresh.hierarchy()) &&
+                       std::ranges::equal(g.order(), fresh.order());
+            };
+            const bool identical = same(cpu_grid) && (!builder || same(gpu_grid));
+            if (!identical) mismatches += 1;
+            for (const char* spec : {"grid:32", "embree"}) {
+                LookupOptions l = lo;
+                l.backend = Backend::Cpu;
+                clock.restart();
+                const std::unique_ptr<Lookup> lookup = make_lookup(Strategy(spec), boxes, l);
+                ms[spec] = clock.ms();
+            }
+            // The frame as a sequence renders it (the default, unbiased sampler).
+            RenderJob job;
+            job.scene = prepared;
+            job.frame.width = frame.width;
+            job.frame.height = frame.height;
+            job.frame.spp = frame.spp;
+            job.frame.seed = std::uint64_t(f);
+            job.integrator = frame.integrator;
+            job.threads = threads;
+            job.lookups.options = lo;
+            job.lookups.options.backend = Backend::Cpu;
+            const RenderResult r = render(job);
+            renders.push_back(r.times.render);
+            std::cout << std::left << std::setw(8) << n << std::setw(7) << f << std::right << std::fixed << std::setprecision(2);
+            for (const std::string& l : labels) {
+                std::cout << std::setw(12) << ms[l];
+                rebuilds[l].push_back(ms[l]);
+                const bool gpu = l == "hbig gpu";
+                table.add({machine, threads, hbig.resolution, n, f, l.substr(0, l.find(' ')), gpu ? "gpu" : "cpu", boxes.size(), ms[l],
+                           r.times.render, pose_ms, identical});
+                if (n == o.counts.back()) per_frame[l].emplace_back(f, ms[l]);
+            }
+            std::cout << std::setw(12) << r.times.render << "\n";
+        }
+        const double render = median(renders);
+        const double subject = median(rebuilds["hbig cpu"]);
+        for (const std::string& l : labels) {
+            double total = 0;
+            for (double v : rebuilds[l]) total += v;
+            totals[l].emplace_back(n, total);
+            ratios.add(n, "rebuild per frame, median: " + l + " / hbig cpu", median(rebuilds[l]) / subject);
+            ratios.add(n, "rebuild per frame / render per frame: " + l, median(rebuilds[l]) / render);
+        }
+        if (builder) ratios.add(n, "rebuild per frame, median: embree / hbig gpu", median(rebuilds["embree"]) / median(rebuilds["hbig gpu"]));
+        std::cout << "\n";
+    }
+    Output out(o);
+    out.plot("rebuild", "Light structure rebuilt every frame, " + std::to_string(o.counts.back()) + " moving lights", "frame",
+             "rebuild (ms)", per_frame, false, true);
+    out.plot("sequence", "Rebuilds over a " + std::to_string(o.frames) + "-frame sequence", "moving lights", "total rebuild (ms)", totals,
+             true, true);
+    nlohmann::json info = o.context();
+    info["frames"] = o.frames;
+    info["fps"] = o.fps;
+    info["frame"] = frame_json(frame);
+    out.write(table, info, {{"ratios", ratios.json()}});
+    if (mismatches) {
+        std::cerr << "hbig bench dynamic: " << mismatches << " frames whose rebuilt HBIG differs from a fresh build\n";
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace
+
+void add_dynamic_study(CLI::App* cmd, int& status)
+{
+    DynamicOptions& o = study_options(cmd, status, &run_dynamic);
+    add_render_study_options(cmd, o, LookupOptionSet::Build | LookupOptionSet::Resolution | LookupOptionSet::Toggles);
+    cmd->add_option("--counts", o.counts, "Moving light counts")->capture_default_str();
+    cmd->add_option("--frames", o.frames, "Frames of the sequence")->check(CLI::Range(1, 10000))->capture_default_str();
+    cmd->add_option("--fps", o.fps, "Frames per second")->check(CLI::Range(1e-3, 1e6))->capture_default_str();
+}
+
+}  // namespace hbig::bench
