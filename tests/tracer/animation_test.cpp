@@ -634,5 +634,48 @@ TEST(PreparedSceneUpdate, MovedMeshesAreRewrittenInPlaceAndRenderAsAFreshBuild)
     }(), "rebuilt against fresh");
 }
 
+TEST(AnimatedFile, AnAnimatedJointMovesItsSkinAndCountsAsMovingGeometry)
+{
+    // A triangle skinned entirely to joint node 1, whose translation is
+    // animated from (0, 0, 0) to (0, 2, 0) over 1 s: the vertices follow.
+    const auto dir = fresh_dir();
+    AnimatedFile f;
+    json& j = f.j;
+    j = json::parse(R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1, 2]}],
+      "nodes": [{"mesh": 0, "skin": 0}, {"name": "bone"}, {"camera": 0, "translation": [0.3, 0.3, 4]}],
+      "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.01}}],
+      "skins": [{"joints": [1]}],
+      "buffers": [{}], "bufferViews": [], "accessors": [], "animations": []
+    })");
+    const int pos = add_floats(j, f.bin, {0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3");
+    const int weights = add_floats(j, f.bin, {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4");
+    // JOINTS_0: unsigned bytes, joint 0 for every vertex (12 zero bytes).
+    const std::size_t offset = f.bin.size();
+    f.bin.resize(offset + 12, 0);
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", 12}});
+    j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", 5121}, {"count", 3}, {"type", "VEC4"}});
+    const int joints = int(j["accessors"].size() - 1);
+    j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", joints}, {"WEIGHTS_0", weights}}}}}}}};
+    const int times = add_floats(j, f.bin, {0, 1}, "SCALAR");
+    const int lift = add_floats(j, f.bin, {0, 0, 0, 0, 2, 0}, "VEC3");
+    j["animations"].push_back({{"samplers", {{{"input", times}, {"output", lift}}}},
+                               {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}}}});
+    const GltfScene file(write(dir, f));
+    EXPECT_TRUE(file.moves_geometry());  // the joint has no mesh, but a skin's vertices follow it
+    const Scene s = file.scene_at(0.25);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_FLOAT_EQ(s.meshes[0].positions[0].y, 0.5f);
+    EXPECT_FLOAT_EQ(s.meshes[0].positions[2].y, 1.5f);
+    EXPECT_FLOAT_EQ(s.meshes[0].positions[1].x, 1.0f);
+    // A light-only animation moves no geometry.
+    AnimatedFile lights = animated_file();
+    json& channels = lights.j["animations"][0]["channels"];
+    for (std::size_t c = channels.size(); c-- > 0;)
+        if (channels[c]["target"].contains("node") && channels[c]["target"]["node"] == 0) channels.erase(c);
+    EXPECT_FALSE(GltfScene(write(dir, lights, "lights.gltf")).moves_geometry());
+    EXPECT_TRUE(GltfScene(write(dir, animated_file(), "all.gltf")).moves_geometry());
+}
+
 }  // namespace
 }  // namespace hbig::test
