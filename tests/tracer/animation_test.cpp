@@ -434,6 +434,7 @@ TEST(Sequence, FrameKEqualsTheStaticRenderOfItsPoseBakedIntoAPlainGltf)
                        &err),
               0)
         << err;
+    EXPECT_EQ(file_count(dir), 1u + 4u + 1u);  // the scene, four frames, the stats: no temporary file left
     const GltfScene scene(file);
     for (const int k : {0, 10, 20, 30}) {
         const auto still = write(dir, baked(f, scene, k / 16.0), "baked.gltf");

@@ -319,7 +319,7 @@ int run_sequence(const RenderOptions& o)
     ExrLayers layers = parse_aov(o.aov);
     layers.half_beauty = o.half;
     validate(job);
-    AtomicOutput probe(first_path);  // an unwritable output fails now, before any work
+    { const AtomicOutput probe(first_path); }  // an unwritable output fails now, before any work (its temporary file gone at once)
     Stopwatch image_io;
     image_io_plugin_path();
     const double image_io_ms = image_io.ms();
