@@ -2,7 +2,8 @@
 # Fuzzing (README "Fuzzing"): builds the fuzz preset (clang, AddressSanitizer
 # + UBSan, libFuzzer) and runs each target for SECONDS (default 60) from a
 # seed corpus: the schema verdict set and the shipped Cornell box for the
-# glTF loaders (the .gltf files also wrapped into .glb), fuzz/corpus/ for the
+# glTF loaders (the .gltf files also wrapped into .glb) with an animated file
+# from fuzz/corpus/gltf, fuzz/corpus/ for the
 # query text and the HBIG build, and every regression file under
 # tests/tracer/fuzz_regressions/. Any finding (crash, sanitizer report,
 # uncaught exception, timeout, memory past the limit) stops that target with
@@ -26,6 +27,7 @@ cp tests/tracer/gltf_schema/*.gltf "$run"/seeds_gltf/
 cp scenes/cornell/cornell.glb "$run"/seeds_glb/
 cp tests/tracer/fuzz_regressions/*.gltf "$run"/seeds_gltf/
 cp tests/tracer/fuzz_regressions/*.gltf "$run"/seeds_glb/
+cp fuzz/corpus/gltf/*.gltf "$run"/seeds_gltf/  # an animated file (every interpolation, pointers)
 python3 - "$run"/seeds_gltf "$run"/seeds_glb <<'PY'
 import pathlib, struct, sys
 src, dst = map(pathlib.Path, sys.argv[1:])
