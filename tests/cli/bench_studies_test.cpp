@@ -210,15 +210,17 @@ TEST(BenchStudies, DynamicRebuildsEveryStructureEveryFrameAsAFreshBuildWould)
     std::set<std::uint32_t> counts;
     for (const auto& row : j["rows"]) {
         const std::string s = row["strategy"].get<std::string>();
-        frames[s == "hbig" ? s + " " + row["builder"].get<std::string>() : s].insert(row["frame"].get<int>());
-        counts.insert(row["lights"].get<std::uint32_t>());
+        frames[row["kind"].get<std::string>() + " " + (s == "hbig" ? s + " " + row["builder"].get<std::string>() : s)].insert(row["frame"].get<int>());
+        counts.insert(row["count"].get<std::uint32_t>());
         EXPECT_GT(row["rebuild_ms"].get<double>(), 0.0) << row.dump();
         EXPECT_GT(row["render_ms"].get<double>(), 0.0) << row.dump();
         EXPECT_GT(row["entries"].get<std::size_t>(), 0u) << row.dump();
         EXPECT_EQ(row["hbig_as_fresh"], true) << row.dump();
     }
     EXPECT_EQ(counts, (std::set<std::uint32_t>{256, 1024}));  // --quick
-    for (const char* s : {"hbig cpu", "grid:32", "embree"}) EXPECT_EQ(frames[s], (std::set<int>{0, 1, 2})) << s;
+    for (const char* kind : {"lights", "decals"})
+        for (const char* s : {"hbig cpu", "grid:32", "embree"})
+            EXPECT_EQ(frames[std::string(kind) + " " + s], (std::set<int>{0, 1, 2})) << kind << " " << s;
     EXPECT_FALSE(j["ratios"].empty());
     EXPECT_TRUE(std::filesystem::exists(dir / "dynamic_rebuild.png") || std::system("command -v gnuplot > /dev/null") != 0);
 }

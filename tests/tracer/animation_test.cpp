@@ -678,5 +678,38 @@ TEST(AnimatedFile, AnAnimatedJointMovesItsSkinAndCountsAsMovingGeometry)
     EXPECT_TRUE(GltfScene(write(dir, animated_file(), "all.gltf")).moves_geometry());
 }
 
+TEST(ShotScene, DecalsSlideInTheirPlanesOnClosedPaths)
+{
+    const auto dir = fresh_dir();
+    write_gltf_model(make_cornell(), dir / "cornell.glb");
+    tinygltf::Model model = load_gltf_model(dir / "cornell.glb");
+    scatter_decals(model, load_scene(dir / "cornell.glb"), 12, 5);
+    write_gltf_model(model, dir / "decals.glb");
+    const Scene rest = load_scene(dir / "decals.glb");
+    ASSERT_EQ(rest.decals.size(), 12u);
+    ShotOptions o;
+    o.seconds = 2.0f;
+    o.spots = 0;
+    o.decal_drift = 0.02f;
+    EXPECT_EQ(animate_scene(model, rest, o), 1u + 12u);  // the box's light and the decals
+    write_gltf_model(model, dir / "shot.glb");
+    const GltfScene shot(dir / "shot.glb");
+    EXPECT_FALSE(shot.moves_geometry());  // decals are no mesh: the Embree scene stays
+    const Scene start = shot.scene_at(0.0), quarter = shot.scene_at(0.5), end = shot.scene_at(2.0);
+    ASSERT_EQ(start.decals.size(), 12u);
+    for (std::size_t i = 0; i < 12; ++i) {
+        const glm::vec3 c0 = glm::vec3(glm::inverse(rest.decals[i].world_to_local)[3]);
+        const glm::vec3 c = glm::vec3(glm::inverse(start.decals[i].world_to_local)[3]);
+        const glm::vec3 q = glm::vec3(glm::inverse(quarter.decals[i].world_to_local)[3]);
+        const glm::vec3 e = glm::vec3(glm::inverse(end.decals[i].world_to_local)[3]);
+        EXPECT_LT(glm::length(c - c0), 1e-5f) << i;  // the matrix as TRS: the same decal
+        EXPECT_LT(glm::length(e - c0), 1e-5f) << i;  // the path closes
+        EXPECT_GT(glm::length(q - c0), 1e-5f) << i;
+        // In its plane: the move is perpendicular to the projector axis.
+        EXPECT_NEAR(glm::dot(q - c0, rest.decals[i].projector_axis), 0.0f, 1e-5f) << i;
+        EXPECT_LT(glm::length(start.decals[i].projector_axis - rest.decals[i].projector_axis), 1e-5f) << i;
+    }
+}
+
 }  // namespace
 }  // namespace hbig::test

@@ -87,7 +87,7 @@ void add_scene_command(CLI::App& app, int& status)
 
     auto shot = std::make_shared<ShotOptions>();
     CLI::App* animate = s->add_subcommand(
-        "animate", "Animate a scene for a shot: its point lights drift on smooth closed paths, new spot lights sweep from above, "
+        "animate", "Animate a scene for a shot: its point lights drift on smooth closed paths, its decals slide, new spot lights sweep from above, "
                    "the camera dollies and pans (one glTF animation, \"shot\"; frame 0 is the scene as it was)");
     animate->add_option("input", o->input, "Input scene (.glb or .gltf), e.g. from hbig scene scatter")->required();
     animate->add_option("-o,--output", o->output, "Output .glb or .gltf")->required();
@@ -95,6 +95,9 @@ void add_scene_command(CLI::App& app, int& status)
         ->check(CLI::Range(0.01f, 3600.0f))
         ->capture_default_str();
     animate->add_option("--drift", shot->drift, "Metres a point light drifts from its place, about")
+        ->check(CLI::Range(0.0f, 1e3f))
+        ->capture_default_str();
+    animate->add_option("--decal-drift", shot->decal_drift, "Metres a decal slides in its plane, about (0: decals stay)")
         ->check(CLI::Range(0.0f, 1e3f))
         ->capture_default_str();
     animate->add_option("--spots", shot->spots, "Spot lights added, sweeping from above")->check(CLI::Range(0u, 1u << 16))->capture_default_str();
@@ -110,7 +113,7 @@ void add_scene_command(CLI::App& app, int& status)
         tinygltf::Model model = load_gltf_model(o->input);
         const Scene scene = load_scene(o->input);
         const std::size_t n = animate_scene(model, scene, *shot);
-        std::cerr << "hbig scene: animated " << n << " lights and the camera over " << shot->seconds << " s\n";
+        std::cerr << "hbig scene: animated " << n << " lights and decals and the camera over " << shot->seconds << " s\n";
         status = write_model(model, o->output);
     });
 

@@ -1,7 +1,8 @@
 // Animating a scene for shots (`hbig scene animate`): its point lights drift
-// on smooth closed paths, new spot lights sweep from above, its camera
-// dollies and pans, all as one ordinary glTF animation ("shot") that any
+// on smooth closed paths, its decals slide in their planes, new spot lights
+// sweep from above, its camera dollies and pans, all as one ordinary glTF animation ("shot") that any
 // glTF reader plays.
+#include "scene/decal.h"
 #include "scenegen/mesh_builder.h"
 #include "scenegen/scenes.h"
 
@@ -171,6 +172,49 @@ std::size_t animate_scene(tinygltf::Model& model, const Scene& scene, const Shot
             ++spots;
         }
     }
+    // Decals slide in their own plane (local x and y) on closed paths. A
+    // decal node written with a matrix (hbig scene scatter's) is turned into
+    // translation, rotation and scale first: glTF animates no matrix node.
+    std::size_t decals = 0;
+    for (std::size_t n = 0; n < model.nodes.size() && o.decal_drift > 0.0f; ++n) {
+        tinygltf::Node& node = model.nodes[n];
+        if (node.extensions.find(kDecalExtension) == node.extensions.end()) continue;
+        if (node.matrix.size() == 16) {
+            glm::dmat4 m;
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) m[c][r] = node.matrix[std::size_t(4 * c + r)];
+            glm::dvec3 scale(glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2])));
+            if (!(scale.x > 0 && scale.y > 0 && scale.z > 0)) continue;
+            glm::dmat3 r = glm::dmat3(glm::dvec3(m[0]) / scale.x, glm::dvec3(m[1]) / scale.y, glm::dvec3(m[2]) / scale.z);
+            if (glm::determinant(r) < 0) {  // a mirroring frame: the flip goes into the scale
+                r[2] = -r[2];
+                scale.z = -scale.z;
+            }
+            const glm::dquat q = glm::normalize(glm::quat_cast(r));
+            node.matrix.clear();
+            node.translation = {m[3].x, m[3].y, m[3].z};
+            node.rotation = {q.x, q.y, q.z, q.w};
+            node.scale = {scale.x, scale.y, scale.z};
+        }
+        if (node.translation.size() != 3) node.translation = {0.0, 0.0, 0.0};
+        const glm::dvec3 p0(node.translation[0], node.translation[1], node.translation[2]);
+        const glm::dquat q = node.rotation.size() == 4 ? glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2])
+                                                       : glm::dquat(1.0, 0.0, 0.0, 0.0);
+        const glm::dvec3 ax = q * glm::dvec3(1.0, 0.0, 0.0), ay = q * glm::dvec3(0.0, 1.0, 0.0);
+        const int kx = 1 + int(u01(rng) * 2.0), ky = 1 + int(u01(rng) * 2.0);
+        const double fx = kTau * u01(rng), fy = kTau * u01(rng), wx = kTau * kx / T, wy = kTau * ky / T;
+        std::vector<float> v;
+        v.reserve(path_times.size() * 9);
+        for (float t : path_times) {
+            const glm::dvec3 pos =
+                p0 + double(o.decal_drift) * ((std::sin(wx * t + fx) - std::sin(fx)) * ax + (std::sin(wy * t + fy) - std::sin(fy)) * ay);
+            const glm::dvec3 vel = double(o.decal_drift) * (wx * std::cos(wx * t + fx) * ax + wy * std::cos(wy * t + fy) * ay);
+            for (const glm::dvec3& x : {vel, pos, vel})
+                for (int a = 0; a < 3; ++a) v.push_back(float(x[a]));
+        }
+        add_channel(anim, path_input, data.add(v, TINYGLTF_TYPE_VEC3), "CUBICSPLINE", int(n), "translation");
+        ++decals;
+    }
     // The camera: dolly o.dolly metres along its horizontal view, pan o.pan radians about up.
     for (std::size_t n = 0; n < model.nodes.size(); ++n) {
         tinygltf::Node& node = model.nodes[n];
@@ -194,7 +238,7 @@ std::size_t animate_scene(tinygltf::Model& model, const Scene& scene, const Shot
     }
     data.finish();
     if (!anim.channels.empty()) model.animations.push_back(std::move(anim));
-    return lights + spots;
+    return lights + spots + decals;
 }
 
 }  // namespace hbig

@@ -35,6 +35,7 @@ void scatter_lights(tinygltf::Model& model, const Scene& scene, std::uint32_t n,
 struct ShotOptions {
     float seconds = 8.0f;          ///< the shot's length (every path closes over it)
     float drift = 0.8f;            ///< metres a point light drifts from its place, at most about
+    float decal_drift = 0.2f;      ///< metres a decal slides in its plane, about (0: decals stay)
     std::uint32_t spots = 16;      ///< new spot lights sweeping from above
     float spot_intensity = 30.0f;  ///< W/sr (written as candela)
     float sweep = 0.6f;            ///< radians a spot swings each way
@@ -46,8 +47,10 @@ struct ShotOptions {
 /// point light drifts on a smooth closed path (CUBICSPLINE translation, a
 /// key each 0.5 s, tangents the path's derivative), `spots` new spot lights
 /// high in the scene sweep about horizontal axes (LINEAR rotation, a key
-/// each 0.25 s), and the first camera dollies and pans (CUBICSPLINE, eased).
-/// Frame 0 is the rest pose. Returns how many lights it animates.
+/// each 0.25 s), every HBIG_decal node slides in its own plane (CUBICSPLINE
+/// translation; a matrix node turned into TRS first), and the first camera
+/// dollies and pans (CUBICSPLINE, eased). Frame 0 is the rest pose (up to
+/// that matrix-to-TRS rounding). Returns how many lights and decals it animates.
 std::size_t animate_scene(tinygltf::Model& model, const Scene& scene, const ShotOptions& options);
 
 /// A colour of hue h in [0, 1) and saturation s (max component 1).

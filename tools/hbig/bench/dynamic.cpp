@@ -39,10 +39,10 @@ struct DynamicOptions : RenderStudyOptions {
     double fps = 24.0;
 };
 
-/// The scattered atrium with n lights, animated; made once under work.
+/// The scattered atrium with n lights and n decals, animated; made once under work.
 std::filesystem::path shot_scene(const DynamicOptions& o, std::uint32_t n)
 {
-    const std::filesystem::path lit = scattered_scene(o.work, o.scene, n, 0);
+    const std::filesystem::path lit = scattered_scene(o.work, o.scene, n, n);
     const std::filesystem::path shot = lit.parent_path() / (lit.stem().string() + "_shot.glb");
     if (std::filesystem::exists(shot)) return shot;
     tinygltf::Model model = load_gltf_model(lit);
@@ -80,20 +80,21 @@ int run_dynamic(DynamicOptions o)
               << " fps of the animated atrium; per frame the lights' boxes rebuilt by each structure, beside the frame's render ("
               << frame.width << "x" << frame.height << ", " << frame.spp << " spp, depth " << frame.integrator.max_depth
               << ", the default light sampling)" << (builder ? ", GPU: " + context->device().name : std::string()) << "\n\n";
-    Table table({"machine", "threads", "resolution", "lights", "frame", "strategy", "builder", "entries", "rebuild_ms", "render_ms",
+    Table table({"machine", "threads", "resolution", "kind", "count", "frame", "strategy", "builder", "entries", "rebuild_ms", "render_ms",
                  "pose_ms", "hbig_as_fresh"});
     std::size_t mismatches = 0;
     Curves per_frame, totals;
-    Ratios ratios(52);
-    std::cout << std::left << std::setw(8) << "lights" << std::setw(7) << "frame" << std::right;
+    Ratios ratios(60);
+    std::cout << std::left << std::setw(8) << "kind" << std::setw(8) << "count" << std::setw(7) << "frame" << std::right;
     for (const std::string& l : labels) std::cout << std::setw(12) << l;
     std::cout << std::setw(12) << "render ms" << "\n";
     for (const std::uint32_t n : o.counts) {
         const GltfScene file(shot_scene(o, n));
         const bool static_geometry = !file.moves_geometry();
         std::shared_ptr<PreparedScene> prepared;
-        Grid cpu_grid, gpu_grid;
-        std::map<std::string, std::vector<double>> rebuilds;
+        std::map<std::string, Grid> grids;  ///< "lights cpu", ...: rebuilt in place frame after frame
+        std::map<std::string, std::map<std::string, std::vector<double>>> rebuilds;  // kind, strategy
+        std::map<std::string, bool> identical;
         std::vector<double> renders;
         for (int f = 0; f < o.frames; ++f) {
             Stopwatch clock;
@@ -101,40 +102,47 @@ int run_dynamic(DynamicOptions o)
             if (!prepared) prepared = std::make_shared<PreparedScene>(std::move(posed), threads);
             else prepared->update(std::move(posed), static_geometry);
             const double pose_ms = clock.ms();
-            // The boxes the render's lookups hold: every light's at the paper's cutoff.
+            // The boxes the render's lookups hold: every light's at the paper's
+            // cutoff, every decal's box.
             LookupOptions boxes_only = lo;
             boxes_only.backend = Backend::Cpu;
             const LightSet set(prepared->scene(), kDefaultLightCutoff, Strategy("brute"), boxes_only);
-            std::vector<Box> boxes(set.entries().size());
-            for (std::uint32_t e = 0; e < boxes.size(); ++e) boxes[e] = set.entries().box(e);
-            const auto warm = [&] {  // the first frame warms each builder up, untimed
-                cpu_grid.rebuild(boxes, hbig);
-                if (builder) builder->build(boxes, hbig, gpu_grid);
-            };
-            if (f == 0) warm();
-            std::map<std::string, double> ms;
-            clock.restart();
-            cpu_grid.rebuild(boxes, hbig);
-            ms["hbig cpu"] = clock.ms();
-            if (builder) {
+            std::map<std::string, std::vector<Box>> boxes;
+            for (std::uint32_t e = 0; e < set.entries().size(); ++e) boxes["lights"].push_back(set.entries().box(e));
+            for (const Decal& d : prepared->scene().decals) boxes["decals"].push_back(d.bounds);
+            std::map<std::string, std::map<std::string, double>> ms;  // kind, strategy
+            for (const char* kind : {"lights", "decals"}) {
+                const std::vector<Box>& b = boxes[kind];
+                if (b.empty()) continue;
+                Grid& cpu_grid = grids[std::string(kind) + " cpu"];
+                Grid& gpu_grid = grids[std::string(kind) + " gpu"];
+                if (f == 0) {  // the first frame warms each builder up, untimed
+                    cpu_grid.rebuild(b, hbig);
+                    if (builder) builder->build(b, hbig, gpu_grid);
+                }
                 clock.restart();
-                builder->build(boxes, hbig, gpu_grid);
-                ms["hbig gpu"] = clock.ms();
-            }
-            // The rebuilt grids are the very grid a fresh build makes, word for word.
-            const Grid fresh = Grid::build(boxes, hbig);
-            const auto same = [&](const Grid& g) {
-                return std::ranges::equal(g.bitmask(), fresh.bitmask()) && std::ranges::equal(g.hierarchy(), fresh.hierarchy()) &&
-                       std::ranges::equal(g.order(), fresh.order());
-            };
-            const bool identical = same(cpu_grid) && (!builder || same(gpu_grid));
-            if (!identical) mismatches += 1;
-            for (const char* spec : {"grid:32", "embree"}) {
-                LookupOptions l = lo;
-                l.backend = Backend::Cpu;
-                clock.restart();
-                const std::unique_ptr<Lookup> lookup = make_lookup(Strategy(spec), boxes, l);
-                ms[spec] = clock.ms();
+                cpu_grid.rebuild(b, hbig);
+                ms[kind]["hbig cpu"] = clock.ms();
+                if (builder) {
+                    clock.restart();
+                    builder->build(b, hbig, gpu_grid);
+                    ms[kind]["hbig gpu"] = clock.ms();
+                }
+                // The rebuilt grids are the very grid a fresh build makes, word for word.
+                const Grid fresh = Grid::build(b, hbig);
+                const auto same = [&](const Grid& g) {
+                    return std::ranges::equal(g.bitmask(), fresh.bitmask()) && std::ranges::equal(g.hierarchy(), fresh.hierarchy()) &&
+                           std::ranges::equal(g.order(), fresh.order());
+                };
+                identical[kind] = same(cpu_grid) && (!builder || same(gpu_grid));
+                if (!identical[kind]) mismatches += 1;
+                for (const char* spec : {"grid:32", "embree"}) {
+                    LookupOptions l = lo;
+                    l.backend = Backend::Cpu;
+                    clock.restart();
+                    const std::unique_ptr<Lookup> lookup = make_lookup(Strategy(spec), b, l);
+                    ms[kind][spec] = clock.ms();
+                }
             }
             // The frame as a sequence renders it (the default, unbiased sampler).
             RenderJob job;
@@ -149,33 +157,41 @@ int run_dynamic(DynamicOptions o)
             job.lookups.options.backend = Backend::Cpu;
             const RenderResult r = render(job);
             renders.push_back(r.times.render);
-            std::cout << std::left << std::setw(8) << n << std::setw(7) << f << std::right << std::fixed << std::setprecision(2);
-            for (const std::string& l : labels) {
-                std::cout << std::setw(12) << ms[l];
-                rebuilds[l].push_back(ms[l]);
-                const bool gpu = l == "hbig gpu";
-                table.add({machine, threads, hbig.resolution, n, f, l.substr(0, l.find(' ')), gpu ? "gpu" : "cpu", boxes.size(), ms[l],
-                           r.times.render, pose_ms, identical});
-                if (n == o.counts.back()) per_frame[l].emplace_back(f, ms[l]);
+            for (const char* kind : {"lights", "decals"}) {
+                if (boxes[kind].empty()) continue;
+                std::cout << std::left << std::setw(8) << kind << std::setw(8) << n << std::setw(7) << f << std::right << std::fixed
+                          << std::setprecision(2);
+                for (const std::string& l : labels) {
+                    const double v = ms[kind][l];
+                    std::cout << std::setw(12) << v;
+                    rebuilds[kind][l].push_back(v);
+                    const bool gpu = l == "hbig gpu";
+                    table.add({machine, threads, hbig.resolution, kind, n, f, l.substr(0, l.find(' ')), gpu ? "gpu" : "cpu",
+                               boxes[kind].size(), v, r.times.render, pose_ms, identical[kind]});
+                    if (n == o.counts.back()) per_frame[std::string(kind) + ": " + l].emplace_back(f, v);
+                }
+                std::cout << std::setw(12) << r.times.render << "\n";
             }
-            std::cout << std::setw(12) << r.times.render << "\n";
         }
         const double render = median(renders);
-        const double subject = median(rebuilds["hbig cpu"]);
-        for (const std::string& l : labels) {
-            double total = 0;
-            for (double v : rebuilds[l]) total += v;
-            totals[l].emplace_back(n, total);
-            ratios.add(n, "rebuild per frame, median: " + l + " / hbig cpu", median(rebuilds[l]) / subject);
-            ratios.add(n, "rebuild per frame / render per frame: " + l, median(rebuilds[l]) / render);
+        for (const char* kind : {"lights", "decals"}) {
+            auto& by = rebuilds[kind];
+            if (by.empty()) continue;
+            const double subject = median(by["hbig cpu"]);
+            for (const std::string& l : labels) {
+                double total = 0;
+                for (double v : by[l]) total += v;
+                totals[std::string(kind) + ": " + l].emplace_back(n, total);
+                ratios.add(n, std::string(kind) + " rebuild per frame, median: " + l + " / hbig cpu", median(by[l]) / subject);
+                ratios.add(n, std::string(kind) + " rebuild per frame / render per frame: " + l, median(by[l]) / render);
+            }
         }
-        if (builder) ratios.add(n, "rebuild per frame, median: embree / hbig gpu", median(rebuilds["embree"]) / median(rebuilds["hbig gpu"]));
         std::cout << "\n";
     }
     Output out(o);
-    out.plot("rebuild", "Light structure rebuilt every frame, " + std::to_string(o.counts.back()) + " moving lights", "frame",
+    out.plot("rebuild", "Structures rebuilt every frame, " + std::to_string(o.counts.back()) + " moving lights and decals", "frame",
              "rebuild (ms)", per_frame, false, true);
-    out.plot("sequence", "Rebuilds over a " + std::to_string(o.frames) + "-frame sequence", "moving lights", "total rebuild (ms)", totals,
+    out.plot("sequence", "Rebuilds over a " + std::to_string(o.frames) + "-frame sequence", "moving lights (and as many decals)", "total rebuild (ms)", totals,
              true, true);
     nlohmann::json info = o.context();
     info["frames"] = o.frames;
