@@ -247,6 +247,12 @@ TEST(AnimatedFile, ScenesAtTimesFollowEveryChannel)
     EXPECT_FLOAT_EQ(file.scene_at(7.0).cameras[0].yfov, 0.6f);  // clamped to the last key
 }
 
+/// a and b hold the same floats, bit for bit (signed zeros too).
+bool same_bits(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>& b)
+{
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec3)) == 0);
+}
+
 /// f posed at time t and baked: the pose's TRS, weights and pointer values
 /// written as numbers, the animations removed.
 AnimatedFile baked(const AnimatedFile& f, const GltfScene& file, double t)
@@ -279,9 +285,8 @@ TEST(AnimatedFile, APoseBakedIntoAPlainGltfLoadsToTheSameSceneBitForBit)
         const Scene s = load_scene(write(dir, baked(f, file, t), "baked.gltf"));
         ASSERT_EQ(s.meshes.size(), posed.meshes.size());
         for (std::size_t m = 0; m < s.meshes.size(); ++m) {
-            ASSERT_EQ(s.meshes[m].positions.size(), posed.meshes[m].positions.size());
-            EXPECT_EQ(std::memcmp(s.meshes[m].positions.data(), posed.meshes[m].positions.data(), s.meshes[m].positions.size() * 12), 0) << t;
-            EXPECT_EQ(std::memcmp(s.meshes[m].normals.data(), posed.meshes[m].normals.data(), s.meshes[m].normals.size() * 12), 0) << t;
+            EXPECT_TRUE(same_bits(s.meshes[m].positions, posed.meshes[m].positions)) << t;
+            EXPECT_TRUE(same_bits(s.meshes[m].normals, posed.meshes[m].normals)) << t;
         }
         ASSERT_EQ(s.lights.size(), 1u);
         EXPECT_EQ(s.lights[0].position, posed.lights[0].position) << t;
