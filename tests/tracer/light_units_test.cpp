@@ -107,12 +107,7 @@ TEST(LightUnits, ThePlaneMatchesTheClosedFormAndTheOldReadingIs683TimesBrighter)
     const auto dir = fresh_dir();
     constexpr double kCandela = 2.0 * kLumensPerWatt, kLux = 0.25 * kLumensPerWatt;  // 2 W/sr, 0.25 W/m^2
     const auto file = photometric_plane(dir, kCandela, kLux);
-    RenderRequest r;
-    r.frame.width = r.frame.height = 32;
-    r.frame.spp = 1;
-    r.frame.jitter = false;
-    r.integrator.max_depth = 0;
-    r.cutoff = 0.0f;
+    const RenderRequest r = plane_request();  // 32 x 32 pixel centres, direct light, no cutoff
     const RenderImage img = render_file(file, r);
     RenderJob job = render_job(file, r);
     job.reading.light_units = LightUnits::Radiometric;
