@@ -561,6 +561,22 @@ TEST(ShotScene, AnimateDriftsTheLightsOnClosedPathsSweepsTheSpotsAndMovesTheCame
     EXPECT_NEAR(c1.y, c0.y, 1e-5f);  // along the view, horizontally
 }
 
+/// model (the file shot was read from) posed at time t, its animated nodes'
+/// TRS written as numbers and the animations removed.
+tinygltf::Model baked_model(const tinygltf::Model& model, const GltfScene& shot, double t)
+{
+    const ScenePose pose = shot.animations().pose(t, {});
+    tinygltf::Model still = model;
+    still.animations.clear();
+    for (const ScenePose::Node& n : pose.nodes) {
+        tinygltf::Node& node = still.nodes[n.index];
+        node.translation = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
+        node.rotation = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
+        node.scale = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
+    }
+    return still;
+}
+
 TEST(ShotScene, AFrameOfTheShotEqualsTheStillRenderOfItsBakedPose)
 {
     // Lights, spots and the camera move, the geometry does not: the Embree
@@ -589,16 +605,7 @@ TEST(ShotScene, AFrameOfTheShotEqualsTheStillRenderOfItsBakedPose)
     EXPECT_EQ(stats["frames"][1]["bvh_rebuilt"], false);
     const GltfScene shot(dir / "shot.glb");
     for (const int k : {12, 30}) {
-        const ScenePose pose = shot.animations().pose(k / 24.0, {});
-        tinygltf::Model still = model;
-        still.animations.clear();
-        for (const ScenePose::Node& n : pose.nodes) {
-            tinygltf::Node& node = still.nodes[n.index];
-            node.translation = {n.trs.translation.x, n.trs.translation.y, n.trs.translation.z};
-            node.rotation = {n.trs.rotation.x, n.trs.rotation.y, n.trs.rotation.z, n.trs.rotation.w};
-            node.scale = {n.trs.scale.x, n.trs.scale.y, n.trs.scale.z};
-        }
-        write_gltf_model(still, dir / "still.glb");
+        write_gltf_model(baked_model(model, shot, k / 24.0), dir / "still.glb");
         ASSERT_EQ(run_hbig("render " + (dir / "still.glb").string() + " -o " + (dir / "still.exr").string() + common, &err), 0) << err;
         char name[16];
         std::snprintf(name, sizeof name, "f.%02d.exr", k);
@@ -714,6 +721,73 @@ TEST(ShotScene, DecalsSlideInTheirPlanesOnClosedPaths)
         EXPECT_NEAR(glm::dot(q - c0, rest.decals[i].projector_axis), 0.0f, 1e-5f) << i;
         EXPECT_LT(glm::length(start.decals[i].projector_axis - rest.decals[i].projector_axis), 1e-5f) << i;
     }
+}
+
+TEST(Sequence, LightsAndDecalsThatStayKeepTheirEntrySetsAndTheImagesStayExact)
+{
+    // Only the camera's yfov is animated: from the second frame on the light
+    // sampler is not rebuilt, and each frame is still its baked still.
+    const auto dir = fresh_dir();
+    AnimatedFile f = animated_file();
+    json& channels = f.j["animations"][0]["channels"];
+    for (std::size_t c = channels.size(); c-- > 0;)
+        if (!channels[c]["target"].contains("extensions") ||
+            channels[c]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] != "/cameras/0/perspective/yfov")
+            channels.erase(c);
+    ASSERT_EQ(channels.size(), 1u);
+    const auto file = write(dir, f);
+    const std::string common = " --res 32x24 --spp 2 --quiet --build cpu --threads 2 --frame-seeds same --seed 5";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + file.string() + " -o " + (dir / "c.##.exr").string() + " --frames 0,10,20 --fps 10 --stats " +
+                           (dir / "s.json").string() + common,
+                       &err),
+              0)
+        << err;
+    std::ifstream in(dir / "s.json");
+    const json stats = json::parse(in);
+    EXPECT_EQ(stats["frames"][0]["entry_sets_reused"], false);
+    EXPECT_EQ(stats["frames"][1]["entry_sets_reused"], true);
+    EXPECT_EQ(stats["frames"][2]["entry_sets_reused"], true);
+    const GltfScene scene(file);
+    for (const int k : {10, 20}) {
+        const auto still = write(dir, baked(f, scene, k / 10.0), "baked.gltf");
+        ASSERT_EQ(run_hbig("render " + still.string() + " -o " + (dir / "still.exr").string() + common, &err), 0) << err;
+        EXPECT_EQ(rgba(dir / ("c." + std::to_string(k) + ".exr")), rgba(dir / "still.exr")) << "frame " << k;
+    }
+    EXPECT_NE(rgba(dir / "c.10.exr"), rgba(dir / "c.20.exr"));  // the yfov moved
+}
+
+TEST(ShotScene, DecalsThatStayKeepTheirSetAsTheCameraMoves)
+{
+    const auto dir = fresh_dir();
+    write_gltf_model(make_cornell(), dir / "cornell.glb");
+    tinygltf::Model model = load_gltf_model(dir / "cornell.glb");
+    scatter_decals(model, load_scene(dir / "cornell.glb"), 24, 7);
+    write_gltf_model(model, dir / "decals.glb");
+    ShotOptions o;
+    o.seconds = 1.0f;
+    o.spots = 0;
+    o.drift = 0.0f;        // the light's channel holds it still
+    o.decal_drift = 0.0f;  // the decals stay (no channel)
+    o.dolly = 0.15f;
+    animate_scene(model, load_scene(dir / "decals.glb"), o);
+    write_gltf_model(model, dir / "shot.glb");
+    const std::string common = " --res 32x32 --spp 2 --max-depth 1 --quiet --build cpu --threads 2 --frame-seeds same --seed 9";
+    std::string err;
+    ASSERT_EQ(run_hbig("render " + (dir / "shot.glb").string() + " -o " + (dir / "d.##.exr").string() + " --frames 0,12 --stats " +
+                           (dir / "s.json").string() + common,
+                       &err),
+              0)
+        << err;
+    std::ifstream in(dir / "s.json");
+    const json stats = json::parse(in);
+    EXPECT_EQ(stats["frames"][1]["entry_sets_reused"], true);
+    EXPECT_EQ(stats["frames"][1]["decals"], 24) << stats["frames"][1].dump();
+    const GltfScene shot(dir / "shot.glb");
+    write_gltf_model(baked_model(model, shot, 12 / 24.0), dir / "still.glb");
+    ASSERT_EQ(run_hbig("render " + (dir / "still.glb").string() + " -o " + (dir / "still.exr").string() + common, &err), 0) << err;
+    EXPECT_EQ(rgba(dir / "d.12.exr"), rgba(dir / "still.exr"));
+    EXPECT_NE(rgba(dir / "d.00.exr"), rgba(dir / "d.12.exr"));
 }
 
 }  // namespace

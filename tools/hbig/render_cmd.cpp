@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
+#include <optional>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -290,6 +291,34 @@ int run_render(const RenderOptions& o)
     return 0;
 }
 
+/// The light and decal fields a lookup or a shading point reads (names and
+/// paths aside): equal ones let a sequence keep its built entry sets.
+bool same_lights(const std::vector<PunctualLight>& a, const std::vector<PunctualLight>& b)
+{
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const PunctualLight &x = a[i], &y = b[i];
+        if (x.type != y.type || x.position != y.position || x.direction != y.direction || x.intensity != y.intensity ||
+            x.range != y.range || x.cos_inner != y.cos_inner || x.cos_outer != y.cos_outer)
+            return false;
+    }
+    return true;
+}
+
+bool same_decals(const std::vector<Decal>& a, const std::vector<Decal>& b)
+{
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const Decal &x = a[i], &y = b[i];
+        if (x.node != y.node || x.order != y.order || x.world_to_local != y.world_to_local || x.projector_axis != y.projector_axis ||
+            x.base_color != y.base_color || x.base_color_texture != y.base_color_texture || x.has_uv_transform != y.has_uv_transform ||
+            x.uv_transform != y.uv_transform || x.roughness != y.roughness || x.metallic != y.metallic)
+            return false;  // the bounds are the world transform's, whose inverse is compared
+
+    }
+    return true;
+}
+
 /// True when path holds a complete EXR of frame f (a render manager's
 /// retry skips it): it reads, and says it is that frame.
 bool complete_frame(const std::string& path, int f)
@@ -345,6 +374,9 @@ int run_sequence(const RenderOptions& o)
     std::size_t rendered = 0, skipped = 0;
     bool warned = false;
     std::shared_ptr<PreparedScene> prepared;  ///< the Embree scene, updated frame to frame
+    std::optional<EntrySets> sets;            ///< the light sampler and decal set, kept while nothing they hold moves
+    std::vector<PunctualLight> last_lights;   ///< what sets were built from
+    std::vector<Decal> last_decals;
     const bool static_geometry = !file.moves_geometry(which);
     // The frame being written (on a thread of its own) and where it reports.
     std::future<std::pair<std::size_t, double>> pending;
@@ -390,8 +422,22 @@ int run_sequence(const RenderOptions& o)
         job.scene = prepared;
         const double frame_bvh_ms = clock.ms();
         job.frame.seed = o.frame_seeds == "same" ? o.seed : frame_seed(o.seed, f);
+        // Lights and decals that did not move (and geometry whose bounds,
+        // which cull them, did not change) keep the entry sets built for the
+        // last frame: nothing is rebuilt. They read the scene's records,
+        // which update() replaced with equal ones.
+        const Scene& now = prepared->scene();
+        const bool reuse = sets && keep_geometry && same_lights(last_lights, now.lights) && same_decals(last_decals, now.decals);
+        if (reuse) {
+            sets->lights_ms = sets->decals_ms = 0;
+        } else {
+            sets.reset();  // before the new ones are built: no two sets held at once
+            sets = build_entry_sets(now, job.lookups, job.threads, job.light_sampling);
+            last_lights = now.lights;
+            last_decals = now.decals;
+        }
         progress.frame(label, double(i) / double(frames.size()), 1.0 / double(frames.size()));
-        RenderResult result = render(job);
+        RenderResult result = render(job, *sets);
         if (!o.quiet && !warned)
             for (const std::string& w : result.warnings) std::cerr << "hbig render: warning: " << w << "\n";
         warned = true;
@@ -418,13 +464,15 @@ int run_sequence(const RenderOptions& o)
             j["time_ms"]["bvh"] = frame_bvh_ms;
             j["meshes_moved"] = update.meshes_moved;
             j["bvh_rebuilt"] = update.rebuilt;
+            j["entry_sets_reused"] = reuse;
             per_frame.push_back(std::move(j));
         }
         if (!o.quiet)
             std::cerr << std::fixed << std::setprecision(3) << "hbig render: " << label << ": rendered (time " << time << " s; pose "
                       << frame_pose_ms / 1000 << "s, bvh " << frame_bvh_ms / 1000 << "s ("
                       << (update.rebuilt ? "built" : keep_geometry ? "kept" : std::to_string(update.meshes_moved) + " meshes moved")
-                      << "), lights " << result.times.lights / 1000 << "s, decals " << result.times.decals / 1000 << "s, render "
+                      << "), lights " << (reuse ? std::string("kept") : std::to_string(result.times.lights / 1000) + "s") << ", decals "
+                      << (reuse ? std::string("kept") : std::to_string(result.times.decals / 1000) + "s") << ", render "
                       << result.times.render / 1000 << "s)\n";
         pending_index = per_frame.empty() ? -1 : int(per_frame.size()) - 1;
         pending_label = label;
