@@ -2,7 +2,7 @@
 # A short shot on a fresh Debian 12 machine: set up, build, then animate the
 # atrium with 4,096 drifting point lights, 16 sweeping spots and a camera
 # move (hbig scene animate), and render its first second (24 frames) to
-# out/shot/atrium.####.exr in one process (about two minutes on 2 cores).
+# out/shot/atrium.####.exr in one process (a few minutes on 2 cores).
 # Usage: tools/shot.sh [FRAMES] [hbig render options...]   (FRAMES default 0-23)
 set -euo pipefail
 cd "$(dirname "$0")/.."
