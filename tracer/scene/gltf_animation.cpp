@@ -272,8 +272,6 @@ glm::dmat4 NodeTrs::matrix() const
     return glm::scale(m, scale);
 }
 
-NodeTrs read_node_trs(const element& doc, std::size_t node) { return node_trs(json::items(doc, "nodes"), node); }
-
 std::vector<Animation> read_animations(const element& doc, const tinygltf::Model& model, const GltfNodes& nodes, const std::string& file,
                                        std::vector<std::string>* warnings)
 {

@@ -89,7 +89,6 @@ struct NodeTrs {
     /// node's TRS (so a pose written to a file reads back bit for bit).
     glm::dmat4 matrix() const;
 };
-NodeTrs read_node_trs(const simdjson::dom::element& doc, std::size_t node);
 
 /// The pose at time t of the animations `which` (indices into animations;
 /// all of them play together when empty): nodes' TRS and weights, lights'

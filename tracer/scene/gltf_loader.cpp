@@ -945,6 +945,8 @@ struct GltfScene::Impl {
     std::mutex mutex;
     std::optional<GltfNodes> posed;
     std::vector<std::uint32_t> posed_nodes, posed_lights;
+    /// A Scene with the file's name, reading and warnings, nothing converted yet.
+    Scene empty_scene() const;
 };
 
 GltfScene::GltfScene(const std::filesystem::path& file, const SceneReading& reading) : impl_(std::make_unique<Impl>())
@@ -995,14 +997,19 @@ GltfScene& GltfScene::operator=(GltfScene&&) noexcept = default;
 const AnimationSet& GltfScene::animations() const { return impl_->animations; }
 const std::string& GltfScene::file() const { return impl_->file; }
 
+Scene GltfScene::Impl::empty_scene() const
+{
+    Scene scene;
+    scene.source = file;
+    scene.light_units = reading.light_units;
+    scene.warnings = warnings;
+    return scene;
+}
+
 Scene GltfScene::scene() const
 {
-    const Impl& d = *impl_;
-    Scene scene;
-    scene.source = d.file;
-    scene.light_units = d.reading.light_units;
-    scene.warnings = d.warnings;
-    Converter(d.doc.model, d.nodes, scene).run();
+    Scene scene = impl_->empty_scene();
+    Converter(impl_->doc.model, impl_->nodes, scene).run();
     return scene;
 }
 
@@ -1023,10 +1030,7 @@ Scene GltfScene::scene_at(double time, const std::vector<std::size_t>& which, bo
     d.posed_lights.clear();
     for (const ScenePose::Node& n : pose.nodes) d.posed_nodes.push_back(n.index);
     for (const ScenePose::Light& l : pose.lights) d.posed_lights.push_back(l.index);
-    Scene scene;
-    scene.source = d.file;
-    scene.light_units = d.reading.light_units;
-    scene.warnings = d.warnings;
+    Scene scene = d.empty_scene();
     Converter(d.doc.model, posed, scene, &pose.camera_yfov, !with_meshes).run();
     return scene;
 }
