@@ -1,7 +1,8 @@
 # The lookup strategy suites (label unit), one executable per source: every
-# strategy of the registry against brute (strategies, stress) and the lossy
-# embree-anyhit:K (anyhit). They link the tracer's lookup library.
-foreach(topic strategies stress anyhit)
+# strategy of the registry against brute (strategies, stress), the lossy
+# embree-anyhit:K (anyhit), and rebuilds into a structure's own memory
+# against fresh builds (rebuild). They link the tracer's lookup library.
+foreach(topic strategies stress anyhit rebuild)
   hbig_add_suite(lookup_${topic}_test
     SOURCES ${topic}_test.cpp
     LIBS hbig_tracer hbig_test_support

@@ -757,6 +757,64 @@ TEST(Sequence, LightsAndDecalsThatStayKeepTheirEntrySetsAndTheImagesStayExact)
     EXPECT_NE(rgba(dir / "c.10.exr"), rgba(dir / "c.20.exr"));  // the yfov moved
 }
 
+TEST(Sequence, MovingLightsAndDecalsRebuildInPlaceAndEveryFrameIsItsBakedStill)
+{
+    // Lights drift, spots sweep, decals slide: every frame rebuilds the light
+    // sampler and the decal set into the memory of the last frame's
+    // (LightSampler::update, DecalSet::rebuild), and each frame is still the
+    // image of its pose baked into a plain glTF, bit for bit, for every
+    // sampler (the light BVH's, which is made anew each frame, too) and
+    // with the GPU builder.
+    const auto dir = fresh_dir();
+    const auto lit = many_lights_scene(dir);
+    tinygltf::Model model = load_gltf_model(lit);
+    scatter_decals(model, load_scene(lit), 40, 11);
+    write_gltf_model(model, dir / "decals.glb");
+    ShotOptions o;
+    o.seconds = 2.0f;
+    o.spots = 2;
+    o.drift = 0.05f;
+    o.decal_drift = 0.03f;
+    animate_scene(model, load_scene(dir / "decals.glb"), o);
+    write_gltf_model(model, dir / "shot.glb");
+    const GltfScene shot(dir / "shot.glb");
+    for (const int k : {9, 20}) write_gltf_model(baked_model(model, shot, k / 24.0), dir / ("still" + std::to_string(k) + ".glb"));
+    struct Case {
+        const char* options;
+        bool in_place;
+    };
+    for (const Case& c : {Case{"", true}, Case{" --light-sampling slc", true}, Case{" --light-sampling all", true},
+                          Case{" --light-sampling one --light-samples 2", true}, Case{" --light-sampling bvh", false},
+                          Case{" --build gpu", true}}) {
+        const std::string common = std::string(" --res 32x32 --spp 2 --max-depth 1 --quiet --threads 2 --frame-seeds same --seed 4") +
+                                   (std::string(c.options).find("--build") == std::string::npos ? " --build cpu" : "") + c.options;
+        std::string err;
+        ASSERT_EQ(run_hbig("render " + (dir / "shot.glb").string() + " -o " + (dir / "m.##.exr").string() + " --frames 0,9,20 --stats " +
+                               (dir / "s.json").string() + common,
+                           &err),
+                  0)
+            << c.options << ": " << err;
+        std::ifstream in(dir / "s.json");
+        const json stats = json::parse(in);
+        for (const int f : {1, 2}) {
+            EXPECT_EQ(stats["frames"][f]["entry_sets_reused"], false) << c.options;
+            EXPECT_EQ(stats["frames"][f]["lights_rebuilt_in_place"], c.in_place) << c.options;
+            EXPECT_EQ(stats["frames"][f]["decals"], 40) << c.options;
+        }
+        for (const int k : {9, 20}) {
+            ASSERT_EQ(run_hbig("render " + (dir / ("still" + std::to_string(k) + ".glb")).string() + " -o " + (dir / "still.exr").string() +
+                                   common,
+                               &err),
+                      0)
+                << err;
+            char name[16];
+            std::snprintf(name, sizeof name, "m.%02d.exr", k);
+            EXPECT_EQ(rgba(dir / name), rgba(dir / "still.exr")) << c.options << ": frame " << k;
+        }
+        EXPECT_NE(rgba(dir / "m.09.exr"), rgba(dir / "m.20.exr")) << c.options;
+    }
+}
+
 TEST(ShotScene, DecalsThatStayKeepTheirSetAsTheCameraMoves)
 {
     const auto dir = fresh_dir();

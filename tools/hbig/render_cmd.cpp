@@ -430,8 +430,12 @@ int run_sequence(const RenderOptions& o)
         const bool reuse = sets && keep_geometry && same_lights(last_lights, now.lights) && same_decals(last_decals, now.decals);
         if (reuse) {
             sets->lights_ms = sets->decals_ms = 0;
+        } else if (sets) {
+            // Into the memory the last frame's sets hold: no reallocation while the counts stay.
+            rebuild_entry_sets(*sets, now, job.lookups, job.threads, job.light_sampling);
+            last_lights = now.lights;
+            last_decals = now.decals;
         } else {
-            sets.reset();  // before the new ones are built: no two sets held at once
             sets = build_entry_sets(now, job.lookups, job.threads, job.light_sampling);
             last_lights = now.lights;
             last_decals = now.decals;
@@ -465,6 +469,7 @@ int run_sequence(const RenderOptions& o)
             j["meshes_moved"] = update.meshes_moved;
             j["bvh_rebuilt"] = update.rebuilt;
             j["entry_sets_reused"] = reuse;
+            j["lights_rebuilt_in_place"] = !reuse && sets->lights_in_place;
             per_frame.push_back(std::move(j));
         }
         if (!o.quiet)

@@ -14,14 +14,6 @@ namespace hbig {
 
 namespace {
 
-/// A decal's place in blend order: (order, node) packed into one key, then
-/// its index in Scene::decals, which breaks ties as a stable sort would.
-struct BlendRank {
-    std::uint64_t key;
-    std::uint32_t decal;
-    bool operator<(const BlendRank& o) const { return key < o.key || (key == o.key && decal < o.decal); }
-};
-
 /// (order, node) as one unsigned key with the same ordering: the sign bit
 /// flipped makes int order compare as unsigned.
 std::uint64_t blend_key(const Decal& d)
@@ -56,16 +48,21 @@ void radix_sort(PodBuffer<BlendRank>& ranks)
 
 }  // namespace
 
-DecalSet::DecalSet(const Scene& scene, const Strategy& strategy, const LookupOptions& options) : scene_(&scene)
+DecalSet::DecalSet(const Scene& scene, const Strategy& strategy, const LookupOptions& options) { rebuild(scene, strategy, options); }
+
+void DecalSet::rebuild(const Scene& scene, const Strategy& strategy, const LookupOptions& options)
 {
+    scene_ = &scene;
     Stopwatch clock;
     const std::vector<Decal>& decals = scene.decals;
     const std::size_t n = decals.size();
     // One pass over the (208-byte) Decal records in their own order: blend
     // key and world box, so that the sort and the entry set read only
     // compact arrays.
-    PodBuffer<BlendRank> rank(n);
-    PodBuffer<Box> boxes(n);
+    PodBuffer<BlendRank>& rank = rank_;
+    PodBuffer<Box>& boxes = boxes_;
+    rank.resize(n);
+    boxes.resize(n);
     tbb::task_arena arena(options.hbig.threads == 0 ? tbb::task_arena::automatic : int(options.hbig.threads));
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -77,10 +74,11 @@ DecalSet::DecalSet(const Scene& scene, const Strategy& strategy, const LookupOpt
     });
     // Blend order: ascending order, ties in node order (loaded scenes mostly come so).
     if (!std::is_sorted(rank.begin(), rank.end())) radix_sort(rank);
-    PodBuffer<std::uint32_t> order(n);
+    PodBuffer<std::uint32_t>& order = order_;
+    order.resize(n);
     for (std::size_t k = 0; k < n; ++k) order[k] = rank[k].decal;
     const double ranking_ms = clock.ms();
-    entries_ = EntrySet({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, strategy, options);
+    entries_.rebuild({boxes.data(), n}, {order.data(), n}, {scene.bounds, !scene.meshes.empty()}, strategy, options);
     clock.restart();
     tests_.resize(entries_.size());
     arena.execute([&] {

@@ -35,11 +35,21 @@ struct DecalQuery {
     std::uint32_t dropped = 0;     ///< containing entries a lossy strategy dropped (embree-anyhit:K)
 };
 
+/// A decal's place in blend order (decal_set.cpp).
+struct BlendRank {
+    std::uint64_t key;      ///< (order, node)
+    std::uint32_t decal;    ///< its index in Scene::decals: ties break as a stable sort would
+    bool operator<(const BlendRank& o) const { return key < o.key || (key == o.key && decal < o.decal); }
+};
+
 class DecalSet {
 public:
     /// Builds the strategy over scene's decals (nothing is
     /// built when none reaches the geometry). Throws Error.
     DecalSet(const Scene& scene, const Strategy& strategy, const LookupOptions& options);
+    /// The same as assigning DecalSet(scene, ...), into the memory this set
+    /// holds (EntrySet::rebuild): a sequence's next frame. Throws Error.
+    void rebuild(const Scene& scene, const Strategy& strategy, const LookupOptions& options);
 
     /// Blends every decal that applies at p (unit normal n, facing the
     /// arriving ray) into surface, in ascending (order, node); scratch is
@@ -77,6 +87,11 @@ private:
     const Scene* scene_;
     EntrySet entries_;
     std::vector<DecalTest> tests_;  ///< per entry
+    /// The build's scratch, kept for the next rebuild: per decal its blend
+    /// rank and world box; the decals in blend order.
+    PodBuffer<BlendRank> rank_;
+    PodBuffer<Box> boxes_;
+    PodBuffer<std::uint32_t> order_;
     double prepare_ms_ = 0;
 };
 

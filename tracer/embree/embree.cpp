@@ -50,4 +50,15 @@ EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::si
     return scene;
 }
 
+void update_box_scene(const EmbreeDevice& device, RTCScene scene, const Box* boxes, std::size_t n, RTCBoundsFunction bounds)
+{
+    RTCGeometry geom = rtcGetGeometry(scene, 0);
+    rtcSetGeometryUserPrimitiveCount(geom, unsigned(n));
+    rtcSetGeometryUserData(geom, const_cast<Box*>(boxes));
+    rtcSetGeometryBoundsFunction(geom, bounds, const_cast<Box*>(boxes));
+    rtcCommitGeometry(geom);
+    rtcCommitScene(scene);
+    device.check("Embree: rebuilding the BVH over the boxes");
+}
+
 }  // namespace hbig

@@ -83,5 +83,8 @@ inline float clamp_to_embree_reach(float x) { return std::clamp(x, -kEmbreeReach
 /// Throws EmbreeError with Embree's message if the build failed.
 EmbreeScene make_box_scene(const EmbreeDevice& device, const Box* boxes, std::size_t n, RTCBoundsFunction bounds,
                            RTCIntersectFunctionN intersect = nullptr, RTCOccludedFunctionN occluded = nullptr);
+/// A box scene of make_box_scene made over new boxes (its geometry's count,
+/// user data and bounds), recommitted. Throws EmbreeError.
+void update_box_scene(const EmbreeDevice& device, RTCScene scene, const Box* boxes, std::size_t n, RTCBoundsFunction bounds);
 
 }  // namespace hbig

@@ -38,6 +38,7 @@
 namespace hbig {
 
 struct LightSamplerRow;
+struct LightSamplerInputs;
 
 /// A sampler's state for one sample pass: the structures it rebuilds for
 /// every pass (stochastic light culling's random radii and their lookups),
@@ -165,6 +166,18 @@ public:
         (void)seed;
         (void)sample;
         return nullptr;
+    }
+
+    /// Rebuilds the sampler for scene, a new pose of the scene it was made
+    /// for with the same inputs (a sequence's next frame), into the memory
+    /// it holds: it then draws exactly as make_light_sampler(scene, in)
+    /// would. False (nothing changed) for a sampler that cannot; the caller
+    /// then makes a new one. Throws Error as a fresh build would.
+    virtual bool update(const Scene& scene, const LightSamplerInputs& in)
+    {
+        (void)scene;
+        (void)in;
+        return false;
     }
 
     /// Appends the draws for the point at to out (which the caller cleared),

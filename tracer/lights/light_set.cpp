@@ -7,29 +7,35 @@
 
 namespace hbig {
 
-namespace {
-
-std::vector<float> radii(const Scene& scene, float cutoff)
-{
-    std::vector<float> r(scene.lights.size());
-    for (std::size_t i = 0; i < r.size(); ++i) r[i] = light_radius(scene.lights[i], cutoff);
-    return r;
-}
-
-}  // namespace
-
 LightSet::LightSet(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options)
-    : LightSet(scene.lights, radii(scene, cutoff), {scene.bounds, !scene.meshes.empty()}, strategy, options)
 {
+    rebuild(scene, cutoff, strategy, options);
 }
 
 LightSet::LightSet(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where, const Strategy& strategy,
                    const LookupOptions& options)
 {
+    rebuild(lights, radius, where, strategy, options);
+}
+
+void LightSet::rebuild(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options)
+{
+    std::vector<float> r = std::move(radius_);  // rebuild(lights, ...) below reads it while filling the others
+    r.resize(scene.lights.size());
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = light_radius(scene.lights[i], cutoff);
+    rebuild(scene.lights, r, {scene.bounds, !scene.meshes.empty()}, strategy, options);
+    radius_ = std::move(r);
+}
+
+void LightSet::rebuild(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where,
+                       const Strategy& strategy, const LookupOptions& options)
+{
     const std::size_t n = lights.size();
     shading_.resize(n);
-    std::vector<Box> boxes(n);
-    std::vector<std::uint32_t> order;  // lights with a radius, in light order
+    std::vector<Box>& boxes = boxes_;
+    boxes.resize(n);
+    std::vector<std::uint32_t>& order = order_;  // lights with a radius, in light order
+    order.clear();
     order.reserve(n);
     for (std::uint32_t i = 0; i < n; ++i) {
         const PunctualLight& l = lights[i];
@@ -41,7 +47,7 @@ LightSet::LightSet(std::span<const PunctualLight> lights, std::span<const float>
         boxes[i] = light_box(l, sl.radius);
         order.push_back(i);
     }
-    entries_ = EntrySet(boxes, order, where, strategy, options);
+    entries_.rebuild(boxes, order, where, strategy, options);
 }
 
 std::size_t LightSet::in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const

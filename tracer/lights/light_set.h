@@ -98,6 +98,13 @@ public:
     LightSet(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where, const Strategy& strategy,
              const LookupOptions& options);
 
+    /// The same as assigning LightSet(scene, ...) or LightSet(lights, ...),
+    /// into the memory this set holds (EntrySet::rebuild): a sequence's
+    /// next frame. Throws Error.
+    void rebuild(const Scene& scene, float cutoff, const Strategy& strategy, const LookupOptions& options);
+    void rebuild(std::span<const PunctualLight> lights, std::span<const float> radius, const EntryBounds& where,
+                 const Strategy& strategy, const LookupOptions& options);
+
     /// Fills out with the lights in range of p (ascending indices into
     /// Scene::lights); scratch is reused. Returns the lookup's candidate count.
     std::size_t in_range(glm::vec3 p, std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& out) const;
@@ -119,6 +126,9 @@ private:
 
     std::vector<ShadingLight> shading_;  ///< per light
     EntrySet entries_;
+    std::vector<Box> boxes_;             ///< the build's scratch: per light, its box
+    std::vector<std::uint32_t> order_;   ///< the build's scratch: the lights with a radius
+    std::vector<float> radius_;          ///< the build's scratch: per light, light_radius
 };
 
 }  // namespace hbig

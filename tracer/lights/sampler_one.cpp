@@ -49,6 +49,13 @@ public:
         return found;
     }
 
+    /// The light set rebuilt into its memory (the cutoff is the inputs' own).
+    bool update(const Scene& scene, const LightSamplerInputs& in) override
+    {
+        set_.rebuild(scene, cutoff_, in.lookup, in.options);
+        return true;
+    }
+
     const LightSet* light_set() const override { return &set_; }
 
 private:

@@ -41,6 +41,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 
 namespace hbig {
 namespace {
@@ -146,13 +148,29 @@ float automatic_cutoff(const Scene& scene)
 /// and its lookup.
 struct CullingSet {
     std::vector<float> radius2;  ///< per culled light: its random radius, squared
+    std::vector<Box> boxes;      ///< per culled light: the box of that radius (the build's input)
     EntrySet entries;
+};
+
+/// The sets of passes that are over, kept for the next pass to rebuild into
+/// (EntrySet::rebuild: their arrays and HBIGs), so a render's passes, and a
+/// sequence's frames, allocate their lookups once. Shared by the sampler
+/// and its passes: a pass may end after its sampler.
+struct CullingPool {
+    std::mutex mutex;
+    std::vector<std::vector<CullingSet>> free;
 };
 
 /// A pass: its sets, and the key that assigns them to pixels.
 struct CullingPass final : LightPass {
     std::vector<CullingSet> sets;
     std::uint64_t key = 0;
+    std::shared_ptr<CullingPool> pool;  ///< where the sets go when the pass is over
+    ~CullingPass() override
+    {
+        const std::lock_guard<std::mutex> lock(pool->mutex);
+        if (pool->free.size() < 2) pool->free.push_back(std::move(sets));
+    }
     std::optional<LookupStats> lookup_stats() const override
     {
         const Lookup* l = sets.empty() ? nullptr : sets.front().entries.lookup();
@@ -163,37 +181,17 @@ struct CullingPass final : LightPass {
 class StochasticCulling final : public LightSampler {
 public:
     StochasticCulling(const LightSamplerRow& row, const Scene& scene, const LightSamplerInputs& in, bool draw)
-        : LightSampler(row),
-          where_{scene.bounds, !scene.meshes.empty()},
-          lookup_(in.lookup),
-          options_(in.options),
-          samples_(row.samples(in.choice)),
-          draw_(draw)
+        : LightSampler(row), samples_(row.samples(in.choice)), draw_(draw)
     {
-        const std::size_t n = scene.lights.size();
-        const float tau = row.cutoff(in.cutoff).value_or(automatic_cutoff(scene));
-        cutoff_ = tau;
-        // The lights with a range keep it; without one, no cutoff (tau 0)
-        // makes them reach everywhere, in the same set built once (taken
-        // for sure, as `all` takes them).
-        std::vector<float> fixed(n, 0.0f);
-        for (std::uint32_t i = 0; i < n; ++i) {
-            const PunctualLight& l = scene.lights[i];
-            const float peak = std::max({l.intensity.r, l.intensity.g, l.intensity.b});
-            if (l.range > 0.0f || tau == 0.0f) {
-                fixed[i] = light_radius(l, tau);
-            } else if (peak > 0.0f) {
-                records_.push_back({l.position, std::numeric_limits<float>::infinity(), l.intensity, l.cos_outer, l.direction,
-                                    l.cos_inner, l.type == LightType::Spot, i});
-                reach2_.push_back(peak / tau);
-            }
-        }
-        fixed_ = LightSet(scene.lights, fixed, where_, lookup_, options_);
-        order_.resize(records_.size());
-        for (std::uint32_t j = 0; j < order_.size(); ++j) order_[j] = j;
-        // The pass's lookups: HBIGs of coarser slabs.
-        pass_options_ = options_;
-        pass_options_.hbig.resolution = std::min(pass_options_.hbig.resolution, kPassResolution);
+        build(scene, in);
+    }
+
+    /// The constructor's work again for the new pose, into the same arrays;
+    /// the passes' sets are rebuilt into those of earlier passes.
+    bool update(const Scene& scene, const LightSamplerInputs& in) override
+    {
+        build(scene, in);
+        return true;
     }
 
     bool per_pass() const override { return !records_.empty(); }
@@ -202,6 +200,14 @@ public:
     {
         if (records_.empty()) return nullptr;
         auto pass = std::make_unique<CullingPass>();
+        pass->pool = pool_;
+        {
+            const std::lock_guard<std::mutex> lock(pool_->mutex);
+            if (!pool_->free.empty()) {
+                pass->sets = std::move(pool_->free.back());
+                pool_->free.pop_back();
+            }
+        }
         pass->key = mix64(mix64(seed ^ 0x5C1B0C7A3E2D1F09ull) + sample);
         pass->sets.resize(kSets);
         // The sets side by side, one thread's work each (a build's own
@@ -210,7 +216,8 @@ public:
             const std::uint64_t set_key = mix64(pass->key + k + 1);
             CullingSet& set = pass->sets[k];
             set.radius2.resize(records_.size());
-            std::vector<Box> boxes(records_.size());
+            std::vector<Box>& boxes = set.boxes;
+            boxes.resize(records_.size());
             PunctualLight l;  // what light_box reads of culled light j: its place, axis and cone
             for (std::size_t j = 0; j < records_.size(); ++j) {
                 const ShadingLight& r = records_[j];
@@ -222,7 +229,7 @@ public:
                 set.radius2[j] = reach2_[j] / xi(set_key, std::uint32_t(j));
                 boxes[j] = light_box(l, std::sqrt(set.radius2[j]));
             }
-            set.entries = EntrySet(boxes, order_, where_, lookup_, pass_options_);
+            set.entries.rebuild(boxes, order_, where_, lookup_, pass_options_);
         });
         return pass;
     }
@@ -275,6 +282,41 @@ public:
     std::size_t pass_lights() const override { return records_.size(); }
 
 private:
+    /// Everything but the passes, from scene and the inputs: tau, the
+    /// culled lights' records and the ranged lights' set.
+    void build(const Scene& scene, const LightSamplerInputs& in)
+    {
+        where_ = {scene.bounds, !scene.meshes.empty()};
+        lookup_ = in.lookup;
+        options_ = in.options;
+        const std::size_t n = scene.lights.size();
+        const float tau = row().cutoff(in.cutoff).value_or(automatic_cutoff(scene));
+        cutoff_ = tau;
+        // The lights with a range keep it; without one, no cutoff (tau 0)
+        // makes them reach everywhere, in the same set built once (taken
+        // for sure, as `all` takes them).
+        fixed_radius_.assign(n, 0.0f);
+        records_.clear();
+        reach2_.clear();
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const PunctualLight& l = scene.lights[i];
+            const float peak = std::max({l.intensity.r, l.intensity.g, l.intensity.b});
+            if (l.range > 0.0f || tau == 0.0f) {
+                fixed_radius_[i] = light_radius(l, tau);
+            } else if (peak > 0.0f) {
+                records_.push_back({l.position, std::numeric_limits<float>::infinity(), l.intensity, l.cos_outer, l.direction,
+                                    l.cos_inner, l.type == LightType::Spot, i});
+                reach2_.push_back(peak / tau);
+            }
+        }
+        fixed_.rebuild(scene.lights, fixed_radius_, where_, lookup_, options_);
+        order_.resize(records_.size());
+        for (std::uint32_t j = 0; j < order_.size(); ++j) order_[j] = j;
+        // The pass's lookups: HBIGs of coarser slabs.
+        pass_options_ = options_;
+        pass_options_.hbig.resolution = std::min(pass_options_.hbig.resolution, kPassResolution);
+    }
+
     /// Culled light j's xi in the set of set_key: uniform in (0, 1] on a 2^-24 grid.
     static float xi(std::uint64_t set_key, std::uint32_t j)
     {
@@ -324,6 +366,8 @@ private:
     int samples_;
     bool draw_;
     LightSet fixed_;                     ///< the lights with a range (or every light, without a cutoff)
+    std::vector<float> fixed_radius_;    ///< per light: its radius in fixed_ (0: not in it)
+    std::shared_ptr<CullingPool> pool_ = std::make_shared<CullingPool>();
     /// The lights culled stochastically (culled light j), in light order:
     /// what shading reads of each, unwindowed (radius +inf; its index into
     /// the scene's lights), and I / tau (r^2 at xi = 1).

@@ -33,10 +33,18 @@ Box padded_geometry_box(const Box& b)
 
 EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
                    LookupOptions options)
-    : items_(boxes.size())
+{
+    rebuild(boxes, order, where, strategy, options);
+}
+
+void EntrySet::rebuild(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
+                       LookupOptions options)
 {
     static std::atomic<std::uint64_t> next_id{1};
     id_ = next_id++;
+    items_ = boxes.size();
+    in_place_ = false;
+    build_ms_ = 0;
     Stopwatch clock;
     const Box geometry = padded_geometry_box(where.geometry);
     cut_box_ = geometry;
@@ -44,8 +52,10 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
     // One parallel pass in entry order: kept or culled, and the box cut to
     // the geometry. PodBuffers are not value-initialised, so they reuse the
     // memory the loader freed without touching it twice.
-    PodBuffer<Box> cut(n);
-    PodBuffer<std::uint8_t> kept(n);
+    cut_.resize(n);
+    kept_.resize(n);
+    Box* cut = cut_.data();
+    std::uint8_t* kept = kept_.data();
     tbb::task_arena arena(options.hbig.threads == 0 ? tbb::task_arena::automatic : int(options.hbig.threads));
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -82,10 +92,29 @@ EntrySet::EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> or
         ++e;
     }
     prepare_ms_ = clock.ms();
-    if (entries == 0) return;
+    if (entries == 0) {
+        // Kept for a later frame's entries (it answers nothing meanwhile: lookup() is null).
+        if (lookup_ && strategy_ == strategy) parked_ = std::move(lookup_);
+        lookup_.reset();
+        return;
+    }
     options.hbig.bounds = bounds_;
     clock.restart();
-    lookup_ = make_lookup(strategy, {boxes_.data(), boxes_.size()}, options);
+    if (!lookup_ && parked_ && strategy_ == strategy) lookup_ = std::move(parked_);
+    const std::span<const Box> built{boxes_.data(), boxes_.size()};
+    if (lookup_ && strategy_ == strategy) {
+        try {
+            in_place_ = lookup_->rebuild(built, options);
+        } catch (...) {
+            lookup_.reset();  // stale or half built: not to be queried
+            throw;
+        }
+    }
+    if (!in_place_) {
+        lookup_.reset();  // before the new one is made: not two at once
+        lookup_ = make_lookup(strategy, built, options);
+    }
+    strategy_ = strategy;
     build_ms_ = clock.ms();
 }
 

@@ -61,6 +61,17 @@ public:
     EntrySet(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
              LookupOptions options);
 
+    /// The same as assigning EntrySet(boxes, order, where, strategy,
+    /// options), into the memory this set holds: its entry arrays are
+    /// refilled, and its lookup rebuilt in place (Lookup::rebuild) when it
+    /// is of the same strategy; the set then answers exactly as the fresh
+    /// one would. A new set as far as CandidateCache is concerned. For the
+    /// frames of a sequence and the passes of stochastic culling.
+    void rebuild(std::span<const Box> boxes, std::span<const std::uint32_t> order, const EntryBounds& where, const Strategy& strategy,
+                 LookupOptions options);
+    /// True when the last build or rebuild reused this set's lookup.
+    bool rebuilt_in_place() const { return in_place_; }
+
     /// Fills out with p's candidates as ascending entry numbers; returns how
     /// many containing entries a lossy strategy dropped (0 for exact ones).
     std::uint32_t sorted_candidates(Vec3 p, std::vector<std::uint32_t>& out) const;
@@ -102,12 +113,17 @@ public:
 
 private:
     PodBuffer<Box> boxes_;                 ///< per entry, cut to the padded geometry box
+    PodBuffer<Box> cut_;                   ///< the build's scratch: items' boxes cut, in entry order
+    PodBuffer<std::uint8_t> kept_;         ///< the build's scratch: kept or culled
+    Strategy strategy_;                    ///< what lookup_ is
     PodBuffer<std::uint32_t> entry_item_;  ///< entry -> item
     std::unique_ptr<Lookup> lookup_;
+    std::unique_ptr<Lookup> parked_;  ///< a lookup kept through a build with no entries
     Box bounds_{};
     Box cut_box_{};
     std::size_t items_ = 0;
     bool identity_ = false;
+    bool in_place_ = false;
     double prepare_ms_ = 0, build_ms_ = 0;
     std::uint64_t id_ = 0;  ///< unique per built set, never 0 (CandidateCache::owner)
 };

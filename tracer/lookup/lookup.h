@@ -88,6 +88,19 @@ public:
     /// cell). kNoCell for the others.
     virtual std::uint64_t cell_key(Vec3) const { return kNoCell; }
     virtual const LookupStats& stats() const = 0;
+    /// Rebuilds over new entries with new options (a new frame's boxes and
+    /// bounds) into the memory the structure already holds, where the
+    /// strategy can: the result answers exactly as a fresh make_lookup over
+    /// the same entries would, and stats() describes the new build. False
+    /// (nothing changed) for a strategy that cannot; the caller then makes
+    /// a new one. Throws Error as a fresh build would (the lookup is then
+    /// empty or stale and must not be queried).
+    virtual bool rebuild(std::span<const Box> entries, const LookupOptions& options)
+    {
+        (void)entries;
+        (void)options;
+        return false;
+    }
 };
 
 }  // namespace hbig

@@ -11,6 +11,13 @@ public:
         validate_entries(entries_);
         stats_.memory_bytes = entries_.size() * sizeof(Box);
     }
+    bool rebuild(std::span<const Box> entries, const LookupOptions&) override
+    {
+        validate_entries(entries);
+        entries_.assign(entries.begin(), entries.end());
+        stats_.memory_bytes = entries_.size() * sizeof(Box);
+        return true;
+    }
     const std::string& name() const override { return name_; }
     void candidates(Vec3 p, std::vector<std::uint32_t>& out) const override
     {

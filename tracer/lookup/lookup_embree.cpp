@@ -27,6 +27,18 @@ public:
         stats_.memory_bytes = device_.allocated_bytes() + boxes_.size() * sizeof(Box);
     }
 
+    /// Over the same device and scene: the boxes copied into its array and
+    /// the geometry recommitted (Embree builds the BVH anew over them).
+    bool rebuild(std::span<const Box> entries, const LookupOptions&) override
+    {
+        Stopwatch clock;
+        validate_entries(entries);
+        boxes_.assign(entries.begin(), entries.end());
+        update_box_scene(device_, scene_.get(), boxes_.data(), boxes_.size(), &EmbreeLookup::bounds);
+        stats_.build_ms = clock.ms();
+        stats_.memory_bytes = device_.allocated_bytes() + boxes_.size() * sizeof(Box);
+        return true;
+    }
     const std::string& name() const override { return name_; }
     void candidates(Vec3 p, std::vector<std::uint32_t>& out) const override
     {

@@ -25,15 +25,21 @@ public:
     DenseGridLookup(std::uint32_t n, std::span<const Box> entries, const LookupOptions& options)
         : name_("grid:" + std::to_string(n)), n_(n)
     {
+        rebuild(entries, options);
+    }
+    /// Into its own offsets and indices (kept when large enough).
+    bool rebuild(std::span<const Box> entries, const LookupOptions& options) override
+    {
         Stopwatch clock;
         validate_entries(entries);
-        bounds_ = resolve_bounds(entries, options.hbig.bounds, n);
-        inv_ = inverse_extent(bounds_, n);
+        bounds_ = resolve_bounds(entries, options.hbig.bounds, n_);
+        inv_ = inverse_extent(bounds_, n_);
         const unsigned threads = options.hbig.threads;
         tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : int(threads));
         arena.execute([&] { build(entries); });
         stats_.build_ms = clock.ms();
         stats_.memory_bytes = (offsets_.size() + indices_.size()) * sizeof(std::uint32_t);
+        return true;
     }
 
     const std::string& name() const override { return name_; }
@@ -74,7 +80,8 @@ private:
 
     void build(std::span<const Box> entries)
     {
-        std::vector<CellRange> ranges(entries.size());
+        std::vector<CellRange>& ranges = ranges_;
+        ranges.resize(entries.size());
         tbb::parallel_for(std::size_t(0), entries.size(), [&](std::size_t e) {
             const Box& b = entries[e];
             CellRange& r = ranges[e];
@@ -99,7 +106,8 @@ private:
         if (listed > double(0xFFFFFFFFull))
             throw Error(name_ + " would hold " + std::to_string(std::uint64_t(listed)) + " cell entries, more than 2^32 - 1");
         // Count per cell, slice-parallel (each slice owns its cells), then prefix sums.
-        std::vector<std::uint64_t> count(cells + 1, 0);
+        std::vector<std::uint64_t>& count = count_;
+        count.assign(cells + 1, 0);
         tbb::parallel_for(std::uint32_t(0), n_, [&](std::uint32_t z) {
             for_each_in_slice(ranges, z, [&](std::size_t c, std::uint32_t) { ++count[c]; });
         });
@@ -125,6 +133,8 @@ private:
     Box bounds_;
     Vec3 inv_;
     std::vector<std::uint32_t> offsets_, indices_;
+    std::vector<CellRange> ranges_;      ///< the build's scratch, kept for the next rebuild
+    std::vector<std::uint64_t> count_;  ///< the same
     LookupStats stats_;
 };
 

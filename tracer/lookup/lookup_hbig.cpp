@@ -54,15 +54,14 @@ GpuBuilder* gpu_builder(SharedGpu& s, const std::string& selector)
 
 class HbigLookup final : public Lookup {
 public:
-    HbigLookup(std::span<const Box> entries, const LookupOptions& options)
+    HbigLookup(std::span<const Box> entries, const LookupOptions& options) { build(entries, options); }
+    /// Into the grid's own arrays (Grid::rebuild, or the GPU builder's
+    /// readback into them, through the process's Vulkan buffers): no
+    /// allocation while the counts and resolution stay.
+    bool rebuild(std::span<const Box> entries, const LookupOptions& options) override
     {
-        Stopwatch clock;
-        if (options.backend == Backend::Gpu && build_on_gpu(entries, options)) return;
-        grid_ = Grid::build(entries, options.hbig);
-        stats_.build_ms = clock.ms();
-        stats_.memory_bytes = grid_.memory_bytes();
-        stats_.phases = grid_.timings();
-        stats_.backend = "cpu";
+        build(entries, options);
+        return true;
     }
     const std::string& name() const override { return name_; }
     void candidates(Vec3 p, std::vector<std::uint32_t>& out) const override
@@ -88,6 +87,18 @@ public:
     const LookupStats& stats() const override { return stats_; }
 
 private:
+    void build(std::span<const Box> entries, const LookupOptions& options)
+    {
+        Stopwatch clock;
+        stats_ = {};
+        if (options.backend == Backend::Gpu && build_on_gpu(entries, options)) return;
+        grid_.rebuild(entries, options.hbig);
+        stats_.build_ms = clock.ms();
+        stats_.memory_bytes = grid_.memory_bytes();
+        stats_.phases = grid_.timings();
+        stats_.backend = "cpu";
+    }
+
     /// Builds on the GPU; false (after one notice) when no Vulkan device exists.
     bool build_on_gpu(std::span<const Box> entries, const LookupOptions& options)
     {

@@ -235,10 +235,35 @@ EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsig
     Stopwatch clock;
     sets.lights = make_light_sampler(scene, {sampling, choice.lights, options, choice.light_cutoff, threads});
     sets.lights_ms = clock.ms();
+    sets.lights_in_place = false;
     clock.restart();
     if (choice.decals) sets.decals = make_decal_set(scene, *choice.decals, options);  // none without decals
     sets.decals_ms = clock.ms();
     return sets;
+}
+
+void rebuild_entry_sets(EntrySets& sets, const Scene& scene, const LookupChoice& choice, unsigned threads,
+                        const LightSamplingChoice& sampling)
+{
+    LookupOptions options = choice.options;
+    options.hbig.threads = threads;
+    const LightSamplerInputs in{sampling, choice.lights, options, choice.light_cutoff, threads};
+    Stopwatch clock;
+    sets.lights_in_place = sets.lights && sets.lights->update(scene, in);
+    if (!sets.lights_in_place) {
+        sets.lights.reset();  // before the new one is built: not two at once
+        sets.lights = make_light_sampler(scene, in);
+    }
+    sets.lights_ms = clock.ms();
+    clock.restart();
+    if (!choice.decals || scene.decals.empty()) {
+        sets.decals.reset();
+    } else if (sets.decals) {
+        sets.decals->rebuild(scene, *choice.decals, options);
+    } else {
+        sets.decals = make_decal_set(scene, *choice.decals, options);
+    }
+    sets.decals_ms = clock.ms();
 }
 
 namespace {

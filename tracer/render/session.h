@@ -131,6 +131,9 @@ struct EntrySets {
     std::unique_ptr<LightSampler> lights;
     std::unique_ptr<DecalSet> decals;
     double lights_ms = 0, decals_ms = 0;  ///< lights: the sampler's builds, all of them
+    /// The last rebuild_entry_sets rebuilt the light sampler into its memory
+    /// (LightSampler::update) rather than making a new one.
+    bool lights_in_place = false;
     ShadingSources sources() const { return {lights.get(), decals.get(), nullptr}; }
 };
 
@@ -153,6 +156,15 @@ Camera choose_camera(const Scene& scene, const std::string& wanted);
 /// (what it needs of a light set and a light BVH) and the decal set.
 EntrySets build_entry_sets(const Scene& scene, const LookupChoice& choice, unsigned threads,
                            const LightSamplingChoice& sampling = {});
+
+/// The same as sets = build_entry_sets(scene, ...), into the memory sets
+/// hold: scene is a new pose of the scene they were built for (a
+/// sequence's next frame), the arguments those they were built with. The
+/// light sampler rebuilds in place where it can (LightSampler::update;
+/// otherwise a new one replaces it), the decal set always
+/// (DecalSet::rebuild). The renders are those of fresh sets, bit for bit.
+void rebuild_entry_sets(EntrySets& sets, const Scene& scene, const LookupChoice& choice, unsigned threads,
+                        const LightSamplingChoice& sampling = {});
 
 /// The job's environment: choice.loaded, or loaded from its file (throws
 /// Error naming it), or the constant colour; nullptr for none.

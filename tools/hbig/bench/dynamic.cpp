@@ -6,7 +6,8 @@
 // by every light structure, side by side: the HBIG on the CPU into its own
 // storage (Grid::rebuild), the HBIG on the GPU into its grid with the
 // builder's buffers kept (GpuBuilder::build), grid:32 and Embree's BVH (each
-// built afresh, as the registry builds them); beside them the frame's render
+// into its own arrays and Embree scene, Lookup::rebuild, as a sequence's
+// frames rebuild them); beside them the frame's render
 // time with the default options, and the totals over the sequence. Each
 // frame's rebuilt HBIGs (CPU and GPU) must equal a fresh CPU build word for
 // word (the study exits 1 otherwise). Writes
@@ -93,6 +94,7 @@ int run_dynamic(DynamicOptions o)
         const bool static_geometry = !file.moves_geometry();
         std::shared_ptr<PreparedScene> prepared;
         std::map<std::string, Grid> grids;  ///< "lights cpu", ...: rebuilt in place frame after frame
+        std::map<std::string, std::unique_ptr<Lookup>> lookups;  ///< "lights grid:32", ...: the same
         std::map<std::string, std::map<std::string, std::vector<double>>> rebuilds;  // kind, strategy
         std::map<std::string, bool> identical;
         std::vector<double> renders;
@@ -136,11 +138,15 @@ int run_dynamic(DynamicOptions o)
                 };
                 identical[kind] = same(cpu_grid) && (!builder || same(gpu_grid));
                 if (!identical[kind]) mismatches += 1;
+                // The others likewise into their own memory (Lookup::rebuild),
+                // made on the first frame, untimed, as the HBIG's warm-up.
                 for (const char* spec : {"grid:32", "embree"}) {
                     LookupOptions l = lo;
                     l.backend = Backend::Cpu;
+                    std::unique_ptr<Lookup>& lookup = lookups[std::string(kind) + " " + spec];
+                    if (!lookup) lookup = make_lookup(Strategy(spec), b, l);
                     clock.restart();
-                    const std::unique_ptr<Lookup> lookup = make_lookup(Strategy(spec), b, l);
+                    if (!lookup->rebuild(b, l)) lookup = make_lookup(Strategy(spec), b, l);
                     ms[kind][spec] = clock.ms();
                 }
             }
