@@ -2,6 +2,7 @@
 # Installs every Debian package hbig needs (idempotent, non-interactive).
 # Usage: tools/setup.sh            (run as root, or with sudo available)
 #        tools/setup.sh --cycles   (also Blender, for tools/compare_cycles.sh)
+#        tools/setup.sh --slurm    (also Slurm and munge, for tools/slurm_local.sh)
 set -euo pipefail
 
 packages=(
@@ -18,6 +19,8 @@ packages=(
 # The independent renderer the units are checked against (Cycles, headless;
 # its glTF exporter needs numpy).
 if [ "${1:-}" = "--cycles" ]; then packages+=(blender python3-numpy); fi
+# A one-node Slurm cluster for the farm's tests (tools/slurm_local.sh).
+if [ "${1:-}" = "--slurm" ]; then packages+=(slurmctld slurmd slurm-client munge); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -10,7 +10,9 @@
 // frames rebuild them); beside them the frame's render
 // time with the default options, and the totals over the sequence. Each
 // frame's rebuilt HBIGs (CPU and GPU) must equal a fresh CPU build word for
-// word (the study exits 1 otherwise). Writes
+// word (the study exits 1 otherwise). Then the meshes: the plain scene's
+// every vertex moved each frame, the Embree scene updated as a sequence
+// updates it, made anew, and refitted (study_meshes). Writes
 // PREFIX.csv, PREFIX.json, PREFIX_rebuild.png (per frame, the largest count)
 // and PREFIX_sequence.png (the sequence's rebuild total per count).
 #include "bench/frames.h"
@@ -23,13 +25,23 @@
 #include "scene/gltf_model.h"
 #include "scenegen/scenes.h"
 
+#include "embree/embree.h"
+#include "render/scene_geometry.h"
+#include "shading/rng.h"
+
 #include <hbig/gpu.h>
 #include <hbig/stopwatch.h>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 
 namespace hbig::bench {
 namespace {
@@ -50,6 +62,129 @@ std::filesystem::path shot_scene(const DynamicOptions& o, std::uint32_t n)
     animate_scene(model, load_scene(lit), ShotOptions{});
     write_gltf_model(model, shot);
     return shot;
+}
+
+/// A scene's meshes in one Embree scene of the given qualities (the scene's,
+/// and each geometry's: RTC_BUILD_QUALITY_REFIT under a LOW scene is Embree's
+/// refit of each mesh's BVH when only its vertices change).
+EmbreeScene mesh_scene(const EmbreeDevice& device, const Scene& scene, RTCBuildQuality scene_quality, RTCBuildQuality geometry_quality)
+{
+    EmbreeScene rtc(rtcNewScene(device.get()));
+    rtcSetSceneFlags(rtc.get(), RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(rtc.get(), scene_quality);
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        const TriangleMesh& mesh = scene.meshes[m];
+        EmbreeGeometry g(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
+        rtcSetGeometryBuildQuality(g.get(), geometry_quality);
+        void* v = rtcSetNewGeometryBuffer(g.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, sizeof(glm::vec3), mesh.positions.size());
+        void* i = rtcSetNewGeometryBuffer(g.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, sizeof(glm::uvec3), mesh.triangles.size());
+        std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
+        std::memcpy(i, mesh.triangles.data(), mesh.triangles.size() * sizeof(glm::uvec3));
+        rtcCommitGeometry(g.get());
+        rtcAttachGeometryByID(rtc.get(), g.get(), unsigned(m));
+    }
+    rtcCommitScene(rtc.get());
+    device.check("Embree scene build");
+    return rtc;
+}
+
+/// Every mesh's vertices written into rtc's buffers and the scene recommitted.
+void rewrite_vertices(const EmbreeDevice& device, RTCScene rtc, const Scene& scene)
+{
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        RTCGeometry g = rtcGetGeometry(rtc, unsigned(m));
+        std::memcpy(rtcGetGeometryBufferData(g, RTC_BUFFER_TYPE_VERTEX, 0), scene.meshes[m].positions.data(),
+                    scene.meshes[m].positions.size() * sizeof(glm::vec3));
+        rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
+        rtcCommitGeometry(g);
+    }
+    rtcCommitScene(rtc);
+    device.check("Embree scene update");
+}
+
+/// Wall time of closest-hit queries for rays, ms (the cost of a BVH's quality).
+double trace_ms(RTCScene rtc, const std::vector<Ray>& rays, unsigned threads)
+{
+    Stopwatch clock;
+    tbb::task_arena arena(threads == 0 ? tbb::task_arena::automatic : int(threads));
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            RTCIntersectContext context;
+            rtcInitIntersectContext(&context);
+            for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                RTCRayHit rh = closest_hit_query(rays[k]);
+                rtcIntersect1(rtc, &context, &rh);
+            }
+        });
+    });
+    return clock.ms();
+}
+
+/// Deformed meshes: the scene's every vertex moved each frame (a travelling
+/// wave of 1e-3 of the scene's size), and the Embree scene updated three
+/// ways: the vertices rewritten and each mesh's BVH rebuilt at the render's
+/// quality (what a sequence does, PreparedScene::update), a whole new
+/// Embree scene, and a refit (a two-level LOW scene whose meshes refit).
+/// The refit's cost is paid in tracing: rays are traced against each.
+void study_meshes(const DynamicOptions& o, unsigned threads, const std::string& machine, Table& table, Ratios& ratios)
+{
+    std::filesystem::path base = o.scene;
+    if (base.empty()) {  // the atrium, as scattered_scene makes it
+        base = std::filesystem::path(o.work) / "atrium.glb";
+        if (!std::filesystem::exists(base)) write_gltf_model(make_atrium(), base);
+    }
+    const Scene rest = load_scene(base);
+    std::size_t vertices = 0;
+    for (const TriangleMesh& m : rest.meshes) vertices += m.positions.size();
+    const glm::vec3 lo{rest.bounds.lo.x, rest.bounds.lo.y, rest.bounds.lo.z};
+    const glm::vec3 size = glm::vec3{rest.bounds.hi.x, rest.bounds.hi.y, rest.bounds.hi.z} - lo;
+    const float amplitude = 1e-3f * std::max({size.x, size.y, size.z});
+    const auto pose = [&](int f) {
+        Scene s = rest;
+        for (TriangleMesh& m : s.meshes)
+            for (glm::vec3& p : m.positions) p.y += amplitude * std::sin(0.7f * p.x + 0.5f * p.z + 0.6f * float(f));
+        return s;
+    };
+    // Rays from inside the scene's box in every direction (a fixed sequence).
+    std::vector<Ray> rays(std::size_t(1) << 19);
+    Rng rng(7, 0, 0, 0);
+    for (Ray& r : rays) {
+        r.origin = lo + size * glm::vec3(rng.uniform(), rng.uniform(), rng.uniform());
+        const float z = 2.0f * rng.uniform() - 1.0f, phi = 6.2831853f * rng.uniform(), s = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        r.direction = {s * std::cos(phi), s * std::sin(phi), z};
+    }
+    const EmbreeDevice device(threads);
+    PreparedScene prepared(pose(0), threads);
+    EmbreeScene refit = mesh_scene(device, pose(0), RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_REFIT);
+    std::map<std::string, std::vector<double>> ms;
+    std::cout << "meshes: " << rest.meshes.size() << " meshes, " << vertices << " vertices, every vertex moving\n"
+              << std::left << std::setw(8) << "frame" << std::right << std::setw(14) << "rebuild ms" << std::setw(14) << "fresh ms"
+              << std::setw(14) << "refit ms" << std::setw(16) << "trace ms" << std::setw(16) << "trace refit ms" << "\n";
+    for (int f = 1; f <= o.frames; ++f) {
+        Scene next = pose(f);
+        Stopwatch clock;
+        {
+            EmbreeScene fresh = mesh_scene(device, next, RTC_BUILD_QUALITY_HIGH, RTC_BUILD_QUALITY_MEDIUM);
+            ms["fresh"].push_back(clock.ms());
+        }
+        clock.restart();
+        rewrite_vertices(device, refit.get(), next);
+        ms["refit"].push_back(clock.ms());
+        const PreparedScene::Update u = prepared.update(std::move(next), false);
+        ms["rebuild"].push_back(u.ms);
+        ms["trace"].push_back(trace_ms(prepared.geometry().rtc(), rays, threads));
+        ms["trace refit"].push_back(trace_ms(refit.get(), rays, threads));
+        std::cout << std::left << std::setw(8) << f << std::right << std::fixed << std::setprecision(2) << std::setw(14)
+                  << ms["rebuild"].back() << std::setw(14) << ms["fresh"].back() << std::setw(14) << ms["refit"].back() << std::setw(16)
+                  << ms["trace"].back() << std::setw(16) << ms["trace refit"].back() << "\n";
+        for (const char* k : {"rebuild", "fresh", "refit", "trace", "trace refit"})
+            table.add({machine, threads, 0u, "meshes", vertices, f, k, "cpu", rest.meshes.size(), ms[k].back(), 0.0, 0.0, true});
+    }
+    ratios.add(vertices, "meshes: new Embree scene / update (meshes rebuilt)", median(ms["fresh"]) / median(ms["rebuild"]));
+    ratios.add(vertices, "meshes: refit / update (meshes rebuilt)", median(ms["refit"]) / median(ms["rebuild"]));
+    ratios.add(vertices, "meshes: tracing, refit scene / rebuilt scene",
+               median(ms["trace refit"]) / median(ms["trace"]));
+    std::cout << "\n";
 }
 
 int run_dynamic(DynamicOptions o)
@@ -98,6 +233,8 @@ int run_dynamic(DynamicOptions o)
         std::map<std::string, std::map<std::string, std::vector<double>>> rebuilds;  // kind, strategy
         std::map<std::string, bool> identical;
         std::vector<double> renders;
+        std::optional<EntrySets> sets;  ///< the render's, rebuilt frame after frame
+        std::map<std::string, std::vector<double>> sets_ms;  ///< "fresh", "in place": making them per frame
         for (int f = 0; f < o.frames; ++f) {
             Stopwatch clock;
             Scene posed = file.scene_at(double(f) / o.fps, {}, !(prepared && static_geometry));
@@ -161,7 +298,18 @@ int run_dynamic(DynamicOptions o)
             job.threads = threads;
             job.lookups.options = lo;
             job.lookups.options.backend = Backend::Cpu;
-            const RenderResult r = render(job);
+            // Its light sampler and decal set, as a sequence keeps them:
+            // rebuilt into the last frame's memory, timed beside sets made anew.
+            clock.restart();
+            {
+                const EntrySets fresh = build_entry_sets(prepared->scene(), job.lookups, threads, job.light_sampling);
+                sets_ms["fresh"].push_back(clock.ms());
+            }
+            clock.restart();
+            if (!sets) sets = build_entry_sets(prepared->scene(), job.lookups, threads, job.light_sampling);
+            else rebuild_entry_sets(*sets, prepared->scene(), job.lookups, threads, job.light_sampling);
+            sets_ms["in place"].push_back(clock.ms());
+            const RenderResult r = render(job, *sets);
             renders.push_back(r.times.render);
             for (const char* kind : {"lights", "decals"}) {
                 if (boxes[kind].empty()) continue;
@@ -180,6 +328,14 @@ int run_dynamic(DynamicOptions o)
             }
         }
         const double render = median(renders);
+        // The first frame makes its sets either way; after it, a sequence rebuilds them in place.
+        const std::vector<double> later_fresh(sets_ms["fresh"].begin() + 1, sets_ms["fresh"].end()),
+            later_in_place(sets_ms["in place"].begin() + 1, sets_ms["in place"].end());
+        if (!later_in_place.empty()) {
+            std::cout << "light sampler and decal set per frame (median after the first): made anew " << std::fixed << std::setprecision(2)
+                      << median(later_fresh) << " ms, rebuilt in place " << median(later_in_place) << " ms\n";
+            ratios.add(n, "sampler + decal set per frame: anew / in place", median(later_fresh) / median(later_in_place));
+        }
         for (const char* kind : {"lights", "decals"}) {
             auto& by = rebuilds[kind];
             if (by.empty()) continue;
@@ -194,6 +350,7 @@ int run_dynamic(DynamicOptions o)
         }
         std::cout << "\n";
     }
+    study_meshes(o, threads, machine, table, ratios);
     Output out(o);
     out.plot("rebuild", "Structures rebuilt every frame, " + std::to_string(o.counts.back()) + " moving lights and decals", "frame",
              "rebuild (ms)", per_frame, false, true);
