@@ -8,6 +8,7 @@ add_executable(hbig
   hbig/option_checks.cpp
   hbig/query_cmd.cpp
   hbig/render_cmd.cpp
+  hbig/farm_cmd.cpp
   hbig/scene_cmd.cpp
   hbig/text_input.cpp
   ${bench_sources})

@@ -69,6 +69,7 @@ add_library(hbig_tracer STATIC
   render/scene_geometry.cpp
   render/sequence.cpp
   render/session.cpp
+  output/exr_assemble.cpp
   output/exr_output.cpp
   output/render_stats.cpp
   scenegen/animate.cpp

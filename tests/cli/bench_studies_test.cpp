@@ -211,16 +211,23 @@ TEST(BenchStudies, DynamicRebuildsEveryStructureEveryFrameAsAFreshBuildWould)
     for (const auto& row : j["rows"]) {
         const std::string s = row["strategy"].get<std::string>();
         frames[row["kind"].get<std::string>() + " " + (s == "hbig" ? s + " " + row["builder"].get<std::string>() : s)].insert(row["frame"].get<int>());
-        counts.insert(row["count"].get<std::uint32_t>());
         EXPECT_GT(row["rebuild_ms"].get<double>(), 0.0) << row.dump();
-        EXPECT_GT(row["render_ms"].get<double>(), 0.0) << row.dump();
         EXPECT_GT(row["entries"].get<std::size_t>(), 0u) << row.dump();
         EXPECT_EQ(row["hbig_as_fresh"], true) << row.dump();
+        if (row["kind"] == "meshes") continue;  // the Embree scene's updates: no render of their own
+        counts.insert(row["count"].get<std::uint32_t>());
+        EXPECT_GT(row["render_ms"].get<double>(), 0.0) << row.dump();
     }
     EXPECT_EQ(counts, (std::set<std::uint32_t>{256, 1024}));  // --quick
     for (const char* kind : {"lights", "decals"})
         for (const char* s : {"hbig cpu", "grid:32", "embree"})
             EXPECT_EQ(frames[std::string(kind) + " " + s], (std::set<int>{0, 1, 2})) << kind << " " << s;
+    // The deformed meshes, updated three ways and traced after two of them, frame after frame.
+    for (const char* s : {"rebuild", "fresh", "refit", "trace", "trace refit"})
+        EXPECT_EQ(frames[std::string("meshes ") + s], (std::set<int>{1, 2, 3})) << s;
+    bool sets_ratio = false;
+    for (const auto& r : j["ratios"]) sets_ratio = sets_ratio || r.dump().find("sampler + decal set") != std::string::npos;
+    EXPECT_TRUE(sets_ratio) << j["ratios"].dump();
     EXPECT_FALSE(j["ratios"].empty());
     EXPECT_TRUE(std::filesystem::exists(dir / "dynamic_rebuild.png") || std::system("command -v gnuplot > /dev/null") != 0);
 }

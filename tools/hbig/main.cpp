@@ -22,6 +22,8 @@ int main(int argc, char** argv)
     hbig::add_bench_command(app, status);
     hbig::add_render_command(app, status);
     hbig::add_scene_command(app, status);
+    hbig::add_assemble_command(app, status);
+    hbig::add_farm_command(app, status);
     hbig::add_number_checks(app);
     try {
         app.parse(argc, argv);

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -522,9 +523,43 @@ int run_sequence(const RenderOptions& o)
     return 0;
 }
 
+/// What run_render checks before it loads the scene (the options, the
+/// frames and the output pattern), and nothing else: `hbig farm submit`
+/// checks the options its tasks will render with.
+int check_render(const RenderOptions& o)
+{
+    if (!o.frames.empty()) {
+        const std::vector<int> frames = parse_frames(o.frames);
+        if (frames.size() > 1 && !has_frame_field(o.output))
+            throw Error("-o " + o.output + ": " + std::to_string(frames.size()) +
+                        " frames need a run of # in the output name for the frame number (e.g. shot.####.exr)");
+        if (std::filesystem::path(frame_path(o.output, frames.front())).extension() != ".exr")
+            throw Error(o.output + ": a sequence's outputs must end in .exr");
+    }
+    const RenderJob job = make_job(o);
+    parse_aov(o.aov);
+    validate(job);
+    return 0;
+}
+
 }  // namespace
 
-void add_render_command(CLI::App& app, int& status)
+void check_render_arguments(const std::vector<std::string>& args)
+{
+    CLI::App app("hbig");
+    int status = 0;
+    add_render_command(app, status, true);
+    std::vector<std::string> argv{"render"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::reverse(argv.begin(), argv.end());  // CLI11 takes them last first
+    try {
+        app.parse(argv);
+    } catch (const CLI::ParseError& e) {
+        throw Error(std::string("render options: ") + e.what());
+    }
+}
+
+void add_render_command(CLI::App& app, int& status, bool check_only)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* r = app.add_subcommand("render", "Path-trace a glTF scene (.gltf, .glb) into an OpenEXR image");
@@ -600,7 +635,7 @@ void add_render_command(CLI::App& app, int& status)
     r->add_option("--stats", o->stats, "Write render figures as JSON to this file");
     r->add_flag("--half", o->half, "Write the beauty as half floats (clamped, with a warning); data layers stay float");
     r->add_flag("--quiet", o->quiet, "No progress, warnings or summary");
-    r->callback([o, &status] { status = run_render(*o); });
+    r->callback([o, &status, check_only] { status = check_only ? check_render(*o) : run_render(*o); });
 }
 
 }  // namespace hbig

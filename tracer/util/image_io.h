@@ -77,6 +77,10 @@ struct ImageInfo {
     int width = 0, height = 0, depth = 0, channels = 0;
     int x = 0, y = 0, full_width = 0, full_height = 0;
     std::vector<std::string> channel_names;
+    /// How each channel is stored in the file (a type OpenImageIO reads
+    /// but PixelFormat does not name reads as Float).
+    std::vector<PixelFormat> channel_formats;
+    int alpha_channel = -1, z_channel = -1;  ///< -1: none
     /// The file's string, float, int and 4x4 float matrix attributes.
     ImageAttributes attributes;
 };
@@ -114,6 +118,6 @@ struct ImageIoPlugin {
     std::string (*read)(const std::string&, const std::function<int(const ImageInfo&)>&, ImageRead&);
 };
 /// Changes whenever ImageIoPlugin or the types it passes change.
-inline constexpr std::uint32_t kImageIoAbi = 1;
+inline constexpr std::uint32_t kImageIoAbi = 2;
 
 }  // namespace hbig

@@ -102,6 +102,15 @@ std::string write(const ImageWrite& w)
     return read_back(w.path, format, w);
 }
 
+/// The PixelFormat of a stored channel type (types it does not name: Float).
+PixelFormat format_of(OIIO::TypeDesc t)
+{
+    if (t == OIIO::TypeDesc::UINT8) return PixelFormat::UInt8;
+    if (t == OIIO::TypeDesc::UINT16) return PixelFormat::UInt16;
+    if (t == OIIO::TypeDesc::HALF) return PixelFormat::Half;
+    return PixelFormat::Float;
+}
+
 void copy_attributes(const OIIO::ImageSpec& spec, ImageAttributes& out)
 {
     for (const OIIO::ParamValue& p : spec.extra_attribs) {
@@ -140,6 +149,9 @@ std::string read(const std::string& path, const std::function<int(const ImageInf
     info.full_width = spec.full_width;
     info.full_height = spec.full_height;
     info.channel_names = spec.channelnames;
+    for (int c = 0; c < spec.nchannels; ++c) info.channel_formats.push_back(format_of(spec.channelformat(c)));
+    info.alpha_channel = spec.alpha_channel;
+    info.z_channel = spec.z_channel;
     copy_attributes(spec, info.attributes);
     const int wanted = channels_to_read ? channels_to_read(info) : spec.nchannels;
     out.read = std::clamp(wanted, 0, spec.nchannels);
