@@ -61,8 +61,8 @@ TEST(Farm, AShotInTilesThroughSlurmEqualsTheSingleProcessRenderPixelForPixel)
 {
     REQUIRE_SLURM();
     const auto dir = fresh_dir();
-    const auto scene = animated_cornell(dir);
-    const std::string options = " --frames 0-3 --res 40x30 --spp 4 --max-depth 2 --quiet";
+    const auto scene = animated_atrium(dir);  // frames 0-3 of the 8 s shot: lights, spots and camera moving
+    const std::string options = " --frames 0-3 --fps 2 --res 48x27 --spp 2 --max-depth 2 --quiet";
     std::string err;
     ASSERT_EQ(run_hbig("farm submit " + scene.string() + " -o " + (dir / "farm" / "shot.####.exr").string() + options +
                            " --tiles 2x2 --frames-per-task 2 --wait",

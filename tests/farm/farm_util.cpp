@@ -2,6 +2,7 @@
 
 #include "tracer_util.h"
 
+#include "lights/light.h"
 #include "output/exr_output.h"
 #include "scene/gltf_loader.h"
 #include "scene/gltf_model.h"
@@ -26,6 +27,19 @@ std::filesystem::path animated_cornell(const std::filesystem::path& dir)
     animate_scene(model, load_scene(dir / "cornell.glb"), o);
     write_gltf_model(model, dir / "shot.glb");
     return dir / "shot.glb";
+}
+
+std::filesystem::path animated_atrium(const std::filesystem::path& dir)
+{
+    const std::filesystem::path atrium = std::filesystem::path(HBIG_SOURCE_DIR) / "scenes" / "atrium" / "atrium.glb";
+    tinygltf::Model model = load_gltf_model(atrium);
+    scatter_lights(model, load_scene(atrium), 256, 1, 24.0f, kDefaultLightCutoff);  // hbig scene scatter's defaults
+    write_gltf_model(model, dir / "lights.glb");
+    ShotOptions o;
+    o.spots = 4;
+    animate_scene(model, load_scene(dir / "lights.glb"), o);
+    write_gltf_model(model, dir / "atrium_shot.glb");
+    return dir / "atrium_shot.glb";
 }
 
 Channels channels(const std::filesystem::path& exr)

@@ -12,6 +12,11 @@ namespace hbig::test {
 /// camera dollies), written into dir; its path.
 std::filesystem::path animated_cornell(const std::filesystem::path& dir);
 
+/// The shipped atrium with 256 scattered lights, animated as `hbig scene
+/// animate` animates it (drifting lights, sweeping spots, a camera move):
+/// the project's animated scene, small enough for tests. Its path.
+std::filesystem::path animated_atrium(const std::filesystem::path& dir);
+
 /// Every channel's name and every value of an EXR (the data window), and
 /// its display window: what two renders of the same image share bit for bit.
 struct Channels {
