@@ -9,7 +9,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools libopenexr-dev
-  libtinygltf-dev libstb-dev nlohmann-json3-dev libsimdjson-dev
+  libtinygltf-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libwebp-dev
   libglm-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev

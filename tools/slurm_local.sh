@@ -23,9 +23,10 @@ say() { echo "slurm_local: $*" >&2; }
 
 stop() {
   for d in slurmd slurmctld; do
-    if [ -f "$dir/$d.pid" ] && kill -0 "$(cat "$dir/$d.pid")" 2>/dev/null; then
-      kill "$(cat "$dir/$d.pid")" 2>/dev/null || true
-      for _ in $(seq 50); do kill -0 "$(cat "$dir/$d.pid")" 2>/dev/null || break; sleep 0.1; done
+    pid=$(cat "$dir/$d.pid" 2>/dev/null || true)
+    if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
+      kill "$pid" 2>/dev/null || true
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     fi
     rm -f "$dir/$d.pid"
   done

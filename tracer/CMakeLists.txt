@@ -15,6 +15,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(simdjson REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# EXT_texture_webp's images (scene/gltf_file.cpp).
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
@@ -83,6 +85,6 @@ target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/i
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer
   PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json
-  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson ${CMAKE_DL_LIBS})
+  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson PkgConfig::WEBP ${CMAKE_DL_LIBS})
 # Whatever links the tracer can load the plugin: built first.
 add_dependencies(hbig_tracer hbig_oiio)

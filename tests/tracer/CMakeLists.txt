@@ -18,7 +18,10 @@ hbig_add_suite(tracer_culling_test SOURCES culling_test.cpp LIBS tracer_test_sup
 hbig_add_suite(tracer_infinite_lights_test SOURCES infinite_lights_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_output_test SOURCES output_test.cpp LIBS tracer_test_support LABELS badinput)
 hbig_add_suite(tracer_gltf_geometry_test SOURCES gltf_geometry_test.cpp LIBS tracer_test_support LABELS unit)
-hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
+# The WebP tests encode their images with libwebp.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
+hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support PkgConfig::WEBP LABELS "unit;badinput")
 hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_gltf_material_test SOURCES gltf_material_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_light_units_test SOURCES light_units_test.cpp LIBS tracer_test_support LABELS unit)

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <webp/encode.h>
+#include <webp/types.h>
 
 #include <algorithm>
 #include <cstring>
@@ -169,12 +171,25 @@ struct ImageExtension {
     std::vector<unsigned char> bytes;  ///< a few bytes with the format's signature, not a decodable image
 };
 
+/// The image extensions hbig does not decode (no decoder in Debian): their
+/// textures fall back. EXT_texture_webp is read (the WebP tests below).
 std::vector<ImageExtension> image_extensions()
 {
     const auto bytes = [](std::string_view s) { return std::vector<unsigned char>(s.begin(), s.end()); };
-    return {{"EXT_texture_webp", "t.webp", bytes(std::string_view("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0", 24))},
-            {"KHR_texture_basisu", "t.ktx2", bytes("\xABKTX 20\xBB\r\n\x1A\n\x01\x02\x03\x04")},
+    return {{"KHR_texture_basisu", "t.ktx2", bytes("\xABKTX 20\xBB\r\n\x1A\n\x01\x02\x03\x04")},
             {"MSFT_texture_dds", "t.dds", bytes("DDS |\0\0\0")}};
+}
+
+/// A 2x2 lossless WebP, libwebp-encoded: texels (row-major from the top)
+/// green, blue, half-transparent white, black.
+std::vector<unsigned char> webp_image()
+{
+    const unsigned char rgba[16] = {0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 128, 0, 0, 0, 255};
+    std::uint8_t* out = nullptr;
+    const std::size_t n = WebPEncodeLosslessRGBA(rgba, 2, 2, 8, &out);
+    std::vector<unsigned char> bytes(out, out + n);
+    WebPFree(out);
+    return bytes;
 }
 
 class ImageFallback : public ::testing::Test {
@@ -216,31 +231,85 @@ TEST_F(ImageFallback, UsedImageExtensionFallsBackToTheTexturesSource)
     }
 }
 
-TEST_F(ImageFallback, GlbWithBothImagesInBufferViewsFallsBack)
+// --- EXT_texture_webp ------------------------------------------------------------
+
+TEST_F(ImageFallback, WebpImagesAreDecodedAndPreferredToTheFallbackInGltfAndGlb)
 {
-    // buffers[0] is the BIN chunk: the WebP bytes, then the PNG; the geometry
-    // moves to buffers[1].
-    const std::vector<unsigned char> webp = image_extensions()[0].bytes;
+    // The texture's source is the red PNG, its EXT_texture_webp source the
+    // WebP: the WebP's texels, exactly (lossless), and no warning.
+    const std::vector<unsigned char> webp = webp_image();
+    write_bytes(dir_ / "t.webp", webp);
+    json j = textured_triangle({{"source", 1}, {"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}},
+                               {{{"uri", "t.webp"}}, {{"uri", "fallback.png"}}});
+    j["extensionsUsed"] = {"EXT_texture_webp"};
+    const auto check = [](const Scene& s, const std::string& what) {
+        ASSERT_EQ(s.textures.size(), 1u) << what;
+        ASSERT_EQ(s.textures[0].width, 2) << what;
+        const std::vector<glm::vec4>& t = s.textures[0].texels;
+        EXPECT_EQ(t[0], glm::vec4(0, 1, 0, 1)) << what;  // sRGB 0 and 1 decode exactly
+        EXPECT_EQ(t[1], glm::vec4(0, 0, 1, 1)) << what;
+        EXPECT_EQ(t[2], glm::vec4(1, 1, 1, 128.0f / 255.0f)) << what;
+        EXPECT_EQ(t[3], glm::vec4(0, 0, 0, 1)) << what;
+        EXPECT_TRUE(s.warnings.empty()) << what << ": " << (s.warnings.empty() ? "" : s.warnings[0]);
+    };
+    check(load_scene(write(j, "t.gltf")), "t.gltf");
+    // A GLB with both images in buffer views of the BIN chunk: the WebP, then the PNG.
     std::ifstream in(dir_ / "fallback.png", std::ios::binary);
     const std::vector<unsigned char> png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::vector<unsigned char> bin = webp;
     bin.resize((bin.size() + 3) / 4 * 4, 0);
     const std::size_t png_at = bin.size();
     bin.insert(bin.end(), png.begin(), png.end());
-    json j = textured_triangle({{"source", 1}, {"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}},
+    json g = textured_triangle({{"source", 1}, {"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}},
                                {{{"bufferView", 2}, {"mimeType", "image/webp"}}, {{"bufferView", 3}, {"mimeType", "image/png"}}});
+    g["extensionsUsed"] = {"EXT_texture_webp"};
+    g["buffers"] = {{{"byteLength", bin.size()}}, g["buffers"][0]};
+    for (json& v : g["bufferViews"]) v["buffer"] = 1;
+    g["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", webp.size()}});
+    g["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", png_at}, {"byteLength", png.size()}});
+    write_bytes(dir_ / "t.glb", make_glb(g.dump(), bin));
+    check(load_scene(dir_ / "t.glb"), "t.glb");
+}
+
+TEST_F(ImageFallback, ARequiredWebpWithoutFallbackRenders)
+{
+    write_bytes(dir_ / "t.webp", webp_image());
+    json j = textured_triangle({{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}, {{{"uri", "t.webp"}}});
     j["extensionsUsed"] = {"EXT_texture_webp"};
-    j["buffers"] = {{{"byteLength", bin.size()}}, j["buffers"][0]};
-    for (json& v : j["bufferViews"]) v["buffer"] = 1;
-    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", webp.size()}});
-    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", png_at}, {"byteLength", png.size()}});
-    write_bytes(dir_ / "t.glb", make_glb(j.dump(), bin));
-    const Scene s = load_scene(dir_ / "t.glb");
+    j["extensionsRequired"] = {"EXT_texture_webp"};
+    const auto file = write(j, "t.gltf");
+    const Scene s = load_scene(file);
     ASSERT_EQ(s.textures.size(), 1u);
-    EXPECT_NEAR(s.textures[0].texels[3].r, 1.0f, 1e-6f);
-    EXPECT_NEAR(s.textures[0].texels[3].b, 0.0f, 1e-6f);
-    ASSERT_EQ(s.warnings.size(), 1u);
-    EXPECT_NE(s.warnings[0].find("EXT_texture_webp is not implemented; textures use their fallback source"), std::string::npos);
+    EXPECT_EQ(s.textures[0].texels[1], glm::vec4(0, 0, 1, 1));
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 0) << err;
+}
+
+TEST_F(ImageFallback, BrokenWebpImagesAreRefusedNamingTheImage)
+{
+    std::vector<unsigned char> cut = webp_image();
+    cut.resize(cut.size() - 6);  // the pixels cut short
+    std::vector<unsigned char> garbage(std::begin("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0"), std::end("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0") - 1);
+    // (A WebP's header gives its size, at most 16384 x 16384 by the format:
+    // the image budget is checked on it before anything is decoded.)
+    for (const auto& [bytes, what] : {std::pair{cut, "cannot"}, std::pair{garbage, "cannot"}}) {
+        write_bytes(dir_ / "t.webp", bytes);
+        json j = textured_triangle({{"source", 1}, {"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}},
+                                   {{{"uri", "t.webp"}}, {{"uri", "fallback.png"}}});
+        j["extensionsUsed"] = {"EXT_texture_webp"};
+        const auto file = write(j, "t.gltf");
+        std::string err;
+        EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 2)
+            << what;
+        EXPECT_NE(err.find("images[0]"), std::string::npos) << what << ": " << err;
+        EXPECT_NE(err.find(what), std::string::npos) << err;
+        EXPECT_FALSE(std::filesystem::exists(dir_ / "o.exr"));
+    }
+    // The extension's source must be an image.
+    json j = textured_triangle({{"source", 0}, {"extensions", {{"EXT_texture_webp", {{"source", 5}}}}}}, {{{"uri", "fallback.png"}}});
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + write(j, "i.gltf").string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --quiet", &err), 2);
+    EXPECT_NE(err.find("textures[0].extensions.EXT_texture_webp.source"), std::string::npos) << err;
 }
 
 TEST_F(ImageFallback, TextureWithOnlyTheExtensionsImageRendersUntexturedWithOneWarning)
@@ -269,12 +338,12 @@ TEST_F(ImageFallback, TextureWithOnlyTheExtensionsImageRendersUntexturedWithOneW
 
 TEST_F(ImageFallback, TextureSourceOfAnUndecodableFormatRendersUntextured)
 {
-    const ImageExtension webp = image_extensions()[0];
-    write_bytes(dir_ / "photo.bin", webp.bytes);  // no telling name: the signature says WebP
+    const ImageExtension ktx2 = image_extensions()[0];
+    write_bytes(dir_ / "photo.bin", ktx2.bytes);  // no telling name: the signature says KTX2
     const Scene s = load_scene(write(textured_triangle({{"source", 0}}, {{{"uri", "photo.bin"}}}), "t.gltf"));
     EXPECT_EQ(s.materials[0].base_color_texture.texture, -1);
     ASSERT_EQ(s.warnings.size(), 1u);
-    EXPECT_NE(s.warnings[0].find("textures[0]: no image hbig can decode (source images[0] is image/webp)"), std::string::npos) << s.warnings[0];
+    EXPECT_NE(s.warnings[0].find("textures[0]: no image hbig can decode (source images[0] is image/ktx2)"), std::string::npos) << s.warnings[0];
 }
 
 TEST_F(ImageFallback, RequiredImageExtensionIsRefusedByName)
@@ -309,14 +378,51 @@ TEST_F(ImageFallback, UndecodablePngIsStillRefused)
 
 TEST_F(ImageFallback, WebpDataUriIsRefusedClearly)
 {
-    const ImageExtension webp = image_extensions()[0];
-    json j = textured_triangle({{"source", 0}}, {{{"uri", "data:image/webp;base64," + base64(webp.bytes)}}});
+    json j = textured_triangle({{"source", 0}}, {{{"uri", "data:image/webp;base64," + base64(webp_image())}}});
     try {
         load_scene(write(j, "t.gltf"));
         ADD_FAILURE() << "loaded";
     } catch (const SceneError& e) {
         EXPECT_NE(std::string(e.what()).find("images[0].uri: a data: URI of type 'image/webp' cannot be read"), std::string::npos) << e.what();
     }
+}
+
+// --- accessors without a bufferView ---------------------------------------------
+
+TEST_F(ImageFallback, ATexcoordAccessorWithoutABufferViewReadsAsZerosAndSamplesTexelZero)
+{
+    // glTF: an accessor without a bufferView is all zeros (sparse values
+    // aside). The triangle's TEXCOORD_0 then reads (0, 0) at every vertex,
+    // which with magFilter NEAREST is texel (0, 0) exactly; with the
+    // default (bilinear) filter and REPEAT, uv (0, 0) is the corner the four
+    // corner texels share, so it is their mean, as glTF's filtering says.
+    const unsigned char px[12] = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};  // red, green / blue, white
+    std::string why;
+    ASSERT_TRUE(write_test_image(dir_ / "four.png", 2, 2, 3, PixelFormat::UInt8, px, &why)) << why;
+    json j = textured_triangle({{"source", 0}, {"sampler", 0}}, {{{"uri", "four.png"}}});
+    j["accessors"][1].erase("bufferView");
+    j["samplers"] = {{{"magFilter", 9728}}};  // NEAREST
+    const Scene nearest = load_scene(write(j, "nearest.gltf"));
+    EXPECT_EQ(nearest.meshes[0].uvs, (std::vector<glm::vec2>(3, glm::vec2(0.0f))));
+    EXPECT_EQ(nearest.textures[0].sample({0.0f, 0.0f}), glm::vec4(1, 0, 0, 1));
+    j["samplers"] = {json::object()};
+    const Scene linear = load_scene(write(j, "linear.gltf"));
+    const glm::vec4 mean = linear.textures[0].sample({0.0f, 0.0f});
+    EXPECT_NEAR(mean.r, 0.5f, 1e-6f);
+    EXPECT_NEAR(mean.g, 0.5f, 1e-6f);
+    EXPECT_NEAR(mean.b, 0.5f, 1e-6f);
+    // Sparse values over the zeros: vertex 2 alone moves.
+    const float uv2[2] = {0.75f, 0.25f};
+    const std::uint8_t index = 2;
+    std::vector<unsigned char> bin(12);
+    std::memcpy(bin.data(), &index, 1);
+    std::memcpy(bin.data() + 4, uv2, 8);
+    j["buffers"].push_back({{"byteLength", 12}, {"uri", "data:application/octet-stream;base64," + base64(bin)}});
+    j["bufferViews"].push_back({{"buffer", 1}, {"byteOffset", 0}, {"byteLength", 1}});
+    j["bufferViews"].push_back({{"buffer", 1}, {"byteOffset", 4}, {"byteLength", 8}});
+    j["accessors"][1]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", 2}, {"componentType", 5121}}}, {"values", {{"bufferView", 3}}}};
+    const Scene sparse = load_scene(write(j, "sparse.gltf"));
+    EXPECT_EQ(sparse.meshes[0].uvs, (std::vector<glm::vec2>{{0, 0}, {0, 0}, {0.75f, 0.25f}}));
 }
 
 // --- Draco --------------------------------------------------------------------------

@@ -8,13 +8,17 @@
 
 #include "render/session.h"
 #include "scene/gltf_loader.h"
+#include "scene/gltf_model.h"
+#include "scenegen/mesh_builder.h"
 #include "scene/texture_transform.h"
 
 #include <gtest/gtest.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
 namespace hbig::test {
@@ -695,6 +699,111 @@ TEST(MaterialLoading, MalformedFieldsAreRefusedNamingThePath)
             EXPECT_NE(std::string(e.what()).find(": " + path + ": "), std::string::npos) << e.what();
         }
     }
+}
+
+/// Marks material i of the builder's model KHR_materials_unlit.
+void make_unlit(GltfBuilder& g, int material)
+{
+    g.model().materials[std::size_t(material)].extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+    std::vector<std::string>& used = g.model().extensionsUsed;
+    if (std::find(used.begin(), used.end(), "KHR_materials_unlit") == used.end()) used.push_back("KHR_materials_unlit");
+}
+
+TEST(Unlit, TheCameraSeesTheBaseColourAsIsWhateverTheLights)
+{
+    // The lit plane's 60 lights, and the plane unlit: every pixel is its base
+    // colour exactly, directly and with bounces, with or without light.
+    const auto dir = fresh_dir();
+    GltfBuilder g;
+    MeshBuilder plane;
+    plane.add_quad({-20, 0, 20}, {20, 0, 20}, {20, 0, -20}, {-20, 0, -20});
+    const int m = g.add_material({"flat", {0.2f, 0.5f, 0.8f, 1.0f}, 0.0f, 0.3f, {}});
+    make_unlit(g, m);
+    g.add_mesh("plane", plane, m);
+    g.add_camera("top", {0.0f, 14.0f, 6.0f}, {0.0f, 0.0f, 0.0f}, 0.8f, 1.0f);
+    for (int i = 0; i < 60; ++i) g.add_point_light("l" + std::to_string(i), {float(i % 8) - 4.0f, 1.0f, float(i / 8) - 4.0f}, {1, 1, 1}, 3.0f);
+    write_gltf_model(g.model(), dir / "unlit.glb");
+    const Scene scene = load_scene(dir / "unlit.glb");
+    ASSERT_TRUE(scene.materials[0].unlit);
+    for (const int depth : {0, 3}) {
+        RenderRequest r = plane_request();
+        r.frame.spp = 4;
+        r.frame.jitter = true;
+        r.integrator.max_depth = depth;
+        const RenderImage img = render_file(dir / "unlit.glb", r);
+        for (std::size_t p = 0; p < img.rgba.size() / 4; ++p) {
+            ASSERT_EQ(img.rgba[p * 4 + 0], 0.2f) << "pixel " << p << ", depth " << depth;
+            ASSERT_EQ(img.rgba[p * 4 + 1], 0.5f) << "pixel " << p << ", depth " << depth;
+            ASSERT_EQ(img.rgba[p * 4 + 2], 0.8f) << "pixel " << p << ", depth " << depth;
+        }
+    }
+}
+
+TEST(Unlit, AnUnlitSurfaceLightsNothingElseUnlessItIsEmissive)
+{
+    // A grey floor under a white panel; the camera between them sees only
+    // the floor. Unlit, the panel lights nothing: the floor is black. Unlit
+    // and emissive, it lights the floor exactly as a black, non-reflecting
+    // panel with the same emission does.
+    const auto scene = [](const std::filesystem::path& file, bool unlit, glm::vec3 base, glm::vec3 emissive) {
+        GltfBuilder g;
+        MeshBuilder floor, panel;
+        floor.add_quad({-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5});
+        panel.add_quad({-5, 2, -5}, {5, 2, -5}, {5, 2, 5}, {-5, 2, 5});
+        MaterialDesc grey{"grey", {0.5f, 0.5f, 0.5f, 1.0f}, 0.0f, 1.0f, {}};
+        grey.specular = 0.0f;
+        g.add_mesh("floor", floor, g.add_material(grey));
+        MaterialDesc p{"panel", glm::vec4(base, 1.0f), 0.0f, 1.0f, emissive};
+        p.specular = 0.0f;
+        const int pm = g.add_material(p);
+        if (unlit) make_unlit(g, pm);
+        g.add_mesh("panel", panel, pm);
+        g.add_camera("down", {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, -0.01f}, 0.6f, 1.0f);
+        write_gltf_model(g.model(), file);
+    };
+    const auto dir = fresh_dir();
+    RenderRequest r = plane_request();
+    r.frame.spp = 16;
+    r.integrator.max_depth = 2;
+    scene(dir / "unlit.glb", true, {1, 1, 1}, {0, 0, 0});
+    const RenderImage dark = render_file(dir / "unlit.glb", r);
+    for (std::size_t p = 0; p < dark.rgba.size() / 4; ++p)
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(dark.rgba[p * 4 + std::size_t(c)], 0.0f) << "pixel " << p;
+    scene(dir / "glowing.glb", true, {1, 1, 1}, {0.7f, 0.4f, 0.2f});
+    scene(dir / "black.glb", false, {0, 0, 0}, {0.7f, 0.4f, 0.2f});
+    const RenderImage glowing = render_file(dir / "glowing.glb", r), black = render_file(dir / "black.glb", r);
+    EXPECT_GT(mean_red(glowing), 0.05);
+    EXPECT_EQ(glowing.rgba, black.rgba);
+}
+
+TEST(Unlit, TheExtensionIsAnObjectAndReadsWithoutAWarning)
+{
+    const auto dir = fresh_dir();
+    GltfBuilder g;
+    MeshBuilder quad;
+    quad.add_quad({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1});
+    const int m = g.add_material({"flat", {1, 1, 1, 1}, 0.0f, 1.0f, {}});
+    make_unlit(g, m);
+    g.add_mesh("q", quad, m);
+    write_gltf_model(g.model(), dir / "ok.gltf");
+    const Scene s = load_scene(dir / "ok.gltf");
+    EXPECT_TRUE(s.materials[0].unlit);
+    for (const std::string& w : s.warnings) EXPECT_EQ(w.find("unlit"), std::string::npos) << w;
+    std::string text;
+    {
+        std::ifstream in(dir / "ok.gltf");
+        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    // The material's extension object (not its name in extensionsUsed) made a number.
+    const std::string key = "\"KHR_materials_unlit\": {}";
+    const auto at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << text;
+    std::string bad = text;
+    bad.replace(at, key.size(), "\"KHR_materials_unlit\": 7");
+    write_text(dir / "bad.gltf", bad);
+    std::string err;
+    EXPECT_EQ(run_hbig("render " + (dir / "bad.gltf").string() + " -o " + (dir / "x.exr").string() + " --res 8x8 --spp 1 --quiet", &err), 2);
+    EXPECT_NE(err.find("KHR_materials_unlit"), std::string::npos) << err;
 }
 
 }  // namespace

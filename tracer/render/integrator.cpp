@@ -252,6 +252,21 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             decals = apply_decals(*sources_.decals, hit, v, scratch, counters, depth == 0);
         }
 
+        if (scene_.materials[hit.material].unlit) {
+            // KHR_materials_unlit: the camera sees the base colour as is;
+            // every other ray only its emission. It lights nothing: the path ends.
+            if (depth == 0) {
+                out.hit = true;
+                out.albedo = v.base_color;
+                out.normal = hit.ns;
+                out.depth = camera.depth(hit.p);
+                out.decals = decals.applied;
+                out.decals_dropped = decals.dropped;
+                out.radiance += v.base_color;
+            }
+            out.radiance += beta * v.emission;
+            break;
+        }
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.dielectric);
         LightLookupCount looked_up;
         glm::vec3 direct(0.0f);

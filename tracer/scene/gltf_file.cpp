@@ -16,6 +16,8 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <webp/decode.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -196,8 +198,9 @@ std::uint64_t json_uint(const element& o, const char* key, std::uint64_t fallbac
 std::string text(const element& e) { return std::string(e.get_string().value_unsafe()); }
 
 /// The image extensions whose images hbig cannot decode: not implemented, but
-/// when only used, a texture falls back to its own source.
-constexpr std::array<std::string_view, 3> kImageExtensions = {"EXT_texture_webp", "KHR_texture_basisu", "MSFT_texture_dds"};
+/// when only used, a texture falls back to its own source. (EXT_texture_webp
+/// is read: libwebp decodes its images.)
+constexpr std::array<std::string_view, 2> kImageExtensions = {"KHR_texture_basisu", "MSFT_texture_dds"};
 
 /// What tinygltf reads before our validation can run: buffer and image URIs,
 /// and the buffer views that images decode from.
@@ -461,9 +464,20 @@ bool load_image(tinygltf::Image* image, int index, std::string* err, std::string
         return true;
     }
     int w = 0, h = 0, comp = 0;
-    if (stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
-        const std::uint64_t pixels = std::uint64_t(std::max(w, 0)) * std::uint64_t(std::max(h, 0));
-        const std::string which = "images[" + std::to_string(index) + "]";
+    const std::string which = "images[" + std::to_string(index) + "]";
+    const bool webp = size >= 12 && std::memcmp(bytes, "RIFF", 4) == 0 && std::memcmp(bytes + 8, "WEBP", 4) == 0;
+    if (webp) {
+        // EXT_texture_webp: libwebp reads the size from the header, which the
+        // budget checks before anything is decoded.
+        if (!WebPGetInfo(bytes, std::size_t(size), &w, &h)) {
+            if (err) *err += which + ": WebP data libwebp cannot read (a broken or truncated file)";
+            return false;
+        }
+    } else if (!stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
+        w = h = 0;  // stb's decode below says why
+    }
+    if (w > 0 && h > 0) {
+        const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
         if (pixels > ImageBudget::kMaxImagePixels) {
             if (err) *err += which + ": " + std::to_string(w) + "x" + std::to_string(h) + " is more than " +
                              std::to_string(ImageBudget::kMaxImagePixels) + " pixels, hbig's limit for one image";
@@ -475,6 +489,22 @@ bool load_image(tinygltf::Image* image, int index, std::string* err, std::string
                              " pixels, more than this machine's memory holds (" + std::to_string(budget.max_total_pixels) + ")";
             return false;
         }
+    }
+    if (webp) {
+        // Decoded to 8-bit RGBA (a WebP without alpha reads alpha 255).
+        image->width = w;
+        image->height = h;
+        image->component = 4;
+        image->bits = 8;
+        image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+        image->image.resize(std::size_t(w) * std::size_t(h) * 4);
+        if (!WebPDecodeRGBAInto(bytes, std::size_t(size), image->image.data(), image->image.size(), w * 4)) {
+            if (err) *err += which + ": WebP data libwebp cannot decode (a broken or truncated file)";
+            image->image.clear();
+            return false;
+        }
+        if (image->mimeType.empty()) image->mimeType = "image/webp";
+        return true;
     }
     std::string why;
     if (tinygltf::LoadImageData(image, index, &why, warn, width, height, bytes, size, nullptr)) return true;
@@ -590,9 +620,10 @@ bool gltf_image_undecoded(const tinygltf::Image& image)
 
 std::span<const std::string_view> supported_extensions()
 {
-    static constexpr std::string_view kSupported[] = {"KHR_lights_punctual",   "KHR_materials_emissive_strength",
+    static constexpr std::string_view kSupported[] = {"EXT_texture_webp",      "KHR_lights_punctual",   "KHR_materials_emissive_strength",
                                                       "KHR_materials_ior",     "KHR_materials_specular",
-                                                      "KHR_mesh_quantization", "KHR_texture_transform",
+                                                      "KHR_materials_unlit",   "KHR_mesh_quantization",
+                                                      "KHR_texture_transform",
                                                       kDecalExtension};
     return kSupported;
 }

@@ -595,6 +595,7 @@ private:
         }
         if (auto it = g.extensions.find("KHR_materials_ior"); it != g.extensions.end())
             mat.ior = number(it->second, "ior", 1.5, path + ".extensions.KHR_materials_ior");
+        mat.unlit = g.extensions.count("KHR_materials_unlit") > 0;  // an empty object (gltf_schema.cpp)
         const std::string pbr_path = path + ".pbrMetallicRoughness";
         mat.base_color_texture = texture_ref(pbr.baseColorTexture, true, pbr_path + ".baseColorTexture");
         mat.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, pbr_path + ".metallicRoughnessTexture");
@@ -670,10 +671,11 @@ private:
     int texture(int index, bool srgb)
     {
         const tinygltf::Texture& t = m_.textures[std::size_t(index)];
-        if (t.source < 0 || gltf_image_undecoded(m_.images[std::size_t(t.source)])) return untextured(index, t);
+        const int source = image_source(t);
+        if (source < 0 || gltf_image_undecoded(m_.images[std::size_t(source)])) return untextured(index, t);
         const auto key = std::make_pair(index, srgb);
         if (auto it = textures_.find(key); it != textures_.end()) return it->second;
-        const tinygltf::Image& im = m_.images[std::size_t(t.source)];
+        const tinygltf::Image& im = m_.images[std::size_t(source)];
         Texture tex;
         tex.width = im.width;
         tex.height = im.height;
@@ -703,6 +705,18 @@ private:
 
     /// A texture without an image stb decodes (only an image extension's
     /// source, or its source a WebP/KTX2/DDS image): one warning, no texture.
+    /// The image a texture shows: EXT_texture_webp's source where the
+    /// texture has one (its images are decoded; the extension says a
+    /// client that reads it prefers it), else texture.source.
+    int image_source(const tinygltf::Texture& t) const
+    {
+        if (const auto it = t.extensions.find("EXT_texture_webp"); it != t.extensions.end() && it->second.Has("source")) {
+            const int s = it->second.Get("source").GetNumberAsInt();  // an image index (gltf_schema, gltf_validate)
+            if (s >= 0 && std::size_t(s) < m_.images.size()) return s;
+        }
+        return t.source;
+    }
+
     int untextured(int index, const tinygltf::Texture& t)
     {
         if (!untextured_.insert(index).second) return -1;

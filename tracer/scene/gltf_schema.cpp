@@ -397,6 +397,8 @@ void ior_rule(const object& o, const Path& path, const Checker& c)
     if (!(ior == 0.0 || ior >= 1.0)) c.fail(path.child("ior"), "must be 0 or at least 1 (is " + number_text(ior) + ")");
 }
 const Schema kIor{.kind = Kind::Object, .properties = {{"ior", &kNonNegative}}, .rule = &ior_rule};
+/// KHR_materials_unlit: an object with no properties of its own.
+const Schema kUnlit{.kind = Kind::Object};
 const Schema kMaterial{.kind = Kind::Object,
                        .properties = {{"name", &kString},
                                       {"pbrMetallicRoughness", &kPbr},
@@ -409,7 +411,8 @@ const Schema kMaterial{.kind = Kind::Object,
                                       {"doubleSided", &kBoolean}},
                        .extensions = {{"KHR_materials_emissive_strength", &kEmissiveStrength},
                                       {"KHR_materials_ior", &kIor},
-                                      {"KHR_materials_specular", &kSpecular}}};
+                                      {"KHR_materials_specular", &kSpecular},
+                                      {"KHR_materials_unlit", &kUnlit}}};
 
 // --- texture, image, sampler ------------------------------------------------
 

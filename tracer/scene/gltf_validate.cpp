@@ -168,6 +168,9 @@ private:
         const tinygltf::Texture& t = m_.textures[i];
         index(t.source, m_.images.size(), at("textures", i) + ".source", true);
         index(t.sampler, m_.samplers.size(), at("textures", i) + ".sampler", true);
+        for (const auto& [ext, value] : t.extensions)  // EXT_texture_webp and the other images' sources
+            if (value.IsObject() && value.Has("source"))
+                index(value.Get("source").GetNumberAsInt(), m_.images.size(), at("textures", i) + ".extensions." + ext + ".source", true);
     }
 
     void material(std::size_t i) const

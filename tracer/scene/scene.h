@@ -108,6 +108,11 @@ struct Material {
     /// are shaded on both sides whatever this says (closed meshes look the
     /// same, and scenes with one-sided walls keep rendering as before).
     bool double_sided = false;
+    /// KHR_materials_unlit: a camera ray sees its base colour (factor x
+    /// texture x COLOR_0, after decals) as radiance, unlit; to every other
+    /// ray it is an absorber that emits only its emissive (it lights nothing
+    /// else, and it still casts shadows and alpha-tests as any surface).
+    bool unlit = false;
     /// Rays test its alpha (render/scene_geometry.h): Mask or Blend.
     bool alpha_tested() const { return alpha_mode != AlphaMode::Opaque; }
 };
