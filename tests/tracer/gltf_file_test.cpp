@@ -288,7 +288,7 @@ TEST_F(ImageFallback, ARequiredWebpWithoutFallbackRenders)
 TEST_F(ImageFallback, BrokenWebpImagesAreRefusedNamingTheImage)
 {
     std::vector<unsigned char> cut = webp_image();
-    cut.resize(cut.size() - 6);  // the pixels cut short
+    cut.erase(cut.end() - 6, cut.end());  // the pixels cut short
     std::vector<unsigned char> garbage(std::begin("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0"), std::end("RIFF\x1a\0\0\0WEBPVP8L\x0d\0\0\0\x2f\0\0\0") - 1);
     // (A WebP's header gives its size, at most 16384 x 16384 by the format:
     // the image budget is checked on it before anything is decoded.)
