@@ -3,7 +3,6 @@
 #include "util/image_io.h"
 
 #include <algorithm>
-#include <filesystem>
 #include <cmath>
 
 namespace hbig {
@@ -165,18 +164,6 @@ ExrImage read_exr(const std::string& path)
     img.pixels = std::move(r.pixels);
     img.attributes = std::move(r.info.attributes);
     return img;
-}
-
-bool complete_exr_frame(const std::string& path, int frame)
-{
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) return false;
-    try {
-        const int* f = read_exr(path).attributes.integer("hbig:frame");
-        return f && *f == frame;
-    } catch (const std::exception&) {
-        return false;
-    }
 }
 
 }  // namespace hbig
