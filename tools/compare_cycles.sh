@@ -4,7 +4,9 @@
 # point light, a 100 W spot or a 3 W/m^2 sun), exports it with Blender's own
 # glTF exporter, renders it with Cycles and with hbig (160x120, 64 spp,
 # direct light only), and prints hbig / Cycles for the floor under the light
-# and for the panel; exits 1 when one is off by more than 3%. Then Blender's
+# and for the panel; exits 1 when one is off by more than 3%. Issue 29's
+# glass sphere (tools/cycles/glass_scene.py) likewise, with 8 bounces: the
+# floor in the sun, the sphere's shadow and the floor seen through it. Then Blender's
 # glTF importer reads a shot made by `hbig scene animate` and plays it
 # (tools/cycles/import_shot.py).
 #
@@ -29,6 +31,16 @@ for variant in point spot sun; do
   blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- "$dir" 0.03 2>"$dir/compare.log" |
     grep -E '^\||^closed|^compare'
 done
+# Glass (issue 29): a smooth glass sphere on a checkered floor under a sun and
+# a constant world, 8 bounces of every kind in both (tools/cycles/glass_scene.py).
+dir="$out/glass"
+mkdir -p "$dir"
+blender -b --factory-startup --python-exit-code 1 --python tools/cycles/glass_scene.py -- "$dir" 128 8 \
+  >"$dir/blender.log" 2>&1 || { tail -20 "$dir/blender.log" >&2; exit 1; }
+"$hbig" render "$dir/glass.gltf" -o "$dir/hbig.exr" --res 160x120 --spp 128 --max-depth 8 --env-color 0.3,0.4,0.5 --aov none --quiet
+echo "glass sphere:"
+blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- "$dir" 0.03 2>"$dir/compare.log" |
+  grep -E '^\||^compare'
 shot="$out/shot"
 mkdir -p "$shot"
 "$hbig" scene cornell -o "$shot/cornell.glb" 2>/dev/null

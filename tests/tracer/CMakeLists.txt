@@ -24,6 +24,7 @@ pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support PkgConfig::WEBP LABELS "unit;badinput")
 hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_gltf_material_test SOURCES gltf_material_test.cpp LIBS tracer_test_support LABELS unit)
+hbig_add_suite(tracer_material_layers_test SOURCES material_layers_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
 hbig_add_suite(tracer_light_units_test SOURCES light_units_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_animation_test SOURCES animation_test.cpp LIBS tracer_test_support LABELS "unit;badinput")
 # Not a test: what alpha testing costs a render (run it by hand; README-free,

@@ -313,7 +313,7 @@ TEST_F(SceneBadInput, FrameTooLargeForTheMachine)
 
 TEST_F(SceneBadInput, RequiredExtensionThatIsNotImplementedIsRefusedByName)
 {
-    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_materials_transmission", "KHR_technique_webgl"}) {
+    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_materials_anisotropy", "KHR_technique_webgl"}) {
         json j = triangle_gltf(data_uri(triangle_bin()));
         j["extensionsUsed"] = {ext};
         j["extensionsRequired"] = {ext};
@@ -341,9 +341,9 @@ TEST_F(SceneBadInput, ExtensionListsOfTheWrongTypeAreRefused)
 TEST_F(SceneBadInput, ImplementedRequiredExtensionsRenderAndUnknownUsedOnesWarnOnceEach)
 {
     json j = triangle_gltf(data_uri(triangle_bin()));
-    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_materials_clearcoat", "KHR_materials_specular", "KHR_materials_clearcoat",
-                           "KHR_materials_sheen"};
-    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_materials_specular"};
+    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_materials_anisotropy", "KHR_materials_specular", "KHR_materials_anisotropy",
+                           "KHR_materials_iridescence", "KHR_materials_clearcoat", "KHR_materials_transmission"};
+    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_materials_specular", "KHR_materials_transmission"};
     const auto scene = write_gltf(j);
     std::string err;
     ASSERT_EQ(run_hbig("render " + scene.string() + " -o " + (dir_ / "ok.exr").string() + " --res 8x8 --spp 1 --build cpu", &err), 0)
@@ -354,8 +354,10 @@ TEST_F(SceneBadInput, ImplementedRequiredExtensionsRenderAndUnknownUsedOnesWarnO
         for (std::size_t at = err.find(what); at != std::string::npos; at = err.find(what, at + 1)) ++n;
         return n;
     };
-    EXPECT_EQ(count("warning: " + scene.string() + ": extensionsUsed: KHR_materials_clearcoat is not implemented"), 1u) << err;
-    EXPECT_EQ(count("extensionsUsed: KHR_materials_sheen is not implemented"), 1u) << err;
+    EXPECT_EQ(count("warning: " + scene.string() + ": extensionsUsed: KHR_materials_anisotropy is not implemented"), 1u) << err;
+    EXPECT_EQ(count("extensionsUsed: KHR_materials_iridescence is not implemented"), 1u) << err;
+    EXPECT_EQ(count("KHR_materials_clearcoat is not"), 0u) << err;
+    EXPECT_EQ(count("KHR_materials_transmission is not"), 0u) << err;
     EXPECT_EQ(count("KHR_lights_punctual is not"), 0u) << err;
     EXPECT_EQ(count("KHR_materials_specular is not"), 0u) << err;
 }

@@ -1,5 +1,7 @@
 # tools/cycles/compare.py - region means of hbig's and Cycles' images of
-# units_scene.py's scene, and their ratios (run by tools/compare_cycles.sh):
+# units_scene.py's or glass_scene.py's scene, and their ratios (run by
+# tools/compare_cycles.sh); the regions are regions.json's "keys" (floor and
+# panel without them):
 #
 #   blender -b --factory-startup --python-exit-code 1 --python tools/cycles/compare.py -- OUT [TOLERANCE]
 #
@@ -44,23 +46,28 @@ def sem(img, box):
 
 
 cycles, hbig = pixels("cycles.exr"), pixels("hbig.exr")
+keys = regions.get("keys", ["floor", "panel"])
 rows = {}
-for key in ("floor", "panel"):
+for key in keys:
     c, h = mean(cycles, regions[key]), mean(hbig, regions[key])
     rows[key] = {"box": regions[key], "cycles": c.tolist(), "hbig": h.tolist(), "ratio": (h.sum() / c.sum()),
                  "ratio_rgb": (h / np.maximum(c, 1e-30)).tolist(), "relative_se_cycles": sem(cycles, regions[key]),
                  "relative_se_hbig": sem(hbig, regions[key])}
-rows["floor_nadir_closed_form"] = regions["floor_nadir_radiance"]
-rows["panel_closed_form"] = regions["panel_radiance"]
+closed = "floor_nadir_radiance" in regions
+if closed:
+    rows["floor_nadir_closed_form"] = regions["floor_nadir_radiance"]
+    rows["panel_closed_form"] = regions["panel_radiance"]
 json.dump(rows, open(os.path.join(out, "compare.json"), "w"), indent=1)
-print("| region | Cycles (R, G, B) | hbig (R, G, B) | hbig / Cycles |")
-print("| --- | --- | --- | ---: |")
-for key in ("floor", "panel"):
+print("| region | Cycles (R, G, B) | hbig (R, G, B) | hbig / Cycles | relative s.e. (Cycles, hbig) |")
+print("| --- | --- | --- | ---: | --- |")
+for key in keys:
     r = rows[key]
     fmt = lambda v: "(" + ", ".join("%.4f" % x for x in v) + ")"
-    print("| %s | %s | %s | %.4f |" % (key, fmt(r["cycles"]), fmt(r["hbig"]), r["ratio"]))
-print("closed form: floor below the light %.4f, panel %s" % (regions["floor_nadir_radiance"], regions["panel_radiance"]))
-bad = [k for k in ("floor", "panel") if abs(rows[k]["ratio"] - 1.0) > tolerance]
+    print("| %s | %s | %s | %.4f | %.4f, %.4f |" % (key, fmt(r["cycles"]), fmt(r["hbig"]), r["ratio"], r["relative_se_cycles"],
+                                              r["relative_se_hbig"]))
+if closed:
+    print("closed form: floor below the light %.4f, panel %s" % (regions["floor_nadir_radiance"], regions["panel_radiance"]))
+bad = [k for k in keys if abs(rows[k]["ratio"] - 1.0) > tolerance]
 if bad:
     raise RuntimeError("compare: hbig / Cycles off by more than %g for %s" % (tolerance, ", ".join(bad)))
 print("compare: within %g" % tolerance)

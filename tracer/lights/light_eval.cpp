@@ -68,8 +68,13 @@ glm::vec3 unshadowed(const ShadingLight& l, const SurfaceHit& hit, glm::vec3 wo,
     const float d2 = glm::dot(v, v);
     if (!(d2 > 0.0f)) return glm::vec3(0.0f);
     const glm::vec3 wi = v / std::sqrt(d2);
-    const float cos_s = glm::dot(hit.ns, wi);
-    if (!(glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f)) return glm::vec3(0.0f);
+    float cos_s = glm::dot(hit.ns, wi);
+    const float cos_g = glm::dot(hit.ng, wi);
+    if (!(cos_g > 0.0f && cos_s > 0.0f)) {
+        // A transmitting BSDF is lit from beyond its surface too.
+        if (!(bsdf.transmits() && cos_g < 0.0f && cos_s < 0.0f)) return glm::vec3(0.0f);
+        cos_s = -cos_s;
+    }
     const float spot = l.spot ? spot_attenuation(l.cos_inner, l.cos_outer, -glm::dot(l.direction, wi)) : 1.0f;
     const float atten = range_attenuation(d2, l.radius) * spot;
     return bsdf.f(wo, wi) * l.intensity * (atten * cos_s);
@@ -80,7 +85,9 @@ void unshadowed_batch(std::span<const ShadingLight* const> lights, const Surface
 {
     std::size_t k = 0;
 #if defined(__SSE2__)
-    for (; k + 4 <= lights.size(); k += 4) unshadowed4(lights.data() + k, hit, wo, bsdf, out + k);
+    // The extensions' lobes are evaluated one light at a time.
+    if (!bsdf.layered())
+        for (; k + 4 <= lights.size(); k += 4) unshadowed4(lights.data() + k, hit, wo, bsdf, out + k);
 #endif
     for (; k < lights.size(); ++k) out[k] = unshadowed(*lights[k], hit, wo, bsdf);
 }

@@ -37,7 +37,7 @@ void draw_from_bvh(const LightBvh& bvh, int samples, const ShadingPoint& at, Rng
     const std::size_t count = std::size_t(samples);
     s.strata.resize(count);
     s.choices.resize(count);
-    const std::size_t found = bvh.sample_stratified(at.hit.p, at.hit.ns, rng.uniform(), count, s.strata.data(), s.choices.data());
+    const std::size_t found = bvh.sample_stratified(at.hit.p, at.bsdf.transmits() ? glm::vec3(0.0f) : at.hit.ns, rng.uniform(), count, s.strata.data(), s.choices.data());
     for (std::size_t j = 0; j < found; ++j) {
         const LightChoice& c = s.choices[j];
         if (!std::binary_search(skip.begin(), skip.end(), c.light)) out.add(&bvh.shading(c.light), c.pmf);

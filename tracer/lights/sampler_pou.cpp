@@ -43,7 +43,7 @@ public:
         const std::size_t count = std::size_t(samples_);
         s.strata.resize(count);
         s.choices.resize(count);
-        const std::size_t drawn = far_->sample_stratified(at.hit.p, at.hit.ns, rng.uniform(), count, s.strata.data(), s.choices.data());
+        const std::size_t drawn = far_->sample_stratified(at.hit.p, at.bsdf.transmits() ? glm::vec3(0.0f) : at.hit.ns, rng.uniform(), count, s.strata.data(), s.choices.data());
         for (std::size_t j = 0; j < drawn; ++j) {
             const LightChoice& c = s.choices[j];
             // The factor the leaf weighed it by: 1 - w(d).

@@ -35,6 +35,10 @@ struct ShadingValues {
     glm::vec3 base_color, emission;
     float metallic, roughness;
     DielectricFresnel dielectric;
+    /// The extensions' lobes (Material::layered; eta and the coat's normal
+    /// are the trace's to set).
+    bool layered = false;
+    BsdfLayers layers;
 };
 
 /// Texture ref sampled at the hit (its UV set and transform).
@@ -48,7 +52,7 @@ glm::vec4 sample(const Scene& scene, const TextureRef& ref, const SurfaceHit& hi
 ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
 {
     const Material& m = scene.materials[hit.material];
-    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, {}};
+    ShadingValues v{glm::vec3(m.base_color) * glm::vec3(hit.color), m.emissive, m.metallic, m.roughness, {}, false, {}};
     if (m.base_color_texture.valid()) v.base_color *= glm::vec3(sample(scene, m.base_color_texture, hit));
     if (m.metallic_roughness_texture.valid()) {
         const glm::vec4 t = sample(scene, m.metallic_roughness_texture, hit);
@@ -59,9 +63,49 @@ ShadingValues shade(const Scene& scene, const SurfaceHit& hit)
     glm::vec3 specular_color = m.specular_color;
     if (m.specular_texture.valid()) specular *= sample(scene, m.specular_texture, hit).a;
     if (m.specular_color_texture.valid()) specular_color *= glm::vec3(sample(scene, m.specular_color_texture, hit));
+    if (m.specular_glossiness_texture.valid()) {
+        const glm::vec4 t = sample(scene, m.specular_glossiness_texture, hit);
+        specular_color *= glm::vec3(t);
+        v.roughness = 1.0f - m.glossiness * t.a;
+    }
     v.dielectric = DielectricFresnel::gltf(specular, specular_color, m.ior);
     if (m.emissive_texture.valid()) v.emission *= glm::vec3(sample(scene, m.emissive_texture, hit));
+    if (m.layered()) {
+        v.layered = true;
+        BsdfLayers& l = v.layers;
+        l.transmission = m.transmission;
+        if (m.transmission_texture.valid()) l.transmission *= sample(scene, m.transmission_texture, hit).r;
+        l.thin = !m.volume;
+        l.clearcoat = m.clearcoat;
+        if (m.clearcoat_texture.valid()) l.clearcoat *= sample(scene, m.clearcoat_texture, hit).r;
+        l.clearcoat_roughness = m.clearcoat_roughness;
+        if (m.clearcoat_roughness_texture.valid()) l.clearcoat_roughness *= sample(scene, m.clearcoat_roughness_texture, hit).g;
+        l.sheen_color = m.sheen_color;
+        if (m.sheen_color_texture.valid()) l.sheen_color *= glm::vec3(sample(scene, m.sheen_color_texture, hit));
+        l.sheen_roughness = m.sheen_roughness;
+        if (m.sheen_roughness_texture.valid()) l.sheen_roughness *= sample(scene, m.sheen_roughness_texture, hit).a;
+    }
     return v;
+}
+
+/// Beer-Lambert transmittance exp(-sigma d) per channel (an infinite
+/// coefficient, an opaque colour, gives 0; a zero one 1 at any distance).
+glm::vec3 transmittance(glm::vec3 sigma, float d)
+{
+    glm::vec3 t;
+    for (int k = 0; k < 3; ++k) t[k] = sigma[k] > 0.0f && d > 0.0f ? std::exp(-sigma[k] * d) : 1.0f;
+    return t;
+}
+
+/// |cos| of w to the shading normal where w may light the point: on the
+/// geometric normal's side (which faces wo) and the shading normal's, or
+/// with both_sides (a transmitting BSDF) on the far side of both; else 0.
+float lit_cosine(const SurfaceHit& hit, glm::vec3 w, bool both_sides)
+{
+    const float cos_s = glm::dot(hit.ns, w), cos_g = glm::dot(hit.ng, w);
+    if (cos_g > 0.0f && cos_s > 0.0f) return cos_s;
+    if (both_sides && cos_g < 0.0f && cos_s < 0.0f) return -cos_s;
+    return 0.0f;
 }
 
 /// Blends the decals at the hit into v (DESIGN.md §6) and counts them.
@@ -125,11 +169,12 @@ bool Integrator::escapes(const SurfaceHit& hit, glm::vec3 w, RayKey key, PathCou
 void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,
                                  PathCounters& counters, glm::vec3& sun, glm::vec3& env) const
 {
+    const bool both_sides = bsdf.transmits();
     for (std::size_t k = 0; k < scene_.directional_lights.size(); ++k) {
         const DirectionalLight& l = scene_.directional_lights[k];
         const glm::vec3 wi = -l.direction;
-        const float cos_s = glm::dot(hit.ns, wi);
-        if (!(glm::dot(hit.ng, wi) > 0.0f && cos_s > 0.0f)) continue;
+        const float cos_s = lit_cosine(hit, wi, both_sides);
+        if (!(cos_s > 0.0f)) continue;
         const glm::vec3 c = bsdf.f(wo, wi) * l.irradiance * cos_s;
         if (!(channel_sum(c) > 0.0f)) continue;
         if (settings_.shadows) {
@@ -143,8 +188,8 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
     const float u0 = rng.uniform(), u1 = rng.uniform();
     const EnvironmentSample s = e->sample(u0, u1);
     if (!(s.pdf > 0.0f)) return;
-    const float cos_s = glm::dot(hit.ns, s.wi);
-    if (!(glm::dot(hit.ng, s.wi) > 0.0f && cos_s > 0.0f)) return;
+    const float cos_s = lit_cosine(hit, s.wi, both_sides);
+    if (!(cos_s > 0.0f)) return;
     const glm::vec3 c = bsdf.f(wo, s.wi) * s.radiance * cos_s;
     if (!(channel_sum(c) > 0.0f)) return;
     if (settings_.shadows) {
@@ -155,7 +200,8 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
     env += c * (w / s.pdf);
 }
 
-glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& s, PathCounters& counters, LightLookupCount& found) const
+glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& s, PathCounters& counters, LightLookupCount& found,
+                                 const glm::vec3* medium) const
 {
     LightDraws& d = s.draws;
     d.clear();
@@ -183,6 +229,13 @@ glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& 
     // no bit of a sum that starts at +0.
     s.run_values.resize(runs);
     unshadowed_batch(records, at.hit, at.wo, at.bsdf, s.run_values.data());
+    if (medium) {
+        // Inside an absorbing volume: a light on wo's side is seen through it.
+        for (std::size_t r = 0; r < runs; ++r) {
+            const glm::vec3 v = records[r]->position - at.hit.p;
+            if (glm::dot(v, at.hit.ng) > 0.0f) s.run_values[r] *= transmittance(*medium, glm::length(v));
+        }
+    }
     if (settings_.shadows) {
         begin_shadow_batch(s);
         for (std::size_t r = 0; r < runs; ++r) {
@@ -224,6 +277,9 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
     Ray ray = camera_ray;
     glm::vec3 beta(1.0f);
     float bsdf_pdf = 0.0f;  // density of the BSDF sample that made ray; 0 for the camera ray
+    // The absorbing volume the ray travels in (KHR_materials_volume), or null:
+    // one at a time (a volume inside another is left for the outer one).
+    const glm::vec3* medium = nullptr;
     for (int depth = 0;; ++depth) {
         Rng rng(key.seed, key.pixel, key.sample, std::uint32_t(depth) + 1);  // stream 0 is the camera's
         SurfaceHit hit;
@@ -231,6 +287,11 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         {
             const ProfileScope timed_ray(profile ? &profile->rays : nullptr);
             found = geometry_.intersect(ray, hit, rng.ray_key(kPathRay));
+        }
+        if (medium) {
+            // Beer-Lambert along the segment (none reaches the environment).
+            beta *= found ? transmittance(*medium, hit.t) : glm::vec3(0.0f);
+            if (!(channel_sum(beta) > 0.0f)) break;
         }
         if (!found) {
             if (const Environment* e = sources_.environment) {
@@ -242,9 +303,11 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             break;
         }
         const glm::vec3 wo = -ray.direction;
-        // Shade the side the ray arrived from.
-        if (glm::dot(hit.ng, wo) < 0.0f) hit.ng = -hit.ng;
+        // Shade the side the ray arrived from (front: the counter-clockwise one, a volume's outside).
+        const bool front = glm::dot(hit.ng, wo) >= 0.0f;
+        if (!front) hit.ng = -hit.ng;
         if (glm::dot(hit.ns, hit.ng) < 0.0f) hit.ns = -hit.ns;
+        if (glm::dot(hit.nc, hit.ng) < 0.0f) hit.nc = -hit.nc;
         ShadingValues v = shade(scene_, hit);
         DecalQuery decals;
         if (sources_.decals) {
@@ -267,12 +330,21 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
             out.radiance += beta * v.emission;
             break;
         }
-        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.dielectric);
+        const Material& material = scene_.materials[hit.material];
+        if (v.layered) {
+            const float ior = std::max(material.ior, 1.0f);
+            v.layers.eta = front ? ior : 1.0f / ior;
+            v.layers.clearcoat_normal = hit.nc;
+            // The coat lies over the emission (KHR_materials_clearcoat).
+            if (v.layers.clearcoat > 0.0f)
+                v.emission *= 1.0f - v.layers.clearcoat * (0.04f + 0.96f * bsdf_detail::schlick_weight(std::fabs(glm::dot(hit.nc, wo))));
+        }
+        const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.dielectric, v.layered ? &v.layers : nullptr);
         LightLookupCount looked_up;
         glm::vec3 direct(0.0f);
         if (sources_.lights) {
             const ShadingPoint at{hit, wo, bsdf, depth == 0, profile ? &profile->lookup : nullptr, key.pixel, key.pass};
-            direct = next_event(at, rng, scratch, counters, looked_up);
+            direct = next_event(at, rng, scratch, counters, looked_up, medium);
         }
         const std::size_t candidates = looked_up.candidates;
         const std::uint32_t in_range = looked_up.in_range;
@@ -301,9 +373,14 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
 
         const float u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
         const std::optional<BsdfSample> s = bsdf.sample(wo, u0, u1, u2);
-        if (!s || glm::dot(s->wi, hit.ng) <= 0.0f) break;
-        beta *= s->f * (glm::dot(s->wi, hit.ns) / s->pdf);
+        if (!s) break;
+        const float cos_s = lit_cosine(hit, s->wi, bsdf.transmits());
+        if (!(cos_s > 0.0f)) break;
+        beta *= s->f * (cos_s / s->pdf);
         bsdf_pdf = s->pdf;
+        // Through a volume's surface: into it from the front, out of it from the back.
+        if (material.volume && glm::dot(s->wi, hit.ng) < 0.0f) medium = front ? &material.attenuation : nullptr;
+        if (medium && !(channel_sum(*medium) > 0.0f)) medium = nullptr;
         if (depth >= kRouletteDepth) {
             const float q = std::min(1.0f, std::max({beta.r, beta.g, beta.b}));
             if (!(rng.uniform() < q)) break;

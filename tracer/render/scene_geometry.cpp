@@ -192,8 +192,19 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
     if (!mesh.uvs.empty()) hit.uv = b0 * mesh.uvs[tri.x] + b1 * mesh.uvs[tri.y] + b2 * mesh.uvs[tri.z];
     if (!mesh.uvs1.empty()) hit.uv1 = b0 * mesh.uvs1[tri.x] + b1 * mesh.uvs1[tri.y] + b2 * mesh.uvs1[tri.z];
     if (!mesh.colors.empty()) hit.color = b0 * mesh.colors[tri.x] + b1 * mesh.colors[tri.y] + b2 * mesh.colors[tri.z];
-    // The loader gives tangents only to meshes whose material has a normal map.
-    if (const Material& m = scene_.materials[mesh.material]; !mesh.tangents.empty() && m.normal_texture.valid()) {
+    // The loader gives tangents only to meshes whose material has a normal
+    // map (its own or its coat's).
+    const Material& m = scene_.materials[mesh.material];
+    if (m.clearcoat > 0.0f) {
+        hit.nc = hit.ns;
+        if (!mesh.tangents.empty() && m.clearcoat_normal_texture.valid()) {
+            const glm::vec4 t = b0 * mesh.tangents[tri.x] + b1 * mesh.tangents[tri.y] + b2 * mesh.tangents[tri.z];
+            const TextureRef& map = m.clearcoat_normal_texture;
+            const glm::vec3 texel(scene_.textures[std::size_t(map.texture)].sample(map.uv(hit.uv, hit.uv1)));
+            hit.nc = normal_mapped(hit.nc, t, texel, m.clearcoat_normal_scale);
+        }
+    }
+    if (!mesh.tangents.empty() && m.normal_texture.valid()) {
         const glm::vec4 t = b0 * mesh.tangents[tri.x] + b1 * mesh.tangents[tri.y] + b2 * mesh.tangents[tri.z];
         const glm::vec3 texel(scene_.textures[std::size_t(m.normal_texture.texture)].sample(m.normal_texture.uv(hit.uv, hit.uv1)));
         hit.ns = normal_mapped(hit.ns, t, texel, m.normal_scale);

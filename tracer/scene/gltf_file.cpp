@@ -620,9 +620,18 @@ bool gltf_image_undecoded(const tinygltf::Image& image)
 
 std::span<const std::string_view> supported_extensions()
 {
-    static constexpr std::string_view kSupported[] = {"EXT_texture_webp",      "KHR_lights_punctual",   "KHR_materials_emissive_strength",
-                                                      "KHR_materials_ior",     "KHR_materials_specular",
-                                                      "KHR_materials_unlit",   "KHR_mesh_quantization",
+    static constexpr std::string_view kSupported[] = {"EXT_texture_webp",
+                                                      "KHR_lights_punctual",
+                                                      "KHR_materials_clearcoat",
+                                                      "KHR_materials_emissive_strength",
+                                                      "KHR_materials_ior",
+                                                      "KHR_materials_pbrSpecularGlossiness",
+                                                      "KHR_materials_sheen",
+                                                      "KHR_materials_specular",
+                                                      "KHR_materials_transmission",
+                                                      "KHR_materials_unlit",
+                                                      "KHR_materials_volume",
+                                                      "KHR_mesh_quantization",
                                                       "KHR_texture_transform",
                                                       kDecalExtension};
     return kSupported;

@@ -503,7 +503,8 @@ private:
                 for (glm::vec4& t : tangents) t = glm::vec4(glm::vec3(m * glm::dvec3(glm::vec3(t))), t.w * flip);
             }
             out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
-            if (s_.materials[out.material].normal_texture.valid()) tangent_frames(out, std::move(tangents), path);
+            if (const Material& mat = s_.materials[out.material]; mat.normal_texture.valid() || mat.clearcoat_normal_texture.valid())
+                tangent_frames(out, std::move(tangents), path);
             if (!out.triangles.empty()) s_.meshes.push_back(std::move(out));
         }
     }
@@ -536,7 +537,9 @@ private:
     /// longer matches, which gets a warning.
     void tangent_frames(TriangleMesh& out, std::vector<glm::vec4> tangents, const std::string& path)
     {
-        const TextureRef& map = s_.materials[out.material].normal_texture;
+        // The base's normal map, else the coat's (the extension asks both to share a UV set).
+        const Material& mat = s_.materials[out.material];
+        const TextureRef& map = mat.normal_texture.valid() ? mat.normal_texture : mat.clearcoat_normal_texture;
         const std::vector<glm::vec2>& uvs = map.tex_coord == 1 ? out.uvs1 : out.uvs;
         const char* set = map.tex_coord == 1 ? "TEXCOORD_1" : "TEXCOORD_0";
         if (uvs.empty()) return warn(path, std::string("normal-mapped material but no ") + set + ": normal map ignored");
@@ -602,6 +605,7 @@ private:
         mat.emissive_texture = texture_ref(g.emissiveTexture, true, path + ".emissiveTexture");
         mat.normal_texture = texture_ref(g.normalTexture, false, path + ".normalTexture");  // data, not colour
         mat.normal_scale = float(g.normalTexture.scale);
+        layers(g, mat, path);
         // Types were checked on the JSON (gltf_schema.h); values here.
         if (g.alphaMode == "MASK") mat.alpha_mode = AlphaMode::Mask;
         else if (g.alphaMode == "BLEND") mat.alpha_mode = AlphaMode::Blend;
@@ -610,6 +614,89 @@ private:
         mat.alpha_cutoff = float(g.alphaCutoff);
         mat.double_sided = g.doubleSided;
         return mat;
+    }
+
+    /// The material extensions past metallic-roughness (types and ranges
+    /// checked on the JSON, gltf_schema.cpp): transmission, volume,
+    /// clearcoat, sheen, and specular-glossiness converted to
+    /// metallic-roughness with KHR_materials_specular and ior 0 (F0 the
+    /// specular colour, as KHR_materials_specular's conversion gives it).
+    void layers(const tinygltf::Material& g, Material& mat, const std::string& path)
+    {
+        const auto ext = [&](const char* name) -> const tinygltf::Value* {
+            const auto it = g.extensions.find(name);
+            return it == g.extensions.end() ? nullptr : &it->second;
+        };
+        const auto color = [&](const tinygltf::Value& v, const char* key, glm::vec3& out) {
+            if (!v.Has(key)) return;
+            const tinygltf::Value& c = v.Get(key);
+            for (int k = 0; k < 3; ++k) out[k] = float(c.Get(k).GetNumberAsDouble());
+        };
+        if (const tinygltf::Value* v = ext("KHR_materials_transmission")) {
+            const std::string e = path + ".extensions.KHR_materials_transmission";
+            mat.transmission = std::clamp(number(*v, "transmissionFactor", 0.0, e), 0.0f, 1.0f);
+            mat.transmission_texture = extension_texture(*v, "transmissionTexture", false, e);
+            if (!(mat.transmission > 0.0f)) mat.transmission_texture = {};
+        }
+        if (const tinygltf::Value* v = ext("KHR_materials_volume")) {
+            const std::string e = path + ".extensions.KHR_materials_volume";
+            // The thickness is a rasterizer's stand-in for the distance a ray
+            // travels inside; a path tracer follows the ray, so only whether
+            // it is a volume (thicknessFactor > 0) matters.
+            mat.volume = number(*v, "thicknessFactor", 0.0, e) > 0.0f;
+            const float distance = v->Has("attenuationDistance") ? number(*v, "attenuationDistance", 0.0, e) : INFINITY;
+            glm::vec3 c(1.0f);
+            color(*v, "attenuationColor", c);
+            if (mat.volume && std::isfinite(distance) && distance > 0.0f)
+                for (int k = 0; k < 3; ++k)
+                    mat.attenuation[k] = c[k] > 0.0f ? float(-std::log(double(std::min(c[k], 1.0f))) / double(distance)) : INFINITY;
+            if (v->Has("thicknessTexture") && !mat.volume)
+                warn(e, "thicknessTexture ignored: thicknessFactor 0 makes the surface thin-walled");
+        }
+        if (const tinygltf::Value* v = ext("KHR_materials_clearcoat")) {
+            const std::string e = path + ".extensions.KHR_materials_clearcoat";
+            mat.clearcoat = std::clamp(number(*v, "clearcoatFactor", 0.0, e), 0.0f, 1.0f);
+            mat.clearcoat_roughness = std::clamp(number(*v, "clearcoatRoughnessFactor", 0.0, e), 0.0f, 1.0f);
+            mat.clearcoat_texture = extension_texture(*v, "clearcoatTexture", false, e);
+            mat.clearcoat_roughness_texture = extension_texture(*v, "clearcoatRoughnessTexture", false, e);
+            mat.clearcoat_normal_texture = extension_texture(*v, "clearcoatNormalTexture", false, e);
+            if (v->Has("clearcoatNormalTexture") && v->Get("clearcoatNormalTexture").Has("scale"))
+                mat.clearcoat_normal_scale = float(v->Get("clearcoatNormalTexture").Get("scale").GetNumberAsDouble());
+            if (!(mat.clearcoat > 0.0f))  // a coat of weight 0 is none: no textures to sample, no tangents
+                mat.clearcoat_texture = mat.clearcoat_roughness_texture = mat.clearcoat_normal_texture = {};
+        }
+        if (const tinygltf::Value* v = ext("KHR_materials_sheen")) {
+            const std::string e = path + ".extensions.KHR_materials_sheen";
+            color(*v, "sheenColorFactor", mat.sheen_color);
+            mat.sheen_color = glm::clamp(mat.sheen_color, glm::vec3(0.0f), glm::vec3(1.0f));
+            mat.sheen_roughness = std::clamp(number(*v, "sheenRoughnessFactor", 0.0, e), 0.0f, 1.0f);
+            mat.sheen_color_texture = extension_texture(*v, "sheenColorTexture", true, e);
+            mat.sheen_roughness_texture = extension_texture(*v, "sheenRoughnessTexture", false, e);
+            if (!(glm::dot(mat.sheen_color, mat.sheen_color) > 0.0f)) mat.sheen_color_texture = mat.sheen_roughness_texture = {};
+        }
+        if (const tinygltf::Value* v = ext("KHR_materials_pbrSpecularGlossiness")) {
+            const std::string e = path + ".extensions.KHR_materials_pbrSpecularGlossiness";
+            // Diffuse as the base colour, metallic 0, roughness 1 - glossiness,
+            // and the specular colour as F0 (KHR_materials_specular with
+            // KHR_materials_ior 0), replacing pbrMetallicRoughness.
+            mat.base_color = glm::vec4(1.0f);
+            if (v->Has("diffuseFactor")) {
+                const tinygltf::Value& c = v->Get("diffuseFactor");
+                for (int k = 0; k < 4; ++k) mat.base_color[k] = float(c.Get(k).GetNumberAsDouble());
+            }
+            mat.specular_color = glm::vec3(1.0f);
+            color(*v, "specularFactor", mat.specular_color);
+            mat.glossiness = std::clamp(number(*v, "glossinessFactor", 1.0, e), 0.0f, 1.0f);
+            mat.metallic = 0.0f;
+            mat.roughness = 1.0f - mat.glossiness;
+            mat.specular = 1.0f;
+            mat.ior = 0.0f;
+            mat.base_color_texture = extension_texture(*v, "diffuseTexture", true, e);
+            mat.specular_glossiness_texture = extension_texture(*v, "specularGlossinessTexture", true, e);
+            mat.metallic_roughness_texture = {};
+            mat.specular_texture = {};
+            mat.specular_color_texture = {};
+        }
     }
 
     float number(const tinygltf::Value& obj, const char* key, double fallback, const std::string& path) const

@@ -399,6 +399,30 @@ void ior_rule(const object& o, const Path& path, const Checker& c)
 const Schema kIor{.kind = Kind::Object, .properties = {{"ior", &kNonNegative}}, .rule = &ior_rule};
 /// KHR_materials_unlit: an object with no properties of its own.
 const Schema kUnlit{.kind = Kind::Object};
+const Schema kTransmission{.kind = Kind::Object,
+                           .properties = {{"transmissionFactor", &kUnit}, {"transmissionTexture", &kTextureInfo}}};
+const Schema kVolume{.kind = Kind::Object,
+                     .properties = {{"thicknessFactor", &kNonNegative},
+                                    {"thicknessTexture", &kTextureInfo},
+                                    {"attenuationDistance", &kPositive},
+                                    {"attenuationColor", &kUnit3}}};
+const Schema kClearcoat{.kind = Kind::Object,
+                        .properties = {{"clearcoatFactor", &kUnit},
+                                       {"clearcoatTexture", &kTextureInfo},
+                                       {"clearcoatRoughnessFactor", &kUnit},
+                                       {"clearcoatRoughnessTexture", &kTextureInfo},
+                                       {"clearcoatNormalTexture", &kNormalTextureInfo}}};
+const Schema kSheen{.kind = Kind::Object,
+                    .properties = {{"sheenColorFactor", &kUnit3},
+                                   {"sheenColorTexture", &kTextureInfo},
+                                   {"sheenRoughnessFactor", &kUnit},
+                                   {"sheenRoughnessTexture", &kTextureInfo}}};
+const Schema kSpecularGlossiness{.kind = Kind::Object,
+                                 .properties = {{"diffuseFactor", &kUnit4},
+                                                {"diffuseTexture", &kTextureInfo},
+                                                {"specularFactor", &kUnit3},
+                                                {"glossinessFactor", &kUnit},
+                                                {"specularGlossinessTexture", &kTextureInfo}}};
 const Schema kMaterial{.kind = Kind::Object,
                        .properties = {{"name", &kString},
                                       {"pbrMetallicRoughness", &kPbr},
@@ -409,10 +433,15 @@ const Schema kMaterial{.kind = Kind::Object,
                                       {"alphaMode", &kAlphaMode},
                                       {"alphaCutoff", &kNonNegative},
                                       {"doubleSided", &kBoolean}},
-                       .extensions = {{"KHR_materials_emissive_strength", &kEmissiveStrength},
+                       .extensions = {{"KHR_materials_clearcoat", &kClearcoat},
+                                      {"KHR_materials_emissive_strength", &kEmissiveStrength},
                                       {"KHR_materials_ior", &kIor},
+                                      {"KHR_materials_pbrSpecularGlossiness", &kSpecularGlossiness},
+                                      {"KHR_materials_sheen", &kSheen},
                                       {"KHR_materials_specular", &kSpecular},
-                                      {"KHR_materials_unlit", &kUnlit}}};
+                                      {"KHR_materials_transmission", &kTransmission},
+                                      {"KHR_materials_unlit", &kUnlit},
+                                      {"KHR_materials_volume", &kVolume}}};
 
 // --- texture, image, sampler ------------------------------------------------
 

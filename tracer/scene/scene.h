@@ -113,6 +113,40 @@ struct Material {
     /// ray it is an absorber that emits only its emissive (it lights nothing
     /// else, and it still casts shadows and alpha-tests as any surface).
     bool unlit = false;
+    /// KHR_materials_transmission: transmissionFactor times its texture's red.
+    float transmission = 0.0f;
+    TextureRef transmission_texture;  ///< linear
+    /// KHR_materials_volume with thicknessFactor > 0: the surface bounds a
+    /// refracting volume (else a transmitting surface is a thin wall).
+    bool volume = false;
+    /// The volume's Beer-Lambert attenuation coefficient per channel (1 per
+    /// unit length): -ln(attenuationColor) / attenuationDistance; 0 when clear.
+    glm::vec3 attenuation{0.0f};
+    /// KHR_materials_clearcoat: the coat's weight and perceptual roughness
+    /// (factors times their textures' red and green), its normal map.
+    float clearcoat = 0.0f;
+    TextureRef clearcoat_texture;            ///< linear, red
+    float clearcoat_roughness = 0.0f;
+    TextureRef clearcoat_roughness_texture;  ///< linear, green
+    TextureRef clearcoat_normal_texture;     ///< tangent space, as normal_texture
+    float clearcoat_normal_scale = 1.0f;
+    /// KHR_materials_sheen: colour (linear; its texture sRGB decoded) and
+    /// perceptual roughness (times its texture's alpha).
+    glm::vec3 sheen_color{0.0f};
+    TextureRef sheen_color_texture;
+    float sheen_roughness = 0.0f;
+    TextureRef sheen_roughness_texture;  ///< linear, alpha
+    /// KHR_materials_pbrSpecularGlossiness, converted: roughness is
+    /// 1 - glossiness times this texture's alpha, specular_color times its
+    /// rgb (sRGB decoded); none: roughness already holds 1 - glossiness.
+    TextureRef specular_glossiness_texture;
+    float glossiness = 1.0f;
+    /// True when any of the lobes above the metallic-roughness BSDF may be
+    /// non-zero (the integrator then builds BsdfLayers).
+    bool layered() const
+    {
+        return transmission > 0.0f || clearcoat > 0.0f || sheen_color.r > 0.0f || sheen_color.g > 0.0f || sheen_color.b > 0.0f;
+    }
     /// Rays test its alpha (render/scene_geometry.h): Mask or Blend.
     bool alpha_tested() const { return alpha_mode != AlphaMode::Opaque; }
 };

@@ -5,6 +5,16 @@
 // F0 (DielectricFresnel): F = f0 + (f90 - f0)(1 - cos)^5 per channel, the
 // diffuse weighted by 1 - max(F); specular = 0, metallic = 0 is a pure
 // Lambertian (used by the furnace test).
+//
+// BsdfLayers adds the lobes of glTF's material extensions (docs/gltf.md,
+// "Materials"): KHR_materials_transmission's microfacet BTDF tinted by the
+// base colour (thin-walled: the reflection lobe mirrored through the
+// surface, straight through; with KHR_materials_volume: Walter et al.'s
+// rough dielectric refraction with the exact Fresnel, total internal
+// reflection included), KHR_materials_sheen's Charlie lobe over the base
+// with albedo scaling, and KHR_materials_clearcoat's GGX coat over both
+// (fresnel_coat with N.V, as the extension gives it). A material with none
+// of them takes the plain path (f, f4, sample) with no cost but one branch.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -48,15 +58,57 @@ struct BsdfSample {
     float pdf = 0; ///< solid-angle density of wi
 };
 
+/// The lobes beyond metallic-roughness (glTF's material extensions), their
+/// textures applied. All zero: none (the plain BSDF).
+struct BsdfLayers {
+    /// KHR_materials_transmission: the share of the dielectric base that
+    /// transmits, in [0, 1].
+    float transmission = 0.0f;
+    /// No KHR_materials_volume (or thicknessFactor 0): the surface is a thin
+    /// wall light passes straight through, its transmission the reflection
+    /// lobe mirrored. false: it bounds a volume and refracts.
+    bool thin = true;
+    /// Volume: the index of refraction beyond the surface over the one on
+    /// wo's side (ior entering, 1 / ior leaving).
+    float eta = 1.5f;
+    float clearcoat = 0.0f;            ///< KHR_materials_clearcoat's weight, [0, 1]
+    float clearcoat_roughness = 0.0f;  ///< perceptual: alpha is its square
+    glm::vec3 clearcoat_normal{0.0f};  ///< unit, on wo's side; zero: the base's normal
+    glm::vec3 sheen_color{0.0f};       ///< KHR_materials_sheen, linear, in [0, 1]
+    float sheen_roughness = 0.0f;      ///< perceptual: alpha is its square
+    bool any() const
+    {
+        return transmission > 0.0f || clearcoat > 0.0f || sheen_color.r > 0.0f || sheen_color.g > 0.0f || sheen_color.b > 0.0f;
+    }
+};
+
+/// The directional albedo of KHR_materials_sheen's Charlie lobe (Charlie
+/// distribution and visibility, sheen colour 1) at cos_o and perceptual
+/// roughness: from a table integrated numerically on first use.
+float sheen_albedo(float cos_o, float roughness);
+
+/// The exact Fresnel reflectance of an unpolarised dielectric interface:
+/// cos_i > 0 on the incident side, eta = n_t / n_i; 1 past the critical angle.
+float fresnel_dielectric(float cos_i, float eta);
+
 class MetallicRoughnessBsdf {
 public:
     /// n: unit shading normal on the side of wo.
-    MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, float metallic, float roughness, const DielectricFresnel& dielectric);
-    /// f(wo, wi), both world space, pointing away from the surface. Inline
-    /// with its parts below: next-event estimation evaluates it for every
-    /// light in range.
-    glm::vec3 f(glm::vec3 wo, glm::vec3 wi) const { return f_local(frame_.to_local(wo), frame_.to_local(wi)); }
+    /// layers: the extensions' lobes (null or none: the plain BSDF).
+    MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, float metallic, float roughness, const DielectricFresnel& dielectric,
+                          const BsdfLayers* layers = nullptr);
+    /// f(wo, wi), both world space, pointing away from the surface (wi below
+    /// it only where the BSDF transmits). Inline with its parts below:
+    /// next-event estimation evaluates it for every light in range.
+    glm::vec3 f(glm::vec3 wo, glm::vec3 wi) const
+    {
+        return layered_ ? f_layered(wo, wi) : f_local(frame_.to_local(wo), frame_.to_local(wi));
+    }
     float pdf(glm::vec3 wo, glm::vec3 wi) const;
+    /// True where light also leaves through the surface (KHR_materials_transmission).
+    bool transmits() const { return layered_ && layers_.transmission > 0.0f && metallic_ < 1.0f; }
+    /// True where the extensions' lobes are evaluated (f4 then runs f per lane).
+    bool layered() const { return layered_; }
 #if defined(__SSE2__)
     /// f(wo, wi) for four directions at once (wi's x, y and z, a lane each)
     /// into out's r, g and b: lane for lane bit-identical to f (the same
@@ -71,6 +123,17 @@ private:
     float pdf_local(glm::vec3 wo, glm::vec3 wi) const;
     float d(float cos_h) const;
     float lambda(float cos_t) const;
+    // The layered material (bsdf.cpp).
+    glm::vec3 f_layered(glm::vec3 wo, glm::vec3 wi) const;
+    float pdf_layered(glm::vec3 wo, glm::vec3 wi) const;
+    std::optional<BsdfSample> sample_layered(glm::vec3 wo, float u0, float u1, float u2) const;
+    /// The layered lobes' sampling probabilities at wo (local z wo_z, the coat's cosine coat_cos).
+    struct LobeChoice {
+        float coat, sheen, metal, opaque, glass;  ///< sum to 1
+    };
+    LobeChoice lobe_choice(float wo_z, float coat_cos) const;
+    float coat_weight(float coat_cos) const;
+    float thin_reflectance(float vh) const;
 
     ShadingFrame frame_;
     glm::vec3 base_;
@@ -78,6 +141,10 @@ private:
     glm::vec3 f0_;  ///< DielectricFresnel's
     float f90_;
     float p_specular_;  ///< probability of sampling the GGX lobe
+    bool layered_ = false;
+    BsdfLayers layers_;  ///< layered_: the extensions' lobes
+    ShadingFrame coat_frame_{glm::vec3(0.0f, 0.0f, 1.0f)};
+    float coat_alpha_ = 0, sheen_alpha_ = 0, sheen_max_ = 0;
 };
 
 namespace bsdf_detail {
@@ -132,6 +199,23 @@ inline __m128 dot3(__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128
 inline void MetallicRoughnessBsdf::f4(glm::vec3 wo_world, const __m128 wi_world[3], __m128 out[3]) const
 {
     using namespace bsdf_detail;
+    if (layered_) {
+        // The extensions' lobes: f lane by lane.
+        alignas(16) float x[4], y[4], z[4], r[4], g[4], b[4];
+        _mm_store_ps(x, wi_world[0]);
+        _mm_store_ps(y, wi_world[1]);
+        _mm_store_ps(z, wi_world[2]);
+        for (int j = 0; j < 4; ++j) {
+            const glm::vec3 v = f_layered(wo_world, {x[j], y[j], z[j]});
+            r[j] = v.r;
+            g[j] = v.g;
+            b[j] = v.b;
+        }
+        out[0] = _mm_load_ps(r);
+        out[1] = _mm_load_ps(g);
+        out[2] = _mm_load_ps(b);
+        return;
+    }
     const glm::vec3 wo = frame_.to_local(wo_world);
     const auto set = [](float x) { return _mm_set1_ps(x); };
     // to_local: (dot(v, t), dot(v, b), dot(v, n)), v's components times the frame's.

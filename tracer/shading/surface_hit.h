@@ -21,6 +21,9 @@ struct SurfaceHit {
     glm::vec3 p_error;  ///< bound on |p - exact| per axis
     glm::vec3 ng;       ///< unit geometric normal
     glm::vec3 ns;       ///< unit shading normal (interpolated, or ng; normal map applied)
+    /// KHR_materials_clearcoat's normal: the interpolated one with the coat's
+    /// own normal map applied (not the base's); zero for a material without a coat.
+    glm::vec3 nc{0.0f};
     glm::vec2 uv{0.0f};   ///< TEXCOORD_0
     glm::vec2 uv1{0.0f};  ///< TEXCOORD_1
     glm::vec4 color{1.0f};  ///< COLOR_0 (white without one)
