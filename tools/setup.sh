@@ -3,6 +3,8 @@
 # Usage: tools/setup.sh            (run as root, or with sudo available)
 #        tools/setup.sh --cycles   (also Blender, for tools/compare_cycles.sh)
 #        tools/setup.sh --slurm    (also Slurm and munge, for tools/slurm_local.sh)
+#        tools/setup.sh --testmodels (also assimp-testmodels, 75 MB, whose Draco
+#                                  engine tracer_gltf_compression_test renders; skipped without)
 set -euo pipefail
 
 packages=(
@@ -10,6 +12,7 @@ packages=(
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libwebp-dev
+  libdraco-dev libmeshoptimizer-dev
   libglm-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
@@ -21,6 +24,8 @@ packages=(
 if [ "${1:-}" = "--cycles" ]; then packages+=(blender python3-numpy); fi
 # A one-node Slurm cluster for the farm's tests (tools/slurm_local.sh).
 if [ "${1:-}" = "--slurm" ]; then packages+=(slurmctld slurmd slurm-client munge); fi
+# Third-party glTF files (docs/gltf.md, "Compressed geometry").
+if [ "${1:-}" = "--testmodels" ]; then packages+=(assimp-testmodels); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -8,7 +8,8 @@
 # Dependencies: Embree 3, TBB, tinygltf (Debian ships it as a shared
 # library), OpenImageIO through pkg-config (DESIGN.md §10: Debian's CMake
 # target is broken; linked only into the plugin hbig_oiio, util/image_io.h), glm, nlohmann-json, simdjson (the glTF document's one
-# parse, scene/gltf_nodes.h), and stb's folder for tinygltf.
+# parse, scene/gltf_nodes.h), libwebp, libdraco and libmeshoptimizer (compressed
+# images and geometry), and stb's folder for tinygltf.
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -17,6 +18,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # EXT_texture_webp's images (scene/gltf_file.cpp).
 pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
+# KHR_draco_mesh_compression and EXT_meshopt_compression (scene/gltf_compression.cpp):
+# libdraco-dev and libmeshoptimizer-dev ship CMake packages. Draco is linked
+# from its static archive (draco::draco_static): Debian's libdraco.so bundles
+# Draco's transcoder with its own tinygltf and exports those symbols, so in an
+# executable that links it before libtinygltf.so, tinygltf::TinyGLTF calls
+# reach Draco's copy, of another layout (a crash). From the archive the
+# linker takes only the decoder's objects, which hold no tinygltf.
+find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)  # libstb-dev: stbi_info_from_memory for the image budget
 
 file(GLOB strategy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lookup/lookup_*.cpp)
@@ -46,6 +56,7 @@ add_library(hbig_tracer STATIC
   scene/decal_gltf.cpp
   scene/gltf_accessor.cpp
   scene/gltf_animation.cpp
+  scene/gltf_compression.cpp
   scene/gltf_file.cpp
   scene/gltf_loader.cpp
   scene/gltf_nodes.cpp
@@ -85,6 +96,6 @@ target_include_directories(hbig_tracer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} /usr/i
 target_compile_definitions(hbig_tracer PRIVATE HBIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hbig_tracer
   PUBLIC hbig::cpu hbig::gpu embree TBB::tbb TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json
-  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson PkgConfig::WEBP ${CMAKE_DL_LIBS})
+  PRIVATE hbig_options ${STB_LIBRARY} simdjson::simdjson PkgConfig::WEBP draco::draco_static meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})
 # Whatever links the tracer can load the plugin: built first.
 add_dependencies(hbig_tracer hbig_oiio)

@@ -313,19 +313,21 @@ TEST_F(SceneBadInput, FrameTooLargeForTheMachine)
 
 TEST_F(SceneBadInput, RequiredExtensionThatIsNotImplementedIsRefusedByName)
 {
-    for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_materials_transmission", "KHR_technique_webgl"}) {
+    // (KHR_draco_mesh_compression and EXT_meshopt_compression are read:
+    // tests/tracer/gltf_compression_test.cpp.)
+    for (const char* ext : {"KHR_materials_transmission", "KHR_technique_webgl"}) {
         json j = triangle_gltf(data_uri(triangle_bin()));
         j["extensionsUsed"] = {ext};
         j["extensionsRequired"] = {ext};
         expect_failure(write_gltf(j, std::string(ext) + ".gltf"), 2, {std::string(ext) + ".gltf", "extensionsRequired[0]", ext});
     }
-    // Before anything else is read: a Draco primitive has no buffer view, which
-    // would otherwise be the message.
+    // Before anything else is read: an accessor the unknown extension would
+    // fill has no buffer view, which would otherwise be the message.
     json j = triangle_gltf(data_uri(triangle_bin()));
     j["accessors"][0].erase("bufferView");
-    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_draco_mesh_compression"};
-    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_draco_mesh_compression"};
-    expect_failure(write_gltf(j, "draco.gltf"), 2, {"extensionsRequired[1]", "KHR_draco_mesh_compression"});
+    j["extensionsUsed"] = {"KHR_lights_punctual", "KHR_technique_webgl"};
+    j["extensionsRequired"] = {"KHR_lights_punctual", "KHR_technique_webgl"};
+    expect_failure(write_gltf(j, "technique.gltf"), 2, {"extensionsRequired[1]", "KHR_technique_webgl"});
 }
 
 TEST_F(SceneBadInput, ExtensionListsOfTheWrongTypeAreRefused)

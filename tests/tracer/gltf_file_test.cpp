@@ -425,29 +425,6 @@ TEST_F(ImageFallback, ATexcoordAccessorWithoutABufferViewReadsAsZerosAndSamplesT
     EXPECT_EQ(sparse.meshes[0].uvs, (std::vector<glm::vec2>{{0, 0}, {0, 0}, {0.75f, 0.25f}}));
 }
 
-// --- Draco --------------------------------------------------------------------------
-
-TEST_F(ImageFallback, DracoOnlyUsedNeedsTheUncompressedFallback)
-{
-    json j = textured_triangle({{"source", 0}}, {{{"uri", "fallback.png"}}});
-    j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-    j["meshes"][0]["primitives"][0]["extensions"] = {
-        {"KHR_draco_mesh_compression", {{"bufferView", 0}, {"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}}}};
-    // With the uncompressed data alongside: rendered from it, one warning.
-    const Scene s = load_scene(write(j, "fallback.gltf"));
-    EXPECT_EQ(s.triangle_count(), 1u);
-    ASSERT_EQ(s.warnings.size(), 1u);
-    EXPECT_NE(s.warnings[0].find("KHR_draco_mesh_compression is not implemented"), std::string::npos) << s.warnings[0];
-    // Without it: refused naming the extension.
-    j["accessors"][0].erase("bufferView");
-    const auto file = write(j, "draco.gltf");
-    std::string err;
-    EXPECT_EQ(run_hbig("render " + file.string() + " -o " + (dir_ / "o.exr").string() + " --res 8x8 --spp 1 --build cpu --quiet", &err), 2);
-    EXPECT_NE(err.find(file.string() + ": meshes[0].primitives[0]: compressed with KHR_draco_mesh_compression"), std::string::npos) << err;
-    EXPECT_NE(err.find("attributes.POSITION (accessors[0]) has no uncompressed data"), std::string::npos) << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-}
-
 // --- nodes, scenes and lights from the one parse (scene/gltf_nodes.h) --------
 
 /// The triangle of the verdict set with nodes, lights and scenes that use

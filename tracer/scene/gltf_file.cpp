@@ -1,6 +1,7 @@
 // The file side of glTF loading: the GLB container, URIs and tinygltf's
 // file system access, checked before tinygltf reads anything.
 #include "scene/gltf_model.h"
+#include "scene/gltf_compression.h"
 #include "scene/gltf_json.h"
 #include "scene/decal.h"
 #include "scene/gltf_nodes.h"
@@ -25,6 +26,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <new>
 #include <optional>
 #include <sstream>
 
@@ -206,7 +208,7 @@ constexpr std::array<std::string_view, 2> kImageExtensions = {"KHR_texture_basis
 /// and the buffer views that images decode from.
 /// extensionsRequired and extensionsUsed (DESIGN.md §6): a required
 /// extension the renderer does not implement is refused naming it (before
-/// tinygltf or the validation trip over data it cannot read, e.g. Draco); an
+/// tinygltf or the validation trip over data it cannot read); an
 /// unknown used one gets one warning. Both must be arrays of unique strings.
 void check_extensions(const element& j, const std::string& name, std::vector<std::string>* warnings)
 {
@@ -245,31 +247,6 @@ void check_extensions(const element& j, const std::string& name, std::vector<std
     }
 }
 
-/// KHR_draco_mesh_compression used but not required: a primitive it
-/// compresses must carry its uncompressed data too (the extension's fallback),
-/// else it is refused naming the extension rather than the empty accessor.
-void check_draco_fallback(const element& j, const std::string& name)
-{
-    const std::vector<element> accessors = items(j, "accessors"), meshes = items(j, "meshes");
-    for (std::size_t m = 0; m < meshes.size(); ++m) {
-        const std::vector<element> prims = items(meshes[m], "primitives");
-        for (std::size_t p = 0; p < prims.size(); ++p) {
-            const element& prim = prims[p];
-            if (prim["extensions"]["KHR_draco_mesh_compression"].error()) continue;
-            const std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-            const auto check = [&](const element& index, const std::string& what) {
-                const std::uint64_t a = index.get_uint64().value_unsafe();
-                if (a < accessors.size() && !member(accessors[a], "bufferView") && !member(accessors[a], "sparse"))
-                    throw SceneError(name + ": " + where + ": compressed with KHR_draco_mesh_compression, which hbig does not "
-                                     "implement, and " + what + " (accessors[" + std::to_string(a) + "]) has no uncompressed data");
-            };
-            if (const std::optional<element> attributes = member(prim, "attributes"))
-                for (const auto field : json::as_object(*attributes)) check(field.value, "attributes." + std::string(field.key));
-            if (const std::optional<element> indices = member(prim, "indices")) check(*indices, "indices");
-        }
-    }
-}
-
 /// Data URIs tinygltf can decode (others make it fail with a vague message).
 void check_image_data_uris(const element& j, const std::string& name)
 {
@@ -287,7 +264,10 @@ void check_image_data_uris(const element& j, const std::string& name)
     }
 }
 
-void precheck_json(const element& j, const fs::path& base, const GlbChunks* glb, const std::string& name)
+/// placeholders: EXT_meshopt_compression's buffers without data
+/// (scene/gltf_compression.h), which need no uri.
+void precheck_json(const element& j, const fs::path& base, const GlbChunks* glb, const std::vector<bool>& placeholders,
+                   const std::string& name)
 {
     const auto array = [&](const char* key) {
         const std::optional<element> a = member(j, key);
@@ -303,6 +283,8 @@ void precheck_json(const element& j, const fs::path& base, const GlbChunks* glb,
         if (const std::optional<element> uri = member(buffers[i], "uri")) {
             if (!uri->is_string()) throw SceneError(where + ".uri: must be a string");
             check_uri(text(*uri), base, where + ".uri");
+        } else if (placeholders[i]) {
+            // Filled by the compressed buffer views that decode into it.
         } else if (!glb || i != 0 || !glb->has_bin) {
             throw SceneError(where + ": no uri and no GLB BIN chunk");
         } else if (declared.back() > glb->bin_bytes) {
@@ -329,8 +311,12 @@ void precheck_json(const element& j, const fs::path& base, const GlbChunks* glb,
         if (const std::optional<element> uri = member(images[i], "uri")) {
             if (!uri->is_string()) throw SceneError(where + ".uri: must be a string");
             check_uri(text(*uri), base, where + ".uri");
-        } else if (json_uint(images[i], "bufferView", ~std::uint64_t(0), where) >= views.size()) {
+        } else if (const std::uint64_t view = json_uint(images[i], "bufferView", ~std::uint64_t(0), where); view >= views.size()) {
             throw SceneError(where + ".bufferView: index out of range");
+        } else if (!views[view]["extensions"]["EXT_meshopt_compression"].error()) {
+            // tinygltf decodes images while it loads, before the views are decompressed.
+            throw SceneError(where + ".bufferView: bufferViews[" + std::to_string(view) +
+                             "] is compressed with EXT_meshopt_compression, which hbig decodes for geometry and animation, not images");
         }
     }
 }
@@ -620,7 +606,8 @@ bool gltf_image_undecoded(const tinygltf::Image& image)
 
 std::span<const std::string_view> supported_extensions()
 {
-    static constexpr std::string_view kSupported[] = {"EXT_texture_webp",      "KHR_lights_punctual",   "KHR_materials_emissive_strength",
+    static constexpr std::string_view kSupported[] = {"EXT_meshopt_compression", "KHR_draco_mesh_compression",
+                                                      "EXT_texture_webp",      "KHR_lights_punctual",   "KHR_materials_emissive_strength",
                                                       "KHR_materials_ior",     "KHR_materials_specular",
                                                       "KHR_materials_unlit",   "KHR_mesh_quantization",
                                                       "KHR_texture_transform",
@@ -645,9 +632,9 @@ GltfDocument read_gltf_document(const fs::path& file, std::vector<std::string>* 
     const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
     check_extensions(j, name, warnings);
     check_gltf_schema(j, name);
-    check_draco_fallback(j, name);
     check_image_data_uris(j, name);
-    precheck_json(j, base, binary ? &glb : nullptr, name);
+    const TinygltfStandIns stand_ins = tinygltf_stand_ins(j, binary && glb.has_bin);
+    precheck_json(j, base, binary ? &glb : nullptr, stand_ins.buffers, name);
 
     Sandbox sandbox{base};
     tinygltf::TinyGLTF loader;
@@ -662,7 +649,7 @@ GltfDocument read_gltf_document(const fs::path& file, std::vector<std::string>* 
     std::string err, warn;
     bool ok = false;
     try {
-        std::string rest = gltf_without_nodes(j), copy;
+        std::string rest = gltf_without_nodes(j, stand_ins), copy;
         if (binary) {
             const auto [glb_bytes, glb_size] = glb_with_json(bytes, glb, std::move(rest), copy);
             ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb_bytes, unsigned(glb_size), base.string());
@@ -674,6 +661,11 @@ GltfDocument read_gltf_document(const fs::path& file, std::vector<std::string>* 
     }
     if (!ok) throw SceneError(name + ": " + one_line(err.empty() ? "glTF could not be loaded" : err));
     if (warnings && !warn.empty()) warnings->push_back(name + ": " + one_line(warn));
+    try {
+        decode_compressed_gltf(j, stand_ins, model, name);
+    } catch (const std::bad_alloc&) {
+        throw SceneError(name + ": not enough memory for the decoded compressed geometry");
+    }
     return doc;
 }
 

@@ -11,6 +11,7 @@
 #include "scene/gltf_json.h"
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -483,7 +484,7 @@ void append_json_string(std::string& out, std::string_view s)
     out += '"';
 }
 
-std::string gltf_without_nodes(const element& doc)
+std::string gltf_without_nodes(const element& doc, const TinygltfStandIns& stand_ins)
 {
     std::string out = "{";
     const auto member = [&](std::string_view key, const std::string& value) {
@@ -492,10 +493,28 @@ std::string gltf_without_nodes(const element& doc)
         out += ':';
         out += value;
     };
+    const bool any = stand_ins.any();
     for (const auto field : json::as_object(doc)) {
         // Animations too: tinygltf refuses a channel without target.node,
         // which KHR_animation_pointer's are (scene/gltf_animation.h reads them).
         if (field.key == "nodes" || field.key == "scenes" || field.key == "animations") continue;
+        if (any && (field.key == "buffers" || field.key == "accessors") && field.value.is_array()) {
+            std::string list = "[";
+            std::size_t i = 0;
+            for (const element e : json::as_array(field.value)) {
+                if (i > 0) list += ',';
+                std::string item = simdjson::minify(e);
+                if (field.key == "buffers" && i < stand_ins.buffers.size() && stand_ins.buffers[i]) {
+                    item = meshopt_placeholder_json();
+                } else if (field.key == "accessors" && i < stand_ins.index_views.size() && stand_ins.index_views[i] >= 0 && e.is_object()) {
+                    item = "{\"bufferView\":" + std::to_string(stand_ins.index_views[i]) + (item.size() > 2 ? "," : "") + item.substr(1);
+                }
+                list += item;
+                ++i;
+            }
+            member(field.key, list + "]");
+            continue;
+        }
         if (field.key != "extensions" || !field.value.is_object()) {
             member(field.key, simdjson::minify(field.value));
             continue;

@@ -14,6 +14,7 @@
 // are taken as checked.
 #pragma once
 
+#include "scene/gltf_compression.h"
 #include "scene/gltf_json.h"
 
 #include <glm/glm.hpp>
@@ -82,7 +83,9 @@ GltfNodes read_gltf_node_table(const simdjson::dom::element& doc);
 /// doc as JSON text without "nodes", "scenes" and
 /// extensions.KHR_lights_punctual.lights (and without that extension's
 /// object when nothing else is in it): what tinygltf is given to read.
-std::string gltf_without_nodes(const simdjson::dom::element& doc);
+/// What tinygltf cannot read is written as stand_ins says (compressed
+/// geometry, scene/gltf_compression.h).
+std::string gltf_without_nodes(const simdjson::dom::element& doc, const TinygltfStandIns& stand_ins = {});
 
 /// Fills model.nodes, model.scenes and model.lights from doc.
 void read_gltf_nodes(const simdjson::dom::element& doc, tinygltf::Model& model);

@@ -450,12 +450,16 @@ const Schema kSampler{.kind = Kind::Object,
 const Schema kAttributes{.kind = Kind::Object, .values = &kId};
 const Schema kTargets{.kind = Kind::Array, .items = &kAttributes, .min_items = 1};
 const Schema kMode = integer_enum({0, 1, 2, 3, 4, 5, 6});
+/// KHR_draco_mesh_compression: the compressed data's view and each
+/// attribute's unique id in it (the rest is scene/gltf_compression.cpp's).
+const Schema kDracoPrimitive{.kind = Kind::Object, .properties = {{"bufferView", &kId, true}, {"attributes", &kAttributes, true}}};
 const Schema kPrimitive{.kind = Kind::Object,
                         .properties = {{"attributes", &kAttributes, true},
                                        {"indices", &kId},
                                        {"material", &kId},
                                        {"mode", &kMode},
-                                       {"targets", &kTargets}}};
+                                       {"targets", &kTargets}},
+                        .extensions = {{"KHR_draco_mesh_compression", &kDracoPrimitive}}};
 const Schema kPrimitives{.kind = Kind::Array, .items = &kPrimitive, .min_items = 1};
 const Schema kMesh{.kind = Kind::Object,
                    .properties = {{"name", &kString}, {"primitives", &kPrimitives, true}, {"weights", &kNumbers}}};
@@ -486,14 +490,32 @@ const Schema kAccessor{.kind = Kind::Object,
                                       {"sparse", &kSparse}}};
 const Schema kStride{.kind = Kind::Integer, .min = 4.0, .max = 252.0};
 const Schema kTarget = integer_enum({34962, 34963});
+/// EXT_meshopt_compression's buffer view and buffer objects: the types; the
+/// rules between the fields (strides by mode and filter, byteLength =
+/// byteStride x count) are scene/gltf_compression.cpp's.
+const Schema kMeshoptMode = string_enum({"ATTRIBUTES", "TRIANGLES", "INDICES"});
+const Schema kMeshoptFilter = string_enum({"NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL"});
+const Schema kMeshoptStride{.kind = Kind::Integer, .min = 1.0, .max = 256.0};
+const Schema kMeshoptView{.kind = Kind::Object,
+                          .properties = {{"buffer", &kId, true},
+                                         {"byteOffset", &kOffset},
+                                         {"byteLength", &kCount, true},
+                                         {"byteStride", &kMeshoptStride, true},
+                                         {"count", &kCount, true},
+                                         {"mode", &kMeshoptMode, true},
+                                         {"filter", &kMeshoptFilter}}};
+const Schema kMeshoptBuffer{.kind = Kind::Object, .properties = {{"fallback", &kBoolean}}};
 const Schema kBufferView{.kind = Kind::Object,
                          .properties = {{"name", &kString},
                                         {"buffer", &kId, true},
                                         {"byteOffset", &kOffset},
                                         {"byteLength", &kCount, true},
                                         {"byteStride", &kStride},
-                                        {"target", &kTarget}}};
-const Schema kBuffer{.kind = Kind::Object, .properties = {{"name", &kString}, {"uri", &kString}, {"byteLength", &kCount, true}}};
+                                        {"target", &kTarget}},
+                         .extensions = {{"EXT_meshopt_compression", &kMeshoptView}}};
+const Schema kBuffer{.kind = Kind::Object,
+                     .properties = {{"name", &kString}, {"uri", &kString}, {"byteLength", &kCount, true}},
+                     .extensions = {{"EXT_meshopt_compression", &kMeshoptBuffer}}};
 
 // --- node, scene, camera, skin, animation -------------------------------------
 
