@@ -22,6 +22,12 @@ hbig_add_suite(tracer_gltf_geometry_test SOURCES gltf_geometry_test.cpp LIBS tra
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 hbig_add_suite(tracer_gltf_file_test SOURCES gltf_file_test.cpp LIBS tracer_test_support PkgConfig::WEBP LABELS "unit;badinput")
+# The compression tests encode their files with libdraco and libmeshoptimizer
+# (Draco's static archive, as the tracer links it: tracer/CMakeLists.txt).
+find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)
+hbig_add_suite(tracer_gltf_compression_test SOURCES gltf_compression_test.cpp
+  LIBS tracer_test_support draco::draco_static meshoptimizer::meshoptimizer LABELS "unit;badinput")
 hbig_add_suite(tracer_shipped_scenes_test SOURCES shipped_scenes_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_gltf_material_test SOURCES gltf_material_test.cpp LIBS tracer_test_support LABELS unit)
 hbig_add_suite(tracer_light_units_test SOURCES light_units_test.cpp LIBS tracer_test_support LABELS unit)
