@@ -27,7 +27,7 @@ cp tests/tracer/gltf_schema/*.gltf "$run"/seeds_gltf/
 cp scenes/cornell/cornell.glb "$run"/seeds_glb/
 cp tests/tracer/fuzz_regressions/*.gltf "$run"/seeds_gltf/
 cp tests/tracer/fuzz_regressions/*.gltf "$run"/seeds_glb/
-cp fuzz/corpus/gltf/*.gltf "$run"/seeds_gltf/  # an animated file (every interpolation, pointers); a WebP texture on an unlit material
+cp fuzz/corpus/gltf/*.gltf "$run"/seeds_gltf/  # an animated file (every interpolation, pointers); a WebP texture on an unlit material; a Draco and a meshopt grid
 python3 - "$run"/seeds_gltf "$run"/seeds_glb <<'PY'
 import pathlib, struct, sys
 src, dst = map(pathlib.Path, sys.argv[1:])
