@@ -7,6 +7,7 @@
 // assimp-testmodels Draco engine, when installed.
 #include "tracer_util.h"
 
+#include "output/exr_output.h"
 #include "scene/gltf_loader.h"
 
 #include <draco/compression/decode.h>
@@ -18,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <array>
 #include <cstring>
 #include <fstream>
@@ -603,7 +606,11 @@ TEST_F(Compression, DracoBadDataIsRefusedNamingThePrimitiveOrAccessor)
 TEST(AssimpTestModels, DracoEngineLoadsAndRenders)
 {
     const fs::path dir = "/usr/share/assimp/models/glTF2/draco";
-    if (!fs::exists(dir / "2CylinderEngine.gltf")) GTEST_SKIP() << "assimp-testmodels is not installed (tools/setup.sh --testmodels)";
+    if (!fs::exists(dir / "2CylinderEngine.gltf")) {
+        // CI installs the package and sets HBIG_REQUIRE_TESTMODELS: there a missing file fails.
+        if (std::getenv("HBIG_REQUIRE_TESTMODELS")) FAIL() << "HBIG_REQUIRE_TESTMODELS is set but assimp-testmodels is not installed";
+        GTEST_SKIP() << "assimp-testmodels is not installed (tools/setup.sh --testmodels)";
+    }
     // Copied: the scene's folder must hold its buffers (and the output).
     const fs::path out = fresh_dir();
     for (const char* file : {"2CylinderEngine.gltf", "2CylinderEngine.bin"}) fs::copy_file(dir / file, out / file);
@@ -627,11 +634,25 @@ TEST(AssimpTestModels, DracoEngineLoadsAndRenders)
     EXPECT_GT(expected, 10000u);
     std::string err;
     const fs::path exr = out / "engine.exr";
-    EXPECT_EQ(run_hbig("render " + (out / "2CylinderEngine.gltf").string() + " -o " + exr.string() + " --res 32x32 --spp 1 --build cpu --quiet",
+    EXPECT_EQ(run_hbig("render " + (out / "2CylinderEngine.gltf").string() + " -o " + exr.string() + " --res 32x32 --spp 1 --build cpu --env-color 1,1,1 --quiet",
                        &err),
               0)
         << err;
-    EXPECT_TRUE(fs::exists(exr));
+    ASSERT_TRUE(fs::exists(exr));
+    // The engine fills the frame hbig fits to its bounds: most pixels see
+    // it, lit by the environment (every value finite).
+    const ExrImage img = read_exr(exr.string());
+    std::size_t covered = 0, lit = 0;
+    const std::size_t pixels = std::size_t(img.width) * std::size_t(img.height);
+    for (int j = 0; j < img.height; ++j)
+        for (int i = 0; i < img.width; ++i) {
+        const float a = img.at(i, j, "A"), r = img.at(i, j, "R");
+        ASSERT_TRUE(std::isfinite(r)) << "pixel " << i << "," << j;
+        if (a > 0.0f) ++covered;
+        if (r > 0.0f) ++lit;
+        }
+    EXPECT_GT(covered, pixels / 4) << covered << " of " << pixels;
+    EXPECT_GT(lit, covered / 2) << lit << " of " << covered;
 }
 
 }  // namespace

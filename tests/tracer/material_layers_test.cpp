@@ -507,6 +507,120 @@ TEST(Glass, ShadowRaysStopAtGlassAndARoughPaneIsLitFromBehind)
     }
 }
 
+TEST(Layers, AnOpenPlaneUnderAConstantEnvironmentShowsItsAlbedo)
+{
+    // A large plane seen head-on under a constant environment of radiance 1
+    // (nothing else to bounce off): each pixel is the BSDF's albedo at the
+    // normal, here by the BSDF's own quadrature. The render reaches it only
+    // if the integrator's sampling, MIS weights and two-sided transmission
+    // agree with the lobes (a thin wall sees the environment behind it).
+    struct Case {
+        const char* name;
+        nlohmann::json extensions;
+        Lobes lobes;
+    };
+    std::vector<Case> cases;
+    {
+        Lobes l{"clearcoat over black"};
+        l.base = glm::vec3(0.0f);
+        l.roughness = 0.7f;
+        l.layers.clearcoat = 1.0f;
+        l.layers.clearcoat_roughness = 0.3f;
+        cases.push_back({l.name, {{"KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}, {"clearcoatRoughnessFactor", 0.3}}}}, l});
+    }
+    {
+        Lobes l{"sheen over grey"};
+        l.base = glm::vec3(0.4f);
+        l.roughness = 0.8f;
+        l.layers.sheen_color = {0.9f, 0.6f, 0.3f};
+        l.layers.sheen_roughness = 0.5f;
+        cases.push_back(
+            {l.name, {{"KHR_materials_sheen", {{"sheenColorFactor", {0.9, 0.6, 0.3}}, {"sheenRoughnessFactor", 0.5}}}}, l});
+    }
+    {
+        Lobes l{"rough thin glass"};
+        l.base = {0.9f, 0.8f, 0.7f};
+        l.roughness = 0.5f;
+        l.layers.transmission = 1.0f;
+        cases.push_back({l.name, {{"KHR_materials_transmission", {{"transmissionFactor", 1.0}}}}, l});
+    }
+    const auto dir = fresh_dir();
+    for (const Case& c : cases) {
+        GltfBuilder g;
+        MeshBuilder plane;
+        plane.add_quad({-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, {-50, 50, 0});
+        const int m = g.add_material({c.name, glm::vec4(c.lobes.base, 1.0f), 0.0f, c.lobes.roughness, {}});
+        for (auto it = c.extensions.begin(); it != c.extensions.end(); ++it) add_extension(g, m, it.key(), it.value());
+        g.add_mesh("plane", plane, m);
+        g.add_camera("cam", {0, 0, 3.0f}, {0, 0, 0}, 0.01f, 1.0f);
+        write_gltf_model(g.model(), dir / "plane.glb");
+        const RenderImage img = render_in(dir / "plane.glb", furnace_request(8, 512, 3), 1.0f);
+        const MetallicRoughnessBsdf b = make(c.lobes);
+        const glm::vec3 wo(0.0f, 0.0f, 1.0f);
+        for (int ch = 0; ch < 3; ++ch) {
+            double expected = 0;
+            constexpr int kT = 600, kP = 300;
+            const double cell = (2.0 / kT) * (2.0 * kPi / kP);
+            for (int i = 0; i < kT; ++i) {
+                const double cz = -1.0 + (i + 0.5) * 2.0 / kT;
+                for (int j = 0; j < kP; ++j) expected += double(b.f(wo, direction(cz, (j + 0.5) * 2.0 * kPi / kP))[ch]) * std::fabs(cz) * cell;
+            }
+            double sum = 0;
+            for (std::size_t p = 0; p < img.rgba.size() / 4; ++p) sum += img.rgba[p * 4 + std::size_t(ch)];
+            EXPECT_NEAR(sum / double(img.rgba.size() / 4), expected, 0.015 * expected + 1e-3) << c.name << ", channel " << ch;
+        }
+    }
+}
+
+TEST(MaterialLoading, ACoatNormalMapAloneGivesTheMeshTangents)
+{
+    // clearcoatNormalTexture needs a tangent frame even where the base has
+    // no normal map (the loader generates one from its UV set).
+    const auto dir = fresh_dir();
+    GltfBuilder g;
+    MeshBuilder quad;
+    quad.add_quad({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1});
+    const int m = g.add_material({"coated", {1, 1, 1, 1}, 0.0f, 1.0f, {}});
+    g.add_mesh("q", quad, m);
+    tinygltf::Model& model = g.model();
+    {
+        // TEXCOORD_0, appended to buffer 0 (the builder writes none).
+        const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+        const auto* b = reinterpret_cast<const unsigned char*>(uv);
+        tinygltf::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = model.buffers[0].data.size();
+        view.byteLength = sizeof(uv);
+        model.buffers[0].data.insert(model.buffers[0].data.end(), b, b + sizeof(uv));
+        model.bufferViews.push_back(view);
+        tinygltf::Accessor acc;
+        acc.bufferView = int(model.bufferViews.size() - 1);
+        acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+        acc.type = TINYGLTF_TYPE_VEC2;
+        acc.count = 4;
+        model.accessors.push_back(acc);
+        model.meshes[0].primitives[0].attributes["TEXCOORD_0"] = int(model.accessors.size() - 1);
+    }
+    tinygltf::Image image;
+    image.width = image.height = 2;
+    image.component = 4;
+    image.bits = 8;
+    image.pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    image.mimeType = "image/png";
+    image.image = {200, 128, 255, 255, 128, 200, 255, 255, 56, 128, 255, 255, 128, 56, 255, 255};
+    model.images.push_back(image);
+    tinygltf::Texture texture;
+    texture.source = 0;
+    model.textures.push_back(texture);
+    add_extension(g, m, "KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}, {"clearcoatNormalTexture", {{"index", 0}, {"scale", 0.5}}}});
+    write_gltf_model(model, dir / "coated.gltf");
+    const Scene s = load_scene(dir / "coated.gltf");
+    EXPECT_TRUE(s.materials[0].clearcoat_normal_texture.valid());
+    EXPECT_FLOAT_EQ(s.materials[0].clearcoat_normal_scale, 0.5f);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_EQ(s.meshes[0].tangents.size(), s.meshes[0].positions.size());
+}
+
 TEST(MaterialLoading, ExtensionsAreReadWithTheirTextures)
 {
     const auto dir = fresh_dir();

@@ -251,20 +251,6 @@ void submit(Job& job, const std::vector<int>& tasks)
     job.save();
 }
 
-/// True when path is a complete EXR of frame f (render_cmd's --skip-existing test).
-bool complete(const std::string& path, int f)
-{
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) return false;
-    try {
-        const ExrImage img = read_exr(path);
-        const int* frame = img.attributes.integer("hbig:frame");
-        return frame && *frame == f;
-    } catch (const std::exception&) {
-        return false;
-    }
-}
-
 /// Where the shot stands, from the files.
 struct Progress {
     std::vector<int> done, missing;    ///< frames whose output is (is not) complete
@@ -280,12 +266,12 @@ Progress progress_of(const Job& job)
     for (int c = 0; c < job.chunks(); ++c) {
         const std::vector<int> chunk = job.chunk(c);
         std::vector<bool> frame_done(chunk.size());
-        for (std::size_t i = 0; i < chunk.size(); ++i) frame_done[i] = complete(frame_path(job.output(), chunk[i]), chunk[i]);
+        for (std::size_t i = 0; i < chunk.size(); ++i) frame_done[i] = complete_exr_frame(frame_path(job.output(), chunk[i]), chunk[i]);
         for (int k = 0; k < tiles; ++k) {
             bool needed = false;
             for (std::size_t i = 0; i < chunk.size(); ++i) {
                 if (frame_done[i]) continue;
-                if (complete(frame_path(job.tile_output(k), chunk[i]), chunk[i])) ++tiles_done[chunk[i]];
+                if (complete_exr_frame(frame_path(job.tile_output(k), chunk[i]), chunk[i])) ++tiles_done[chunk[i]];
                 else needed = true;
             }
             if (needed) p.tasks_to_run.push_back(c * tiles + k);

@@ -320,21 +320,6 @@ bool same_decals(const std::vector<Decal>& a, const std::vector<Decal>& b)
     return true;
 }
 
-/// True when path holds a complete EXR of frame f (a render manager's
-/// retry skips it): it reads, and says it is that frame.
-bool complete_frame(const std::string& path, int f)
-{
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) return false;
-    try {
-        const ExrImage img = read_exr(path);
-        for (const auto& [k, v] : img.attributes.ints)
-            if (k == "hbig:frame") return v == f;
-    } catch (const std::exception&) {
-    }
-    return false;
-}
-
 int run_sequence(const RenderOptions& o)
 {
     Stopwatch total;
@@ -398,7 +383,7 @@ int run_sequence(const RenderOptions& o)
         const int f = frames[i];
         const std::string path = frame_path(o.output, f);
         const std::string label = "frame " + std::to_string(f) + " (" + std::to_string(i + 1) + " of " + std::to_string(frames.size()) + ")";
-        if (o.skip_existing && complete_frame(path, f)) {
+        if (o.skip_existing && complete_exr_frame(path, f)) {
             ++skipped;
             if (!o.quiet) std::cerr << "hbig render: " << label << ": " << path << " is complete, skipped\n";
             continue;

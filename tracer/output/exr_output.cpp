@@ -3,6 +3,7 @@
 #include "util/image_io.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 
 namespace hbig {
@@ -164,6 +165,19 @@ ExrImage read_exr(const std::string& path)
     img.pixels = std::move(r.pixels);
     img.attributes = std::move(r.info.attributes);
     return img;
+}
+
+bool complete_exr_frame(const std::string& path, int frame)
+{
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;
+    try {
+        const ExrImage img = read_exr(path);  // held: integer() points into it
+        const int* f = img.attributes.integer("hbig:frame");
+        return f && *f == frame;
+    } catch (const std::exception&) {
+        return false;
+    }
 }
 
 }  // namespace hbig

@@ -55,4 +55,8 @@ struct ExrImage {
 };
 ExrImage read_exr(const std::string& path);
 
+/// True when path holds a complete EXR of frame f: it reads whole, and its
+/// hbig:frame is f (`hbig render --skip-existing`, the farm's progress).
+bool complete_exr_frame(const std::string& path, int frame);
+
 }  // namespace hbig
