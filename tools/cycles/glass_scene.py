@@ -32,6 +32,9 @@ import bpy
 from bpy_extras.object_utils import world_to_camera_view
 from mathutils import Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_setup import configure_cycles  # noqa: E402
+
 argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
 out = os.path.abspath(argv[0] if argv else "cycles_glass")
 spp = int(argv[1]) if len(argv) > 1 else 128
@@ -110,32 +113,7 @@ world.node_tree.nodes["Background"].inputs["Color"].default_value = (*WORLD, 1.0
 world.node_tree.nodes["Background"].inputs["Strength"].default_value = 1.0
 scene.world = world
 
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = spp
-scene.cycles.use_adaptive_sampling = False
-scene.cycles.use_denoising = False
-scene.cycles.max_bounces = bounces
-scene.cycles.diffuse_bounces = bounces
-scene.cycles.glossy_bounces = bounces
-scene.cycles.transmission_bounces = bounces
-scene.cycles.transparent_max_bounces = bounces
-scene.cycles.volume_bounces = 0
-scene.cycles.caustics_reflective = True
-scene.cycles.caustics_refractive = True
-scene.cycles.blur_glossy = 0.0
-scene.cycles.sample_clamp_direct = 0.0
-scene.cycles.sample_clamp_indirect = 0.0
-scene.cycles.light_sampling_threshold = 0.0
-scene.cycles.pixel_filter_type = "BOX"
-scene.cycles.filter_width = 1.0
-scene.cycles.seed = 1
-scene.render.resolution_x, scene.render.resolution_y = W, H
-scene.render.resolution_percentage = 100
-scene.view_settings.view_transform = "Standard"
-scene.render.image_settings.file_format = "OPEN_EXR"
-scene.render.image_settings.color_depth = "32"
-scene.render.filepath = os.path.join(out, "cycles.exr")
+configure_cycles(scene, out, spp, bounces, W, H)
 
 bpy.ops.export_scene.gltf(filepath=os.path.join(out, "glass.gltf"), export_format="GLTF_SEPARATE", export_lights=True,
                           export_cameras=True, export_apply=True)

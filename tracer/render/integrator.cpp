@@ -342,14 +342,16 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         const MetallicRoughnessBsdf bsdf(hit.ns, v.base_color, v.metallic, v.roughness, v.dielectric, v.layered ? &v.layers : nullptr);
         LightLookupCount looked_up;
         glm::vec3 direct(0.0f);
-        if (sources_.lights) {
+        // Nothing but smooth glass: no light can be sampled through it.
+        const bool lit = !bsdf.delta_only();
+        if (sources_.lights && lit) {
             const ShadingPoint at{hit, wo, bsdf, depth == 0, profile ? &profile->lookup : nullptr, key.pixel, key.pass};
             direct = next_event(at, rng, scratch, counters, looked_up, medium);
         }
         const std::size_t candidates = looked_up.candidates;
         const std::uint32_t in_range = looked_up.in_range;
         glm::vec3 sun(0.0f), env(0.0f);
-        if (!scene_.directional_lights.empty() || sources_.environment)
+        if (lit && (!scene_.directional_lights.empty() || sources_.environment))
             infinite_lights(hit, wo, bsdf, rng, depth < settings_.max_depth, counters, sun, env);
         direct += sun + env;
         ++counters.shading_points;
@@ -376,8 +378,10 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         if (!s) break;
         const float cos_s = lit_cosine(hit, s->wi, bsdf.transmits());
         if (!(cos_s > 0.0f)) break;
-        beta *= s->f * (cos_s / s->pdf);
-        bsdf_pdf = s->pdf;
+        // A specular bounce (smooth glass) has no density: what it finds is
+        // taken unweighted, as a camera ray's is.
+        beta *= s->delta ? s->weight : s->f * (cos_s / s->pdf);
+        bsdf_pdf = s->delta ? 0.0f : s->pdf;
         // Through a volume's surface: into it from the front, out of it from the back.
         if (material.volume && glm::dot(s->wi, hit.ng) < 0.0f) medium = front ? &material.attenuation : nullptr;
         if (medium && !(channel_sum(*medium) > 0.0f)) medium = nullptr;

@@ -62,6 +62,7 @@ MetallicRoughnessBsdf::MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, 
     if (!layers || !layers->any()) return;
     layered_ = true;
     layers_ = *layers;
+    smooth_glass_ = layers->transmission > 0.0f && metallic < 1.0f && roughness * roughness < kMinAlpha;
     layers_.transmission = std::clamp(layers_.transmission, 0.0f, 1.0f);
     layers_.clearcoat = std::clamp(layers_.clearcoat, 0.0f, 1.0f);
     layers_.sheen_color = glm::clamp(layers_.sheen_color, glm::vec3(0.0f), glm::vec3(1.0f));
@@ -72,6 +73,7 @@ MetallicRoughnessBsdf::MetallicRoughnessBsdf(glm::vec3 n, glm::vec3 base_color, 
     coat_alpha_ = std::max(layers_.clearcoat_roughness * layers_.clearcoat_roughness, kMinAlpha);
     sheen_alpha_ = std::max(layers_.sheen_roughness * layers_.sheen_roughness, kMinAlpha);
     sheen_max_ = std::max(std::max(layers_.sheen_color.r, layers_.sheen_color.g), layers_.sheen_color.b);
+    delta_only_ = smooth_glass_ && layers_.transmission >= 1.0f && metallic_ <= 0.0f && !(layers_.clearcoat > 0.0f) && !(sheen_max_ > 0.0f);
 }
 
 float MetallicRoughnessBsdf::pdf_local(glm::vec3 wo, glm::vec3 wi) const
@@ -273,6 +275,54 @@ float MetallicRoughnessBsdf::thin_reflectance(float vh) const
     return std::max(std::max(f.r, f.g), f.b);
 }
 
+std::optional<BsdfSample> MetallicRoughnessBsdf::sample_specular(glm::vec3 wo_world, glm::vec3 wo, float coat_cos, float p_glass,
+                                                                  float u) const
+{
+    if (!(p_glass > 0.0f)) return std::nullopt;
+    // What lies over the glass: the coat's and the sheen's scalings.
+    const auto over = [&](float cos_i) {
+        float k = (1.0f - metallic_) * layers_.transmission * (1.0f - coat_weight(coat_cos));
+        if (sheen_max_ > 0.0f)
+            k *= std::max(0.0f, 1.0f - sheen_max_ * std::max(sheen_albedo(wo.z, layers_.sheen_roughness),
+                                                               sheen_albedo(std::fabs(cos_i), layers_.sheen_roughness)));
+        return k / p_glass;
+    };
+    BsdfSample s;
+    s.delta = true;
+    s.pdf = 1.0f;
+    const glm::vec3 mirror(-wo.x, -wo.y, wo.z);
+    if (layers_.thin) {
+        // Reflected with the Schlick Fresnel's largest channel, else straight through.
+        const glm::vec3 f = f0_ + (glm::vec3(f90_) - f0_) * bsdf_detail::schlick_weight(wo.z);
+        const float reflect = std::max(std::max(f.r, f.g), f.b);
+        if (u < reflect) {
+            s.wi = frame_.to_world(mirror);
+            s.weight = f * (over(wo.z) / reflect);
+        } else {
+            s.wi = -wo_world;
+            s.weight = base_ * over(wo.z);
+        }
+    } else {
+        const float eta = layers_.eta;
+        const float reflect = fresnel_dielectric(wo.z, eta);
+        if (u < reflect) {
+            s.wi = frame_.to_world(mirror);
+            s.weight = glm::vec3(over(wo.z));
+        } else {
+            const float sin2_t = (1.0f - wo.z * wo.z) / (eta * eta);
+            if (sin2_t >= 1.0f) return std::nullopt;
+            const float cos_t = std::sqrt(1.0f - sin2_t);
+            s.wi = frame_.to_world(glm::vec3(-wo.x / eta, -wo.y / eta, -cos_t));
+            s.weight = base_ * (over(cos_t) / (eta * eta));  // radiance across the interface
+        }
+    }
+    s.f = s.weight;
+    const float len2 = glm::dot(s.wi, s.wi);
+    if (!(len2 > 0.0f)) return std::nullopt;
+    s.wi *= 1.0f / std::sqrt(len2);
+    return s;
+}
+
 MetallicRoughnessBsdf::LobeChoice MetallicRoughnessBsdf::lobe_choice(float wo_z, float coat_cos) const
 {
     LobeChoice c{};
@@ -306,10 +356,12 @@ glm::vec3 MetallicRoughnessBsdf::f_layered(glm::vec3 wo_world, glm::vec3 wi_worl
         // The transmitting part's reflection: a thin wall's Schlick (as the
         // opaque base's), a volume's exact Fresnel (which reflects totally past
         // the critical angle).
-        const glm::vec3 glass = layers_.thin ? f_dielectric * s : glm::vec3(fresnel_dielectric(vh, layers_.eta) * s);
+        const glm::vec3 glass = smooth_glass_ ? glm::vec3(0.0f)  // specular: sample_layered's deltas
+                                : layers_.thin ? f_dielectric * s
+                                               : glm::vec3(fresnel_dielectric(vh, layers_.eta) * s);
         const glm::vec3 dielectric = opaque * (1.0f - t) + glass * t;
         base = dielectric * (1.0f - metallic_) + f_metal * (s * metallic_);
-    } else if (transmits()) {
+    } else if (transmits() && !smooth_glass_) {
         if (layers_.thin) {
             // Straight through: the reflection lobe mirrored, weighted 1 - F.
             const glm::vec3 m = mirrored(wi);
@@ -363,11 +415,11 @@ float MetallicRoughnessBsdf::pdf_layered(glm::vec3 wo_world, glm::vec3 wi_world)
         p += c.metal * spec;
         const float share = metallic_ < 1.0f ? (p_specular_ - metallic_) / (1.0f - metallic_) : 1.0f;
         p += c.opaque * (share * spec + (1.0f - share) * wi.z / kPi);
-        if (c.glass > 0.0f) {
+        if (c.glass > 0.0f && !smooth_glass_) {
             const float vh = glm::dot(wo, glm::normalize(wo + wi));
             p += c.glass * (layers_.thin ? thin_reflectance(vh) : fresnel_dielectric(vh, layers_.eta)) * spec;
         }
-    } else if (c.glass > 0.0f) {
+    } else if (c.glass > 0.0f && !smooth_glass_) {
         if (layers_.thin) {
             const glm::vec3 m = mirrored(wi);
             p += c.glass * (1.0f - thin_reflectance(glm::dot(wo, glm::normalize(wo + m)))) * ggx_reflection_pdf(alpha_, wo, m);
@@ -424,6 +476,7 @@ std::optional<BsdfSample> MetallicRoughnessBsdf::sample_layered(glm::vec3 wo_wor
         // The glass: a half vector, then reflection with the Fresnel's
         // probability, else transmission; u (rescaled to [0, 1)) decides.
         u = c.glass > 0.0f ? std::clamp((u - c.opaque) / c.glass, 0.0f, 1.0f) : 1.0f;
+        if (smooth_glass_) return sample_specular(wo_world, wo, co.z, c.glass, u);
         const glm::vec3 h = ggx_half_vector(alpha_, u1, u2);
         const float vh = glm::dot(wo, h);
         if (!(vh > 0.0f)) return std::nullopt;

@@ -13,8 +13,10 @@
 // rough dielectric refraction with the exact Fresnel, total internal
 // reflection included), KHR_materials_sheen's Charlie lobe over the base
 // with albedo scaling, and KHR_materials_clearcoat's GGX coat over both
-// (fresnel_coat with N.V, as the extension gives it). A material with none
-// of them takes the plain path (f, f4, sample) with no cost but one branch.
+// (fresnel_coat with N.V, as the extension gives it). Glass whose roughness
+// is below the GGX floor is specular (deltas, as in Cycles and pbrt): lights
+// are not sampled through it. A material with none of them takes the plain
+// path (f, f4, sample) with no cost but one branch.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -56,6 +58,10 @@ struct BsdfSample {
     glm::vec3 wi;  ///< world space, unit
     glm::vec3 f;   ///< BSDF value (no cosine)
     float pdf = 0; ///< solid-angle density of wi
+    /// A specular (delta) direction, smooth glass's: no density, f and pdf
+    /// unused; weight is f |cos| / pdf, what the path's throughput takes.
+    bool delta = false;
+    glm::vec3 weight{0.0f};
 };
 
 /// The lobes beyond metallic-roughness (glTF's material extensions), their
@@ -109,6 +115,9 @@ public:
     bool transmits() const { return layered_ && layers_.transmission > 0.0f && metallic_ < 1.0f; }
     /// True where the extensions' lobes are evaluated (f4 then runs f per lane).
     bool layered() const { return layered_; }
+    /// True when nothing but smooth glass scatters (a delta BSDF): f is 0 for
+    /// every direction, so no light can be sampled through it.
+    bool delta_only() const { return delta_only_; }
 #if defined(__SSE2__)
     /// f(wo, wi) for four directions at once (wi's x, y and z, a lane each)
     /// into out's r, g and b: lane for lane bit-identical to f (the same
@@ -127,6 +136,9 @@ private:
     glm::vec3 f_layered(glm::vec3 wo, glm::vec3 wi) const;
     float pdf_layered(glm::vec3 wo, glm::vec3 wi) const;
     std::optional<BsdfSample> sample_layered(glm::vec3 wo, float u0, float u1, float u2) const;
+    /// Smooth glass's deltas: wo local, its cosine to the coat, the glass's
+    /// share of samples, u the uniform choosing reflection or transmission.
+    std::optional<BsdfSample> sample_specular(glm::vec3 wo_world, glm::vec3 wo, float coat_cos, float p_glass, float u) const;
     /// The layered lobes' sampling probabilities at wo (local z wo_z, the coat's cosine coat_cos).
     struct LobeChoice {
         float coat, sheen, metal, opaque, glass;  ///< sum to 1
@@ -142,6 +154,9 @@ private:
     float f90_;
     float p_specular_;  ///< probability of sampling the GGX lobe
     bool layered_ = false;
+    /// Transmitting with roughness below the GGX floor (alpha under
+    /// kMinAlpha): the glass is specular, reflection and transmission deltas.
+    bool smooth_glass_ = false, delta_only_ = false;
     BsdfLayers layers_;  ///< layered_: the extensions' lobes
     ShadingFrame coat_frame_{glm::vec3(0.0f, 0.0f, 1.0f)};
     float coat_alpha_ = 0, sheen_alpha_ = 0, sheen_max_ = 0;
