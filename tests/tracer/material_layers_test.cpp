@@ -583,24 +583,8 @@ TEST(MaterialLoading, ACoatNormalMapAloneGivesTheMeshTangents)
     const int m = g.add_material({"coated", {1, 1, 1, 1}, 0.0f, 1.0f, {}});
     g.add_mesh("q", quad, m);
     tinygltf::Model& model = g.model();
-    {
-        // TEXCOORD_0, appended to buffer 0 (the builder writes none).
-        const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
-        const auto* b = reinterpret_cast<const unsigned char*>(uv);
-        tinygltf::BufferView view;
-        view.buffer = 0;
-        view.byteOffset = model.buffers[0].data.size();
-        view.byteLength = sizeof(uv);
-        model.buffers[0].data.insert(model.buffers[0].data.end(), b, b + sizeof(uv));
-        model.bufferViews.push_back(view);
-        tinygltf::Accessor acc;
-        acc.bufferView = int(model.bufferViews.size() - 1);
-        acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-        acc.type = TINYGLTF_TYPE_VEC2;
-        acc.count = 4;
-        model.accessors.push_back(acc);
-        model.meshes[0].primitives[0].attributes["TEXCOORD_0"] = int(model.accessors.size() - 1);
-    }
+    const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};  // the builder writes no TEXCOORD_0
+    model.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_float_accessor(model, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
     tinygltf::Image image;
     image.width = image.height = 2;
     image.component = 4;

@@ -24,26 +24,6 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
-/// Appends data to buffer 0 as a new buffer view and accessor; its index.
-int add_accessor(tinygltf::Model& m, const void* data, std::size_t bytes, int type, std::size_t count)
-{
-    const std::size_t offset = m.buffers[0].data.size();
-    const auto* b = static_cast<const unsigned char*>(data);
-    m.buffers[0].data.insert(m.buffers[0].data.end(), b, b + bytes);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = offset;
-    view.byteLength = bytes;
-    m.bufferViews.push_back(view);
-    tinygltf::Accessor acc;
-    acc.bufferView = int(m.bufferViews.size() - 1);
-    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    acc.type = type;
-    acc.count = count;
-    m.accessors.push_back(acc);
-    return int(m.accessors.size() - 1);
-}
-
 /// A 2x2 16-bit PNG of one colour (16 bits: 0.5 is off by 1/131070 only).
 void write_constant_png(const std::filesystem::path& file, const std::uint16_t rgb[3])
 {
@@ -83,8 +63,8 @@ TEST(NormalMap, TangentAttributeAndMapLoad)
     const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
     const float tangents[16] = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
     tinygltf::Primitive& prim = m.meshes[0].primitives[0];
-    prim.attributes["TEXCOORD_0"] = add_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
-    prim.attributes["TANGENT"] = add_accessor(m, tangents, sizeof(tangents), TINYGLTF_TYPE_VEC4, 4);
+    prim.attributes["TEXCOORD_0"] = add_float_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
+    prim.attributes["TANGENT"] = add_float_accessor(m, tangents, sizeof(tangents), TINYGLTF_TYPE_VEC4, 4);
     const std::uint16_t texel[3] = {to_u16(0.75f), to_u16(0.5f), to_u16(1.0f)};
     write_constant_png(dir / "normal.png", texel);
     add_normal_map(m, "normal.png", 0.25);
@@ -140,7 +120,7 @@ TEST(NormalMap, MissingTangentsAreGeneratedAlongTheUvs)
     tinygltf::Model& m = g.model();
     // Upright: u along +x, v down the quad; mirrored: u along -x.
     const float uv[16] = {0, 1, 1, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 0, 1, 0};
-    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 8);
+    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_float_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 8);
     const std::uint16_t flat[3] = {to_u16(0.5f), to_u16(0.5f), to_u16(1.0f)};
     write_constant_png(dir / "normal.png", flat);
     add_normal_map(m, "normal.png", 1.0);
@@ -277,11 +257,11 @@ std::filesystem::path bumpy_plane(const std::filesystem::path& dir, const std::s
     g.add_point_light("lamp", {0.0f, h, 0.0f}, {1, 1, 1}, intensity, 8.0f);
     tinygltf::Model& m = g.model();
     const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
-    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
+    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_float_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
     if (!normal_png.empty()) add_normal_map(m, normal_png, scale);
     if (tangent.w != 0.0f) {
         const glm::vec4 t[4] = {tangent, tangent, tangent, tangent};
-        m.meshes[0].primitives[0].attributes["TANGENT"] = add_accessor(m, t, sizeof(t), TINYGLTF_TYPE_VEC4, 4);
+        m.meshes[0].primitives[0].attributes["TANGENT"] = add_float_accessor(m, t, sizeof(t), TINYGLTF_TYPE_VEC4, 4);
     }
     const std::string name = normal_png.empty() ? "plane.gltf" : tangent.w != 0.0f ? "plane_tangents.gltf" : "plane_mapped.gltf";
     write_gltf_model(m, dir / name);

@@ -230,20 +230,7 @@ TEST(Materials, BaseColorTextureReachesTheAlbedo)
     tinygltf::Model& m = g.model();
     // TEXCOORD_0: (0,1) (1,1) (1,0) (0,0) for the corners (-1,-1) (1,-1) (1,1) (-1,1).
     const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
-    const std::size_t offset = m.buffers[0].data.size();
-    m.buffers[0].data.insert(m.buffers[0].data.end(), reinterpret_cast<const unsigned char*>(uv), reinterpret_cast<const unsigned char*>(uv) + 32);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = offset;
-    view.byteLength = 32;
-    m.bufferViews.push_back(view);
-    tinygltf::Accessor acc;
-    acc.bufferView = int(m.bufferViews.size() - 1);
-    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    acc.type = TINYGLTF_TYPE_VEC2;
-    acc.count = 4;
-    m.accessors.push_back(acc);
-    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = int(m.accessors.size() - 1);
+    m.meshes[0].primitives[0].attributes["TEXCOORD_0"] = add_float_accessor(m, uv, sizeof(uv), TINYGLTF_TYPE_VEC2, 4);
     tinygltf::Image image;
     image.uri = "tex.png";
     m.images.push_back(image);

@@ -69,6 +69,25 @@ bool write_test_image(const std::filesystem::path& file, int width, int height, 
     return error.empty();
 }
 
+int add_float_accessor(tinygltf::Model& m, const void* data, std::size_t bytes, int type, std::size_t count)
+{
+    const std::size_t offset = m.buffers[0].data.size();
+    const auto* b = static_cast<const unsigned char*>(data);
+    m.buffers[0].data.insert(m.buffers[0].data.end(), b, b + bytes);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = offset;
+    view.byteLength = bytes;
+    m.bufferViews.push_back(view);
+    tinygltf::Accessor acc;
+    acc.bufferView = int(m.bufferViews.size() - 1);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    acc.type = type;
+    acc.count = count;
+    m.accessors.push_back(acc);
+    return int(m.accessors.size() - 1);
+}
+
 std::string base64(const std::vector<unsigned char>& b)
 {
     static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

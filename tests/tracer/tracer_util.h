@@ -29,6 +29,10 @@ void write_bytes(const std::filesystem::path& file, const std::vector<unsigned c
 bool write_test_image(const std::filesystem::path& file, int width, int height, int channels, PixelFormat format, const void* data,
                       std::string* why = nullptr);
 
+/// Appends bytes of float data to the model's buffer 0 as a new buffer view
+/// and an accessor of type (TINYGLTF_TYPE_VEC2, ...) and count; its index.
+int add_float_accessor(tinygltf::Model& m, const void* data, std::size_t bytes, int type, std::size_t count);
+
 /// Base64 of bytes (for data: URIs).
 std::string base64(const std::vector<unsigned char>& bytes);
 
