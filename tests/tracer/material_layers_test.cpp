@@ -363,15 +363,20 @@ TEST(Glass, AbsorbingSlabAtNormalIncidenceIsItsSeriesOfReflections)
     //   R = F + (1 - F)^2 F tau^2 / (1 - F^2 tau^2) (reflected)
     //   T = (1 - F)^2 tau / (1 - F^2 tau^2)          (transmitted),
     // the radiance's 1 / eta^2 going in undone coming out.
+    // Under a mirroring node (scale -1 in x: glTF winds its front faces
+    // clockwise) the slab's inside is still its inside.
     const auto dir = fresh_dir();
     constexpr float d = 0.5f, distance = 1.0f;
     const glm::vec3 color(0.8f, 0.5f, 0.2f);  // per attenuationDistance: tau = color^(d / distance)
+    for (const bool mirrored : {false, true}) {
     GltfBuilder g;
     MeshBuilder slab;
     slab.add_box({-50.0f, -50.0f, -d}, {50.0f, 50.0f, 0.0f});
     g.add_mesh("slab", slab, add_glass(g, 0.0f, glm::vec3(1.0f), true, color, distance));
+    if (mirrored) g.model().nodes[0].scale = {-1.0, 1.0, 1.0};
     g.add_camera("cam", {0, 0, 5.0f}, {0, 0, 0}, 0.02f, 1.0f);
     write_gltf_model(g.model(), dir / "slab.glb");
+    ASSERT_EQ(load_scene(dir / "slab.glb").meshes[0].mirrored, mirrored);
     const RenderImage img = render_in(dir / "slab.glb", furnace_request(8, 256, 24), 1.0f);
     const double f = 0.04;
     for (int c = 0; c < 3; ++c) {
@@ -380,7 +385,8 @@ TEST(Glass, AbsorbingSlabAtNormalIncidenceIsItsSeriesOfReflections)
         const double expected = f + (1 - f) * (1 - f) * f * tau * tau / denom + (1 - f) * (1 - f) * tau / denom;
         double sum = 0;
         for (std::size_t p = 0; p < img.rgba.size() / 4; ++p) sum += img.rgba[p * 4 + std::size_t(c)];
-        EXPECT_NEAR(sum / double(img.rgba.size() / 4), expected, 0.01 * expected) << "channel " << c;
+        EXPECT_NEAR(sum / double(img.rgba.size() / 4), expected, 0.01 * expected) << "channel " << c << (mirrored ? ", mirrored" : "");
+    }
     }
 }
 

@@ -201,7 +201,7 @@ void Integrator::infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const Meta
 }
 
 glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& s, PathCounters& counters, LightLookupCount& found,
-                                 const glm::vec3* medium) const
+                                 const glm::vec3* medium, const glm::vec3* far_medium) const
 {
     LightDraws& d = s.draws;
     d.clear();
@@ -229,11 +229,13 @@ glm::vec3 Integrator::next_event(const ShadingPoint& at, Rng& rng, PathScratch& 
     // no bit of a sum that starts at +0.
     s.run_values.resize(runs);
     unshadowed_batch(records, at.hit, at.wo, at.bsdf, s.run_values.data());
-    if (medium) {
-        // Inside an absorbing volume: a light on wo's side is seen through it.
+    if (medium || far_medium) {
+        // Absorbing volumes: a light on wo's side is seen through the one the
+        // path is in, one beyond a transmitting surface through the one there.
         for (std::size_t r = 0; r < runs; ++r) {
             const glm::vec3 v = records[r]->position - at.hit.p;
-            if (glm::dot(v, at.hit.ng) > 0.0f) s.run_values[r] *= transmittance(*medium, glm::length(v));
+            const glm::vec3* through = glm::dot(v, at.hit.ng) > 0.0f ? medium : far_medium;
+            if (through) s.run_values[r] *= transmittance(*through, glm::length(v));
         }
     }
     if (settings_.shadows) {
@@ -332,7 +334,9 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         }
         const Material& material = scene_.materials[hit.material];
         if (v.layered) {
-            const float ior = std::max(material.ior, 1.0f);
+            // ior 0 is the specular-glossiness conversion's F0 of 1, not an
+            // index to refract with: such glass refracts at glTF's 1.5.
+            const float ior = material.ior >= 1.0f ? material.ior : 1.5f;
             v.layers.eta = front ? ior : 1.0f / ior;
             v.layers.clearcoat_normal = hit.nc;
             // The coat lies over the emission (KHR_materials_clearcoat).
@@ -346,7 +350,12 @@ PathSample Integrator::trace(const Ray& camera_ray, const PerspectiveCamera& cam
         const bool lit = !bsdf.delta_only();
         if (sources_.lights && lit) {
             const ShadingPoint at{hit, wo, bsdf, depth == 0, profile ? &profile->lookup : nullptr, key.pixel, key.pass};
-            direct = next_event(at, rng, scratch, counters, looked_up, medium);
+            // Beyond a transmitting surface: the volume it bounds when the
+            // path is outside it, none when leaving it, else the path's own.
+            const glm::vec3* far = !bsdf.transmits() ? nullptr
+                                   : material.volume ? (front && channel_sum(material.attenuation) > 0.0f ? &material.attenuation : nullptr)
+                                                     : medium;
+            direct = next_event(at, rng, scratch, counters, looked_up, medium, far);
         }
         const std::size_t candidates = looked_up.candidates;
         const std::uint32_t in_range = looked_up.in_range;

@@ -148,9 +148,11 @@ public:
 private:
     /// Next-event estimation at a point to the light sampler's draws (the
     /// sum of lights/light_sampler.h); found: what its lookup found.
-    /// medium: the absorbing volume's coefficient where the point is inside one (else null).
+    /// medium: the absorbing volume's coefficient where the point is inside
+    /// one (else null), for lights on wo's side; far_medium: the one lights
+    /// beyond a transmitting surface are seen through.
     glm::vec3 next_event(const ShadingPoint& at, Rng& rng, PathScratch& scratch, PathCounters& counters, LightLookupCount& found,
-                         const glm::vec3* medium) const;
+                         const glm::vec3* medium, const glm::vec3* far_medium) const;
     /// NEE at a hit to the directional lights (into sun) and the environment
     /// (into env); mis: weight the environment's sample against BSDF sampling.
     void infinite_lights(const SurfaceHit& hit, glm::vec3 wo, const class MetallicRoughnessBsdf& bsdf, Rng& rng, bool mis,

@@ -209,6 +209,10 @@ bool SceneGeometry::intersect(const Ray& ray, SurfaceHit& hit, RayKey key) const
         const glm::vec3 texel(scene_.textures[std::size_t(m.normal_texture.texture)].sample(m.normal_texture.uv(hit.uv, hit.uv1)));
         hit.ns = normal_mapped(hit.ns, t, texel, m.normal_scale);
     }
+    // glTF's front face is clockwise under a mirroring transform: the normal
+    // points out of the mesh either way (only a volume's inside and outside
+    // depend on it; shading turns it to the ray's side).
+    if (mesh.mirrored) hit.ng = -hit.ng;
     hit.material = mesh.material;
     hit.t = rh.ray.tfar;
     return true;

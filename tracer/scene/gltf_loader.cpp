@@ -499,7 +499,8 @@ private:
                 // mirroring transform flips the handedness, as it flips
                 // cross(n, t) against the transformed bitangent.
                 const glm::dmat3 m(world);
-                const float flip = glm::determinant(m) < 0.0 ? -1.0f : 1.0f;
+                out.mirrored = glm::determinant(m) < 0.0;
+                const float flip = out.mirrored ? -1.0f : 1.0f;
                 for (glm::vec4& t : tangents) t = glm::vec4(glm::vec3(m * glm::dvec3(glm::vec3(t))), t.w * flip);
             }
             out.material = prim.material >= 0 ? std::uint32_t(prim.material) : default_material_;
@@ -540,6 +541,8 @@ private:
         // The base's normal map, else the coat's (the extension asks both to share a UV set).
         const Material& mat = s_.materials[out.material];
         const TextureRef& map = mat.normal_texture.valid() ? mat.normal_texture : mat.clearcoat_normal_texture;
+        if (mat.normal_texture.valid() && mat.clearcoat_normal_texture.valid() && mat.normal_texture.tex_coord != mat.clearcoat_normal_texture.tex_coord)
+            warn(path, "clearcoatNormalTexture reads another UV set than normalTexture; the coat's map uses the base map's tangent frame");
         const std::vector<glm::vec2>& uvs = map.tex_coord == 1 ? out.uvs1 : out.uvs;
         const char* set = map.tex_coord == 1 ? "TEXCOORD_1" : "TEXCOORD_0";
         if (uvs.empty()) return warn(path, std::string("normal-mapped material but no ") + set + ": normal map ignored");

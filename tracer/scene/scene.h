@@ -167,6 +167,10 @@ struct TriangleMesh {
     std::vector<glm::vec4> tangents;
     std::vector<glm::uvec3> triangles;
     std::uint32_t material = 0;  ///< index into Scene::materials
+    /// Its node's world transform mirrors (negative determinant): glTF's
+    /// front faces are then wound clockwise (the geometric normal the
+    /// intersector gives is turned to the outside, render/scene_geometry.cpp).
+    bool mirrored = false;
     std::string path;            ///< e.g. "nodes[2] meshes[0].primitives[1]"
 };
 
